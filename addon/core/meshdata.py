@@ -1,0 +1,120 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Polygon meshes as flat NumPy arrays, the form in which Blender's attribute API hands them over.
+
+A mesh with ``n`` vertices, ``f`` faces and ``c`` corners (face-vertex pairs, Blender's "loops") is
+
+- ``positions``   : (n, 3) float32 or float64, object-local coordinates
+- ``corner_vert`` : (c,) int32, the vertex of each corner
+- ``face_start``  : (f,) int32, index of each face's first corner; faces own consecutive corners
+- ``face_normals``: (f, 3) float32, unit normals (optional; computed by Newell's method when missing)
+
+Everything here is vectorised; nothing loops over faces or corners in Python.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import MeshError
+
+
+@dataclass
+class MeshArrays:
+    """The arrays of one mesh; see the module docstring for shapes and dtypes."""
+
+    positions: np.ndarray
+    corner_vert: np.ndarray
+    face_start: np.ndarray
+    face_normals: np.ndarray | None = None
+    name: str = "mesh"
+
+    @property
+    def n_corners(self) -> int:
+        return int(self.corner_vert.shape[0])
+
+    @property
+    def n_faces(self) -> int:
+        return int(self.face_start.shape[0])
+
+    def face_size(self) -> np.ndarray:
+        """Corners per face, ``returns (f,) int32``."""
+        return face_sizes(self.face_start, self.n_corners)
+
+    def corner_face(self) -> np.ndarray:
+        """The face of each corner, ``returns (c,) int32``."""
+        return np.repeat(np.arange(self.n_faces, dtype=np.int32), self.face_size())
+
+    def normals(self) -> np.ndarray:
+        """Unit face normals, ``returns (f, 3)``: the stored ones, or Newell's normals when none are stored."""
+        if self.face_normals is None:
+            self.face_normals = newell_normals(self.positions, self.corner_vert, self.face_start)
+        return self.face_normals
+
+
+def face_sizes(face_start: np.ndarray, n_corners: int) -> np.ndarray:
+    """Corners per face from the offsets: ``face_start : (f,) int``, ``returns (f,) int32``."""
+    sizes = np.empty(face_start.shape[0], dtype=np.int32)
+    if sizes.size:
+        sizes[:-1] = np.diff(face_start)
+        sizes[-1] = n_corners - face_start[-1]
+    return sizes
+
+
+def validate(mesh: MeshArrays) -> None:
+    """Raise :class:`MeshError` with a message for people when the mesh cannot be mapped.
+
+    Checks: at least one face, every face with three or more corners, corner indices in range, and
+    finite coordinates on every vertex that a face uses.
+    """
+    if mesh.n_faces == 0 or mesh.n_corners == 0:
+        raise MeshError(f"'{mesh.name}' has no faces; a texture mapping needs a mesh with faces")
+    sizes = mesh.face_size()
+    if sizes.min() < 3:
+        raise MeshError(f"'{mesh.name}' has a face with fewer than three corners")
+    n_vert = mesh.positions.shape[0]
+    if mesh.corner_vert.min() < 0 or mesh.corner_vert.max() >= n_vert:
+        raise MeshError(f"'{mesh.name}' has a face corner that points at a vertex that does not exist")
+    used = np.zeros(n_vert, dtype=bool)
+    used[mesh.corner_vert] = True
+    finite = np.isfinite(mesh.positions).all(axis=1)
+    bad = np.count_nonzero(used & ~finite)
+    if bad:
+        raise MeshError(
+            f"'{mesh.name}' has {bad} vertices with NaN or infinite coordinates; fix or delete them first"
+        )
+
+
+def newell_normals(positions: np.ndarray, corner_vert: np.ndarray, face_start: np.ndarray) -> np.ndarray:
+    """Unit face normals by Newell's method, robust for non-planar polygons.
+
+    ``positions : (n, 3)``, ``corner_vert : (c,) int``, ``face_start : (f,) int``; ``returns (f, 3) float32``
+    (zero for faces of zero area).
+    """
+    n_corners = corner_vert.shape[0]
+    sizes = face_sizes(face_start, n_corners)
+    # The next corner of the same face, wrapping the last corner to the face's first.
+    following = np.arange(1, n_corners + 1)
+    last = face_start + sizes - 1
+    following[last] = face_start
+    p = positions[corner_vert].astype(np.float64)
+    q = p[following]
+    cross = np.cross(p, q)
+    if face_start.shape[0] == 0:
+        return np.zeros((0, 3), dtype=np.float32)
+    normal = np.add.reduceat(cross, face_start, axis=0)
+    length = np.linalg.norm(normal, axis=1, keepdims=True)
+    np.divide(normal, length, out=normal, where=length > 0)
+    return normal.astype(np.float32)
+
+
+def fan_triangles(face_start: np.ndarray, n_corners: int) -> np.ndarray:
+    """Split every face into a fan of triangles over its corners.
+
+    ``returns (t, 3) int64`` corner indices; each face of ``k`` corners gives ``k - 2`` triangles.
+    """
+    sizes = face_sizes(face_start, n_corners).astype(np.int64)
+    n_tri = sizes - 2
+    tri_face_start = np.repeat(face_start.astype(np.int64), n_tri)
+    first_tri = np.cumsum(n_tri) - n_tri
+    k = np.arange(int(n_tri.sum())) - np.repeat(first_tri, n_tri)
+    return np.stack([tri_face_start, tri_face_start + k + 1, tri_face_start + k + 2], axis=1)

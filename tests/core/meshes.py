@@ -1,0 +1,117 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Small meshes built with NumPy alone, so the core tier needs no Blender.
+
+Every face winds counter-clockwise seen from outside (outward normals), as Blender's primitives do.
+"""
+
+import numpy as np
+
+from addon.core.meshdata import MeshArrays
+
+
+def _mesh(positions, faces, name):
+    sizes = np.array([len(face) for face in faces], dtype=np.int32)
+    face_start = (np.cumsum(sizes) - sizes).astype(np.int32)
+    corner_vert = np.concatenate([np.asarray(face, dtype=np.int32) for face in faces])
+    return MeshArrays(np.asarray(positions, dtype=np.float64), corner_vert, face_start, name=name)
+
+
+def uv_sphere(segments=16, rings=8, radius=1.0):
+    """A UV sphere with one vertex at each pole and triangle fans around them."""
+    positions = [[0.0, 0.0, radius]]
+    for ring in range(1, rings):
+        polar = np.pi * ring / rings
+        for segment in range(segments):
+            azimuth = 2 * np.pi * segment / segments
+            positions.append(
+                [radius * np.sin(polar) * np.cos(azimuth), radius * np.sin(polar) * np.sin(azimuth),
+                 radius * np.cos(polar)]
+            )
+    positions.append([0.0, 0.0, -radius])
+    bottom = len(positions) - 1
+
+    def ring_vertex(ring, segment):
+        return 1 + (ring - 1) * segments + segment % segments
+
+    faces = [[0, ring_vertex(1, s), ring_vertex(1, s + 1)] for s in range(segments)]
+    for ring in range(1, rings - 1):
+        for s in range(segments):
+            faces.append(
+                [ring_vertex(ring, s), ring_vertex(ring + 1, s), ring_vertex(ring + 1, s + 1),
+                 ring_vertex(ring, s + 1)]
+            )
+    faces += [[bottom, ring_vertex(rings - 1, s + 1), ring_vertex(rings - 1, s)] for s in range(segments)]
+    return _mesh(positions, faces, "UVSphere")
+
+
+def icosphere():
+    """An icosahedron with vertices exactly at the poles (0, 0, +-1), like Blender's icosphere."""
+    z = 1 / np.sqrt(5)
+    r = 2 / np.sqrt(5)
+    positions = [[0.0, 0.0, 1.0]]
+    positions += [[r * np.cos(2 * np.pi * k / 5), r * np.sin(2 * np.pi * k / 5), z] for k in range(5)]
+    positions += [[r * np.cos(2 * np.pi * (k + 0.5) / 5), r * np.sin(2 * np.pi * (k + 0.5) / 5), -z]
+                  for k in range(5)]
+    positions.append([0.0, 0.0, -1.0])
+    faces = []
+    for k in range(5):
+        upper, upper_next = 1 + k, 1 + (k + 1) % 5
+        lower, lower_next = 6 + k, 6 + (k + 1) % 5
+        faces.append([0, upper, upper_next])
+        faces.append([upper, lower, upper_next])
+        faces.append([upper_next, lower, lower_next])
+        faces.append([11, lower_next, lower])
+    return _mesh(positions, faces, "Icosphere")
+
+
+def capped_cylinder(segments=16, radius=1.0, height=2.0):
+    """A cylinder standing on the origin along +Z with one n-gon cap at each end."""
+    angles = 2 * np.pi * np.arange(segments) / segments
+    ring = np.stack([radius * np.cos(angles), radius * np.sin(angles)], axis=1)
+    positions = np.concatenate(
+        [np.column_stack([ring, np.zeros(segments)]), np.column_stack([ring, np.full(segments, height)])]
+    )
+    faces = [[s, (s + 1) % segments, segments + (s + 1) % segments, segments + s] for s in range(segments)]
+    faces.append(list(range(segments - 1, -1, -1)))  # bottom, facing -Z
+    faces.append(list(range(segments, 2 * segments)))  # top, facing +Z
+    return _mesh(positions, faces, "Cylinder")
+
+
+def torus(major_segments=24, minor_segments=12, major_radius=1.0, minor_radius=0.25):
+    """A torus about the Z axis."""
+    positions = []
+    for i in range(major_segments):
+        theta = 2 * np.pi * i / major_segments
+        for j in range(minor_segments):
+            phi = 2 * np.pi * j / minor_segments
+            distance = major_radius + minor_radius * np.cos(phi)
+            positions.append([distance * np.cos(theta), distance * np.sin(theta), minor_radius * np.sin(phi)])
+
+    def vertex(i, j):
+        return (i % major_segments) * minor_segments + j % minor_segments
+
+    faces = [[vertex(i, j), vertex(i + 1, j), vertex(i + 1, j + 1), vertex(i, j + 1)]
+             for i in range(major_segments) for j in range(minor_segments)]
+    return _mesh(positions, faces, "Torus")
+
+
+def signed_uv_area(corner_uv, face_start):
+    """Signed area of each face in UV space (shoelace formula): ``returns (f,) float64``."""
+    uv = np.asarray(corner_uv, dtype=np.float64)
+    n = uv.shape[0]
+    sizes = np.diff(np.append(face_start, n))
+    following = np.arange(1, n + 1)
+    following[face_start + sizes - 1] = face_start
+    cross = uv[:, 0] * uv[following, 1] - uv[following, 0] * uv[:, 1]
+    return 0.5 * np.add.reduceat(cross, face_start)
+
+
+def cap_faces(mesh):
+    """Faces whose normal is along Z."""
+    return np.abs(mesh.normals()[:, 2]) > 0.98
+
+
+def rotated_half_turn(mesh):
+    """The same mesh turned 180 degrees about Z (its cylindrical and spherical u shift by exactly 0.5)."""
+    positions = mesh.positions * np.array([-1.0, -1.0, 1.0])
+    return MeshArrays(positions, mesh.corner_vert, mesh.face_start, name=mesh.name)
