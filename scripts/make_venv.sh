@@ -39,4 +39,7 @@ echo "Creating $venv with $python from $lock (first run: about a minute)"
 rm -rf "$venv"
 "$python" -m venv "$venv"
 "$venv/bin/python" -m pip install --quiet --disable-pip-version-check -r "$lock"
+# The repository root on the venv's path, so scripts and tests import the `addon` package as it is here.
+site=$("$venv/bin/python" -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')
+(cd "$(dirname "$0")/.." && pwd) > "$site/textury-repo.pth"
 echo "$want" > "$stamp"

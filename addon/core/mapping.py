@@ -476,3 +476,12 @@ def _map_caps(corner_uv, frame, mesh: MeshArrays, cap_face, axial) -> None:
     disc[:, 0] = np.where(bottom, 0.25, 0.75) + scale * xy[:, 0]
     disc[:, 1] = 0.75 + scale * np.where(bottom, -xy[:, 1], xy[:, 1])
     corner_uv[corner_cap] = disc
+
+
+def solid_corners(mesh: MeshArrays, bounds=None) -> np.ndarray:
+    """Solid-texture coordinates of every corner, over the used vertices' box: ``returns (c, 3) float32``."""
+    validate(mesh)
+    positions = np.asarray(mesh.positions, dtype=np.float64)
+    if bounds is None:
+        bounds = _box(positions[_used_vertices(mesh)], None)
+    return solid(positions, bounds).astype(np.float32)[mesh.corner_vert]

@@ -1,0 +1,78 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Material and node set-up: show an image through a named UV map with the matching extension mode."""
+
+import os
+
+import bpy
+
+from ..core.errors import TexturyError
+
+IMAGE_NODE = "Textury Image"
+UV_NODE = "Textury UV"
+
+
+def load_image(path: str, colorspace: str = "sRGB"):
+    """The Blender image for ``path`` (reused when already loaded); a clear error when it cannot be read."""
+    absolute = bpy.path.abspath(path)
+    if not os.path.isfile(absolute):
+        raise TexturyError(f"The image '{path}' does not exist")
+    try:
+        image = bpy.data.images.load(absolute, check_existing=True)
+    except RuntimeError as error:
+        raise TexturyError(f"The image '{path}' could not be read: {error}") from None
+    if image.size[0] == 0 or image.size[1] == 0:
+        raise TexturyError(f"The image '{path}' could not be read (it has no pixels)")
+    image.colorspace_settings.name = colorspace
+    return image
+
+
+def _principled(material):
+    for node in material.node_tree.nodes:
+        if node.type == "BSDF_PRINCIPLED":
+            return node
+    return None
+
+
+def ensure_material(obj):
+    """The object's active material, with nodes and a Principled BSDF; a new one when it has none."""
+    material = obj.active_material
+    if material is None:
+        material = bpy.data.materials.new(name=f"{obj.name} Textury")
+        if obj.data.materials:
+            obj.material_slots[obj.active_material_index].material = material
+        else:
+            obj.data.materials.append(material)
+    if material.node_tree is None:
+        material.use_nodes = True
+    tree = material.node_tree
+    if _principled(material) is None:
+        output = next((n for n in tree.nodes if n.type == "OUTPUT_MATERIAL"), None)
+        if output is None:
+            output = tree.nodes.new("ShaderNodeOutputMaterial")
+        bsdf = tree.nodes.new("ShaderNodeBsdfPrincipled")
+        bsdf.location = (output.location.x - 300, output.location.y)
+        tree.links.new(bsdf.outputs["BSDF"], output.inputs["Surface"])
+    return material
+
+
+def show_image(obj, image, uv_layer: str, extension: str, socket: str = "Base Color"):
+    """Wire ``image`` through the UV map ``uv_layer`` into the Principled BSDF's ``socket``.
+
+    Reuses Textury's own nodes on a second call; never removes the user's nodes. ``extension`` is the
+    Image Texture node's mode: 'REPEAT', 'EXTEND', 'CLIP' or 'MIRROR'.
+    """
+    material = ensure_material(obj)
+    tree = material.node_tree
+    bsdf = _principled(material)
+    texture = tree.nodes.get(IMAGE_NODE) or tree.nodes.new("ShaderNodeTexImage")
+    texture.name = texture.label = IMAGE_NODE
+    texture.image = image
+    texture.extension = extension
+    texture.location = (bsdf.location.x - 320, bsdf.location.y)
+    uv_node = tree.nodes.get(UV_NODE) or tree.nodes.new("ShaderNodeUVMap")
+    uv_node.name = uv_node.label = UV_NODE
+    uv_node.uv_map = uv_layer
+    uv_node.location = (texture.location.x - 220, texture.location.y)
+    tree.links.new(uv_node.outputs["UV"], texture.inputs["Vector"])
+    tree.links.new(texture.outputs["Color"], bsdf.inputs[socket])
+    return material

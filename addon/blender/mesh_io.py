@@ -1,0 +1,104 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Mesh data in and out of Blender through the generic attribute API, never per element.
+
+Reads fill preallocated contiguous arrays of the exact dtype with ``foreach_get``; writes go through
+``foreach_set`` on the one attribute the user named.
+"""
+
+import numpy as np
+
+from ..core.errors import MeshError
+from ..core.meshdata import MeshArrays
+
+# Attributes that belong to Blender; a UV layer or coordinate attribute of ours may never take their names.
+_RESERVED_PREFIX = "."
+_BUILTIN = {"position", "sharp_face", "sharp_edge", "material_index", "crease_vert", "crease_edge"}
+
+
+def read_mesh(mesh, normals: bool = False) -> MeshArrays:
+    """The mesh's vertices, corners and faces (and face normals when asked) as :class:`MeshArrays`."""
+    n_vert, n_corner, n_face = len(mesh.vertices), len(mesh.loops), len(mesh.polygons)
+    positions = np.empty(n_vert * 3, dtype=np.float32)
+    corner_vert = np.empty(n_corner, dtype=np.int32)
+    face_start = np.empty(n_face, dtype=np.int32)
+    if n_vert:
+        mesh.attributes["position"].data.foreach_get("vector", positions)
+    if n_corner:
+        mesh.attributes[".corner_vert"].data.foreach_get("value", corner_vert)
+    if n_face:
+        mesh.polygons.foreach_get("loop_start", face_start)
+    face_normals = None
+    if normals and n_face:
+        face_normals = np.empty(n_face * 3, dtype=np.float32)
+        mesh.polygon_normals.foreach_get("vector", face_normals)
+        face_normals = face_normals.reshape(n_face, 3)
+    return MeshArrays(positions.reshape(n_vert, 3), corner_vert, face_start, face_normals, mesh.name)
+
+
+def selected_faces(mesh) -> np.ndarray:
+    """Edit Mode's face selection as stored on the mesh (after leaving Edit Mode): ``(f,) bool``."""
+    selection = np.zeros(len(mesh.polygons), dtype=bool)
+    attribute = mesh.attributes.get(".select_poly")
+    if attribute is not None and selection.size:
+        attribute.data.foreach_get("value", selection)
+    return selection
+
+
+def check_layer_name(mesh, name: str, data_type: str) -> None:
+    """Raise :class:`MeshError` when ``name`` cannot hold our data (a built-in or differently typed attribute)."""
+    if not name:
+        raise MeshError("The layer needs a name")
+    if name.startswith(_RESERVED_PREFIX) or name in _BUILTIN:
+        raise MeshError(f"'{name}' is one of Blender's own attributes; choose another layer name")
+    attribute = mesh.attributes.get(name)
+    if attribute is not None and (attribute.domain != "CORNER" or attribute.data_type != data_type):
+        raise MeshError(
+            f"'{mesh.name}' already has an attribute '{name}' of another kind "
+            f"({attribute.domain.lower()} {attribute.data_type.lower()}); choose another name"
+        )
+
+
+def read_uv(mesh, name: str) -> np.ndarray | None:
+    """The UV layer ``name`` as ``(c, 2) float32``, or None when the mesh has no such layer."""
+    attribute = mesh.attributes.get(name)
+    if attribute is None or name not in mesh.uv_layers:
+        return None
+    uv = np.empty(len(mesh.loops) * 2, dtype=np.float32)
+    attribute.data.foreach_get("vector", uv)
+    return uv.reshape(-1, 2)
+
+
+def write_uv(mesh, name: str, corner_uv: np.ndarray) -> None:
+    """Write ``corner_uv : (c, 2) float32`` into the UV layer ``name``, creating it if missing.
+
+    Only that layer is touched; a new layer does not become the active one unless it is the mesh's first.
+    """
+    check_layer_name(mesh, name, "FLOAT2")
+    if name not in mesh.uv_layers:
+        layer = mesh.uv_layers.new(name=name, do_init=False)
+        if layer is None:
+            raise MeshError(f"'{mesh.name}' has the most UV maps Blender allows; remove one or reuse a name")
+    data = np.ascontiguousarray(corner_uv, dtype=np.float32).reshape(-1)
+    mesh.attributes[name].data.foreach_set("vector", data)
+    mesh.update()
+
+
+def write_corner_vectors(mesh, name: str, values: np.ndarray) -> None:
+    """Write ``values : (c, 3) float32`` into the corner ``FLOAT_VECTOR`` attribute ``name`` (created if missing)."""
+    check_layer_name(mesh, name, "FLOAT_VECTOR")
+    attribute = mesh.attributes.get(name)
+    if attribute is None:
+        attribute = mesh.attributes.new(name=name, type="FLOAT_VECTOR", domain="CORNER")
+    data = np.ascontiguousarray(values, dtype=np.float32).reshape(-1)
+    attribute.data.foreach_set("vector", data)
+    mesh.update()
+
+
+def read_corner_vectors(mesh, name: str) -> np.ndarray | None:
+    """The corner vector attribute ``name`` as ``(c, 3) float32``, or None."""
+    attribute = mesh.attributes.get(name)
+    if attribute is None or attribute.domain != "CORNER" or attribute.data_type != "FLOAT_VECTOR":
+        return None
+    values = np.empty(len(mesh.loops) * 3, dtype=np.float32)
+    attribute.data.foreach_get("vector", values)
+    return values.reshape(-1, 3)

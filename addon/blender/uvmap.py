@@ -1,0 +1,79 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Mapping whole Blender objects: the one function the operator and the batch pipeline both call."""
+
+from ..core import mapping
+from ..core.errors import MeshError
+from . import mesh_io
+
+DEFAULT_LAYER = "UVMap"
+
+
+def mesh_objects(objects):
+    """The mesh objects among ``objects`` and the names of the others: ``returns (meshes, skipped)``."""
+    meshes = [obj for obj in objects if obj.type == "MESH"]
+    skipped = [obj.name for obj in objects if obj.type != "MESH"]
+    return meshes, skipped
+
+
+def layer_name(mesh, requested: str) -> str:
+    """The UV layer to write: the requested name, else the active layer, else 'UVMap'."""
+    if requested:
+        return requested
+    active = mesh.uv_layers.active
+    return active.name if active is not None else DEFAULT_LAYER
+
+
+def map_objects(objects, options: mapping.MappingOptions, uv_layer: str = "", selected_only: bool = False):
+    """Compute and write the mapping for every mesh among ``objects`` (Object Mode data).
+
+    Everything is computed first and written only when every mesh succeeded, so a bad mesh changes
+    nothing. A mesh shared by several objects is mapped once. With ``selected_only`` only the faces
+    selected in Edit Mode change. ``returns [(object name, layer name, MappingReport)]``; raises
+    :class:`~addon.core.errors.TexturyError` with a message for people.
+    """
+    meshes, _ = mesh_objects(objects)
+    if not meshes:
+        raise MeshError("Select a mesh object: there is no mesh among the selected objects")
+    needs_normals = options.mapping in ("CUBE", "CYLINDRICAL")
+    planned, seen = [], set()
+    for obj in meshes:
+        mesh = obj.data
+        if mesh.name in seen:
+            continue
+        seen.add(mesh.name)
+        name = layer_name(mesh, uv_layer)
+        mesh_io.check_layer_name(mesh, name, "FLOAT2")
+        arrays = mesh_io.read_mesh(mesh, normals=needs_normals)
+        arrays.name = obj.name
+        face_mask = current = None
+        if selected_only:
+            face_mask = mesh_io.selected_faces(mesh)
+            current = mesh_io.read_uv(mesh, name)
+        uv, report = mapping.map_mesh(arrays, options, face_mask, current)
+        planned.append((obj, mesh, name, uv, report))
+    for _, mesh, name, uv, _ in planned:
+        mesh_io.write_uv(mesh, name, uv)
+    return [(obj.name, name, report) for obj, _, name, _, report in planned]
+
+
+def solid_objects(objects, attribute: str):
+    """Write solid-texture coordinates (x, y, z -> u, v, w over the bounding box) into a corner attribute.
+
+    ``returns [(object name, corner count)]``; computed for all meshes before any is written.
+    """
+    meshes, _ = mesh_objects(objects)
+    if not meshes:
+        raise MeshError("Select a mesh object: there is no mesh among the selected objects")
+    planned, seen = [], set()
+    for obj in meshes:
+        mesh = obj.data
+        if mesh.name in seen:
+            continue
+        seen.add(mesh.name)
+        mesh_io.check_layer_name(mesh, attribute, "FLOAT_VECTOR")
+        arrays = mesh_io.read_mesh(mesh)
+        arrays.name = obj.name
+        planned.append((obj, mesh, mapping.solid_corners(arrays)))
+    for _, mesh, values in planned:
+        mesh_io.write_corner_vectors(mesh, attribute, values)
+    return [(obj.name, values.shape[0]) for obj, _, values in planned]

@@ -1,0 +1,120 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""The one OpenImageIO adapter: image files in and out, atomically, in the project's memory layout.
+
+Memory layout (CONVENTIONS.md section 3): ``(H, W, C) float32``, row 0 at the bottom (v = 0), values
+linear. Files store row 0 at the top: this module flips, nowhere else does. Colour maps are written as
+sRGB-encoded PNG (8 or 16 bit) or linear EXR (half or float); data maps (normals, heights, masks) are
+written without any transfer function and tagged Non-Color.
+"""
+
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from .colour import linear_to_srgb, srgb_to_linear
+from .errors import DependencyError, TexturyError
+
+KINDS = ("color", "data")
+FORMATS = {".png": (8, 16), ".exr": ("half", "float")}
+
+
+def _oiio():
+    try:
+        import OpenImageIO as oiio
+    except ImportError as error:
+        raise DependencyError(
+            "OpenImageIO is not available in this Python; run inside Blender or install the 'OpenImageIO' "
+            "package"
+        ) from error
+    return oiio
+
+
+def write_image(path, pixels, kind="color", bits=None) -> Path:
+    """Write ``pixels : (H, W, C) float32`` (linear, row 0 at the bottom) to ``path`` atomically.
+
+    ``kind``: 'color' (PNG sRGB-encoded, EXR linear) or 'data' (values as they are, Non-Color).
+    ``bits``: 8 or 16 for PNG (default 8), 'half' or 'float' for EXR (default 'half'). The file appears
+    complete or not at all: it is written to a temporary name in the same folder and renamed into place.
+    ``returns`` the path.
+    """
+    oiio = _oiio()
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix not in FORMATS:
+        raise TexturyError(f"Textury writes PNG or EXR images, not '{suffix or path.name}'")
+    if kind not in KINDS:
+        raise TexturyError(f"kind must be one of {KINDS}, not {kind!r}")
+    bits = FORMATS[suffix][0] if bits is None else bits
+    if bits not in FORMATS[suffix]:
+        raise TexturyError(f"{suffix[1:].upper()} images take bits {FORMATS[suffix]}, not {bits!r}")
+    pixels = np.asarray(pixels, dtype=np.float32)
+    if pixels.ndim == 2:
+        pixels = pixels[:, :, None]
+    if pixels.ndim != 3 or pixels.shape[2] not in (1, 2, 3, 4) or 0 in pixels.shape:
+        raise TexturyError(f"An image needs shape (H, W, 1 to 4), not {pixels.shape}")
+    if not np.isfinite(pixels).all():
+        raise TexturyError("The image holds NaN or infinite values; nothing was written")
+    height, width, channels = pixels.shape
+    encoded = pixels
+    if suffix == ".png":
+        encoded = np.clip(pixels, 0.0, 1.0)
+        if kind == "color":
+            encoded = encoded.copy()
+            colour_channels = min(channels, 3)
+            encoded[:, :, :colour_channels] = linear_to_srgb(encoded[:, :, :colour_channels])
+        pixel_type = oiio.UINT8 if bits == 8 else oiio.UINT16
+    else:
+        pixel_type = oiio.HALF if bits == "half" else oiio.FLOAT
+    spec = oiio.ImageSpec(width, height, channels, pixel_type)
+    if channels == 4:
+        spec.alpha_channel = 3
+    spec.attribute("oiio:ColorSpace", ("sRGB" if suffix == ".png" else "lin_rec709") if kind == "color" else "Raw")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    handle, temporary = tempfile.mkstemp(prefix=f".{path.stem}-", suffix=suffix, dir=path.parent)
+    os.close(handle)
+    try:
+        output = oiio.ImageOutput.create(temporary)
+        if output is None or not output.open(temporary, spec):
+            raise TexturyError(f"Could not write '{path}': {oiio.geterror()}")
+        # Files start at the top row; memory starts at the bottom.
+        ok = output.write_image(np.ascontiguousarray(encoded[::-1]))
+        output.close()
+        if not ok:
+            raise TexturyError(f"Could not write '{path}': {oiio.geterror()}")
+        os.replace(temporary, path)
+    except BaseException:
+        if os.path.exists(temporary):
+            os.remove(temporary)
+        raise
+    return path
+
+
+def read_image(path, kind="color") -> np.ndarray:
+    """Read any image OpenImageIO reads into ``(H, W, C) float32``, row 0 at the bottom.
+
+    With ``kind`` 'color', 8- and 16-bit files tagged sRGB (or untagged) are decoded to linear; EXR and
+    other float files are taken as linear. With 'data' the values are returned as stored.
+    """
+    oiio = _oiio()
+    path = Path(path)
+    if not path.is_file():
+        raise TexturyError(f"The image '{path}' does not exist")
+    image = oiio.ImageInput.open(str(path))
+    if image is None:
+        raise TexturyError(f"'{path}' is not an image OpenImageIO can read: {oiio.geterror()}")
+    try:
+        spec = image.spec()
+        pixels = image.read_image(oiio.FLOAT)
+    finally:
+        image.close()
+    if pixels is None or getattr(pixels, "size", 0) == 0:
+        raise TexturyError(f"'{path}' could not be read: {oiio.geterror() or 'it holds no pixels'}")
+    pixels = np.asarray(pixels, dtype=np.float32).reshape(spec.height, spec.width, spec.nchannels)[::-1].copy()
+    integer = spec.format.basetype in (oiio.UINT8, oiio.UINT16)
+    tagged = spec.getattribute("oiio:ColorSpace") or ""
+    if kind == "color" and integer and tagged.lower() not in ("raw", "linear", "lin_rec709", "non-color"):
+        colour_channels = min(spec.nchannels, 3)
+        pixels[:, :, :colour_channels] = srgb_to_linear(pixels[:, :, :colour_channels])
+    return pixels

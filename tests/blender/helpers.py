@@ -1,0 +1,58 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Helpers for the Blender tier. Reads go through the per-element RNA paths (``mesh.loops``,
+``uv_layers[...].data``), independent of the attribute API that the add-on itself uses."""
+
+from pathlib import Path
+
+import bpy
+import numpy as np
+
+from addon.core.meshdata import MeshArrays
+
+ROOT = Path(__file__).resolve().parents[2]
+SAMPLES = ROOT / "samples"
+
+
+def select_only(*objects):
+    for obj in bpy.context.view_layer.objects:
+        obj.select_set(False)
+    for obj in objects:
+        obj.select_set(True)
+    bpy.context.view_layer.objects.active = objects[0] if objects else None
+
+
+def load_sample(name: str):
+    """Link the sample object ``name`` from samples/samples.blend into the scene, selected and active."""
+    with bpy.data.libraries.load(str(SAMPLES / "samples.blend"), link=False) as (source, target):
+        assert name in source.objects, f"{name} is not a sample: {list(source.objects)}"
+        target.objects = [name]
+    obj = target.objects[0]
+    bpy.context.scene.collection.objects.link(obj)
+    select_only(obj)
+    return obj
+
+
+def uv_of(mesh, name: str) -> np.ndarray:
+    """The UV layer through ``uv_layers[name].data`` (the slow, independent path): ``(c, 2) float32``."""
+    data = np.empty(len(mesh.loops) * 2, dtype=np.float32)
+    mesh.uv_layers[name].data.foreach_get("uv", data)
+    return data.reshape(-1, 2)
+
+
+def slow_arrays(mesh) -> MeshArrays:
+    """The mesh read through ``vertices``, ``loops`` and ``polygons`` rather than the attribute API."""
+    positions = np.empty(len(mesh.vertices) * 3, dtype=np.float32)
+    mesh.vertices.foreach_get("co", positions)
+    corner_vert = np.empty(len(mesh.loops), dtype=np.int32)
+    mesh.loops.foreach_get("vertex_index", corner_vert)
+    face_start = np.empty(len(mesh.polygons), dtype=np.int32)
+    mesh.polygons.foreach_get("loop_start", face_start)
+    normals = np.empty(len(mesh.polygons) * 3, dtype=np.float32)
+    mesh.polygons.foreach_get("normal", normals)
+    return MeshArrays(positions.reshape(-1, 3), corner_vert, face_start, normals.reshape(-1, 3), mesh.name)
+
+
+def undo():
+    """Blender's undo, which in background mode needs a screen in the context."""
+    with bpy.context.temp_override(screen=bpy.data.screens[0]):
+        bpy.ops.ed.undo()
