@@ -1,0 +1,38 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Run in a fresh Python with BLENDER_USER_RESOURCES pointing at an empty folder:
+``python install_check.py ZIP REPO_DIR``. Installs the zip through Blender's extension API, enables it,
+runs one operator, disables and removes it, and prints what it found as one JSON line after ``RESULT``."""
+
+import json
+import sys
+from pathlib import Path
+
+import bpy  # noqa: I001  (bpy first: addon_utils is on the path only once bpy is imported)
+import addon_utils
+
+zip_path, repo_dir = sys.argv[1], Path(sys.argv[2])
+module = "bl_ext.test.textury"
+found = {}
+
+bpy.ops.wm.read_factory_settings(use_empty=True)
+repo = bpy.context.preferences.extensions.repos.new(
+    name="test", module="test", custom_directory=str(repo_dir), source="USER"
+)
+found["install"] = sorted(bpy.ops.extensions.package_install_files(
+    filepath=zip_path, repo="test", enable_on_install=True))
+found["enabled"] = bool(addon_utils.check(module)[1])
+found["scene_settings"] = hasattr(bpy.types.Scene, "textury")
+found["xatlas_wheel"] = bool(list(Path(bpy.utils.user_resource("EXTENSIONS")).rglob("xatlas*.so")))
+
+bpy.ops.mesh.primitive_plane_add(size=2.0)
+found["operator"] = sorted(bpy.ops.textury.map_uv(mapping="PLANAR", uv_layer="Installed"))
+mesh = bpy.context.active_object.data
+found["uv"] = sorted({tuple(round(c, 6) for c in loop.uv) for loop in mesh.uv_layers["Installed"].data})
+found["operator_module"] = bpy.types.TEXTURY_OT_map_uv.__module__
+
+bpy.ops.preferences.addon_disable(module=module)
+found["disabled"] = not hasattr(bpy.types.Scene, "textury") and not hasattr(bpy.types, "TEXTURY_OT_map_uv")
+index = list(bpy.context.preferences.extensions.repos).index(repo)
+found["uninstall"] = sorted(bpy.ops.extensions.package_uninstall(repo_index=index, pkg_id="textury"))
+found["removed"] = not (repo_dir / "textury").exists()
+print("RESULT", json.dumps(found))
