@@ -80,6 +80,11 @@ def write_grid(path: Path) -> None:
     images.write_image(path, colour.srgb_to_linear(test_grid()), kind="color", bits=8)
 
 
+def scale_mesh(obj, factors) -> None:
+    """Scale the mesh data itself (not the object), so local coordinates carry the size."""
+    obj.data.transform([[factors[0], 0, 0, 0], [0, factors[1], 0, 0], [0, 0, factors[2], 0], [0, 0, 0, 1]])
+
+
 def build_meshes():
     """Create the sample objects in an empty scene; returns them by sample name."""
     import bpy  # noqa: PLC0415
@@ -98,18 +103,18 @@ def build_meshes():
     keep("globe")
     bpy.ops.mesh.primitive_ico_sphere_add(subdivisions=2, radius=1.0)
     keep("globe_ico")
-    bpy.ops.mesh.primitive_cube_add(size=1.0, scale=(1.2, 0.8, 0.8))
-    bpy.ops.object.transform_apply(location=False, rotation=False, scale=True)
+    bpy.ops.mesh.primitive_cube_add(size=1.0)
     keep("crate")
+    scale_mesh(made["crate"], (1.2, 0.8, 0.8))
     bpy.ops.mesh.primitive_cone_add(vertices=48, radius1=0.6, radius2=0.3, depth=0.5, end_fill_type="NOTHING")
     keep("lamp_shade")
     bpy.ops.mesh.primitive_torus_add(major_segments=32, minor_segments=12, major_radius=1.0, minor_radius=0.25)
     keep("ring")
     bpy.ops.mesh.primitive_monkey_add(size=2.0)
     keep("monkey")
-    bpy.ops.mesh.primitive_plane_add(size=1.0, scale=(2.0, 1.0, 1.0))
-    bpy.ops.object.transform_apply(location=False, rotation=False, scale=True)
+    bpy.ops.mesh.primitive_plane_add(size=1.0)
     keep("sign")
+    scale_mesh(made["sign"], (2.0, 1.0, 1.0))
     return made
 
 

@@ -5,7 +5,7 @@ import bpy
 
 from ..core.errors import TexturyError
 from . import materials, modes, uvmap
-from .properties import NODE_EXTENSION, MappingProperties, SolidProperties
+from .properties import NODE_EXTENSION, MappingProperties, SolidProperties, mapping_options
 
 
 def _target_objects(context):
@@ -47,7 +47,7 @@ class TEXTURY_OT_map_uv(MappingProperties, bpy.types.Operator):
         in_edit_mode = context.mode == "EDIT_MESH"
         try:
             with modes.object_mode_data(context):
-                results = uvmap.map_objects(objects, self.mapping_options(), self.uv_layer, in_edit_mode)
+                results = uvmap.map_objects(objects, mapping_options(self), self.uv_layer, in_edit_mode)
                 if self.image:
                     image = materials.load_image(self.image)
                     for name, layer, _ in results:

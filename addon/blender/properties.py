@@ -66,16 +66,19 @@ class MappingProperties:
     image: StringProperty(name="Image", default="", subtype="FILE_PATH",
                           description="Optional image to show through the new UVs in the object's material")
 
-    def mapping_options(self) -> mapping.MappingOptions:
-        return mapping.MappingOptions(
-            mapping=self.mapping, axis=self.axis, origin=self.origin,
-            uv_min=tuple(self.uv_min), uv_max=tuple(self.uv_max), tiles=(self.tiles_u, self.tiles_v),
-            mirror_u=self.mirror_u, fix_seams=self.fix_seams, fix_poles=self.fix_poles,
-            caps=self.caps, cube_atlas=self.cube_atlas,
-        )
 
 
 MAPPING_KEYS = tuple(MappingProperties.__annotations__)
+
+
+def mapping_options(props) -> mapping.MappingOptions:
+    """The core options from anything holding the mapping properties (an operator or ``Scene.textury``)."""
+    return mapping.MappingOptions(
+        mapping=props.mapping, axis=props.axis, origin=props.origin,
+        uv_min=tuple(props.uv_min), uv_max=tuple(props.uv_max), tiles=(props.tiles_u, props.tiles_v),
+        mirror_u=props.mirror_u, fix_seams=props.fix_seams, fix_poles=props.fix_poles,
+        caps=props.caps, cube_atlas=props.cube_atlas,
+    )
 
 
 class SolidProperties:
@@ -85,8 +88,19 @@ class SolidProperties:
                               description="Corner attribute that receives the (u, v, w) solid coordinates")
 
 
-class TexturySettings(MappingProperties, SolidProperties, bpy.types.PropertyGroup):
+def _merged_annotations(*groups) -> dict:
+    merged = {}
+    for group in groups:
+        merged.update(group.__annotations__)
+    return merged
+
+
+class TexturySettings(bpy.types.PropertyGroup):
     """``Scene.textury``: what the sidebar shows and hands to the operators."""
+
+    # Copied rather than inherited: Blender 4.2 crashes at exit after a PropertyGroup with mixin
+    # annotations has been registered (operators with mixins are fine on every version).
+    __annotations__ = _merged_annotations(MappingProperties, SolidProperties)
 
 
 def register():

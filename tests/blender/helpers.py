@@ -22,13 +22,16 @@ def select_only(*objects):
 
 
 def load_sample(name: str):
-    """Link the sample object ``name`` from samples/samples.blend into the scene, selected and active."""
-    with bpy.data.libraries.load(str(SAMPLES / "samples.blend"), link=False) as (source, target):
-        assert name in source.objects, f"{name} is not a sample: {list(source.objects)}"
-        target.objects = [name]
-    obj = target.objects[0]
-    bpy.context.scene.collection.objects.link(obj)
+    """Import the sample ``samples/<name>.obj`` (OBJ, so that Blender 4.2 and 5.3 read the same file),
+    selected and active."""
+    before = set(bpy.data.objects)
+    bpy.ops.wm.obj_import(filepath=str(SAMPLES / f"{name}.obj"))
+    (obj,) = set(bpy.data.objects) - before
+    obj.name = name
     select_only(obj)
+    # The importer turns the file's Y-up frame into Blender's as an object rotation; bake it into the
+    # mesh so that local coordinates are the sample's Blender coordinates (+Z up), as mappings read them.
+    bpy.ops.object.transform_apply(location=False, rotation=True, scale=True)
     return obj
 
 
