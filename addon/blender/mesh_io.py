@@ -5,6 +5,7 @@ Reads fill preallocated contiguous arrays of the exact dtype with ``foreach_get`
 ``foreach_set`` on the one attribute the user named.
 """
 
+import bpy
 import numpy as np
 
 from ..core.errors import MeshError
@@ -102,3 +103,20 @@ def read_corner_vectors(mesh, name: str) -> np.ndarray | None:
     values = np.empty(len(mesh.loops) * 3, dtype=np.float32)
     attribute.data.foreach_get("vector", values)
     return values.reshape(-1, 3)
+
+
+def new_mesh(name: str, positions: np.ndarray, corner_vert: np.ndarray, face_start: np.ndarray):
+    """A new Blender mesh from arrays, built with ``foreach_set`` (fast for millions of faces).
+
+    ``positions : (n, 3)``, ``corner_vert : (c,) int``, ``face_start : (f,) int``; edges are derived.
+    """
+    mesh = bpy.data.meshes.new(name)
+    mesh.vertices.add(positions.shape[0])
+    mesh.loops.add(corner_vert.shape[0])
+    mesh.polygons.add(face_start.shape[0])
+    mesh.vertices.foreach_set("co", np.ascontiguousarray(positions, dtype=np.float32).reshape(-1))
+    mesh.loops.foreach_set("vertex_index", np.ascontiguousarray(corner_vert, dtype=np.int32))
+    mesh.polygons.foreach_set("loop_start", np.ascontiguousarray(face_start, dtype=np.int32))
+    mesh.update(calc_edges=True)
+    mesh.validate(clean_customdata=False)
+    return mesh

@@ -48,7 +48,11 @@ def _box(points: np.ndarray, bounds) -> tuple[np.ndarray, np.ndarray]:
     if points.shape[0] == 0:
         zeros = np.zeros(points.shape[1])
         return zeros, zeros
-    return points.min(axis=0), points.max(axis=0)
+    # Column by column: min(axis=0) over an (n, 3) array is several times slower.
+    columns = range(points.shape[1])
+    lo = np.array([points[:, k].min() for k in columns], dtype=np.float64)
+    hi = np.array([points[:, k].max() for k in columns], dtype=np.float64)
+    return lo, hi
 
 
 def _normalise(values: np.ndarray, lo, hi) -> np.ndarray:
@@ -169,26 +173,61 @@ def on_axis(points, tolerance=AXIS_TOLERANCE) -> np.ndarray:
 
 def _cube_side(normals: np.ndarray) -> np.ndarray:
     """Index into :data:`CUBE_SIDES` of each normal's dominant axis; ties go to x, then y, then z."""
-    normals = np.asarray(normals, dtype=np.float64)
-    dominant = np.argmax(np.abs(normals), axis=1)
-    negative = normals[np.arange(normals.shape[0]), dominant] < 0
-    return (2 * dominant + negative).astype(np.int8)
+    normals = np.asarray(normals)
+    x, y, z = normals[:, 0], normals[:, 1], normals[:, 2]
+    ax, ay, az = np.abs(x), np.abs(y), np.abs(z)
+    # Column by column: NumPy's argmax along a short axis is slow on millions of rows.
+    along_x = (ax >= ay) & (ax >= az)
+    along_y = ~along_x & (ay >= az)
+    along_z = ~(along_x | along_y)
+    negative = np.where(along_x, x, np.where(along_y, y, z)) < 0
+    side = along_y.view(np.int8) * np.int8(2)
+    side += along_z.view(np.int8) * np.int8(4)
+    side += negative.view(np.int8)
+    return side
 
 
 # For each side: the two point coordinates that become (u, v) and their signs, so that every side reads
 # unmirrored from outside the box with +Z up (the top from above with +Y up, the bottom from below).
-_CUBE_PROJECTION = np.array(
-    [
-        [[1, +1], [2, +1]],  # +X: u = y, v = z
-        [[1, -1], [2, +1]],  # -X: u = -y
-        [[0, -1], [2, +1]],  # +Y: u = -x
-        [[0, +1], [2, +1]],  # -Y: u = x (Blender's front view)
-        [[0, +1], [1, +1]],  # +Z: u = x, v = y
-        [[0, +1], [1, -1]],  # -Z: u = x, v = -y
-    ]
+_CUBE_PROJECTION = (
+    ((1, +1), (2, +1)),  # +X: u = y, v = z
+    ((1, -1), (2, +1)),  # -X: u = -y
+    ((0, -1), (2, +1)),  # +Y: u = -x
+    ((0, +1), (2, +1)),  # -Y: u = x (Blender's front view)
+    ((0, +1), (1, +1)),  # +Z: u = x, v = y
+    ((0, +1), (1, -1)),  # -Z: u = x, v = -y
 )
 # Atlas cell (column, row) of each side.
 _CUBE_CELLS = np.array([[0, 0], [1, 0], [2, 0], [0, 1], [1, 1], [2, 1]])
+
+
+def _cube_affine(lo, hi, atlas: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Each side's projection as an affine map ``uv = matrix @ p + offset``: ``returns ((6, 2, 3), (6, 2))``.
+
+    Along a positive axis the coordinate is measured from the box's low face, along a negative one from
+    its high face. In the atlas every side is scaled by the box's largest extent (uniform texel density)
+    into its cell; otherwise each coordinate is normalised by its own extent onto [0, 1].
+    """
+    lo, hi = np.asarray(lo, dtype=np.float64), np.asarray(hi, dtype=np.float64)
+    extent = hi - lo
+    largest = float(extent.max()) if extent.size else 0.0
+    largest = largest if largest > 0 else 1.0
+    usable = CUBE_CELL - 2 * CUBE_CELL_MARGIN
+    matrix = np.zeros((6, 2, 3))
+    offset = np.zeros((6, 2))
+    for side, projection in enumerate(_CUBE_PROJECTION):
+        for k, (index, sign) in enumerate(projection):
+            if atlas:
+                scale = usable / largest
+                start = -lo[index] if sign > 0 else hi[index]
+                matrix[side, k, index] = sign * scale
+                offset[side, k] = _CUBE_CELLS[side, k] * CUBE_CELL + CUBE_CELL_MARGIN + scale * start
+            elif extent[index] > 0:
+                matrix[side, k, index] = sign / extent[index]
+                offset[side, k] = (-lo[index] if sign > 0 else hi[index]) / extent[index]
+            else:
+                offset[side, k] = 0.5
+    return matrix, offset
 
 
 def cube(points, normals, atlas=True, bounds=None) -> tuple[np.ndarray, np.ndarray]:
@@ -204,21 +243,8 @@ def cube(points, normals, atlas=True, bounds=None) -> tuple[np.ndarray, np.ndarr
     points = _as_points(points)
     lo, hi = _box(points, bounds)
     side = _cube_side(normals)
-    projection = _CUBE_PROJECTION[side]  # (n, 2, 2): coordinate index and sign for u and v
-    rows = np.arange(points.shape[0])[:, None]
-    coordinate = points[rows, projection[:, :, 0]]
-    sign = projection[:, :, 1]
-    low, high = lo[projection[:, :, 0]], hi[projection[:, :, 0]]
-    if atlas:
-        extent = float(np.max(hi - lo)) if points.size else 0.0
-        extent = extent if extent > 0 else 1.0
-        # Along a positive axis the distance from the low face, along a negative one from the high face.
-        unit = np.where(sign > 0, coordinate - low, high - coordinate) / extent
-        usable = CUBE_CELL - 2 * CUBE_CELL_MARGIN
-        uv = (_CUBE_CELLS[side] * CUBE_CELL + CUBE_CELL_MARGIN) + usable * unit
-    else:
-        unit = _normalise(coordinate, low, high)
-        uv = np.where(sign > 0, unit, 1.0 - unit)
+    matrix, offset = _cube_affine(lo, hi, atlas)
+    uv = np.einsum("nij,nj->ni", matrix[side], points) + offset[side]
     return uv, side
 
 
@@ -257,20 +283,67 @@ def wrap(uv, mode="REPEAT", tiles=(1.0, 1.0), window=None) -> np.ndarray:
     return out
 
 
-def repair_seams(corner_u: np.ndarray, face_start: np.ndarray) -> np.ndarray:
+def face_corners(face_start: np.ndarray, sizes: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """The corner indices of the given faces, face after face: ``returns (k,) int64``."""
+    counts = sizes[faces].astype(np.int64)
+    first = face_start[faces].astype(np.int64)
+    shift = np.repeat(first - (np.cumsum(counts) - counts), counts)
+    return shift + np.arange(int(counts.sum()))
+
+
+# Faces with up to this many corners are reduced column by column; larger n-gons with reduceat.
+_SMALL_FACE = 8
+
+
+def _face_extremes(corner_u: np.ndarray, face_start: np.ndarray, sizes: np.ndarray):
+    """Per-face max and min of ``corner_u`` ignoring NaN: ``returns ((f,), (f,))``.
+
+    NumPy's reductions along a short axis (and ``reduceat``) are slow, so the corners are compared
+    column by column instead: the j-th corner of every face at once, the last corner standing in for
+    faces that have fewer than j + 1.
+    """
+    if sizes[0] == sizes[-1] and (sizes == sizes[0]).all() and sizes[0] <= _SMALL_FACE:
+        by_face = corner_u.reshape(-1, int(sizes[0]))  # all faces alike: columns without a gather
+        high, low = by_face[:, 0].copy(), by_face[:, 0].copy()
+        for column in range(1, by_face.shape[1]):
+            np.fmax(high, by_face[:, column], out=high)
+            np.fmin(low, by_face[:, column], out=low)
+        return high, low
+    high = corner_u[face_start]
+    low = high.copy()
+    last = face_start + sizes - 1
+    for column in range(1, min(int(sizes.max()), _SMALL_FACE)):
+        values = corner_u[np.minimum(face_start + column, last)]
+        np.fmax(high, values, out=high)
+        np.fmin(low, values, out=low)
+    large = np.flatnonzero(sizes > _SMALL_FACE)
+    if large.size:
+        corners = face_corners(face_start, sizes, large)
+        counts = sizes[large]
+        local_start = np.cumsum(counts) - counts
+        high[large] = np.fmax.reduceat(corner_u[corners], local_start)
+        low[large] = np.fmin.reduceat(corner_u[corners], local_start)
+    return high, low
+
+
+def repair_seams(corner_u: np.ndarray, face_start: np.ndarray, skip_faces=None) -> np.ndarray:
     """Shift corners by +1 in every face that spans the wrap, so that no face's u range exceeds 0.5.
 
     ``corner_u : (c,)`` float, modified in place; NaN marks corners to ignore (poles).
-    ``face_start : (f,) int``. ``returns (f,) bool``, the faces that were repaired.
+    ``face_start : (f,) int``; ``skip_faces : (f,) bool`` faces to leave alone (cylinder caps).
+    ``returns (f,) bool``, the faces that were repaired.
     """
     if face_start.shape[0] == 0:
         return np.zeros(0, dtype=bool)
-    high = np.fmax.reduceat(corner_u, face_start)
-    low = np.fmin.reduceat(corner_u, face_start)
+    sizes = face_sizes(face_start, corner_u.shape[0])
+    high, low = _face_extremes(corner_u, face_start, sizes)
     seam_face = (high - low) > 0.5
-    seam_corner = np.repeat(seam_face, face_sizes(face_start, corner_u.shape[0]))
-    seam_corner &= corner_u < 0.5
-    corner_u[seam_corner] += 1.0
+    if skip_faces is not None:
+        seam_face &= ~skip_faces
+    # Few faces cross the seam: index their corners rather than masking every corner of the mesh.
+    corners = face_corners(face_start, sizes, np.flatnonzero(seam_face))
+    corners = corners[corner_u[corners] < 0.5]
+    corner_u[corners] += 1.0
     return seam_face
 
 
@@ -281,16 +354,23 @@ def repair_poles(corner_u: np.ndarray, pole_corner: np.ndarray, face_start: np.n
     ``pole_corner : (c,) bool``. A face made only of pole corners gets u = 0.5. ``returns`` the number of
     corners repaired.
     """
-    if not pole_corner.any():
+    poles = np.flatnonzero(pole_corner)
+    if poles.size == 0:
         return 0
     sizes = face_sizes(face_start, corner_u.shape[0])
-    regular = np.where(pole_corner, 0.0, corner_u)
-    total = np.add.reduceat(regular, face_start)
-    count = np.add.reduceat((~pole_corner).astype(np.int32), face_start)
+    faces = np.unique(np.searchsorted(face_start, poles, side="right") - 1)
+    corners = face_corners(face_start, sizes, faces)
+    counts = sizes[faces]
+    regular = ~pole_corner[corners]
+    values = np.where(regular, corner_u[corners], 0.0)
+    local_start = np.cumsum(counts) - counts
+    total = np.add.reduceat(values, local_start)
+    count = np.add.reduceat(regular.astype(np.int64), local_start)
     mean = np.full(total.shape, 0.5)
     np.divide(total, count, out=mean, where=count > 0)
-    corner_u[pole_corner] = np.repeat(mean, sizes)[pole_corner]
-    return int(np.count_nonzero(pole_corner))
+    fill = np.repeat(mean, counts)
+    corner_u[corners[~regular]] = fill[~regular]
+    return int(poles.size)
 
 
 @dataclass
@@ -367,10 +447,10 @@ def select_faces(mesh: MeshArrays, face_mask: np.ndarray) -> tuple[MeshArrays, n
     return sub, np.flatnonzero(corner_mask)
 
 
-def _used_vertices(mesh: MeshArrays) -> np.ndarray:
-    used = np.zeros(mesh.positions.shape[0], dtype=bool)
-    used[mesh.corner_vert] = True
-    return used
+def _used_box(points: np.ndarray, used: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Bounding box of the used rows of ``points``, without copying when every row is used."""
+    chosen = points if used.all() else points[used]
+    return _box(chosen, None)
 
 
 def map_mesh(
@@ -380,108 +460,168 @@ def map_mesh(
 
     ``mesh``: see :mod:`.meshdata`; ``face_mask : (f,) bool`` limits the work to some faces (Edit Mode's
     selection), whose vertices alone then define the bounds; ``out : (c, 2) float32``, the layer's current
-    UVs, is written only at the mapped faces' corners (a new zero array when omitted).
+    UVs, is written only at the mapped faces' corners (a new array when omitted).
     ``returns (corner_uv (c, 2) float32, report)``. Never returns NaN or infinity.
+
+    The work is done per vertex in float64 chunks, gathered to corners in float32 straight into the
+    output, and repaired only where repairs are needed, so memory stays near the size of the output.
     """
     options.check()
-    validate(mesh)
     if out is None:
-        out = np.zeros((mesh.n_corners, 2), dtype=np.float32)
-    target = mesh
-    corner_index = None
+        out = np.empty((mesh.n_corners, 2), dtype=np.float32)
+    target, corner_index = mesh, None
     if face_mask is not None:
         face_mask = np.asarray(face_mask, dtype=bool)
         if not face_mask.any():
             return out, MappingReport(notes=["no faces selected"])
         if not face_mask.all():
             target, corner_index = select_faces(mesh, face_mask)
+    used = validate(target)
     report = MappingReport(faces=target.n_faces)
-    uv = _map_corners(target, options, report)
-    uv = to_window(uv, options.uv_min, options.uv_max) if options.mapping != "PLANAR" else uv
-    uv *= np.asarray(options.tiles, dtype=np.float64)
-    if corner_index is None:
-        out[:] = uv
-    else:
-        out[corner_index] = uv
+    direct = corner_index is None and out.flags.c_contiguous and out.dtype == np.float32
+    work = out if direct else np.empty((target.n_corners, 2), dtype=np.float32)
+    _map_unit(target, used, options, report, work)
+    # Window, then tiles: uv = tiles * (uv_min + (uv_max - uv_min) * unit), in place.
+    tiles = np.asarray(options.tiles, dtype=np.float64)
+    uv_min = np.asarray(options.uv_min, dtype=np.float64)
+    scale = (np.asarray(options.uv_max, dtype=np.float64) - uv_min) * tiles
+    shift = uv_min * tiles
+    if (scale != 1).any():
+        work *= scale.astype(np.float32)
+    if (shift != 0).any():
+        work += shift.astype(np.float32)
+    if not direct:
+        if corner_index is None:
+            out[:] = work
+        else:
+            out[corner_index] = work
     return out, report
 
 
-def _map_corners(mesh: MeshArrays, options: MappingOptions, report: MappingReport) -> np.ndarray:
-    """Unit-square UVs per corner of ``mesh``: ``returns (c, 2) float64`` (before window and tiles)."""
-    used = _used_vertices(mesh)
-    positions = np.asarray(mesh.positions, dtype=np.float64)
-    if options.mapping == "PLANAR":
-        lo, hi = _box(positions[used], None)
-        vertex_uv = planar(positions, options.axis, (lo, hi), options.uv_min, options.uv_max)
-        return vertex_uv[mesh.corner_vert]
-    if options.mapping == "CUBE":
-        lo, hi = _box(positions[used], None)
-        corner_normal = np.repeat(mesh.normals(), mesh.face_size(), axis=0)
-        uv, _ = cube(positions[mesh.corner_vert], corner_normal, options.cube_atlas, (lo, hi))
-        return uv
+VERTEX_CHUNK = 1 << 16
 
-    frame = axis_frame(positions, options.axis)
-    lo, hi = _box(frame[used], None)
-    if options.origin == "BOUNDS":
+
+def _chunks(n: int, size: int = VERTEX_CHUNK):
+    for first in range(0, n, size):
+        yield slice(first, min(n, first + size))
+
+
+def _map_unit(mesh: MeshArrays, used, options: MappingOptions, report: MappingReport, work) -> None:
+    """Unit-square UVs for every corner of ``mesh`` into ``work : (c, 2) float32`` (before window and tiles)."""
+    positions = mesh.positions
+    n_vert = positions.shape[0]
+    if options.mapping == "CUBE":
+        _map_cube(mesh, used, options, work)
+        return
+    permutation = {"Z": [0, 1, 2], "X": [1, 2, 0], "Y": [2, 0, 1]}[options.axis]
+    lo, hi = _used_box(positions, used)
+    lo, hi = np.asarray(lo, dtype=np.float64)[permutation], np.asarray(hi, dtype=np.float64)[permutation]
+    centre = np.zeros(3)
+    if options.mapping != "PLANAR" and options.origin == "BOUNDS":
         centre = (lo + hi) / 2
         if options.mapping == "CYLINDRICAL":
             centre[2] = lo[2]
-        frame = frame - centre
-        lo, hi = lo - centre, hi - centre
-    if options.mapping == "CYLINDRICAL":
-        vertex_uv = cylindrical(frame, height=float(hi[2] - lo[2]), mirror_u=options.mirror_u)
-    else:
-        vertex_uv = spherical(frame, mirror_u=options.mirror_u)
-    corner_uv = vertex_uv[mesh.corner_vert]
-
-    cap_face = np.zeros(mesh.n_faces, dtype=bool)
+    lo, hi = lo - centre, hi - centre
+    # Poles are judged against the object's size in the mapping frame.
+    pole_scale = AXIS_TOLERANCE * float(np.max(np.maximum(np.abs(lo), np.abs(hi))))
+    cap_face = axial = None
     if options.mapping == "CYLINDRICAL" and options.caps:
-        axial = axis_frame(mesh.normals().astype(np.float64), options.axis)[:, 2]
+        axial = mesh.normals()[:, permutation[2]]
         cap_face = np.abs(axial) >= CAP_NORMAL_MIN
-        if cap_face.any():
-            _map_caps(corner_uv, frame, mesh, cap_face, axial)
-            report.cap_faces = int(np.count_nonzero(cap_face))
+        if not cap_face.any():
+            cap_face = None
+    vertex_uv = np.empty((n_vert, 2), dtype=np.float32)
+    any_pole = False
+    for chunk in _chunks(n_vert):
+        frame = positions[chunk].astype(np.float64)[:, permutation] - centre
+        if options.mapping == "PLANAR":
+            uv = _normalise(frame[:, :2], lo[:2], hi[:2])
+        elif options.mapping == "CYLINDRICAL":
+            uv = cylindrical(frame, height=float(hi[2] - lo[2]), mirror_u=options.mirror_u)
+        else:
+            uv = spherical(frame, mirror_u=options.mirror_u)
+        if options.mapping != "PLANAR" and options.fix_poles:
+            pole = np.hypot(frame[:, 0], frame[:, 1]) <= pole_scale
+            if pole.any():
+                any_pole = True
+                uv[pole, 0] = np.nan  # the seam test skips NaN; the pole repair replaces it
+        if cap_face is not None:
+            uv[:, 1] *= 0.5  # the side makes room for the cap discs above it
+        vertex_uv[chunk] = uv
+    _gather_pairs(vertex_uv, mesh.corner_vert, work)
+    if options.mapping == "PLANAR":
+        return
+
     sizes = mesh.face_size()
-    side_corner = ~np.repeat(cap_face, sizes)
-    corner_u = corner_uv[:, 0]
-    pole_corner = np.zeros(mesh.n_corners, dtype=bool)
-    if options.fix_poles:
-        pole_corner = on_axis(frame)[mesh.corner_vert] & side_corner
+    corner_u = work[:, 0]
     if options.fix_seams:
-        # Caps and poles must not take part in the range test: mark them NaN, which fmin/fmax skip.
-        ignored = pole_corner | ~side_corner
-        saved = corner_u[ignored]
-        corner_u[ignored] = np.nan
-        report.seam_faces = int(np.count_nonzero(repair_seams(corner_u, mesh.face_start)))
-        corner_u[ignored] = saved
-    report.pole_corners = repair_poles(corner_u, pole_corner, mesh.face_start)
-    return corner_uv
+        report.seam_faces = int(np.count_nonzero(repair_seams(corner_u, mesh.face_start, cap_face)))
+    if any_pole:
+        report.pole_corners = repair_poles(corner_u, np.isnan(corner_u), mesh.face_start)
+    if cap_face is not None:
+        report.cap_faces = int(np.count_nonzero(cap_face))
+        _map_caps(work, mesh, sizes, cap_face, axial, permutation, centre)
 
 
-def _map_caps(corner_uv, frame, mesh: MeshArrays, cap_face, axial) -> None:
+def _gather_pairs(vertex_uv: np.ndarray, corner_vert: np.ndarray, work: np.ndarray) -> None:
+    """``work[i] = vertex_uv[corner_vert[i]]`` for (n, 2) float32 rows, moved as single 8-byte items
+    (a 1-D take is several times faster than ``take(axis=0)`` on pairs). The indices were validated, and
+    ``mode='clip'`` keeps NumPy from buffering the output in a temporary copy."""
+    pairs = vertex_uv.view(np.float64).reshape(-1)
+    target = work.view(np.float64).reshape(-1)
+    # In chunks: take() converts int32 indices to intp, a temporary as large as the indices otherwise.
+    for chunk in _chunks(corner_vert.shape[0], 4 * VERTEX_CHUNK):
+        np.take(pairs, corner_vert[chunk], out=target[chunk], mode="clip")
+
+
+def _map_caps(work, mesh: MeshArrays, sizes, cap_face, axial, permutation, centre) -> None:
     """Lay the cylinder's caps out as discs above the side, like the lid and base of a labelled can.
 
-    The side is squeezed into v in [0, 0.5]; the bottom cap (normal -axis) becomes a disc of radius 0.24
-    about (0.25, 0.75) seen from below, the top cap one about (0.75, 0.75) seen from above.
+    The side has been squeezed into v in [0, 0.5]; the bottom cap (normal -axis) becomes a disc of radius
+    0.24 about (0.25, 0.75) seen from below, the top cap one about (0.75, 0.75) seen from above.
     """
-    corner_uv[:, 1] *= 0.5
-    corner_cap = np.repeat(cap_face, mesh.face_size())
-    cap_vert = mesh.corner_vert[corner_cap]
-    xy = frame[cap_vert, :2]
+    faces = np.flatnonzero(cap_face)
+    corners = face_corners(mesh.face_start, sizes, faces)
+    xy = mesh.positions[mesh.corner_vert[corners]].astype(np.float64)[:, permutation[:2]] - centre[:2]
     radius = float(np.hypot(xy[:, 0], xy[:, 1]).max())
     radius = radius if radius > 0 else 1.0
-    bottom = np.repeat(axial < 0, mesh.face_size())[corner_cap]
+    bottom = np.repeat(axial[faces] < 0, sizes[faces])
     scale = 0.24 / radius
-    disc = np.empty_like(xy)
-    disc[:, 0] = np.where(bottom, 0.25, 0.75) + scale * xy[:, 0]
-    disc[:, 1] = 0.75 + scale * np.where(bottom, -xy[:, 1], xy[:, 1])
-    corner_uv[corner_cap] = disc
+    work[corners, 0] = np.where(bottom, 0.25, 0.75) + scale * xy[:, 0]
+    work[corners, 1] = 0.75 + scale * np.where(bottom, -xy[:, 1], xy[:, 1])
+
+
+def _map_cube(mesh: MeshArrays, used, options: MappingOptions, work) -> None:
+    """Box mapping of every corner by its face's dominant normal axis.
+
+    Every side's u and v each read one coordinate (see :data:`_CUBE_PROJECTION`), so per corner the
+    work is: look up the side's coordinate index, scale and offset in small tables, gather that one
+    coordinate from the flat position array, and combine, in cache-sized chunks of corners.
+    """
+    lo, hi = _used_box(mesh.positions, used)
+    matrix, offset = _cube_affine(lo, hi, options.cube_atlas)
+    # Per side and output: which coordinate is read and with what factor (the row's one non-zero).
+    coordinate = np.array([[projection[k][0] for k in range(2)] for projection in _CUBE_PROJECTION])
+    factor = np.take_along_axis(matrix, coordinate[:, :, None], axis=2)[:, :, 0].astype(np.float32)
+    offset = offset.astype(np.float32)
+    flat_positions = np.ascontiguousarray(mesh.positions, dtype=np.float32).reshape(-1)
+    corner_side = np.repeat(_cube_side(mesh.normals()), mesh.face_size())
+    tables = [(coordinate[:, k].astype(np.int64), np.ascontiguousarray(factor[:, k]),
+               np.ascontiguousarray(offset[:, k])) for k in range(2)]
+    for chunk in _chunks(mesh.n_corners, 4 * VERTEX_CHUNK):
+        base = mesh.corner_vert[chunk].astype(np.int64) * 3
+        side = corner_side[chunk]
+        for k, (coordinate_of, factor_of, offset_of) in enumerate(tables):
+            value = np.take(flat_positions, base + np.take(coordinate_of, side))
+            value *= np.take(factor_of, side)
+            value += np.take(offset_of, side)
+            work[chunk, k] = value
 
 
 def solid_corners(mesh: MeshArrays, bounds=None) -> np.ndarray:
     """Solid-texture coordinates of every corner, over the used vertices' box: ``returns (c, 3) float32``."""
-    validate(mesh)
+    used = validate(mesh)
     positions = np.asarray(mesh.positions, dtype=np.float64)
     if bounds is None:
-        bounds = _box(positions[_used_vertices(mesh)], None)
+        bounds = _used_box(positions, used)
     return solid(positions, bounds).astype(np.float32)[mesh.corner_vert]

@@ -60,11 +60,11 @@ def face_sizes(face_start: np.ndarray, n_corners: int) -> np.ndarray:
     return sizes
 
 
-def validate(mesh: MeshArrays) -> None:
+def validate(mesh: MeshArrays) -> np.ndarray:
     """Raise :class:`MeshError` with a message for people when the mesh cannot be mapped.
 
     Checks: at least one face, every face with three or more corners, corner indices in range, and
-    finite coordinates on every vertex that a face uses.
+    finite coordinates on every vertex that a face uses. ``returns (n,) bool``, the vertices faces use.
     """
     if mesh.n_faces == 0 or mesh.n_corners == 0:
         raise MeshError(f"'{mesh.name}' has no faces; a texture mapping needs a mesh with faces")
@@ -76,12 +76,15 @@ def validate(mesh: MeshArrays) -> None:
         raise MeshError(f"'{mesh.name}' has a face corner that points at a vertex that does not exist")
     used = np.zeros(n_vert, dtype=bool)
     used[mesh.corner_vert] = True
+    if np.isfinite(mesh.positions).all():  # the common case, without a slow per-row reduction
+        return used
     finite = np.isfinite(mesh.positions).all(axis=1)
     bad = np.count_nonzero(used & ~finite)
     if bad:
         raise MeshError(
             f"'{mesh.name}' has {bad} vertices with NaN or infinite coordinates; fix or delete them first"
         )
+    return used
 
 
 def newell_normals(positions: np.ndarray, corner_vert: np.ndarray, face_start: np.ndarray) -> np.ndarray:

@@ -6,6 +6,7 @@ Every face winds counter-clockwise seen from outside (outward normals), as Blend
 
 import numpy as np
 
+from addon.core import shapes
 from addon.core.meshdata import MeshArrays
 
 
@@ -18,30 +19,7 @@ def _mesh(positions, faces, name):
 
 def uv_sphere(segments=16, rings=8, radius=1.0):
     """A UV sphere with one vertex at each pole and triangle fans around them."""
-    positions = [[0.0, 0.0, radius]]
-    for ring in range(1, rings):
-        polar = np.pi * ring / rings
-        for segment in range(segments):
-            azimuth = 2 * np.pi * segment / segments
-            positions.append(
-                [radius * np.sin(polar) * np.cos(azimuth), radius * np.sin(polar) * np.sin(azimuth),
-                 radius * np.cos(polar)]
-            )
-    positions.append([0.0, 0.0, -radius])
-    bottom = len(positions) - 1
-
-    def ring_vertex(ring, segment):
-        return 1 + (ring - 1) * segments + segment % segments
-
-    faces = [[0, ring_vertex(1, s), ring_vertex(1, s + 1)] for s in range(segments)]
-    for ring in range(1, rings - 1):
-        for s in range(segments):
-            faces.append(
-                [ring_vertex(ring, s), ring_vertex(ring + 1, s), ring_vertex(ring + 1, s + 1),
-                 ring_vertex(ring, s + 1)]
-            )
-    faces += [[bottom, ring_vertex(rings - 1, s + 1), ring_vertex(rings - 1, s)] for s in range(segments)]
-    return _mesh(positions, faces, "UVSphere")
+    return shapes.uv_sphere(segments, rings, radius)
 
 
 def icosphere():

@@ -7,8 +7,10 @@ import json
 import sys
 from pathlib import Path
 
-import bpy  # noqa: I001  (bpy first: addon_utils is on the path only once bpy is imported)
-import addon_utils
+import bpy
+
+# addon_utils is importable only once bpy is.
+addon_utils = __import__("addon_utils")
 
 zip_path, repo_dir = sys.argv[1], Path(sys.argv[2])
 module = "bl_ext.test.textury"

@@ -1,0 +1,206 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Benchmarks, side by side with the tool a user would pick instead: ``python scripts/bench.py SUITE``.
+
+Each suite times Textury and the alternative in the same run, several repetitions each, and prints the
+median, the spread (fastest to slowest) and the ratio ours / theirs (below 1: Textury is faster). Results
+go to benchmarks/results.json (one entry per suite, replaced when the suite runs again).
+
+Suites:
+  meshio   mesh data through the attribute API (what Textury uses) against the per-element
+           ``mesh.vertices`` / ``mesh.loops`` / ``uv_layers`` paths, on a mesh of 1 M faces.
+  mapping  ``textury.map_uv`` (read, compute, seam and pole repair, write) against Blender's
+           ``uv.cylinder_project`` / ``sphere_project`` / ``cube_project`` on all faces of 1 M faces,
+           plus the peak memory of Textury's mapping against the mesh's corner data.
+"""
+
+import argparse
+import json
+import platform
+import statistics
+import sys
+import time
+import tracemalloc
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+RESULTS = ROOT / "benchmarks" / "results.json"
+
+
+def measure(function, repeat: int) -> dict:
+    """Run ``function`` ``repeat`` times; ``returns`` median, fastest and slowest seconds."""
+    times = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        function()
+        times.append(time.perf_counter() - start)
+    return {"median": statistics.median(times), "min": min(times), "max": max(times), "runs": repeat}
+
+
+def row(case: str, ours: dict, theirs: dict, alternative: str, **extra) -> dict:
+    return {"case": case, "ours": ours, "theirs": theirs, "alternative": alternative,
+            "ratio": ours["median"] / theirs["median"], **extra}
+
+
+def print_table(suite: str, rows: list[dict]) -> None:
+    print(f"\n== {suite}")
+    header = f"{'case':<34} {'Textury (s)':>22} {'alternative (s)':>22} {'ours/theirs':>11}  alternative"
+    print(header)
+    print("-" * len(header))
+    for entry in rows:
+        ours, theirs = entry["ours"], entry["theirs"]
+        spread_ours = f"{ours['median']:.4f} [{ours['min']:.4f}-{ours['max']:.4f}]"
+        spread_theirs = f"{theirs['median']:.4f} [{theirs['min']:.4f}-{theirs['max']:.4f}]"
+        print(f"{entry['case']:<34} {spread_ours:>22} {spread_theirs:>22} {entry['ratio']:>11.2f}  "
+              f"{entry['alternative']}")
+        for key, value in entry.items():
+            if key.startswith("memory"):
+                print(f"{'':<34} {key}: {value}")
+
+
+def big_sphere(faces: int):
+    """A UV sphere of about ``faces`` faces as a Blender object, built in well under a second."""
+    import bpy  # noqa: PLC0415
+
+    from addon.blender import mesh_io  # noqa: PLC0415
+    from addon.core import shapes  # noqa: PLC0415
+
+    side = int(round(faces ** 0.5))
+    arrays = shapes.uv_sphere(side, side)
+    mesh = mesh_io.new_mesh("BenchSphere", arrays.positions, arrays.corner_vert, arrays.face_start)
+    mesh.uv_layers.new(name="UVMap")
+    obj = bpy.data.objects.new("BenchSphere", mesh)
+    bpy.context.scene.collection.objects.link(obj)
+    for other in bpy.context.view_layer.objects:
+        other.select_set(False)
+    obj.select_set(True)
+    bpy.context.view_layer.objects.active = obj
+    return obj
+
+
+def corner_data_bytes(mesh) -> int:
+    """Bytes of all the mesh's per-corner attributes (corner vertex and edge indices, UV maps...)."""
+    sizes = {"INT": 4, "FLOAT": 4, "FLOAT2": 8, "FLOAT_VECTOR": 12, "BOOLEAN": 1, "FLOAT_COLOR": 16,
+             "BYTE_COLOR": 4, "INT32_2D": 8, "INT8": 1}
+    return sum(sizes.get(a.data_type, 4) * len(mesh.loops) for a in mesh.attributes if a.domain == "CORNER")
+
+
+def suite_meshio(repeat: int, faces: int) -> list[dict]:
+    obj = big_sphere(faces)
+    mesh = obj.data
+    n_vert, n_corner = len(mesh.vertices), len(mesh.loops)
+    positions = np.empty(n_vert * 3, dtype=np.float32)
+    corner_vert = np.empty(n_corner, dtype=np.int32)
+    uv = np.random.default_rng(0).random(n_corner * 2).astype(np.float32)
+    rows = []
+    rows.append(row(
+        "read positions",
+        measure(lambda: mesh.attributes["position"].data.foreach_get("vector", positions), repeat),
+        measure(lambda: mesh.vertices.foreach_get("co", positions), repeat),
+        "mesh.vertices.foreach_get('co')"))
+    rows.append(row(
+        "read corner vertices",
+        measure(lambda: mesh.attributes[".corner_vert"].data.foreach_get("value", corner_vert), repeat),
+        measure(lambda: mesh.loops.foreach_get("vertex_index", corner_vert), repeat),
+        "mesh.loops.foreach_get('vertex_index')"))
+    rows.append(row(
+        "write UV layer",
+        measure(lambda: mesh.attributes["UVMap"].data.foreach_set("vector", uv), repeat),
+        measure(lambda: mesh.uv_layers["UVMap"].data.foreach_set("uv", uv), repeat),
+        "uv_layers[...].data.foreach_set('uv')"))
+    rows.append(row(
+        "read UV layer",
+        measure(lambda: mesh.attributes["UVMap"].data.foreach_get("vector", uv), repeat),
+        measure(lambda: mesh.uv_layers["UVMap"].data.foreach_get("uv", uv), repeat),
+        "uv_layers[...].data.foreach_get('uv')"))
+    for entry in rows:
+        entry["faces"] = len(mesh.polygons)
+    return rows
+
+
+def _peak_mapping_memory(obj, kind: str) -> int:
+    """Peak bytes NumPy allocates while Textury reads, maps and writes (tracemalloc sees NumPy's heap)."""
+    from addon.blender import mesh_io  # noqa: PLC0415
+    from addon.core import mapping  # noqa: PLC0415
+
+    tracemalloc.start()
+    arrays = mesh_io.read_mesh(obj.data, normals=kind in ("CUBE", "CYLINDRICAL"))
+    uv, _ = mapping.map_mesh(arrays, mapping.MappingOptions(mapping=kind))
+    mesh_io.write_uv(obj.data, "Bench", uv)
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    return peak
+
+
+def suite_mapping(repeat: int, faces: int) -> list[dict]:
+    import bpy  # noqa: PLC0415
+
+    import addon  # noqa: PLC0415
+
+    addon.register()
+    try:
+        obj = big_sphere(faces)
+        bpy.ops.textury.map_uv(mapping="PLANAR", uv_layer="Bench")  # create the layer outside the timing
+        blender_ops = {"CYLINDRICAL": "cylinder_project", "SPHERICAL": "sphere_project", "CUBE": "cube_project"}
+        rows = []
+        for kind, operator_name in blender_ops.items():
+            ours = measure(lambda kind=kind: bpy.ops.textury.map_uv(mapping=kind, uv_layer="Bench"), repeat)
+            peak = _peak_mapping_memory(obj, kind)
+            bpy.ops.object.mode_set(mode="EDIT")
+            bpy.ops.mesh.select_all(action="SELECT")
+            operator = getattr(bpy.ops.uv, operator_name)
+            arguments = {} if kind == "CUBE" else {"direction": "ALIGN_TO_OBJECT"}
+            theirs = measure(lambda operator=operator, arguments=arguments: operator(**arguments), repeat)
+            bpy.ops.object.mode_set(mode="OBJECT")
+            corner_data = corner_data_bytes(obj.data)
+            own_corners = len(obj.data.loops) * (4 + 8)  # corner vertex index + the UV map written
+            rows.append(row(
+                f"{kind.lower()} mapping", ours, theirs, f"bpy.ops.uv.{operator_name} (Edit Mode, all faces)",
+                faces=len(obj.data.polygons),
+                memory_peak_mib=round(peak / 2**20, 1),
+                memory_vs_corner_data=round(peak / corner_data, 2),
+                memory_vs_corner_index_and_uv=round(peak / own_corners, 2),
+            ))
+        return rows
+    finally:
+        addon.unregister()
+
+
+SUITES = {"meshio": suite_meshio, "mapping": suite_mapping}
+
+
+def save(results: dict) -> None:
+    RESULTS.parent.mkdir(parents=True, exist_ok=True)
+    existing = json.loads(RESULTS.read_text()) if RESULTS.is_file() else {}
+    existing.update(results)
+    import bpy  # noqa: PLC0415
+
+    existing["environment"] = {
+        "blender": bpy.app.version_string, "python": platform.python_version(), "numpy": np.__version__,
+        "machine": platform.machine(), "processor": platform.processor(), "date": time.strftime("%Y-%m-%d"),
+    }
+    RESULTS.write_text(json.dumps(existing, indent=2) + "\n")
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("suite", nargs="?", default="all", choices=[*SUITES, "all"])
+    parser.add_argument("--repeat", type=int, default=5, help="repetitions per measurement (default 5)")
+    parser.add_argument("--faces", type=int, default=1_000_000, help="faces of the benchmark mesh")
+    args = parser.parse_args(argv)
+    import bpy  # noqa: PLC0415
+
+    names = list(SUITES) if args.suite == "all" else [args.suite]
+    results = {}
+    for name in names:
+        bpy.ops.wm.read_factory_settings(use_empty=True)
+        results[name] = SUITES[name](args.repeat, args.faces)
+        print_table(name, results[name])
+    save(results)
+    print(f"\nwritten: {RESULTS}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
