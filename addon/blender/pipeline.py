@@ -1,0 +1,166 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""The headless batch pipeline: import meshes, map them, preview and export, with the operators' own
+functions (nothing here is a second implementation of what the operators do)."""
+
+import math
+import os
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import bpy
+from mathutils import Vector
+
+from ..core import mapping
+from ..core.errors import TexturyError
+from . import materials, uvmap
+
+IMPORTERS = {".obj": "obj", ".glb": "gltf", ".gltf": "gltf"}
+
+
+@dataclass
+class JobResult:
+    """One input file's outcome, for the batch log."""
+
+    source: Path
+    ok: bool
+    message: str
+    outputs: list = field(default_factory=list)
+
+
+def import_mesh_file(path: Path) -> list:
+    """Import an OBJ or glTF file into the current scene; ``returns`` the new mesh objects.
+
+    The importers turn Y-up files into Blender's Z-up frame with an object rotation; it is baked into the
+    mesh so that local coordinates, which mappings read, are Z-up.
+    """
+    path = Path(path)
+    kind = IMPORTERS.get(path.suffix.lower())
+    if kind is None:
+        raise TexturyError(f"'{path.name}': Textury imports {', '.join(sorted(IMPORTERS))} files")
+    if not path.is_file():
+        raise TexturyError(f"'{path}' does not exist")
+    before = set(bpy.data.objects)
+    try:
+        if kind == "obj":
+            bpy.ops.wm.obj_import(filepath=str(path))
+        else:
+            bpy.ops.import_scene.gltf(filepath=str(path))
+    except RuntimeError as error:
+        raise TexturyError(f"'{path.name}' could not be imported: {str(error).strip()}") from None
+    objects = [obj for obj in set(bpy.data.objects) - before if obj.type == "MESH"]
+    if not objects:
+        raise TexturyError(f"'{path.name}' holds no mesh")
+    for obj in bpy.context.view_layer.objects:
+        obj.select_set(obj in objects)
+    bpy.context.view_layer.objects.active = objects[0]
+    bpy.ops.object.transform_apply(location=False, rotation=True, scale=True)
+    return sorted(objects, key=lambda obj: obj.name)
+
+
+def export_obj(objects, path: Path, uv_layer: str) -> Path:
+    """Write ``objects`` to an OBJ whose texture coordinates are the UV map ``uv_layer``, atomically."""
+    for obj in objects:
+        layer = obj.data.uv_layers.get(uv_layer)
+        if layer is not None:
+            obj.data.uv_layers.active = layer
+    for obj in bpy.context.view_layer.objects:
+        obj.select_set(obj in objects)
+    return _atomic(path, lambda temporary: bpy.ops.wm.obj_export(
+        filepath=temporary, export_selected_objects=True, export_materials=False, export_uv=True))
+
+
+def render_preview(objects, path: Path, size: int = 128, samples: int = 16) -> Path:
+    """A small Cycles (CPU) preview of ``objects`` seen from the front right under a plain grey world
+    light, written to ``path`` as PNG (atomically)."""
+    scene = bpy.context.scene
+    corners = [obj.matrix_world @ Vector(corner) for obj in objects for corner in obj.bound_box]
+    low = Vector((min(c.x for c in corners), min(c.y for c in corners), min(c.z for c in corners)))
+    high = Vector((max(c.x for c in corners), max(c.y for c in corners), max(c.z for c in corners)))
+    centre, radius = (low + high) / 2, max((high - low).length / 2, 1e-3)
+    camera = bpy.data.objects.new("Textury Preview", bpy.data.cameras.new("Textury Preview"))
+    scene.collection.objects.link(camera)
+    direction = Vector((math.cos(math.radians(-60)), math.sin(math.radians(-60)), 0.45)).normalized()
+    camera.location = centre + direction * radius * 3.2
+    camera.rotation_euler = (-direction).to_track_quat("-Z", "Y").to_euler()
+    camera.data.lens = 50
+    world = scene.world or bpy.data.worlds.new("Textury Preview")
+    scene.world = world
+    world.color = (0.8, 0.8, 0.8)
+    if world.node_tree is not None:
+        background = next((n for n in world.node_tree.nodes if n.type == "BACKGROUND"), None)
+        if background is not None:
+            background.inputs["Color"].default_value = (0.8, 0.8, 0.8, 1.0)
+    previous_camera = scene.camera
+    scene.camera = camera
+    scene.render.engine = "CYCLES"
+    scene.cycles.device = "CPU"
+    scene.cycles.samples = samples
+    scene.cycles.use_denoising = False
+    scene.render.resolution_x = scene.render.resolution_y = size
+    scene.render.resolution_percentage = 100
+    scene.render.image_settings.file_format = "PNG"
+    scene.view_settings.view_transform = "Standard"
+    try:
+        return _atomic(path, lambda temporary: _render_to(scene, temporary))
+    finally:
+        scene.camera = previous_camera
+        bpy.data.objects.remove(camera)
+
+
+def _render_to(scene, temporary: str) -> None:
+    scene.render.filepath = temporary
+    bpy.ops.render.render(write_still=True)
+
+
+def _atomic(path: Path, write) -> Path:
+    """Call ``write(temporary_path)`` and rename the result into ``path``; nothing half-written remains."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    handle, temporary = tempfile.mkstemp(prefix=f".{path.stem}-", suffix=path.suffix, dir=path.parent)
+    os.close(handle)
+    try:
+        write(temporary)
+        if os.path.getsize(temporary) == 0:
+            raise TexturyError(f"Nothing was written for '{path.name}'")
+        os.replace(temporary, path)
+    finally:
+        if os.path.exists(temporary):
+            os.remove(temporary)
+    return path
+
+
+def map_file(source: Path, out_dir: Path, options: mapping.MappingOptions, uv_layer: str = "Textury",
+             grid_image: Path | None = None, preview_size: int = 128) -> JobResult:
+    """The batch job for one file: import, map into ``uv_layer``, export the OBJ, render a preview.
+
+    Works in the current scene and clears it afterwards. Errors are returned, not raised, so one bad
+    file does not stop a folder.
+    """
+    source = Path(source)
+    try:
+        objects = import_mesh_file(source)
+        reports = uvmap.map_objects(objects, options, uv_layer)
+        outputs = [export_obj(objects, Path(out_dir) / f"{source.stem}.obj", uv_layer)]
+        if grid_image is not None:
+            image = materials.load_image(str(grid_image))
+            extension = "REPEAT"
+            for obj in objects:
+                materials.show_image(obj, image, uv_layer, extension)
+            if preview_size:
+                outputs.append(render_preview(objects, Path(out_dir) / f"{source.stem}.png", preview_size))
+        summary = "; ".join(f"{name}: {report.summary()}" for name, _, report in reports)
+        return JobResult(source, True, f"{options.mapping.lower()} mapping, {summary}", outputs)
+    except TexturyError as error:
+        return JobResult(source, False, str(error))
+    finally:
+        clear_scene()
+
+
+def clear_scene() -> None:
+    """Remove every object and orphaned mesh, material and image from the current file."""
+    bpy.data.batch_remove(list(bpy.data.objects))
+    for collection in (bpy.data.meshes, bpy.data.materials, bpy.data.cameras, bpy.data.images):
+        orphans = [item for item in collection if item.users == 0]
+        if orphans:
+            bpy.data.batch_remove(orphans)

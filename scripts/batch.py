@@ -1,0 +1,99 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Headless batch mapping of mesh files: ``python scripts/batch.py INPUT... --out DIR [options]``.
+
+INPUT is any mix of OBJ / glTF files and folders (a folder means every .obj, .glb and .gltf in it).
+Each file is imported, mapped into the UV map ``--uv-layer`` with the same code as the operator, written
+to DIR/<name>.obj (texture coordinates = the new UV map) and, with ``--grid``, previewed in a small Cycles
+render DIR/<name>.png. One bad file is reported and skipped; the exit status is 1 if any file failed.
+"""
+
+import argparse
+import sys
+from pathlib import Path
+
+from addon.core import mapping
+from addon.core.errors import TexturyError
+
+MESH_SUFFIXES = (".obj", ".glb", ".gltf")
+
+
+def collect_inputs(inputs) -> list[Path]:
+    """The mesh files named by ``inputs`` (files, or folders searched one level deep), sorted by name."""
+    found = []
+    for item in map(Path, inputs):
+        if item.is_dir():
+            found += sorted(p for p in item.iterdir() if p.suffix.lower() in MESH_SUFFIXES)
+        else:
+            found.append(item)
+    return found
+
+
+def add_mapping_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--mapping", default="CYLINDRICAL", choices=mapping.MAPPINGS)
+    parser.add_argument("--axis", default="Z", choices=mapping.AXES)
+    parser.add_argument("--origin", default="BOUNDS", choices=mapping.ORIGINS)
+    parser.add_argument("--tiles", type=float, nargs=2, default=(1.0, 1.0), metavar=("U", "V"))
+    parser.add_argument("--window", type=float, nargs=4, default=(0.0, 0.0, 1.0, 1.0),
+                        metavar=("UMIN", "VMIN", "UMAX", "VMAX"))
+    parser.add_argument("--mirror-u", action="store_true", help="u = alpha / 2 pi, readable from outside")
+    parser.add_argument("--no-seam-repair", action="store_true")
+    parser.add_argument("--no-pole-repair", action="store_true")
+    parser.add_argument("--no-caps", action="store_true", help="map cylinder caps with the side's formula")
+    parser.add_argument("--cube-full", action="store_true", help="every cube side on the whole UV square")
+
+
+def options_from(args, mapping_name=None) -> mapping.MappingOptions:
+    options = mapping.MappingOptions(
+        mapping=mapping_name or args.mapping, axis=args.axis, origin=args.origin,
+        uv_min=tuple(args.window[:2]), uv_max=tuple(args.window[2:]), tiles=tuple(args.tiles),
+        mirror_u=args.mirror_u, fix_seams=not args.no_seam_repair, fix_poles=not args.no_pole_repair,
+        caps=not args.no_caps, cube_atlas=not args.cube_full,
+    )
+    options.check()
+    return options
+
+
+def run_jobs(jobs, out_dir: Path, uv_layer: str, grid, preview: int) -> int:
+    """Run ``jobs`` (pairs of source path and MappingOptions); print one line per file; ``returns`` failures."""
+    import bpy
+
+    from addon.blender import pipeline
+
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    failures = 0
+    for source, options in jobs:
+        result = pipeline.map_file(source, out_dir, options, uv_layer, grid, preview)
+        status = "ok  " if result.ok else "FAIL"
+        print(f"{status} {source}: {result.message}")
+        for output in result.outputs:
+            print(f"       -> {output}")
+        failures += not result.ok
+    return failures
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("inputs", nargs="+", help="mesh files or folders")
+    parser.add_argument("--out", type=Path, required=True, help="output folder")
+    parser.add_argument("--uv-layer", default="Textury", help="UV map to write (default: Textury)")
+    parser.add_argument("--grid", type=Path, help="image to preview the mapping with (e.g. samples/uv_grid.png)")
+    parser.add_argument("--preview", type=int, default=128, help="preview size in pixels, 0 for none")
+    add_mapping_arguments(parser)
+    args = parser.parse_args(argv)
+    if not 0 <= args.preview <= 4096:
+        parser.error("--preview must be between 0 and 4096 pixels")
+    try:
+        options = options_from(args)
+    except TexturyError as error:
+        parser.error(str(error))
+    sources = collect_inputs(args.inputs)
+    if not sources:
+        parser.error("no OBJ or glTF files found in the inputs")
+    failures = run_jobs([(source, options) for source in sources], args.out, args.uv_layer, args.grid,
+                        args.preview)
+    print(f"{len(sources) - failures} of {len(sources)} files mapped into {args.out}")
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
