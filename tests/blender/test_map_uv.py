@@ -151,3 +151,38 @@ def test_solid_coords_attribute(scene):
     np.testing.assert_allclose(values.reshape(-1, 3), (corner_position - lo) / (hi - lo), atol=1e-6)
     with pytest.raises(RuntimeError, match="another kind"):
         bpy.ops.textury.solid_coords(attribute="UVMap")
+
+
+@pytest.mark.parametrize(
+    ("sample", "kind"),
+    [("globe", "SPHERICAL"), ("globe_ico", "SPHERICAL"), ("can", "CYLINDRICAL"), ("ring", "CYLINDRICAL"),
+     ("lamp_shade", "CYLINDRICAL")],
+)
+def test_samples_map_finite_and_continuous(scene, sample, kind):
+    obj = load_sample(sample)
+    assert bpy.ops.textury.map_uv(mapping=kind, uv_layer="Mapped") == {"FINISHED"}
+    arrays = slow_arrays(obj.data)
+    uv = uv_of(obj.data, "Mapped").astype(np.float64)
+    assert np.isfinite(uv).all()
+    side_face = np.abs(arrays.face_normals[:, 2]) < mapping.CAP_NORMAL_MIN if kind == "CYLINDRICAL" else \
+        np.ones(arrays.n_faces, dtype=bool)
+    u = np.where(np.repeat(side_face, arrays.face_size()), uv[:, 0], np.nan)
+    u_range = np.fmax.reduceat(u, arrays.face_start) - np.fmin.reduceat(u, arrays.face_start)
+    assert np.nanmax(u_range) <= 0.5
+    # Seam faces wind like their neighbours: with the documented (mirrored) u, every outward side face
+    # has negative signed UV area; the torus' inner half faces the axis and winds the other way.
+    area = _signed_area(uv, arrays.face_start)
+    radial = arrays.positions[arrays.corner_vert][:, :2]
+    centre_out = np.add.reduceat(np.einsum("ij,ij->i", radial, np.repeat(arrays.face_normals[:, :2],
+                                                                          arrays.face_size(), axis=0)),
+                                 arrays.face_start) > 0
+    checked = side_face & (np.abs(area) > 1e-9)
+    np.testing.assert_array_equal(np.sign(area[checked]), np.where(centre_out[checked], -1.0, 1.0))
+
+
+def _signed_area(uv, face_start):
+    n = uv.shape[0]
+    sizes = np.diff(np.append(face_start, n))
+    following = np.arange(1, n + 1)
+    following[face_start + sizes - 1] = face_start
+    return 0.5 * np.add.reduceat(uv[:, 0] * uv[following, 1] - uv[following, 0] * uv[:, 1], face_start)
