@@ -1,0 +1,203 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Rasterise triangles in UV space into the texel grid of an image.
+
+Texel (i, j) of a ``W x H`` image has its centre at ((i + 0.5) / W, (j + 0.5) / H); with supersampling
+``s`` each texel holds an ``s x s`` grid of samples at ((i + (a + 0.5) / s) / W, (j + (b + 0.5) / s) / H).
+A sample is covered by a triangle when it lies inside it; a sample exactly on a shared edge or vertex
+belongs to exactly one triangle (the top-left rule, evaluated on a canonical orientation of each edge so
+that both neighbours compute bit-identical edge functions). Work is produced in chunks of at most
+``max_samples`` samples, so memory stays bounded whatever the resolution.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import OptionError
+
+
+@dataclass
+class Fragments:
+    """Covered samples: ``texel (k,) int64`` flat index ``j * W + i``, ``triangle (k,) int64`` and
+    ``bary (k, 3) float64``, the weights of the triangle's corners 0, 1, 2 (summing to 1)."""
+
+    texel: np.ndarray
+    triangle: np.ndarray
+    bary: np.ndarray
+
+    def interpolate(self, corner_values: np.ndarray) -> np.ndarray:
+        """``corner_values : (m, 3, k)`` per triangle corner -> ``(fragments, k)`` at each sample."""
+        values = corner_values[self.triangle]
+        return np.einsum("fc,fck->fk", self.bary, values)
+
+
+def _check(triangle_uvs, resolution, supersample):
+    triangle_uvs = np.asarray(triangle_uvs, dtype=np.float64)
+    if triangle_uvs.ndim != 3 or triangle_uvs.shape[1:] != (3, 2):
+        raise OptionError(f"triangle UVs must have shape (m, 3, 2), not {triangle_uvs.shape}")
+    width, height = (int(r) for r in resolution)
+    if width < 1 or height < 1:
+        raise OptionError(f"resolution must be positive, not {resolution}")
+    if int(supersample) != supersample or supersample < 1:
+        raise OptionError(f"supersample must be a whole number of at least 1, not {supersample}")
+    return triangle_uvs, width, height, int(supersample)
+
+
+class FragmentPlan:
+    """The chunks of work for rasterising ``triangle_uvs : (m, 3, 2)`` on a ``(W, H)`` grid: ``len()`` is
+    the number of chunks, iterating yields :class:`Fragments` chunk by chunk.
+
+    Triangles with NaN or infinite UVs, or of zero area, cover nothing.
+    """
+
+    def __init__(self, triangle_uvs, resolution, supersample=1, max_samples=1 << 20):
+        self._state = _plan(triangle_uvs, resolution, supersample, max_samples)
+
+    def __len__(self):
+        return len(self._state[0])
+
+    def __iter__(self):
+        groups, context = self._state
+        for group in groups:
+            fragments = _cover(*context[:4], *(array[group] for array in context[4]), *context[5:])
+            if fragments.texel.size:
+                yield fragments
+
+
+def iter_fragments(triangle_uvs, resolution, supersample=1, max_samples=1 << 20):
+    """Yield :class:`Fragments` chunk by chunk; see :class:`FragmentPlan`."""
+    return iter(FragmentPlan(triangle_uvs, resolution, supersample, max_samples))
+
+
+def _plan(triangle_uvs, resolution, supersample, max_samples):
+    triangle_uvs, width, height, s = _check(triangle_uvs, resolution, supersample)
+    # Sample space: sample (a, b) of the supersampled grid sits at the integer point (a, b).
+    scale = np.array([width * s, height * s], dtype=np.float64)
+    corners = triangle_uvs * scale - 0.5
+    finite = np.isfinite(corners).all(axis=(1, 2))
+    corners = np.where(finite[:, None, None], corners, 0.0)
+    d1, d2 = corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]
+    area = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]
+    usable = finite & (area != 0)
+    low = np.ceil(corners.min(axis=1))
+    high = np.floor(corners.max(axis=1))
+    low = np.maximum(low, 0).astype(np.int64)
+    high = np.minimum(high, scale - 1).astype(np.int64)
+    columns = np.where(usable, np.maximum(high[:, 0] - low[:, 0] + 1, 0), 0)
+    rows = np.where(usable, np.maximum(high[:, 1] - low[:, 1] + 1, 0), 0)
+    # Work items: a triangle, or a band of its rows when its box alone exceeds max_samples.
+    bands = np.where(columns * rows > 0, np.ceil(columns * rows / max_samples), 0).astype(np.int64)
+    band_rows = np.where(bands > 0, np.ceil(rows / np.maximum(bands, 1)), 0).astype(np.int64)
+    item_triangle = np.repeat(np.arange(corners.shape[0]), bands)
+    item_band = np.arange(item_triangle.shape[0]) - np.repeat(np.cumsum(bands) - bands, bands)
+    item_row0 = low[item_triangle, 1] + item_band * band_rows[item_triangle]
+    item_rows = np.minimum(band_rows[item_triangle], high[item_triangle, 1] + 1 - item_row0)
+    item_samples = item_rows * columns[item_triangle]
+    keep = item_samples > 0
+    item_triangle, item_row0, item_rows, item_samples = (
+        item_triangle[keep], item_row0[keep], item_rows[keep], item_samples[keep])
+    # Group items into chunks of at most max_samples samples (a single item may reach it alone).
+    total = np.cumsum(item_samples)
+    chunk_of = (total - item_samples) // max_samples
+    boundaries = np.flatnonzero(np.diff(chunk_of)) + 1
+    groups = [item for item in np.split(np.arange(item_triangle.shape[0]), boundaries) if item.size]
+    items = (item_triangle, item_row0, item_rows, item_samples)
+    return groups, (corners, area, low, columns, items, width, s)
+
+
+def _cover(corners, area, low, columns, triangle, row0, rows, samples, width, s) -> Fragments:
+    """The covered samples of the given work items (triangle, first row, row count)."""
+    total = int(samples.sum())
+    owner = np.repeat(np.arange(triangle.shape[0]), samples)
+    local = np.arange(total) - np.repeat(np.cumsum(samples) - samples, samples)
+    tri = triangle[owner]
+    cols = columns[tri]
+    a = low[tri, 0] + local % cols
+    b = row0[owner] + local // cols
+    points = np.stack([a, b], axis=1).astype(np.float64)
+    vertices = corners[tri]
+    # Counter-clockwise order for every triangle (swap corners 1 and 2 of clockwise ones).
+    clockwise = area[tri] < 0
+    ordered = vertices.copy()
+    ordered[clockwise, 1], ordered[clockwise, 2] = vertices[clockwise, 2], vertices[clockwise, 1]
+    inside = np.ones(total, dtype=bool)
+    edge = np.empty((total, 3))
+    for k in range(3):
+        start, end = ordered[:, (k + 1) % 3], ordered[:, (k + 2) % 3]  # the edge opposite corner k
+        # Evaluate on the canonical (lexicographically ordered) direction so that neighbours agree bitwise.
+        swap = (start[:, 0] > end[:, 0]) | ((start[:, 0] == end[:, 0]) & (start[:, 1] > end[:, 1]))
+        p = np.where(swap[:, None], end, start)
+        q = np.where(swap[:, None], start, end)
+        value = (q[:, 0] - p[:, 0]) * (points[:, 1] - p[:, 1]) - (q[:, 1] - p[:, 1]) * (points[:, 0] - p[:, 0])
+        value = np.where(swap, -value, value)
+        direction = end - start
+        top_left = (direction[:, 1] < 0) | ((direction[:, 1] == 0) & (direction[:, 0] < 0))
+        inside &= (value > 0) | ((value == 0) & top_left)
+        edge[:, k] = value
+    twice_area = np.abs(area[tri])
+    bary = edge / twice_area[:, None]
+    bary[clockwise, 1], bary[clockwise, 2] = bary[clockwise, 2].copy(), bary[clockwise, 1].copy()
+    texel = (b // s) * width + (a // s)
+    return Fragments(texel[inside], tri[inside], bary[inside])
+
+
+def rasterize(triangle_uvs, resolution, supersample=1) -> Fragments:
+    """All covered samples at once (for small grids and tests); see :func:`iter_fragments`."""
+    chunks = list(iter_fragments(triangle_uvs, resolution, supersample))
+    if not chunks:
+        empty = np.zeros(0, dtype=np.int64)
+        return Fragments(empty, empty, np.zeros((0, 3)))
+    return Fragments(*(np.concatenate([getattr(c, name) for c in chunks]) for name in ("texel", "triangle", "bary")))
+
+
+def uv_islands(triangle_uvs) -> np.ndarray:
+    """Connected components of triangles that share a UV edge (both end points identical in UV).
+
+    ``triangle_uvs : (m, 3, 2)``; ``returns (m,) int64`` labels 0 .. islands - 1, numbered in order of
+    each island's first triangle.
+    """
+    triangle_uvs = np.asarray(triangle_uvs, dtype=np.float64)
+    m = triangle_uvs.shape[0]
+    if m == 0:
+        return np.zeros(0, dtype=np.int64)
+    _, point = np.unique(triangle_uvs.reshape(-1, 2), axis=0, return_inverse=True)
+    point = point.reshape(m, 3).astype(np.int64)
+    first, second = point, np.roll(point, -1, axis=1)
+    key = (np.minimum(first, second) * (point.max() + 1) + np.maximum(first, second)).reshape(-1)
+    owner = np.repeat(np.arange(m), 3)
+    _, edge = np.unique(key, return_inverse=True)
+    label = np.arange(m)
+    while True:
+        smallest = np.full(edge.max() + 1, m)
+        np.minimum.at(smallest, edge, label[owner])
+        updated = label.copy()
+        np.minimum.at(updated, owner, smallest[edge])
+        updated = updated[updated]  # pointer jumping
+        if np.array_equal(updated, label):
+            break
+        label = updated
+    _, renumbered = np.unique(label, return_inverse=True)
+    order = np.full(renumbered.max() + 1, m)
+    np.minimum.at(order, renumbered, np.arange(m))
+    return np.argsort(np.argsort(order))[renumbered]
+
+
+def tangent_frames(positions, triangles, triangle_uvs) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per-triangle surface tangents ``Su = dP/du``, ``Sv = dP/dv`` and the unit normal.
+
+    ``positions : (n, 3)``, ``triangles : (m, 3)``, ``triangle_uvs : (m, 3, 2)``;
+    ``returns (Su (m, 3), Sv (m, 3), N (m, 3))`` float64 (zero where the UV triangle is degenerate).
+    """
+    p = np.asarray(positions, dtype=np.float64)[np.asarray(triangles)]
+    uv = np.asarray(triangle_uvs, dtype=np.float64)
+    e1, e2 = p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]
+    d1, d2 = uv[:, 1] - uv[:, 0], uv[:, 2] - uv[:, 0]
+    det = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]
+    inverse = np.zeros_like(det)
+    np.divide(1.0, det, out=inverse, where=det != 0)
+    su = (e1 * d2[:, 1:2] - e2 * d1[:, 1:2]) * inverse[:, None]
+    sv = (e2 * d1[:, 0:1] - e1 * d2[:, 0:1]) * inverse[:, None]
+    normal = np.cross(e1, e2)
+    length = np.linalg.norm(normal, axis=1, keepdims=True)
+    np.divide(normal, length, out=normal, where=length > 0)
+    return su, sv, normal
