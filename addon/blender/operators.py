@@ -1,11 +1,23 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Operators: each gathers its properties, calls one glue function, reports, and finishes or cancels."""
 
+import threading
+from pathlib import Path
+
 import bpy
 
+from ..core import bake, procedural
 from ..core.errors import TexturyError
-from . import materials, modes, uvmap
-from .properties import NODE_EXTENSION, MappingProperties, SolidProperties, mapping_options
+from . import baking, materials, modes, uvmap
+from .properties import (
+    NODE_EXTENSION,
+    BakeProperties,
+    MappingProperties,
+    SolidProperties,
+    copy_texture_values,
+    mapping_options,
+    texture_values,
+)
 
 
 def _target_objects(context):
@@ -88,4 +100,125 @@ class TEXTURY_OT_solid_coords(SolidProperties, bpy.types.Operator):
         return {"FINISHED"}
 
 
-classes = (TEXTURY_OT_map_uv, TEXTURY_OT_solid_coords)
+class TEXTURY_OT_bake_solid(BakeProperties, bpy.types.Operator):
+    """Bake a procedural solid texture into images through a UV map and wire them into the material"""
+
+    bl_idname = "textury.bake_solid"
+    bl_label = "Bake Solid Texture"
+    bl_options = {"REGISTER", "UNDO"}
+
+    @classmethod
+    def poll(cls, context):
+        if context.mode != "OBJECT":
+            cls.poll_message_set("Bake in Object Mode")
+            return False
+        return _poll_meshes(cls, context)
+
+    def draw(self, context):
+        from .panels import draw_bake_options
+
+        draw_bake_options(self.layout, self, context)
+
+    def _jobs(self, context):
+        """Everything read from Blender before the work starts (main thread only)."""
+        bake.check_request(self.resolution, self.supersample, self.margin)
+        if not self.channels:
+            raise TexturyError("Choose at least one channel to bake")
+        if self.params_from_scene:
+            copy_texture_values(context.scene.textury.params, self.params, self.texture)
+            self.params_from_scene = False
+        params = texture_values(self.params, self.texture)
+        procedural.TEXTURES[self.texture].resolve(params)
+        times = baking.frame_times(self.animate, self.frame_start, self.frame_end, self.time_per_frame,
+                                   self.time)
+        meshes, _ = uvmap.mesh_objects(context.selected_objects)
+        if not meshes:
+            raise TexturyError("Select a mesh object to bake")
+        sources = [baking.read_bake_input(obj, self.uv_layer) for obj in meshes]
+        return params, times, sources
+
+    def _bake(self, params, times, sources, progress=None):
+        folder = baking.resolve_folder(self.output_folder)
+        seed = None if self.seed < 0 else self.seed
+        results = []
+        for index, source in enumerate(sources):
+            def object_progress(fraction, index=index):
+                return True if progress is None else progress((index + fraction) / len(sources))
+
+            results.append(baking.bake_frames(
+                source, self.texture, params, tuple(self.resolution), self.supersample, self.margin, times,
+                folder, self.image_format, [c for c in baking.CHANNEL_FILES if c in self.channels],
+                object_progress, seed))
+        return results
+
+    def _finish(self, context, sources, results):
+        for source, frames in zip(sources, results, strict=True):
+            obj = bpy.data.objects[source.name]
+            _, files = frames[0]
+            baking.wire_material(obj, files, self.uv_layer)
+            count = sum(len(f) for _, f in frames)
+            self.report({"INFO"}, f"Baked {self.texture.lower()} for '{obj.name}': {count} files in "
+                                  f"{Path(files[next(iter(files))]).parent}")
+
+    def execute(self, context):
+        window_manager = context.window_manager
+        try:
+            params, times, sources = self._jobs(context)
+            window_manager.progress_begin(0, 1000)
+            try:
+                results = self._bake(params, times, sources,
+                                     lambda fraction: window_manager.progress_update(int(1000 * fraction)) or True)
+            finally:
+                window_manager.progress_end()
+            self._finish(context, sources, results)
+        except TexturyError as error:
+            self.report({"ERROR"}, str(error))
+            return {"CANCELLED"}
+        return {"FINISHED"}
+
+    def invoke(self, context, event):
+        """In a window, bake on a worker thread and keep the interface responsive; Esc cancels."""
+        if context.window is None:
+            return self.execute(context)
+        try:
+            params, times, sources = self._jobs(context)
+        except TexturyError as error:
+            self.report({"ERROR"}, str(error))
+            return {"CANCELLED"}
+        self._sources, self._state = sources, {"fraction": 0.0, "cancel": False, "result": None, "error": None}
+
+        def work():
+            def progress(fraction):
+                self._state["fraction"] = fraction
+                return not self._state["cancel"]
+            try:
+                self._state["result"] = self._bake(params, times, sources, progress)
+            except (TexturyError, InterruptedError) as error:
+                self._state["error"] = error
+
+        self._thread = threading.Thread(target=work, daemon=True)
+        self._thread.start()
+        self._timer = context.window_manager.event_timer_add(0.1, window=context.window)
+        context.window_manager.progress_begin(0, 1000)
+        context.window_manager.modal_handler_add(self)
+        return {"RUNNING_MODAL"}
+
+    def modal(self, context, event):
+        if event.type == "ESC":
+            self._state["cancel"] = True
+        if event.type != "TIMER" and event.type != "ESC":
+            return {"PASS_THROUGH"}
+        context.window_manager.progress_update(int(1000 * self._state["fraction"]))
+        if self._thread.is_alive():
+            return {"RUNNING_MODAL"}
+        context.window_manager.event_timer_remove(self._timer)
+        context.window_manager.progress_end()
+        error = self._state["error"]
+        if error is not None:
+            self.report({"WARNING"} if isinstance(error, InterruptedError) else {"ERROR"}, str(error))
+            return {"CANCELLED"}
+        self._finish(context, self._sources, self._state["result"])
+        return {"FINISHED"}
+
+
+classes = (TEXTURY_OT_map_uv, TEXTURY_OT_solid_coords, TEXTURY_OT_bake_solid)

@@ -3,7 +3,8 @@
 
 import bpy
 
-from .properties import MAPPING_KEYS
+from ..core import procedural
+from .properties import BAKE_KEYS, MAPPING_KEYS
 
 
 def draw_mapping_options(layout, props, context):
@@ -39,6 +40,33 @@ def draw_mapping_options(layout, props, context):
         layout.prop(props, "wrap")
 
 
+def draw_bake_options(layout, props, context):
+    """The bake options with the chosen texture's own parameters (drawn from its description)."""
+    layout.use_property_split = True
+    layout.use_property_decorate = False
+    layout.prop(props, "texture")
+    group = getattr(props.params, props.texture.lower())
+    column = layout.column(align=True)
+    for param in procedural.TEXTURES[props.texture].params:
+        column.prop(group, param.name)
+    layout.prop(props, "uv_layer")
+    layout.prop(props, "resolution")
+    layout.prop(props, "supersample")
+    layout.prop(props, "margin")
+    layout.prop(props, "channels")
+    layout.prop(props, "seed")
+    layout.prop(props, "animate")
+    if props.animate:
+        column = layout.column(align=True)
+        column.prop(props, "frame_start")
+        column.prop(props, "frame_end")
+        layout.prop(props, "time_per_frame")
+    else:
+        layout.prop(props, "time")
+    layout.prop(props, "output_folder")
+    layout.prop(props, "image_format")
+
+
 class TEXTURY_PT_mapping(bpy.types.Panel):
     bl_space_type = "VIEW_3D"
     bl_region_type = "UI"
@@ -56,6 +84,21 @@ class TEXTURY_PT_mapping(bpy.types.Panel):
         self.layout.operator("textury.solid_coords").attribute = settings.attribute
 
 
+class TEXTURY_PT_solid(bpy.types.Panel):
+    bl_space_type = "VIEW_3D"
+    bl_region_type = "UI"
+    bl_category = "Textury"
+    bl_label = "Solid Textures"
+
+    def draw(self, context):
+        settings = context.scene.textury
+        draw_bake_options(self.layout, settings, context)
+        operator = self.layout.operator("textury.bake_solid", icon="RENDER_STILL")
+        for key in BAKE_KEYS:
+            setattr(operator, key, getattr(settings, key))
+        operator.params_from_scene = True
+
+
 def draw_uv_menu(self, context):
     self.layout.separator()
     self.layout.operator("textury.map_uv", text="Textury Mapping")
@@ -63,4 +106,4 @@ def draw_uv_menu(self, context):
 
 MENUS = ((bpy.types.VIEW3D_MT_uv_map, draw_uv_menu),)
 
-classes = (TEXTURY_PT_mapping,)
+classes = (TEXTURY_PT_mapping, TEXTURY_PT_solid)

@@ -6,9 +6,18 @@ both inherit it, so the panel, the redo panel and the batch job see the same nam
 """
 
 import bpy
-from bpy.props import BoolProperty, EnumProperty, FloatProperty, FloatVectorProperty, PointerProperty, StringProperty
+from bpy.props import (
+    BoolProperty,
+    EnumProperty,
+    FloatProperty,
+    FloatVectorProperty,
+    IntProperty,
+    IntVectorProperty,
+    PointerProperty,
+    StringProperty,
+)
 
-from ..core import mapping
+from ..core import mapping, procedural
 
 MAPPING_ITEMS = (
     ("PLANAR", "Planar", "Project along an axis onto the plane and fit the bounding box"),
@@ -88,6 +97,105 @@ class SolidProperties:
                               description="Corner attribute that receives the (u, v, w) solid coordinates")
 
 
+def _param_property(param):
+    """The Blender property for one :class:`addon.core.procedural.Param`."""
+    label = param.name.replace("_", " ").title()
+    if param.kind == "enum":
+        items = tuple((item, item, f"{param.description}: {item}") for item in param.items)
+        return EnumProperty(name=label, items=items, default=param.default, description=param.description)
+    if param.kind == "color":
+        return FloatVectorProperty(name=label, subtype="COLOR", size=3, default=param.default, min=0.0,
+                                   soft_max=1.0, description=param.description)
+    limits = {}
+    if param.minimum is not None:
+        limits["min"] = param.minimum
+    if param.maximum is not None:
+        limits["max"] = param.maximum
+    if param.kind == "int":
+        return IntProperty(name=label, default=param.default, description=param.description,
+                           **{k: int(v) for k, v in limits.items()})
+    return FloatProperty(name=label, default=param.default, description=param.description, **limits)
+
+
+def _texture_group(spec):
+    annotations = {param.name: _param_property(param) for param in spec.params}
+    return type(f"TEXTURY_PG_{spec.name.lower()}", (bpy.types.PropertyGroup,),
+                {"__annotations__": annotations, "__doc__": spec.description})
+
+
+# One property group per procedural texture, generated from the texture descriptions in the core.
+TEXTURE_GROUPS = {name: _texture_group(spec) for name, spec in procedural.TEXTURES.items()}
+TexturyTextureParams = type("TEXTURY_PG_texture_params", (bpy.types.PropertyGroup,), {
+    "__annotations__": {name.lower(): PointerProperty(type=group) for name, group in TEXTURE_GROUPS.items()},
+    "__doc__": "The parameters of every procedural texture",
+})
+
+
+def texture_values(params_group, texture: str) -> dict:
+    """The parameter values of ``texture`` from a :data:`TexturyTextureParams` instance, as plain Python."""
+    group = getattr(params_group, texture.lower())
+    values = {}
+    for param in procedural.TEXTURES[texture].params:
+        value = getattr(group, param.name)
+        values[param.name] = tuple(value) if param.kind == "color" else value
+    return values
+
+
+TEXTURE_ITEMS = tuple((name, spec.label, spec.description) for name, spec in procedural.TEXTURES.items())
+FORMAT_ITEMS = (
+    ("PNG8", "PNG 8-bit", "sRGB-encoded colour, 8 bits per channel"),
+    ("PNG16", "PNG 16-bit", "sRGB-encoded colour, 16 bits per channel"),
+    ("EXR_HALF", "EXR Half", "Linear OpenEXR, 16-bit float"),
+    ("EXR_FLOAT", "EXR Float", "Linear OpenEXR, 32-bit float"),
+)
+CHANNEL_ITEMS = (
+    ("COLOR", "Color", "Diffuse colour, wired into Base Color"),
+    ("SPECULAR", "Specular", "Specular level, wired into Specular"),
+    ("ALPHA", "Alpha", "Transparency, wired into Alpha"),
+)
+
+
+class BakeProperties:
+    """The options of ``textury.bake_solid``."""
+
+    texture: EnumProperty(name="Texture", items=TEXTURE_ITEMS, default="MARBLE",
+                          description="The procedural solid texture to bake")
+    params: PointerProperty(type=TexturyTextureParams)
+    uv_layer: StringProperty(name="UV Map", default="", description="UV map to bake through. Empty: the active one")
+    resolution: IntVectorProperty(name="Resolution", size=2, default=(1024, 1024), min=1, max=16384,
+                                  description="Width and height of the baked images in texels")
+    supersample: IntProperty(name="Supersampling", default=1, min=1, max=8,
+                             description="Samples per texel along each axis (anti-aliasing)")
+    margin: IntProperty(name="Margin", default=16, min=0, max=1024,
+                        description="Texels of padding around each UV island")
+    channels: EnumProperty(name="Channels", items=CHANNEL_ITEMS, default={"COLOR"}, options={"ENUM_FLAG"},
+                           description="Which maps to write and wire into the material")
+    output_folder: StringProperty(name="Folder", default="//textures", subtype="DIR_PATH",
+                                  description="Where the images are written ('//' is the .blend file's folder)")
+    image_format: EnumProperty(name="Format", items=FORMAT_ITEMS, default="PNG8", description="File format")
+    time: FloatProperty(name="Time", default=0.0, description="Time at which a still is baked")
+    animate: BoolProperty(name="Image Sequence", default=False,
+                          description="Bake every frame of the range into numbered files")
+    frame_start: IntProperty(name="Start", default=1, min=0, description="First frame of the sequence")
+    frame_end: IntProperty(name="End", default=24, min=0, description="Last frame of the sequence")
+    time_per_frame: FloatProperty(name="Time per Frame", default=1.0 / 24.0, min=0.0,
+                                  description="How far the texture's time advances from frame to frame")
+    seed: IntProperty(name="Seed", default=-1, min=-1,
+                      description="Noise permutation: -1 for Perlin's own, any other number reshuffles it")
+    params_from_scene: BoolProperty(name="Sidebar Parameters", default=False, options={"HIDDEN", "SKIP_SAVE"},
+                                    description="Take the texture's parameters from the sidebar settings")
+
+
+BAKE_KEYS = tuple(key for key in BakeProperties.__annotations__ if key not in ("params", "params_from_scene"))
+
+
+def copy_texture_values(source_group, target_group, texture: str) -> None:
+    """Copy one texture's parameters between two :data:`TexturyTextureParams` instances."""
+    source, target = getattr(source_group, texture.lower()), getattr(target_group, texture.lower())
+    for param in procedural.TEXTURES[texture].params:
+        setattr(target, param.name, getattr(source, param.name))
+
+
 def _merged_annotations(*groups) -> dict:
     merged = {}
     for group in groups:
@@ -100,7 +208,12 @@ class TexturySettings(bpy.types.PropertyGroup):
 
     # Copied rather than inherited: Blender 4.2 crashes at exit after a PropertyGroup with mixin
     # annotations has been registered (operators with mixins are fine on every version).
-    __annotations__ = _merged_annotations(MappingProperties, SolidProperties)
+    __annotations__ = {key: value for key, value in
+                       _merged_annotations(MappingProperties, SolidProperties, BakeProperties).items()
+                       if key != "params_from_scene"}
+
+
+CLASSES = (*TEXTURE_GROUPS.values(), TexturyTextureParams, TexturySettings)
 
 
 def register():
@@ -109,3 +222,5 @@ def register():
 
 def unregister():
     del bpy.types.Scene.textury
+
+

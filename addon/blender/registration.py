@@ -5,7 +5,7 @@ import bpy
 
 from . import operators, panels, properties
 
-CLASSES = (properties.TexturySettings, *operators.classes, *panels.classes)
+CLASSES = (*properties.CLASSES, *operators.classes, *panels.classes)
 
 
 def register():
