@@ -11,7 +11,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from addon.core import mapping
+from addon.core import mapping, procedural
 from addon.core.errors import TexturyError
 
 MESH_SUFFIXES = (".obj", ".glb", ".gltf")
@@ -53,16 +53,18 @@ def options_from(args, mapping_name=None) -> mapping.MappingOptions:
     return options
 
 
-def run_jobs(jobs, out_dir: Path, uv_layer: str, grid, preview: int) -> int:
-    """Run ``jobs`` (pairs of source path and MappingOptions); print one line per file; ``returns`` failures."""
+def run_jobs(jobs, out_dir: Path, uv_layer: str, grid, preview: int, resolution: int = 512) -> int:
+    """Run ``jobs`` (source path, MappingOptions, texture name or None); print one line per file;
+    ``returns`` the number of failures."""
     import bpy
 
     from addon.blender import pipeline
 
     bpy.ops.wm.read_factory_settings(use_empty=True)
     failures = 0
-    for source, options in jobs:
-        result = pipeline.map_file(source, out_dir, options, uv_layer, grid, preview)
+    for source, options, texture in jobs:
+        result = pipeline.map_file(source, out_dir, options, uv_layer, grid, preview, texture,
+                                   resolution=resolution)
         status = "ok  " if result.ok else "FAIL"
         print(f"{status} {source}: {result.message}")
         for output in result.outputs:
@@ -78,10 +80,14 @@ def main(argv=None) -> int:
     parser.add_argument("--uv-layer", default="Textury", help="UV map to write (default: Textury)")
     parser.add_argument("--grid", type=Path, help="image to preview the mapping with (e.g. samples/uv_grid.png)")
     parser.add_argument("--preview", type=int, default=128, help="preview size in pixels, 0 for none")
+    parser.add_argument("--bake", choices=sorted(procedural.TEXTURES), help="bake this solid texture too")
+    parser.add_argument("--resolution", type=int, default=512, help="baked image size in texels (default 512)")
     add_mapping_arguments(parser)
     args = parser.parse_args(argv)
     if not 0 <= args.preview <= 4096:
         parser.error("--preview must be between 0 and 4096 pixels")
+    if not 1 <= args.resolution <= 16384:
+        parser.error("--resolution must be between 1 and 16384 texels")
     try:
         options = options_from(args)
     except TexturyError as error:
@@ -89,8 +95,8 @@ def main(argv=None) -> int:
     sources = collect_inputs(args.inputs)
     if not sources:
         parser.error("no OBJ or glTF files found in the inputs")
-    failures = run_jobs([(source, options) for source in sources], args.out, args.uv_layer, args.grid,
-                        args.preview)
+    failures = run_jobs([(source, options, args.bake) for source in sources], args.out, args.uv_layer,
+                        args.grid, args.preview, args.resolution)
     print(f"{len(sources) - failures} of {len(sources)} files mapped into {args.out}")
     return 1 if failures else 0
 

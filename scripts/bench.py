@@ -11,6 +11,9 @@ Suites:
   mapping  ``textury.map_uv`` (read, compute, seam and pole repair, write) against Blender's
            ``uv.cylinder_project`` / ``sphere_project`` / ``cube_project`` on all faces of 1 M faces,
            plus the peak memory of Textury's mapping against the mesh's corner data.
+  bake     ``bake_texture(..., 'FBM', octaves 6)`` on the globe sample at 2048 x 2048 (rasterising and
+           padding included) against Cycles baking the equivalent Noise Texture into Emission, at 1 sample
+           and, with 2 x 2 supersampling, against 16 samples; plus peak memory at 4096 x 4096.
 """
 
 import argparse
@@ -167,7 +170,80 @@ def suite_mapping(repeat: int, faces: int) -> list[dict]:
         addon.unregister()
 
 
-SUITES = {"meshio": suite_meshio, "mapping": suite_mapping}
+def _globe_arrays():
+    """The globe sample's triangles in object space and its own UV map (Blender's sphere unwrap)."""
+    import bpy  # noqa: PLC0415
+
+    from addon.blender import baking, pipeline  # noqa: PLC0415
+
+    (obj,) = pipeline.import_mesh_file(ROOT / "samples" / "globe.obj")
+    return obj, baking.read_bake_input(obj, "")
+
+
+def _cycles_noise_bake(obj, size: int, samples: int):
+    """The equivalent Cycles set-up: Object coordinates -> Noise Texture (Detail 5, six octaves) -> Emission,
+    baked with EMIT into an Image Texture node, margin 16. ``returns`` a function that runs the bake."""
+    import bpy  # noqa: PLC0415
+
+    scene = bpy.context.scene
+    scene.render.engine = "CYCLES"
+    scene.cycles.device = "CPU"
+    scene.cycles.samples = samples
+    scene.render.bake.margin = 16
+    material = bpy.data.materials.new("Bench Noise")
+    material.use_nodes = True
+    tree = material.node_tree
+    tree.nodes.clear()
+    coordinates = tree.nodes.new("ShaderNodeTexCoord")
+    noise = tree.nodes.new("ShaderNodeTexNoise")
+    noise.inputs["Scale"].default_value = 5.0
+    noise.inputs["Detail"].default_value = 5.0
+    emission = tree.nodes.new("ShaderNodeEmission")
+    output = tree.nodes.new("ShaderNodeOutputMaterial")
+    tree.links.new(coordinates.outputs["Object"], noise.inputs["Vector"])
+    tree.links.new(noise.outputs["Fac"], emission.inputs["Color"])
+    tree.links.new(emission.outputs["Emission"], output.inputs["Surface"])
+    target = tree.nodes.new("ShaderNodeTexImage")
+    target.image = bpy.data.images.get("Bench Bake") or bpy.data.images.new("Bench Bake", size, size, float_buffer=True)
+    tree.nodes.active = target
+    obj.data.materials.clear()
+    obj.data.materials.append(material)
+    for other in bpy.context.view_layer.objects:
+        other.select_set(other == obj)
+    bpy.context.view_layer.objects.active = obj
+    return lambda: bpy.ops.object.bake(type="EMIT", margin=16)
+
+
+def suite_bake(repeat: int, faces: int) -> list[dict]:
+    from addon.core import bake  # noqa: PLC0415
+
+    obj, source = _globe_arrays()
+    size = 2048
+    params = {"octaves": 6, "scale": 5.0}
+
+    def ours(supersample):
+        return lambda: bake.bake_texture(source.positions, source.triangles, source.triangle_uvs, "FBM", params,
+                                         (size, size), supersample=supersample, margin=16)
+
+    rows = []
+    ours_plain = measure(ours(1), repeat)
+    cycles_one = measure(_cycles_noise_bake(obj, size, 1), repeat)
+    rows.append(row("fbm 6 octaves 2048^2, no anti-aliasing", ours_plain, cycles_one,
+                    "Cycles EMIT bake of Noise Texture (Detail 5), 1 sample"))
+    ours_aa = measure(ours(2), max(1, repeat // 2))
+    cycles_sixteen = measure(_cycles_noise_bake(obj, size, 16), max(1, repeat // 2))
+    rows.append(row("fbm 6 octaves 2048^2, 2x2 supersampling", ours_aa, cycles_sixteen,
+                    "Cycles EMIT bake, 16 samples"))
+    tracemalloc.start()
+    bake.bake_texture(source.positions, source.triangles, source.triangle_uvs, "FBM", params, (4096, 4096),
+                      margin=16)
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    rows[0]["memory_peak_mib_at_4096"] = round(peak / 2**20, 1)
+    return rows
+
+
+SUITES = {"meshio": suite_meshio, "mapping": suite_mapping, "bake": suite_bake}
 
 
 def save(results: dict) -> None:

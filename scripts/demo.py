@@ -11,16 +11,16 @@ from scripts import batch
 ROOT = Path(__file__).resolve().parents[1]
 SAMPLES = ROOT / "samples"
 
-# The shape decides the mapping (the course material's rule); a later release chooses automatically.
+# The shape decides the mapping (the course material's rule); some samples also get a solid texture.
 CHOICES = {
-    "can": "CYLINDRICAL",
-    "lamp_shade": "CYLINDRICAL",
-    "globe": "SPHERICAL",
-    "globe_ico": "SPHERICAL",
-    "crate": "CUBE",
-    "monkey": "CUBE",
-    "ring": "CYLINDRICAL",
-    "sign": "PLANAR",
+    "can": ("CYLINDRICAL", None),
+    "lamp_shade": ("CYLINDRICAL", None),
+    "globe": ("SPHERICAL", None),
+    "globe_ico": ("SPHERICAL", "GRANITE"),
+    "crate": ("CUBE", "WOOD"),
+    "monkey": ("CUBE", "MARBLE"),
+    "ring": ("CYLINDRICAL", "MARBLE"),
+    "sign": ("PLANAR", None),
 }
 
 
@@ -30,9 +30,11 @@ def main(argv=None) -> int:
     parser.add_argument("--preview", type=int, default=128)
     batch.add_mapping_arguments(parser)
     args = parser.parse_args(argv)
-    jobs = [(SAMPLES / f"{name}.obj", batch.options_from(args, kind)) for name, kind in CHOICES.items()]
+    jobs = [(SAMPLES / f"{name}.obj", batch.options_from(args, kind), texture)
+            for name, (kind, texture) in CHOICES.items()]
     failures = batch.run_jobs(jobs, args.out, "Textury", SAMPLES / "uv_grid.png", args.preview)
-    print(f"\nDemo outputs (OBJ with the new UVs, PNG previews with the UV grid) are in {args.out.resolve()}")
+    print(f"\nDemo outputs (OBJ with the new UVs, baked marble, wood and granite maps, PNG previews) are in "
+          f"{args.out.resolve()}")
     return 1 if failures else 0
 
 

@@ -13,7 +13,7 @@ from mathutils import Vector
 
 from ..core import mapping
 from ..core.errors import TexturyError
-from . import materials, uvmap
+from . import baking, materials, uvmap
 
 IMPORTERS = {".obj": "obj", ".glb": "gltf", ".gltf": "gltf"}
 
@@ -131,8 +131,11 @@ def _atomic(path: Path, write) -> Path:
 
 
 def map_file(source: Path, out_dir: Path, options: mapping.MappingOptions, uv_layer: str = "Textury",
-             grid_image: Path | None = None, preview_size: int = 128) -> JobResult:
-    """The batch job for one file: import, map into ``uv_layer``, export the OBJ, render a preview.
+             grid_image: Path | None = None, preview_size: int = 128, texture: str | None = None,
+             texture_params=None, resolution: int = 512) -> JobResult:
+    """The batch job for one file: import, map into ``uv_layer``, export the OBJ, optionally bake the
+    procedural ``texture`` through the new UVs (PNG colour and specular maps wired into the material),
+    and render a preview (of the bake, else of ``grid_image``).
 
     Works in the current scene and clears it afterwards. Errors are returned, not raised, so one bad
     file does not stop a folder.
@@ -142,15 +145,23 @@ def map_file(source: Path, out_dir: Path, options: mapping.MappingOptions, uv_la
         objects = import_mesh_file(source)
         reports = uvmap.map_objects(objects, options, uv_layer)
         outputs = [export_obj(objects, Path(out_dir) / f"{source.stem}.obj", uv_layer)]
-        if grid_image is not None:
-            image = materials.load_image(str(grid_image))
-            extension = "REPEAT"
+        if texture is not None:
             for obj in objects:
-                materials.show_image(obj, image, uv_layer, extension)
-            if preview_size:
-                outputs.append(render_preview(objects, Path(out_dir) / f"{source.stem}.png", preview_size))
+                baked = baking.bake_frames(baking.read_bake_input(obj, uv_layer), texture, texture_params,
+                                           (resolution, resolution), 1, 16, [(None, 0.0)], out_dir, "PNG8",
+                                           ("COLOR", "SPECULAR"))
+                files = baked[0][1]
+                baking.wire_material(obj, files, uv_layer)
+                outputs += list(files.values())
+        elif grid_image is not None:
+            image = materials.load_image(str(grid_image))
+            for obj in objects:
+                materials.show_image(obj, image, uv_layer, "REPEAT")
+        if preview_size and (texture is not None or grid_image is not None):
+            outputs.append(render_preview(objects, Path(out_dir) / f"{source.stem}.png", preview_size))
         summary = "; ".join(f"{name}: {report.summary()}" for name, _, report in reports)
-        return JobResult(source, True, f"{options.mapping.lower()} mapping, {summary}", outputs)
+        baked = f", {texture.lower()} baked" if texture else ""
+        return JobResult(source, True, f"{options.mapping.lower()} mapping{baked}, {summary}", outputs)
     except TexturyError as error:
         return JobResult(source, False, str(error))
     finally:

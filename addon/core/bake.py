@@ -88,7 +88,8 @@ def bake_texture(positions, triangles, triangle_uvs, texture, params=None, resol
         source, triangle_uvs = repeat_copies(triangle_uvs)
         corner_positions, island_of_triangle = corner_positions[source], island_of_triangle[source]
 
-    def evaluate(fragments):
+    def evaluate(group):
+        fragments = chunks.cover(group)
         points = np.einsum("fc,fck->fk", fragments.bary, corner_positions[fragments.triangle])
         color, specular, alpha = spec.evaluate(points, values, t, seed)
         return fragments, np.column_stack([color, specular, alpha])
@@ -99,8 +100,8 @@ def bake_texture(positions, triangles, triangle_uvs, texture, params=None, resol
     workers = threads or _default_threads()
     with ThreadPoolExecutor(max_workers=workers) as pool:
         pending = []
-        for fragments in chunks:
-            pending.append(pool.submit(evaluate, fragments))
+        for group in chunks.groups:
+            pending.append(pool.submit(evaluate, group))
             if len(pending) >= 2 * workers:
                 done = _accumulate(pending.pop(0).result(), sums, counts, island, island_of_triangle,
                                    supersample, done, total, progress)

@@ -45,21 +45,24 @@ def _check(triangle_uvs, resolution, supersample):
 
 class FragmentPlan:
     """The chunks of work for rasterising ``triangle_uvs : (m, 3, 2)`` on a ``(W, H)`` grid: ``len()`` is
-    the number of chunks, iterating yields :class:`Fragments` chunk by chunk.
+    the number of chunks; :meth:`cover` turns one chunk into :class:`Fragments` (thread-safe, so chunks
+    can be covered in parallel); iterating covers them in order.
 
     Triangles with NaN or infinite UVs, or of zero area, cover nothing.
     """
 
     def __init__(self, triangle_uvs, resolution, supersample=1, max_samples=1 << 20):
-        self._state = _plan(triangle_uvs, resolution, supersample, max_samples)
+        self.groups, self._context = _plan(triangle_uvs, resolution, supersample, max_samples)
 
     def __len__(self):
-        return len(self._state[0])
+        return len(self.groups)
+
+    def cover(self, group) -> Fragments:
+        return _cover(self._context, group)
 
     def __iter__(self):
-        groups, context = self._state
-        for group in groups:
-            fragments = _cover(*context[:4], *(array[group] for array in context[4]), *context[5:])
+        for group in self.groups:
+            fragments = self.cover(group)
             if fragments.texel.size:
                 yield fragments
 
@@ -94,51 +97,62 @@ def _plan(triangle_uvs, resolution, supersample, max_samples):
     item_rows = np.minimum(band_rows[item_triangle], high[item_triangle, 1] + 1 - item_row0)
     item_samples = item_rows * columns[item_triangle]
     keep = item_samples > 0
-    item_triangle, item_row0, item_rows, item_samples = (
-        item_triangle[keep], item_row0[keep], item_rows[keep], item_samples[keep])
+    items = tuple(array[keep] for array in (item_triangle, item_row0, item_samples))
     # Group items into chunks of at most max_samples samples (a single item may reach it alone).
-    total = np.cumsum(item_samples)
-    chunk_of = (total - item_samples) // max_samples
+    total = np.cumsum(items[2])
+    chunk_of = (total - items[2]) // max_samples
     boundaries = np.flatnonzero(np.diff(chunk_of)) + 1
-    groups = [item for item in np.split(np.arange(item_triangle.shape[0]), boundaries) if item.size]
-    items = (item_triangle, item_row0, item_rows, item_samples)
-    return groups, (corners, area, low, columns, items, width, s)
+    groups = [group for group in np.split(np.arange(items[0].shape[0]), boundaries) if group.size]
+    return groups, (_edge_tables(corners, area), area, low, columns, items, width, s)
 
 
-def _cover(corners, area, low, columns, triangle, row0, rows, samples, width, s) -> Fragments:
-    """The covered samples of the given work items (triangle, first row, row count)."""
-    total = int(samples.sum())
-    owner = np.repeat(np.arange(triangle.shape[0]), samples)
-    local = np.arange(total) - np.repeat(np.cumsum(samples) - samples, samples)
-    tri = triangle[owner]
-    cols = columns[tri]
-    a = low[tri, 0] + local % cols
-    b = row0[owner] + local // cols
-    points = np.stack([a, b], axis=1).astype(np.float64)
-    vertices = corners[tri]
-    # Counter-clockwise order for every triangle (swap corners 1 and 2 of clockwise ones).
-    clockwise = area[tri] < 0
-    ordered = vertices.copy()
-    ordered[clockwise, 1], ordered[clockwise, 2] = vertices[clockwise, 2], vertices[clockwise, 1]
-    inside = np.ones(total, dtype=bool)
-    edge = np.empty((total, 3))
+def _edge_tables(corners, area):
+    """Per triangle and edge (the edge opposite each corner of the counter-clockwise order): the edge's
+    canonical start point and direction, the sign that turns the canonical edge function into the
+    triangle's, and whether the edge is top-left. Contiguous 1-D tables, one per quantity and edge."""
+    ordered = corners.copy()
+    clockwise = area < 0
+    ordered[clockwise, 1], ordered[clockwise, 2] = corners[clockwise, 2], corners[clockwise, 1]
+    tables = []
     for k in range(3):
-        start, end = ordered[:, (k + 1) % 3], ordered[:, (k + 2) % 3]  # the edge opposite corner k
-        # Evaluate on the canonical (lexicographically ordered) direction so that neighbours agree bitwise.
+        start, end = ordered[:, (k + 1) % 3], ordered[:, (k + 2) % 3]
+        # Both neighbours of an edge evaluate it from its lexicographically smaller end: bitwise equal.
         swap = (start[:, 0] > end[:, 0]) | ((start[:, 0] == end[:, 0]) & (start[:, 1] > end[:, 1]))
         p = np.where(swap[:, None], end, start)
         q = np.where(swap[:, None], start, end)
-        value = (q[:, 0] - p[:, 0]) * (points[:, 1] - p[:, 1]) - (q[:, 1] - p[:, 1]) * (points[:, 0] - p[:, 0])
-        value = np.where(swap, -value, value)
         direction = end - start
         top_left = (direction[:, 1] < 0) | ((direction[:, 1] == 0) & (direction[:, 0] < 0))
-        inside &= (value > 0) | ((value == 0) & top_left)
+        tables.append(tuple(np.ascontiguousarray(x) for x in (
+            p[:, 0], p[:, 1], q[:, 0] - p[:, 0], q[:, 1] - p[:, 1], np.where(swap, -1.0, 1.0), top_left)))
+    return tables, clockwise, np.abs(area)
+
+
+def _cover(context, group) -> Fragments:
+    """The covered samples of one chunk of work items."""
+    (tables, clockwise, twice_area), _, low, columns, (item_triangle, item_row0, item_samples), width, s = context
+    triangle, row0, samples = item_triangle[group], item_row0[group], item_samples[group]
+    total = int(samples.sum())
+    start = np.cumsum(samples) - samples
+    local = np.arange(total) - np.repeat(start, samples)
+    tri = np.repeat(triangle, samples)
+    cols = np.repeat(columns[triangle], samples)
+    row, column = np.divmod(local, cols)
+    a = np.repeat(low[triangle, 0], samples) + column
+    b = np.repeat(row0, samples) + row
+    x, y = a.astype(np.float64), b.astype(np.float64)
+    inside = np.ones(total, dtype=bool)
+    edge = np.empty((total, 3))
+    for k, (px, py, dx, dy, sign, top_left) in enumerate(tables):
+        value = np.take(dx, tri) * (y - np.take(py, tri)) - np.take(dy, tri) * (x - np.take(px, tri))
+        value *= np.take(sign, tri)
+        inside &= (value > 0) | ((value == 0) & np.take(top_left, tri))
         edge[:, k] = value
-    twice_area = np.abs(area[tri])
-    bary = edge / twice_area[:, None]
-    bary[clockwise, 1], bary[clockwise, 2] = bary[clockwise, 2].copy(), bary[clockwise, 1].copy()
+    tri, edge, a, b = tri[inside], edge[inside], a[inside], b[inside]
+    bary = edge / np.take(twice_area, tri)[:, None]
+    flipped = np.take(clockwise, tri)
+    bary[flipped, 1], bary[flipped, 2] = bary[flipped, 2].copy(), bary[flipped, 1].copy()
     texel = (b // s) * width + (a // s)
-    return Fragments(texel[inside], tri[inside], bary[inside])
+    return Fragments(texel, tri, bary)
 
 
 def rasterize(triangle_uvs, resolution, supersample=1) -> Fragments:
