@@ -172,7 +172,6 @@ def suite_mapping(repeat: int, faces: int) -> list[dict]:
 
 def _globe_arrays():
     """The globe sample's triangles in object space and its own UV map (Blender's sphere unwrap)."""
-
     from addon.blender import baking, pipeline  # noqa: PLC0415
 
     (obj,) = pipeline.import_mesh_file(ROOT / "samples" / "globe.obj")
