@@ -15,6 +15,20 @@ def mesh_objects(objects):
     return meshes, skipped
 
 
+def unique_mesh_objects(objects) -> list:
+    """One object per distinct mesh among ``objects`` (linked duplicates are processed once); a clear
+    error when there is no mesh at all."""
+    meshes, _ = mesh_objects(objects)
+    if not meshes:
+        raise MeshError("Select a mesh object: there is no mesh among the selected objects")
+    unique, seen = [], set()
+    for obj in meshes:
+        if obj.data.name not in seen:
+            seen.add(obj.data.name)
+            unique.append(obj)
+    return unique
+
+
 def layer_name(mesh, requested: str) -> str:
     """The UV layer to write: the requested name, else the active layer, else 'UVMap'."""
     if requested:
@@ -31,16 +45,10 @@ def map_objects(objects, options: mapping.MappingOptions, uv_layer: str = "", se
     selected in Edit Mode change. ``returns [(object name, layer name, MappingReport)]``; raises
     :class:`~addon.core.errors.TexturyError` with a message for people.
     """
-    meshes, _ = mesh_objects(objects)
-    if not meshes:
-        raise MeshError("Select a mesh object: there is no mesh among the selected objects")
     needs_normals = options.mapping in ("CUBE", "CYLINDRICAL")
-    planned, seen = [], set()
-    for obj in meshes:
+    planned = []
+    for obj in unique_mesh_objects(objects):
         mesh = obj.data
-        if mesh.name in seen:
-            continue
-        seen.add(mesh.name)
         name = layer_name(mesh, uv_layer)
         mesh_io.check_layer_name(mesh, name, "FLOAT2")
         arrays = mesh_io.read_mesh(mesh, normals=needs_normals)
@@ -61,15 +69,9 @@ def solid_objects(objects, attribute: str):
 
     ``returns [(object name, corner count)]``; computed for all meshes before any is written.
     """
-    meshes, _ = mesh_objects(objects)
-    if not meshes:
-        raise MeshError("Select a mesh object: there is no mesh among the selected objects")
-    planned, seen = [], set()
-    for obj in meshes:
+    planned = []
+    for obj in unique_mesh_objects(objects):
         mesh = obj.data
-        if mesh.name in seen:
-            continue
-        seen.add(mesh.name)
         mesh_io.check_layer_name(mesh, attribute, "FLOAT_VECTOR")
         arrays = mesh_io.read_mesh(mesh)
         arrays.name = obj.name
