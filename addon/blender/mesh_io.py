@@ -95,16 +95,6 @@ def write_corner_vectors(mesh, name: str, values: np.ndarray) -> None:
     mesh.update()
 
 
-def read_corner_vectors(mesh, name: str) -> np.ndarray | None:
-    """The corner vector attribute ``name`` as ``(c, 3) float32``, or None."""
-    attribute = mesh.attributes.get(name)
-    if attribute is None or attribute.domain != "CORNER" or attribute.data_type != "FLOAT_VECTOR":
-        return None
-    values = np.empty(len(mesh.loops) * 3, dtype=np.float32)
-    attribute.data.foreach_get("vector", values)
-    return values.reshape(-1, 3)
-
-
 def new_mesh(name: str, positions: np.ndarray, corner_vert: np.ndarray, face_start: np.ndarray):
     """A new Blender mesh from arrays, built with ``foreach_set`` (fast for millions of faces).
 

@@ -40,10 +40,6 @@ class MeshArrays:
         """Corners per face, ``returns (f,) int32``."""
         return face_sizes(self.face_start, self.n_corners)
 
-    def corner_face(self) -> np.ndarray:
-        """The face of each corner, ``returns (c,) int32``."""
-        return np.repeat(np.arange(self.n_faces, dtype=np.int32), self.face_size())
-
     def normals(self) -> np.ndarray:
         """Unit face normals, ``returns (f, 3)``: the stored ones, or Newell's normals when none are stored."""
         if self.face_normals is None:
