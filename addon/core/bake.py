@@ -21,6 +21,9 @@ MAX_SIDE = 16384
 BYTES_PER_TEXEL = 5 * 4 + 4 + 4 + 2
 SAMPLES_PER_CHUNK = 1 << 17
 DEFAULT_MEMORY_LIMIT = 8 << 30
+# Noise is interpolated in single precision for baking: within 1e-5 of float64, far below an 8- or 16-bit
+# file's step or a half float's, and about twice as fast.
+NOISE_PRECISION = np.float32
 
 
 def check_request(resolution, supersample=1, margin=16, memory_limit=DEFAULT_MEMORY_LIMIT) -> tuple[int, int]:
@@ -91,7 +94,7 @@ def bake_texture(positions, triangles, triangle_uvs, texture, params=None, resol
     def evaluate(group):
         fragments = chunks.cover(group)
         points = np.einsum("fc,fck->fk", fragments.bary, corner_positions[fragments.triangle])
-        color, specular, alpha = spec.evaluate(points, values, t, seed)
+        color, specular, alpha = spec.evaluate(points, values, t, seed, NOISE_PRECISION)
         return fragments, np.column_stack([color, specular, alpha])
 
     chunks = raster.FragmentPlan(triangle_uvs, (width, height), supersample, SAMPLES_PER_CHUNK)
@@ -109,7 +112,7 @@ def bake_texture(positions, triangles, triangle_uvs, texture, params=None, resol
             done = _accumulate(future.result(), sums, counts, island, island_of_triangle, supersample, done,
                                total, progress)
     coverage = counts > 0
-    image = np.zeros_like(sums)
+    image = sums  # averaged in place: one image-sized buffer, not two
     np.divide(sums, counts[:, None], out=image, where=coverage[:, None])
     if margin:
         pad_islands(image, coverage, island, width, height, margin)
@@ -138,9 +141,11 @@ def repeat_copies(triangle_uvs) -> tuple[np.ndarray, np.ndarray]:
 
 def _accumulate(result, sums, counts, island, island_of_triangle, supersample, done, total, progress):
     fragments, samples = result
-    if supersample == 1:  # each texel centre is covered at most once
-        sums[fragments.texel] += samples
-        counts[fragments.texel] += 1
+    if supersample == 1:
+        # One sample per texel: plain stores. Where UV triangles overlap, the later triangle wins (as in a
+        # Cycles bake); the order is the triangles' order, so the result is deterministic.
+        sums[fragments.texel] = samples
+        counts[fragments.texel] = 1
         island[fragments.texel] = island_of_triangle[fragments.triangle]
     else:
         texel, inverse = np.unique(fragments.texel, return_inverse=True)

@@ -47,12 +47,16 @@ class _Tables:
 
     def __init__(self, seed):
         permutation = PERLIN_PERMUTATION if seed is None else np.random.default_rng(seed).permutation(256)
-        self.p = np.concatenate([permutation, permutation]).astype(np.int64)
+        self.p = np.concatenate([permutation, permutation]).astype(np.intp)
         hashed = _GRADIENTS[self.p & 15]
-        self.gx, self.gy, self.gz = (np.ascontiguousarray(hashed[:, k]) for k in range(3))
+        self.gradients = {
+            dtype: tuple(np.ascontiguousarray(hashed[:, k], dtype=dtype) for k in range(3))
+            for dtype in (np.float64, np.float32)
+        }
 
 
 _TABLES: dict = {}
+PRECISIONS = (np.float64, np.float32)
 
 
 def _tables(seed) -> _Tables:
@@ -66,80 +70,148 @@ def fade(t):
     return t * t * t * (t * (t * 6 - 15) + 10)
 
 
+def _fade_inplace(t):
+    """:func:`fade` with the same operations in the same order (bit-identical), in two temporaries."""
+    inner = t * 6
+    inner -= 15
+    inner *= t
+    inner += 10
+    cube = t * t
+    cube *= t
+    cube *= inner
+    return cube
+
+
 def _lerp(t, a, b):
     return a + t * (b - a)
 
 
-def _perlin_chunk(points: np.ndarray, tables: _Tables) -> np.ndarray:
-    p, gx, gy, gz = tables.p, tables.gx, tables.gy, tables.gz
-    x, y, z = points[:, 0], points[:, 1], points[:, 2]
-    fx, fy, fz = np.floor(x), np.floor(y), np.floor(z)
-    xi, yi, zi = (fx.astype(np.int64) & 255), (fy.astype(np.int64) & 255), (fz.astype(np.int64) & 255)
-    x, y, z = x - fx, y - fy, z - fz
-    u, v, w = fade(x), fade(y), fade(z)
-    a = p[xi] + yi
-    aa, ab = p[a] + zi, p[a + 1] + zi
-    b = p[xi + 1] + yi
-    ba, bb = p[b] + zi, p[b + 1] + zi
+def _lerp_into(t, a, b):
+    """``a + t * (b - a)``, bit-identical to :func:`_lerp`, computed in ``b``'s storage."""
+    b -= a
+    b *= t
+    b += a
+    return b
+
+
+def _perlin_chunk(coordinates: np.ndarray, tables: _Tables, dtype) -> np.ndarray:
+    """The reference algorithm on one chunk of ``coordinates : (3, n)`` (x, y, z rows): the lattice cell in
+    float64 and integers, the position in the cell and all the interpolation in ``dtype``. In float64 the
+    operations are the reference's, in its order, so the values are its values; float32 halves the
+    memory traffic for baking."""
+    p = tables.p
+    gx, gy, gz = tables.gradients[dtype]
+    cell = np.floor(coordinates)
+    local = coordinates - cell  # in float64: exact, whatever the magnitude
+    x, y, z = local.astype(dtype, copy=False)
+    xi, yi, zi = cell.astype(np.intp)
+    xi &= 255
+    yi &= 255
+    zi &= 255
+    u, v, w = _fade_inplace(x), _fade_inplace(y), _fade_inplace(z)
+    a = p.take(xi, mode="wrap")
+    a += yi
+    b = p.take(xi + 1, mode="wrap")
+    b += yi
+    # mode="wrap" skips the bounds check (every index is in range); the values are the same.
+    aa, ab = p.take(a, mode="wrap"), p.take(a + 1, mode="wrap")
+    ba, bb = p.take(b, mode="wrap"), p.take(b + 1, mode="wrap")
+    for hashed in (aa, ab, ba, bb):
+        hashed += zi
     x1, y1, z1 = x - 1, y - 1, z - 1
 
     def grad(h, px, py, pz):
-        return gx[h] * px + gy[h] * py + gz[h] * pz
+        total = gx.take(h, mode="wrap")
+        total *= px
+        term = gy.take(h, mode="wrap")
+        term *= py
+        total += term
+        term = gz.take(h, out=term, mode="wrap")
+        term *= pz
+        total += term
+        return total
 
-    return _lerp(
-        w,
-        _lerp(v, _lerp(u, grad(aa, x, y, z), grad(ba, x1, y, z)), _lerp(u, grad(ab, x, y1, z), grad(bb, x1, y1, z))),
-        _lerp(v, _lerp(u, grad(aa + 1, x, y, z1), grad(ba + 1, x1, y, z1)),
-              _lerp(u, grad(ab + 1, x, y1, z1), grad(bb + 1, x1, y1, z1))),
-    )
+    near = _lerp_into(v, _lerp_into(u, grad(aa, x, y, z), grad(ba, x1, y, z)),
+                      _lerp_into(u, grad(ab, x, y1, z), grad(bb, x1, y1, z)))
+    for hashed in (aa, ab, ba, bb):
+        hashed += 1
+    far = _lerp_into(v, _lerp_into(u, grad(aa, x, y, z1), grad(ba, x1, y, z1)),
+                     _lerp_into(u, grad(ab, x, y1, z1), grad(bb, x1, y1, z1)))
+    return _lerp_into(w, near, far)
 
 
-def perlin(points, seed=None) -> np.ndarray:
-    """Perlin's improved noise (2002), value for value his reference implementation in float64.
+def _check_precision(dtype):
+    dtype = np.dtype(dtype).type
+    if dtype not in PRECISIONS:
+        raise OptionError(f"noise is computed in float64 or float32, not {np.dtype(dtype).name}")
+    return dtype
 
-    ``points : (n, 3)``, ``returns (n,) float64`` in about [-1, 1]; zero at every integer lattice point.
-    ``seed``: None for Perlin's permutation, an integer for a reshuffled one.
-    """
+
+def _time_slices(t):
+    """The whole-time slices a time ``t`` blends: ``[(offset (3,), weight or None)]`` (None: the only one)."""
+    step = np.floor(t)
+    fraction = float(t - step)
+    here = step * _TIME_OFFSET if step else None
+    if fraction == 0.0:
+        return here, None, None
+    return here, (step + 1) * _TIME_OFFSET, fade(fraction)
+
+
+def _layered(points, octaves, lacunarity, gain, t, seed, dtype, absolute) -> np.ndarray:
+    """``sum_i gain^i * f(noise(lacunarity^i * p, t))`` with f the identity or abs, chunk by chunk: each
+    chunk's points stay in cache through all the octaves and time slices."""
+    dtype = _check_precision(dtype)
     points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
     tables = _tables(seed)
-    out = np.empty(points.shape[0])
+    here, there, blend = _time_slices(t)
+    out = np.empty(points.shape[0], dtype=dtype)
     for first in range(0, points.shape[0], _CHUNK):
-        out[first:first + _CHUNK] = _perlin_chunk(points[first:first + _CHUNK], tables)
+        chunk = np.ascontiguousarray(points[first:first + _CHUNK].T)
+        total = None
+        for octave in range(int(octaves)):
+            scaled = chunk * lacunarity ** octave if octave else chunk
+            layer = _perlin_chunk(scaled + here[:, None] if here is not None else scaled, tables, dtype)
+            if there is not None:
+                layer = _lerp(dtype(blend), layer, _perlin_chunk(scaled + there[:, None], tables, dtype))
+            if absolute:
+                np.abs(layer, out=layer)
+            if total is None and octave == 0:
+                total = layer  # gain^0 == 1: the first octave as it is
+                continue
+            layer *= gain ** octave
+            total += layer
+        out[first:first + _CHUNK] = 0 if total is None else total
     return out
 
 
-def noise(points, t=0.0, seed=None) -> np.ndarray:
+def perlin(points, seed=None, dtype=np.float64) -> np.ndarray:
+    """Perlin's improved noise (2002), value for value his reference implementation in float64.
+
+    ``points : (n, 3)``, ``returns (n,)`` of ``dtype`` in about [-1, 1]; zero at every integer lattice
+    point. ``seed``: None for Perlin's permutation, an integer for a reshuffled one. ``dtype`` float32
+    keeps the lattice exact (cells are found in float64) and interpolates in single precision: about
+    twice as fast, within 1e-5 of the float64 values.
+    """
+    return _layered(points, 1, 1.0, 1.0, 0.0, seed, dtype, absolute=False)
+
+
+def noise(points, t=0.0, seed=None, dtype=np.float64) -> np.ndarray:
     """Noise in space and time: at integer times the reference noise, shifted by ``t * offset``; between
     them the two neighbouring slices blended by Perlin's fade, so the texture moves smoothly.
 
-    ``points : (n, 3)``, ``t`` a number; ``returns (n,) float64``. ``noise(p, 0) == perlin(p)``.
+    ``points : (n, 3)``, ``t`` a number; ``returns (n,)`` of ``dtype``. ``noise(p, 0) == perlin(p)``.
     """
-    points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
-    step = np.floor(t)
-    fraction = float(t - step)
-    here = perlin(points + step * _TIME_OFFSET, seed) if step else perlin(points, seed)
-    if fraction == 0.0:
-        return here
-    there = perlin(points + (step + 1) * _TIME_OFFSET, seed)
-    return _lerp(fade(fraction), here, there)
+    return _layered(points, 1, 1.0, 1.0, t, seed, dtype, absolute=False)
 
 
-def fbm(points, octaves=6, lacunarity=2.0, gain=0.5, t=0.0, seed=None) -> np.ndarray:
+def fbm(points, octaves=6, lacunarity=2.0, gain=0.5, t=0.0, seed=None, dtype=np.float64) -> np.ndarray:
     """Fractional Brownian motion: ``sum_i gain^i * noise(lacunarity^i * p)`` over ``octaves`` octaves."""
-    points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
-    total = np.zeros(points.shape[0])
-    for octave in range(int(octaves)):
-        total += gain ** octave * noise(points * lacunarity ** octave, t, seed)
-    return total
+    return _layered(points, octaves, lacunarity, gain, t, seed, dtype, absolute=False)
 
 
-def turbulence(points, octaves=6, lacunarity=2.0, gain=0.5, t=0.0, seed=None) -> np.ndarray:
+def turbulence(points, octaves=6, lacunarity=2.0, gain=0.5, t=0.0, seed=None, dtype=np.float64) -> np.ndarray:
     """Perlin's turbulence: ``sum_i gain^i * |noise(lacunarity^i * p)|``."""
-    points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
-    total = np.zeros(points.shape[0])
-    for octave in range(int(octaves)):
-        total += gain ** octave * np.abs(noise(points * lacunarity ** octave, t, seed))
-    return total
+    return _layered(points, octaves, lacunarity, gain, t, seed, dtype, absolute=True)
 
 
 def _amplitude(octaves, gain) -> float:
@@ -219,11 +291,12 @@ class TextureSpec:
             raise OptionError(f"{self.name} has no parameter {', '.join(unknown)}; it takes {', '.join(sorted(known))}")
         return {p.name: p.check(params.get(p.name, p.default)) for p in self.params}
 
-    def evaluate(self, points, params=None, t=0.0, seed=None):
-        """``returns (color (n, 3), specular (n,), alpha (n,))`` float32 at ``points : (n, 3)``."""
+    def evaluate(self, points, params=None, t=0.0, seed=None, dtype=np.float64):
+        """``returns (color (n, 3), specular (n,), alpha (n,))`` float32 at ``points : (n, 3)``; ``dtype`` is
+        the precision of the noise inside (float32 for baking: the result is float32 either way)."""
         values = self.resolve(params)
         points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
-        color, specular, alpha = self.function(points * values["scale"], values, t, seed)
+        color, specular, alpha = self.function(points * values["scale"], values, t, seed, _check_precision(dtype))
         n = points.shape[0]
         specular = np.broadcast_to(np.asarray(specular, dtype=np.float32), (n,))
         alpha = np.broadcast_to(np.asarray(alpha, dtype=np.float32), (n,))
@@ -257,58 +330,58 @@ def _specular(default=0.5):
 AXIS_INDEX = {"X": 0, "Y": 1, "Z": 2}
 
 
-def _noise_texture(p, v, t, seed):
-    value = 0.5 + 0.5 * noise(p, t, seed)
+def _noise_texture(p, v, t, seed, dtype):
+    value = 0.5 + 0.5 * noise(p, t, seed, dtype)
     return _two_colors(value, v["color_low"], v["color_high"]), v["specular"], 1.0
 
 
-def _fbm_texture(p, v, t, seed):
-    total = fbm(p, v["octaves"], v["lacunarity"], v["gain"], t, seed)
+def _fbm_texture(p, v, t, seed, dtype):
+    total = fbm(p, v["octaves"], v["lacunarity"], v["gain"], t, seed, dtype)
     value = 0.5 + 0.5 * total / _amplitude(v["octaves"], v["gain"])
     return _two_colors(value, v["color_low"], v["color_high"]), v["specular"], 1.0
 
 
-def _turbulence_texture(p, v, t, seed):
-    total = turbulence(p, v["octaves"], v["lacunarity"], v["gain"], t, seed)
+def _turbulence_texture(p, v, t, seed, dtype):
+    total = turbulence(p, v["octaves"], v["lacunarity"], v["gain"], t, seed, dtype)
     value = total / _amplitude(v["octaves"], v["gain"])
     return _two_colors(value, v["color_low"], v["color_high"]), v["specular"], 1.0
 
 
-def _marble(p, v, t, seed):
-    turb = turbulence(p, v["octaves"], 2.0, 0.5, t, seed)
+def _marble(p, v, t, seed, dtype):
+    turb = turbulence(p, v["octaves"], 2.0, 0.5, t, seed, dtype)
     value = 0.5 + 0.5 * np.sin(2 * np.pi * v["frequency"] * p[:, AXIS_INDEX[v["axis"]]] + v["strength"] * turb)
     value = value ** v["sharpness"]
     return _two_colors(value, v["color_vein"], v["color_base"]), v["specular"], 1.0
 
 
-def _wood(p, v, t, seed):
+def _wood(p, v, t, seed, dtype):
     radius = np.hypot(p[:, 0], p[:, 1])
-    ring = radius * v["rings"] + v["strength"] * noise(p * np.array([1.0, 1.0, 0.25]), t, seed)
+    ring = radius * v["rings"] + v["strength"] * noise(p * np.array([1.0, 1.0, 0.25]), t, seed, dtype)
     fraction = ring - np.floor(ring)
     value = smoothstep(0.0, 0.6, fraction) * (1.0 - smoothstep(0.6, 1.0, fraction))
     return _two_colors(value, v["color_dark"], v["color_light"]), v["specular"], 1.0
 
 
-def _granite(p, v, t, seed):
-    turb = turbulence(p * 4.0, v["octaves"], 2.0, 0.5, t, seed) / _amplitude(v["octaves"], 0.5)
+def _granite(p, v, t, seed, dtype):
+    turb = turbulence(p * 4.0, v["octaves"], 2.0, 0.5, t, seed, dtype) / _amplitude(v["octaves"], 0.5)
     speckle = smoothstep(v["threshold"] - 0.05, v["threshold"] + 0.05, turb)
-    base = _two_colors(0.5 + 0.5 * noise(p, t, seed), v["color_low"], v["color_high"])
+    base = _two_colors(0.5 + 0.5 * noise(p, t, seed, dtype), v["color_low"], v["color_high"])
     return _lerp(speckle[:, None], base, np.asarray(v["color_speckle"])), v["specular"], 1.0
 
 
-def _checker(p, v, t, seed):
+def _checker(p, v, t, seed, dtype):
     parity = (np.floor(p[:, 0]) + np.floor(p[:, 1]) + np.floor(p[:, 2])) % 2
     return _two_colors(parity, v["color_a"], v["color_b"]), v["specular"], 1.0
 
 
-def _stripes(p, v, t, seed):
+def _stripes(p, v, t, seed, dtype):
     coordinate = p[:, AXIS_INDEX[v["axis"]]] * v["frequency"] + t * v["speed"]
     gap = (coordinate - np.floor(coordinate)) >= v["duty"]
     color = np.where(gap[:, None], np.asarray(v["color_gap"]), np.asarray(v["color_stripe"]))
     return color, v["specular"], np.where(gap, v["gap_alpha"], 1.0)
 
 
-def _dashes(p, v, t, seed):
+def _dashes(p, v, t, seed, dtype):
     along = p[:, AXIS_INDEX[v["axis"]]] * v["frequency"] + t * v["speed"]
     across = p[:, AXIS_INDEX[v["across"]]]
     dash = ((along - np.floor(along)) < v["duty"]) & (np.abs(across - v["offset"]) <= v["width"] / 2)

@@ -127,18 +127,41 @@ def _edge_tables(corners, area):
     return tables, clockwise, np.abs(area)
 
 
+def _row_spans(tables, tri, y, first, last):
+    """Per row ``y`` of triangle ``tri``: the columns ``[first, last]`` that can be inside, narrowed from the
+    bounding box to where every edge function is at least about zero (one column of slack each side, so
+    rounding never loses a sample: the exact test runs on every column kept)."""
+    lo, hi = first.astype(np.float64), last.astype(np.float64)
+    for px, py, dx, dy, sign, _ in tables:
+        # The edge value along the row is offset - slope * x, with slope = sign * dy.
+        slope = np.take(dy, tri) * np.take(sign, tri)
+        offset = np.take(sign, tri) * (np.take(dx, tri) * (y - np.take(py, tri))) + slope * np.take(px, tri)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            bound = offset / slope
+        upper = slope > 0
+        lower = slope < 0
+        hi = np.where(upper, np.minimum(hi, np.floor(bound) + 1), hi)
+        lo = np.where(lower, np.maximum(lo, np.ceil(bound) - 1), lo)
+    hi = np.minimum(hi, last)
+    lo = np.maximum(lo, first)
+    valid = np.isfinite(lo) & np.isfinite(hi) & (hi >= lo)
+    return np.where(valid, lo, 0).astype(np.int64), np.where(valid, hi - lo + 1, 0).astype(np.int64)
+
+
 def _cover(context, group) -> Fragments:
     """The covered samples of one chunk of work items."""
     (tables, clockwise, twice_area), _, low, columns, (item_triangle, item_row0, item_samples), width, s = context
-    triangle, row0, samples = item_triangle[group], item_row0[group], item_samples[group]
-    total = int(samples.sum())
-    start = np.cumsum(samples) - samples
-    local = np.arange(total) - np.repeat(start, samples)
-    tri = np.repeat(triangle, samples)
-    cols = np.repeat(columns[triangle], samples)
-    row, column = np.divmod(local, cols)
-    a = np.repeat(low[triangle, 0], samples) + column
-    b = np.repeat(row0, samples) + row
+    triangle, row0 = item_triangle[group], item_row0[group]
+    rows = item_samples[group] // columns[triangle]
+    # One entry per row of each item, then only the columns of each row's span.
+    row_triangle = np.repeat(triangle, rows)
+    row_y = np.repeat(row0, rows) + (np.arange(row_triangle.shape[0]) - np.repeat(np.cumsum(rows) - rows, rows))
+    first = low[row_triangle, 0]
+    start, count = _row_spans(tables, row_triangle, row_y.astype(np.float64), first, first + columns[row_triangle] - 1)
+    total = int(count.sum())
+    tri = np.repeat(row_triangle, count)
+    a = np.repeat(start - (np.cumsum(count) - count), count) + np.arange(total)
+    b = np.repeat(row_y, count)
     x, y = a.astype(np.float64), b.astype(np.float64)
     inside = np.ones(total, dtype=bool)
     edge = np.empty((total, 3))

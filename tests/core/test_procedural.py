@@ -41,6 +41,24 @@ def test_fbm_and_turbulence_follow_their_definitions():
     np.testing.assert_allclose(procedural.turbulence(points, octaves, lacunarity, gain), turbulence, atol=1e-15)
 
 
+def test_single_precision_stays_within_1e5_of_the_reference_across_chunks():
+    rng = np.random.default_rng(8)
+    # More points than one chunk holds, far from the origin too: the lattice is found in float64.
+    points = np.concatenate([rng.random((procedural._CHUNK + 777, 3)) * 20, rng.random((500, 3)) * 1e4 - 5e3])
+    for function, kwargs in ((procedural.perlin, {}), (procedural.noise, {"t": 1.3}),
+                             (procedural.fbm, {"octaves": 6}), (procedural.turbulence, {"octaves": 4})):
+        single = function(points, dtype=np.float32, **kwargs)
+        double = function(points, **kwargs)
+        assert single.dtype == np.float32 and double.dtype == np.float64
+        assert np.abs(single - double).max() < 1e-5, function.__name__
+    # Chunks join seamlessly: every value equals the one computed on its own.
+    joint = range(procedural._CHUNK - 2, procedural._CHUNK + 2)
+    alone = np.array([procedural.perlin(points[i:i + 1])[0] for i in joint])
+    np.testing.assert_array_equal(procedural.perlin(points)[joint.start:joint.stop], alone)
+    with pytest.raises(OptionError, match="float64 or float32"):
+        procedural.perlin(points, dtype=np.float16)
+
+
 def test_time_is_continuous_and_integer_times_are_reference_slices():
     points = np.random.default_rng(3).random((200, 3)) * 5
     np.testing.assert_array_equal(procedural.noise(points, 0.0), procedural.perlin(points))
