@@ -1,7 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Operators: each gathers its properties, calls one glue function, reports, and finishes or cancels."""
 
-import threading
 from pathlib import Path
 
 import bpy
@@ -9,6 +8,7 @@ import bpy
 from ..core import bake, procedural
 from ..core.errors import TexturyError
 from . import baking, materials, modes, uvmap
+from .jobs import ModalJob
 from .properties import (
     NODE_EXTENSION,
     BakeProperties,
@@ -100,7 +100,7 @@ class TEXTURY_OT_solid_coords(SolidProperties, bpy.types.Operator):
         return {"FINISHED"}
 
 
-class TEXTURY_OT_bake_solid(BakeProperties, bpy.types.Operator):
+class TEXTURY_OT_bake_solid(BakeProperties, ModalJob, bpy.types.Operator):
     """Bake a procedural solid texture into images through a UV map and wire them into the material"""
 
     bl_idname = "textury.bake_solid"
@@ -185,40 +185,8 @@ class TEXTURY_OT_bake_solid(BakeProperties, bpy.types.Operator):
         except TexturyError as error:
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}
-        self._sources, self._state = sources, {"fraction": 0.0, "cancel": False, "result": None, "error": None}
-
-        def work():
-            def progress(fraction):
-                self._state["fraction"] = fraction
-                return not self._state["cancel"]
-            try:
-                self._state["result"] = self._bake(params, times, sources, progress)
-            except (TexturyError, InterruptedError) as error:
-                self._state["error"] = error
-
-        self._thread = threading.Thread(target=work, daemon=True)
-        self._thread.start()
-        self._timer = context.window_manager.event_timer_add(0.1, window=context.window)
-        context.window_manager.progress_begin(0, 1000)
-        context.window_manager.modal_handler_add(self)
-        return {"RUNNING_MODAL"}
-
-    def modal(self, context, event):
-        if event.type == "ESC":
-            self._state["cancel"] = True
-        if event.type != "TIMER" and event.type != "ESC":
-            return {"PASS_THROUGH"}
-        context.window_manager.progress_update(int(1000 * self._state["fraction"]))
-        if self._thread.is_alive():
-            return {"RUNNING_MODAL"}
-        context.window_manager.event_timer_remove(self._timer)
-        context.window_manager.progress_end()
-        error = self._state["error"]
-        if error is not None:
-            self.report({"WARNING"} if isinstance(error, InterruptedError) else {"ERROR"}, str(error))
-            return {"CANCELLED"}
-        self._finish(context, self._sources, self._state["result"])
-        return {"FINISHED"}
+        return self.start_job(context, lambda progress: self._bake(params, times, sources, progress),
+                              lambda context, results: self._finish(context, sources, results), "Baking")
 
 
 classes = (TEXTURY_OT_map_uv, TEXTURY_OT_solid_coords, TEXTURY_OT_bake_solid)
