@@ -117,3 +117,75 @@ def fan_triangles(face_start: np.ndarray, n_corners: int) -> np.ndarray:
     first_tri = np.cumsum(n_tri) - n_tri
     k = np.arange(int(n_tri.sum())) - np.repeat(first_tri, n_tri)
     return np.stack([tri_face_start, tri_face_start + k + 1, tri_face_start + k + 2], axis=1)
+
+
+def next_corners(face_start: np.ndarray, n_corners: int) -> np.ndarray:
+    """The next corner of the same face for every corner (the last wraps to the first): ``(c,) int64``."""
+    following = np.arange(1, n_corners + 1, dtype=np.int64)
+    if face_start.shape[0]:
+        following[np.asarray(face_start, dtype=np.int64) + face_sizes(face_start, n_corners) - 1] = face_start
+    return following
+
+
+@dataclass
+class Edges:
+    """The edges of a polygon mesh, from its corners.
+
+    ``corner_edge (c,) int64``: the edge from each corner to the next corner of its face;
+    ``vertices (e, 2) int64``: each edge's vertices, smaller index first; ``faces (e,) int64``: how many
+    face sides use the edge (1: boundary, 2: manifold, more: non-manifold); ``next_corner (c,)``.
+    """
+
+    corner_edge: np.ndarray
+    vertices: np.ndarray
+    faces: np.ndarray
+    next_corner: np.ndarray
+
+    def lookup(self, pairs) -> np.ndarray:
+        """Edge index of each vertex pair ``(k, 2)`` in either order, -1 where the mesh has no such edge."""
+        pairs = np.sort(np.asarray(pairs, dtype=np.int64).reshape(-1, 2), axis=1)
+        if not self.vertices.shape[0] or not pairs.shape[0]:
+            return np.full(pairs.shape[0], -1, dtype=np.int64)
+        stride = int(max(self.vertices.max(), pairs.max())) + 1
+        keys = self.vertices[:, 0] * stride + self.vertices[:, 1]
+        wanted = pairs[:, 0] * stride + pairs[:, 1]
+        where = np.clip(np.searchsorted(keys, wanted), 0, keys.shape[0] - 1)
+        return np.where(keys[where] == wanted, where, -1)
+
+
+def edges(corner_vert: np.ndarray, face_start: np.ndarray) -> Edges:
+    """The mesh's edges and which corners run along them; see :class:`Edges`."""
+    corner_vert = np.asarray(corner_vert, dtype=np.int64)
+    following = next_corners(face_start, corner_vert.shape[0])
+    pairs = np.sort(np.stack([corner_vert, corner_vert[following]], axis=1), axis=1)
+    stride = int(corner_vert.max()) + 1 if corner_vert.size else 1
+    unique, corner_edge, counts = np.unique(pairs[:, 0] * stride + pairs[:, 1], return_inverse=True,
+                                            return_counts=True)
+    vertices = np.stack([unique // stride, unique % stride], axis=1)
+    return Edges(corner_edge.reshape(-1), vertices, counts, following)
+
+
+def linked_components(element, link, n: int) -> np.ndarray:
+    """Connected components of ``n`` elements joined through shared links.
+
+    ``element : (k,) int`` and ``link : (k,) int`` pair each element with a link it touches (an edge, a
+    UV point...); elements touching the same link are connected. ``returns (n,) int64`` labels 0 .. m-1,
+    numbered in order of each component's first element.
+    """
+    label = np.arange(n)
+    element = np.asarray(element, dtype=np.int64)
+    if element.size:
+        _, link = np.unique(np.asarray(link), return_inverse=True)
+        link = link.reshape(-1)
+        while True:
+            smallest = np.full(link.max() + 1, n)
+            np.minimum.at(smallest, link, label[element])
+            updated = label.copy()
+            np.minimum.at(updated, element, smallest[link])
+            updated = updated[updated]  # pointer jumping
+            if np.array_equal(updated, label):
+                break
+            label = updated
+    # Every label is the smallest element of its component, so sorted labels follow first elements.
+    _, renumbered = np.unique(label, return_inverse=True)
+    return renumbered.reshape(-1).astype(np.int64)

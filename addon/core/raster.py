@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import meshdata
 from .errors import OptionError
 
 
@@ -202,21 +203,7 @@ def uv_islands(triangle_uvs) -> np.ndarray:
     first, second = point, np.roll(point, -1, axis=1)
     key = (np.minimum(first, second) * (point.max() + 1) + np.maximum(first, second)).reshape(-1)
     owner = np.repeat(np.arange(m), 3)
-    _, edge = np.unique(key, return_inverse=True)
-    label = np.arange(m)
-    while True:
-        smallest = np.full(edge.max() + 1, m)
-        np.minimum.at(smallest, edge, label[owner])
-        updated = label.copy()
-        np.minimum.at(updated, owner, smallest[edge])
-        updated = updated[updated]  # pointer jumping
-        if np.array_equal(updated, label):
-            break
-        label = updated
-    _, renumbered = np.unique(label, return_inverse=True)
-    order = np.full(renumbered.max() + 1, m)
-    np.minimum.at(order, renumbered, np.arange(m))
-    return np.argsort(np.argsort(order))[renumbered]
+    return meshdata.linked_components(owner, key, m)
 
 
 def tangent_frames(positions, triangles, triangle_uvs) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -73,6 +73,61 @@ def torus(major_segments=24, minor_segments=12, major_radius=1.0, minor_radius=0
     return _mesh(positions, faces, "Torus")
 
 
+def tube(segments=16, rows=4, radius=1.0, height=2.0):
+    """A cylinder's side alone (open at both ends), ``rows`` bands of quads standing on the origin."""
+    angles = 2 * np.pi * np.arange(segments) / segments
+    positions = [[radius * np.cos(a), radius * np.sin(a), height * r / rows] for r in range(rows + 1) for a in angles]
+    faces = [[r * segments + s, r * segments + (s + 1) % segments, (r + 1) * segments + (s + 1) % segments,
+              (r + 1) * segments + s] for r in range(rows) for s in range(segments)]
+    return _mesh(positions, faces, "Tube")
+
+
+def cone(segments=24, rows=3, radius=1.0, height=1.5, apex=True):
+    """A cone's side, apex up on +Z (a fan of triangles at the apex; without it, a truncated cone)."""
+    angles = 2 * np.pi * np.arange(segments) / segments
+    rows_of = range(rows)
+    positions = [[radius * (1 - r / rows) * np.cos(a), radius * (1 - r / rows) * np.sin(a), height * r / rows]
+                 for r in rows_of for a in angles]
+    faces = [[r * segments + s, r * segments + (s + 1) % segments, (r + 1) * segments + (s + 1) % segments,
+              (r + 1) * segments + s] for r in range(rows - 1) for s in range(segments)]
+    if apex:
+        positions.append([0.0, 0.0, height])
+        top = (rows - 1) * segments
+        faces += [[top + s, top + (s + 1) % segments, len(positions) - 1] for s in range(segments)]
+    return _mesh(positions, faces, "Cone")
+
+
+def box(divisions=1, size=(2.0, 1.0, 0.5)):
+    """A closed box centred on the origin, each side a grid of ``divisions`` x ``divisions`` quads."""
+    n = divisions
+    grid = np.linspace(-1.0, 1.0, n + 1)
+    positions, faces, index = [], [], {}
+
+    def vertex(point):
+        key = tuple(np.round(point, 9))
+        if key not in index:
+            index[key] = len(positions)
+            positions.append(point)
+        return index[key]
+
+    half = np.asarray(size) / 2
+    for axis in range(3):
+        for sign in (-1.0, 1.0):
+            u_axis, v_axis = (axis + 1) % 3, (axis + 2) % 3
+            if sign < 0:
+                u_axis, v_axis = v_axis, u_axis  # keep the winding counter-clockwise seen from outside
+            for i in range(n):
+                for j in range(n):
+                    corners = []
+                    for di, dj in ((0, 0), (1, 0), (1, 1), (0, 1)):
+                        point = np.zeros(3)
+                        point[axis] = sign
+                        point[u_axis], point[v_axis] = grid[i + di], grid[j + dj]
+                        corners.append(vertex(point * half))
+                    faces.append(corners)
+    return _mesh(positions, faces, "Box")
+
+
 def signed_uv_area(corner_uv, face_start):
     """Signed area of each face in UV space (shoelace formula): ``returns (f,) float64``."""
     uv = np.asarray(corner_uv, dtype=np.float64)

@@ -1,0 +1,224 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""How much a UV layout distorts the surface: per-face metrics from the Jacobian, and their summaries.
+
+For each triangle, the map from texture space to the surface, ``S(u, v)``, is affine; its Jacobian
+``[dS/du, dS/dv]`` (3 x 2) has singular values ``G >= g`` (Sander, Snyder, Gortler, Hoppe, "Texture
+mapping progressive meshes", 2001). From them:
+
+- L2 stretch ``sqrt((G^2 + g^2) / 2)`` and Linf stretch ``G`` (1 for an isometry, larger where the texture
+  is stretched thin over the surface);
+- area distortion ``G * g`` (surface area per unit of texture area);
+- angle (conformal) distortion ``G / g`` (1 when angles are kept).
+
+Stretch is normalised by the layout's overall scale, ``sqrt(texture area / surface area)``, so a layout that
+is an isometry up to one uniform scale (what fitting into the unit square does) measures exactly 1.
+Polygons are measured on the fan triangles of :func:`meshdata.fan_triangles`; a face's value is the
+worst (or, for L2, the area-weighted mean square) of its triangles'.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import meshdata, raster
+
+# A UV triangle with less than this share of the mean texture area per triangle counts as degenerate.
+DEGENERATE_SHARE = 1e-12
+
+
+def triangle_jacobians(points, uvs) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Raw (unnormalised) singular values of each triangle's texture-to-surface map.
+
+    ``points : (t, 3, 3)`` surface corners, ``uvs : (t, 3, 2)`` their UVs; ``returns (G (t,), g (t,),
+    signed texture area (t,), surface area (t,))`` float64. Where the UV triangle has no area, G and g
+    are infinite (the texture is squeezed to nothing) and the signed area is 0.
+    """
+    points = np.asarray(points, dtype=np.float64)
+    uvs = np.asarray(uvs, dtype=np.float64)
+    e1, e2 = points[:, 1] - points[:, 0], points[:, 2] - points[:, 0]
+    d1, d2 = uvs[:, 1] - uvs[:, 0], uvs[:, 2] - uvs[:, 0]
+    det = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]
+    surface = 0.5 * np.linalg.norm(np.cross(e1, e2), axis=1)
+    inverse = np.zeros_like(det)
+    usable = det != 0
+    np.divide(1.0, det, out=inverse, where=usable)
+    su = (e1 * d2[:, 1:2] - e2 * d1[:, 1:2]) * inverse[:, None]  # dS/du
+    sv = (e2 * d1[:, 0:1] - e1 * d2[:, 0:1]) * inverse[:, None]  # dS/dv
+    a = np.einsum("ij,ij->i", su, su)
+    b = np.einsum("ij,ij->i", su, sv)
+    c = np.einsum("ij,ij->i", sv, sv)
+    root = np.sqrt((a - c) ** 2 + 4 * b * b)
+    big = np.sqrt(np.maximum((a + c + root) / 2, 0))
+    small = np.sqrt(np.maximum((a + c - root) / 2, 0))
+    big[~usable] = np.inf
+    small[~usable] = np.inf
+    return big, small, 0.5 * det, surface
+
+
+@dataclass
+class Summary:
+    """One layout's distortion in a few numbers (see the module docstring for the definitions)."""
+
+    l2: float               # Sander's L2 stretch over the surface (area-weighted root mean square)
+    linf: float             # the largest stretch of any face
+    angle_mean: float       # area-weighted mean of G / g
+    angle_max: float
+    area_mean: float        # area-weighted mean of max(G g, 1 / (G g)): 1 when every face keeps its share
+    share_distorted: float  # share of the faces whose stretch leaves [1 / threshold, threshold]
+    threshold: float
+    faces: int
+    flipped: int            # faces whose UV winding is reversed
+    degenerate: int         # faces whose UVs have no area
+    overlapping: int        # faces whose UVs overlap another face's
+
+    @property
+    def clean(self) -> bool:
+        """No flipped, degenerate or overlapping faces."""
+        return not (self.flipped or self.degenerate or self.overlapping)
+
+    def describe(self) -> str:
+        text = (f"L2 stretch {self.l2:.3f}, max {self.linf:.3f}, angle {self.angle_mean:.3f}, "
+                f"area {self.area_mean:.3f}, {100 * self.share_distorted:.1f}% of faces beyond {self.threshold:g}")
+        problems = [f"{n} {label}" for n, label in ((self.flipped, "flipped"), (self.degenerate, "degenerate"),
+                                                     (self.overlapping, "overlapping")) if n]
+        return text + (f"; {', '.join(problems)} faces" if problems else "")
+
+
+@dataclass
+class Distortion:
+    """Per-face metrics of one UV layout: arrays of shape ``(f,)`` float64 unless noted.
+
+    ``stretch_max`` / ``stretch_min`` are the normalised singular values (worst over the face's
+    triangles), ``l2`` the normalised L2 stretch, ``angle`` G / g, ``area_ratio`` the normalised G g;
+    ``flipped``, ``degenerate``, ``overlapping`` are bool. ``scale`` is the normalisation factor.
+    """
+
+    surface_area: np.ndarray
+    uv_area: np.ndarray
+    stretch_max: np.ndarray
+    stretch_min: np.ndarray
+    l2: np.ndarray
+    angle: np.ndarray
+    area_ratio: np.ndarray
+    flipped: np.ndarray
+    degenerate: np.ndarray
+    overlapping: np.ndarray
+    scale: float
+
+    def summary(self, threshold: float = 1.25) -> Summary:
+        good = ~self.degenerate
+        weight = np.where(good, self.surface_area, 0.0)
+        total = weight.sum()
+
+        def mean(values):
+            return float(np.sum(np.where(good, values, 0.0) * weight) / total) if total > 0 else float("inf")
+
+        def worst(values):
+            return float(values[good].max()) if good.any() else float("inf")
+
+        area = np.where(good, np.maximum(self.area_ratio, 1 / np.maximum(self.area_ratio, 1e-300)), 0.0)
+        distorted = ~good | (self.stretch_max > threshold) | (self.stretch_min < 1 / threshold)
+        faces = self.surface_area.shape[0]
+        return Summary(
+            l2=float(np.sqrt(mean(self.l2 ** 2))), linf=worst(self.stretch_max), angle_mean=mean(self.angle),
+            angle_max=worst(self.angle), area_mean=mean(area),
+            share_distorted=float(distorted.mean()) if faces else 0.0, threshold=float(threshold), faces=faces,
+            flipped=int(np.count_nonzero(self.flipped)), degenerate=int(np.count_nonzero(self.degenerate)),
+            overlapping=int(np.count_nonzero(self.overlapping)),
+        )
+
+
+def measure(positions, corner_vert, face_start, corner_uv, overlap_resolution: int = 512) -> Distortion:
+    """Measure the layout ``corner_uv : (c, 2)`` of a polygon mesh (``positions (n, 3)``, ``corner_vert
+    (c,)``, ``face_start (f,)``).
+
+    Overlaps are found by rasterising the UV triangles over the layout's bounding square at
+    ``overlap_resolution`` texels a side (0: skip): two faces overlap when both cover a texel centre, so
+    overlaps smaller than a texel are not seen. Faces of zero surface area are ignored (they show no
+    texture). ``returns`` :class:`Distortion`.
+    """
+    positions = np.asarray(positions, dtype=np.float64)
+    corner_vert = np.asarray(corner_vert)
+    face_start = np.asarray(face_start)
+    corner_uv = np.asarray(corner_uv, dtype=np.float64)
+    triangles = meshdata.fan_triangles(face_start, corner_vert.shape[0])
+    sizes = meshdata.face_sizes(face_start, corner_vert.shape[0]).astype(np.int64)
+    face_of = np.repeat(np.arange(face_start.shape[0]), sizes - 2)
+    points = positions[corner_vert[triangles]]
+    uvs = corner_uv[triangles]
+    big, small, signed, surface = triangle_jacobians(points, uvs)
+    n_faces = face_start.shape[0]
+    uv_total = np.abs(signed).sum()
+    surface_total = surface.sum()
+    scale = float(np.sqrt(uv_total / surface_total)) if surface_total > 0 and uv_total > 0 else 1.0
+    tiny = DEGENERATE_SHARE * (uv_total / max(len(signed), 1))
+    degenerate_tri = (np.abs(signed) <= tiny) & (surface > 0)
+    big_n = np.where(degenerate_tri, np.inf, big * scale)
+    small_n = np.where(degenerate_tri, 0.0, small * scale)
+
+    face_surface = np.bincount(face_of, weights=surface, minlength=n_faces)
+    face_uv = np.bincount(face_of, weights=signed, minlength=n_faces)
+    stretch_max = np.zeros(n_faces)
+    np.maximum.at(stretch_max, face_of, np.where(surface > 0, big_n, 0.0))
+    stretch_min = np.full(n_faces, np.inf)
+    np.minimum.at(stretch_min, face_of, np.where(surface > 0, small_n, np.inf))
+    finite = np.isfinite(big_n) & np.isfinite(small_n)
+    l2_tri = np.sqrt(np.where(finite, (big_n ** 2 + small_n ** 2) / 2, 0.0))
+    l2_sum = np.bincount(face_of, weights=surface * l2_tri ** 2, minlength=n_faces)
+    l2 = np.sqrt(np.divide(l2_sum, face_surface, out=np.zeros(n_faces), where=face_surface > 0))
+    angle = np.ones(n_faces)
+    np.maximum.at(angle, face_of, np.where(finite & (small_n > 0), big_n / np.where(small_n > 0, small_n, 1), 1.0))
+    area_ratio = np.divide(face_surface, np.abs(face_uv) * scale ** -2, out=np.ones(n_faces),
+                           where=np.abs(face_uv) > 0)
+    degenerate = np.zeros(n_faces, dtype=bool)
+    np.logical_or.at(degenerate, face_of, degenerate_tri)
+    flipped_tri = (signed < -tiny) & (surface > 0)
+    flipped = np.zeros(n_faces, dtype=bool)
+    np.logical_or.at(flipped, face_of, flipped_tri)
+    shown = face_surface > 0
+    stretch_min[~np.isfinite(stretch_min)] = 0.0
+    overlapping = overlaps(uvs, face_of, n_faces, overlap_resolution) & shown
+    return Distortion(face_surface, face_uv, stretch_max, stretch_min, l2, angle, area_ratio,
+                      flipped & shown & ~degenerate, degenerate & shown, overlapping, scale)
+
+
+def overlaps(triangle_uvs, face_of, n_faces: int, resolution: int = 512) -> np.ndarray:
+    """Faces whose UV triangles cover a texel centre that another face also covers.
+
+    ``triangle_uvs : (t, 3, 2)``, ``face_of : (t,)`` the face of each triangle; the grid spans the
+    layout's bounding square at ``resolution`` a side. ``returns (f,) bool``.
+    """
+    result = np.zeros(n_faces, dtype=bool)
+    triangle_uvs = np.asarray(triangle_uvs, dtype=np.float64)
+    finite = np.isfinite(triangle_uvs).all(axis=(1, 2))
+    if not resolution or not finite.any():
+        return result
+    low = triangle_uvs[finite].min(axis=(0, 1))
+    side = float((triangle_uvs[finite].max(axis=(0, 1)) - low).max())
+    if side <= 0:
+        return result
+    # A hair of margin so that no corner sits exactly on the grid's outer edge.
+    normalised = (triangle_uvs - low) / (side * (1 + 1e-9)) * (1 - 1e-9) + 0.5e-9
+    normalised[~finite] = np.nan
+    first = np.full(resolution * resolution, -1, dtype=np.int64)
+    for fragments in raster.iter_fragments(normalised, (resolution, resolution)):
+        face = face_of[fragments.triangle]
+        order = np.argsort(fragments.texel, kind="stable")
+        texel, face = fragments.texel[order], face[order]
+        # Within the chunk: texels whose fragments come from more than one face.
+        start = np.flatnonzero(np.r_[True, texel[1:] != texel[:-1]])
+        low_face = np.minimum.reduceat(face, start)
+        high_face = np.maximum.reduceat(face, start)
+        unique_texel = texel[start]
+        mixed = low_face != high_face
+        # Against earlier chunks: the face that first covered the texel.
+        earlier = first[unique_texel]
+        clash = (earlier >= 0) & ((earlier != low_face) | mixed)
+        hit = mixed | clash
+        if hit.any():
+            in_hit = np.repeat(hit, np.diff(np.r_[start, texel.size]))
+            result[face[in_hit]] = True
+            result[earlier[clash]] = True
+        fresh = earlier < 0
+        first[unique_texel[fresh]] = low_face[fresh]
+    return result
