@@ -222,3 +222,39 @@ def overlaps(triangle_uvs, face_of, n_faces: int, resolution: int = 512) -> np.n
         fresh = earlier < 0
         first[unique_texel[fresh]] = low_face[fresh]
     return result
+
+
+def seam_edges(corner_vert, face_start, corner_uv, tolerance: float = 1e-6) -> tuple[meshdata.Edges, np.ndarray]:
+    """Manifold edges whose two sides carry different UVs at both ends (the layout's seams).
+
+    Sides that differ by one whole-number shift (a face moved across the seam of a cylindrical or
+    spherical mapping, read through REPEAT) are continuous, and so is an edge that differs at one end
+    only (a pole, or the tip of a cut). ``tolerance`` is in UV units. ``returns (edges, seam (e,) bool)``.
+    """
+    corner_vert = np.asarray(corner_vert, dtype=np.int64)
+    corner_uv = np.asarray(corner_uv, dtype=np.float64)
+    mesh_edges = meshdata.edges(corner_vert, face_start)
+    seam = np.zeros(mesh_edges.vertices.shape[0], dtype=bool)
+    manifold = mesh_edges.faces[mesh_edges.corner_edge] == 2
+    corners = np.flatnonzero(manifold)
+    if corners.size == 0:
+        return mesh_edges, seam
+    corners = corners[np.argsort(mesh_edges.corner_edge[corners], kind="stable")]
+    one, two = corners[0::2], corners[1::2]
+    following = mesh_edges.next_corner
+    same_start = corner_vert[one] == corner_vert[two]
+    two_a = np.where(same_start, two, following[two])
+    two_b = np.where(same_start, following[two], two)
+    start = corner_uv[one] - corner_uv[two_a]
+    end = corner_uv[following[one]] - corner_uv[two_b]
+    differs = (np.abs(start) > tolerance).any(axis=1) & (np.abs(end) > tolerance).any(axis=1)
+    whole = (np.abs(start - np.round(start)) <= tolerance).all(axis=1) & (np.abs(end - start) <= tolerance).all(axis=1)
+    seam[mesh_edges.corner_edge[one]] = differs & ~whole
+    return mesh_edges, seam
+
+
+def seam_length(positions, corner_vert, face_start, corner_uv) -> float:
+    """Total surface length of the layout's seams (see :func:`seam_edges`)."""
+    mesh_edges, seam = seam_edges(corner_vert, face_start, corner_uv)
+    ends = np.asarray(positions, dtype=np.float64)[mesh_edges.vertices[seam]]
+    return float(np.linalg.norm(ends[:, 1] - ends[:, 0], axis=1).sum()) if ends.size else 0.0

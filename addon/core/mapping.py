@@ -12,12 +12,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import unfold, unwrap
 from .errors import OptionError
 from .meshdata import MeshArrays, face_sizes, validate
 
 TWO_PI = 2.0 * np.pi
 
-MAPPINGS = ("PLANAR", "CYLINDRICAL", "SPHERICAL", "CUBE")
+MAPPINGS = ("PLANAR", "CYLINDRICAL", "SPHERICAL", "CUBE", "UNFOLD", "XATLAS")
+ANALYTIC = ("PLANAR", "CYLINDRICAL", "SPHERICAL", "CUBE")
 AXES = ("X", "Y", "Z")
 ORIGINS = ("BOUNDS", "OBJECT")
 WRAPS = ("REPEAT", "CLAMP", "MIRROR")
@@ -394,6 +396,8 @@ class MappingOptions:
     fix_poles: bool = True
     caps: bool = True
     cube_atlas: bool = True
+    unwrap_preset: str = "BALANCED"
+    respect_seams: bool = True
 
     def check(self) -> None:
         """Raise :class:`OptionError` when a field is out of range."""
@@ -401,6 +405,7 @@ class MappingOptions:
             ("mapping", self.mapping, MAPPINGS),
             ("axis", self.axis, AXES),
             ("origin", self.origin, ORIGINS),
+            ("unwrap_preset", self.unwrap_preset, unwrap.PRESETS),
         ):
             if value not in allowed:
                 raise OptionError(f"{name} must be one of {allowed}, not {value!r}")
@@ -454,13 +459,15 @@ def _used_box(points: np.ndarray, used: np.ndarray) -> tuple[np.ndarray, np.ndar
 
 
 def map_mesh(
-    mesh: MeshArrays, options: MappingOptions, face_mask=None, out=None
+    mesh: MeshArrays, options: MappingOptions, face_mask=None, out=None, seams=None, progress=None
 ) -> tuple[np.ndarray, MappingReport]:
     """Map a mesh's corners to UVs with every repair, as the operator and the batch pipeline do.
 
     ``mesh``: see :mod:`.meshdata`; ``face_mask : (f,) bool`` limits the work to some faces (Edit Mode's
     selection), whose vertices alone then define the bounds; ``out : (c, 2) float32``, the layer's current
-    UVs, is written only at the mapped faces' corners (a new array when omitted).
+    UVs, is written only at the mapped faces' corners (a new array when omitted). ``seams : (k, 2)``
+    vertex pairs of marked seams (UNFOLD and XATLAS honour them when ``respect_seams``); ``progress`` as
+    in :func:`unwrap.unwrap` (XATLAS only).
     ``returns (corner_uv (c, 2) float32, report)``. Never returns NaN or infinity.
 
     The work is done per vertex in float64 chunks, gathered to corners in float32 straight into the
@@ -480,7 +487,10 @@ def map_mesh(
     report = MappingReport(faces=target.n_faces)
     direct = corner_index is None and out.flags.c_contiguous and out.dtype == np.float32
     work = out if direct else np.empty((target.n_corners, 2), dtype=np.float32)
-    _map_unit(target, used, options, report, work)
+    if options.mapping in ("UNFOLD", "XATLAS"):
+        _map_layout(target, options, report, work, seams if options.respect_seams else None, progress)
+    else:
+        _map_unit(target, used, options, report, work)
     # Window, then tiles: uv = tiles * (uv_min + (uv_max - uv_min) * unit), in place.
     tiles = np.asarray(options.tiles, dtype=np.float64)
     uv_min = np.asarray(options.uv_min, dtype=np.float64)
@@ -561,6 +571,38 @@ def _map_unit(mesh: MeshArrays, used, options: MappingOptions, report: MappingRe
     if cap_face is not None:
         report.cap_faces = int(np.count_nonzero(cap_face))
         _map_caps(work, mesh, sizes, cap_face, axial, permutation, centre)
+
+
+def _map_layout(mesh: MeshArrays, options: MappingOptions, report: MappingReport, work, seams, progress) -> None:
+    """UNFOLD or XATLAS into the unit square: the unfolding through the planar formula over its bounding
+    square (one scale for both axes, so lengths keep their ratios), xatlas's atlas as it is."""
+    if options.mapping == "UNFOLD":
+        result = unfold.unfold(mesh.positions, mesh.corner_vert, mesh.face_start, seams)
+        xy = result.corner_xy
+        low = xy.min(axis=0)
+        side = float((xy.max(axis=0) - low).max()) or 1.0
+        work[:] = planar_formula(xy, low, low + side)
+        report.notes.append(f"unrolled into {result.islands} island{'s' if result.islands != 1 else ''} "
+                            f"with {result.cut_edges} seam edges")
+        return
+    result = unwrap.unwrap(mesh.positions, mesh.corner_vert, mesh.face_start, seams,
+                           unwrap.UnwrapOptions(preset=options.unwrap_preset), progress)
+    work[:] = result.corner_uv
+    report.notes.append(f"xatlas: {result.charts} charts, {100 * result.utilization:.0f}% of the atlas used")
+    if result.split_faces:
+        report.notes.append(f"{result.split_faces} polygons kept whole across chart borders")
+
+
+def planar_formula(xy, low, high, uv_min=(0.0, 0.0), uv_max=(1.0, 1.0)) -> np.ndarray:
+    """The documented planar formula: ``u = umin + (umax - umin) (x - xmin) / (xmax - xmin)``, likewise v.
+
+    ``xy : (n, 2)``, ``low``/``high``: (xmin, ymin), (xmax, ymax); ``returns (n, 2) float64``.
+    """
+    low = np.asarray(low, dtype=np.float64)
+    span = np.asarray(high, dtype=np.float64) - low
+    span = np.where(span > 0, span, 1.0)
+    uv_min = np.asarray(uv_min, dtype=np.float64)
+    return uv_min + (np.asarray(uv_max, dtype=np.float64) - uv_min) * (np.asarray(xy, dtype=np.float64) - low) / span
 
 
 def _gather_pairs(vertex_uv: np.ndarray, corner_vert: np.ndarray, work: np.ndarray) -> None:

@@ -83,11 +83,12 @@ def validate(mesh: MeshArrays) -> np.ndarray:
     return used
 
 
-def newell_normals(positions: np.ndarray, corner_vert: np.ndarray, face_start: np.ndarray) -> np.ndarray:
+def newell_normals(positions: np.ndarray, corner_vert: np.ndarray, face_start: np.ndarray,
+                   dtype=np.float32) -> np.ndarray:
     """Unit face normals by Newell's method, robust for non-planar polygons.
 
-    ``positions : (n, 3)``, ``corner_vert : (c,) int``, ``face_start : (f,) int``; ``returns (f, 3) float32``
-    (zero for faces of zero area).
+    ``positions : (n, 3)``, ``corner_vert : (c,) int``, ``face_start : (f,) int``; ``returns (f, 3)`` of
+    ``dtype`` (computed in float64; zero for faces of zero area).
     """
     n_corners = corner_vert.shape[0]
     sizes = face_sizes(face_start, n_corners)
@@ -99,11 +100,11 @@ def newell_normals(positions: np.ndarray, corner_vert: np.ndarray, face_start: n
     q = p[following]
     cross = np.cross(p, q)
     if face_start.shape[0] == 0:
-        return np.zeros((0, 3), dtype=np.float32)
+        return np.zeros((0, 3), dtype=dtype)
     normal = np.add.reduceat(cross, face_start, axis=0)
     length = np.linalg.norm(normal, axis=1, keepdims=True)
     np.divide(normal, length, out=normal, where=length > 0)
-    return normal.astype(np.float32)
+    return normal.astype(dtype, copy=False)
 
 
 def fan_triangles(face_start: np.ndarray, n_corners: int) -> np.ndarray:

@@ -1,0 +1,341 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""The one adapter for xatlas: charts, parametrisation and packing for meshes that cannot be unrolled.
+
+xatlas works on triangles and holds Python's lock while it runs, and some inputs make it crash. So every
+call runs in a child Python process (the same interpreter, with this package loaded from its folder):
+the interface stays responsive, Esc kills the child, and a crash becomes an error message instead of
+taking Blender down. Triangles of polygons are handed over as the fan triangles of each face; marked
+seams are honoured by giving the vertices on them one copy per side, so no chart can cross them.
+
+xatlas splits vertices where charts meet; its output is mapped back to face corners through the
+triangle each corner belongs to. xatlas charts triangles, so it may put two triangles of one polygon in
+different charts, which a polygon's corners cannot follow: it then runs again with the chart borders as
+seams, and a polygon still split joins its first triangle's chart (its other triangles keep their
+flattened shapes, laid on across the diagonals), after which the islands are packed again (reported as
+``split_faces``; such a polygon can still overlap its chart where it folds back).
+"""
+
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from . import meshdata
+from .errors import DependencyError, MeshError, OptionError
+
+PRESETS = ("FAST", "BALANCED", "QUALITY")
+# About this many triangles per chart (0: no limit): small charts are fast to flatten and nearly flat.
+_PRESET_CHART_TRIANGLES = {"FAST": 60, "BALANCED": 400, "QUALITY": 0}
+_PRESET_ITERATIONS = {"FAST": 1, "BALANCED": 1, "QUALITY": 2}
+_PRESET_BRUTE_FORCE = {"FAST": False, "BALANCED": False, "QUALITY": True}
+POLL_SECONDS = 0.05
+# Passes that re-run xatlas with the chart borders as seams when a polygon was split between charts.
+SPLIT_PASSES = 2
+
+
+@dataclass
+class UnwrapOptions:
+    """``preset`` picks chart and packing settings: FAST (many small charts), BALANCED, QUALITY (xatlas's
+    own defaults, fewer and larger charts, brute-force packing); ``padding`` texels between charts at
+    ``resolution`` texels a side; ``respect_seams`` keeps charts from crossing marked seams;
+    ``max_chart_area`` overrides the preset's share of the surface per chart when positive."""
+
+    preset: str = "BALANCED"
+    resolution: int = 1024
+    padding: int = 2
+    respect_seams: bool = True
+    max_chart_area: float = 0.0
+
+    def check(self) -> None:
+        if self.preset not in PRESETS:
+            raise OptionError(f"The unwrap preset must be one of {PRESETS}, not {self.preset!r}")
+        if not 16 <= int(self.resolution) <= 16384:
+            raise OptionError(f"The atlas resolution must be 16 to 16384 texels, not {self.resolution}")
+        if not 0 <= int(self.padding) <= 64:
+            raise OptionError(f"Chart padding must be 0 to 64 texels, not {self.padding}")
+        if not 0 <= float(self.max_chart_area) <= 1:
+            raise OptionError("The largest chart area is a share of the surface, from 0 to 1")
+
+
+@dataclass
+class UnwrapResult:
+    """``corner_uv (c, 2) float64`` in the unit square; ``chart_of_face (f,) int64``; ``charts``;
+    ``split_faces``: polygons whose triangles xatlas put in different charts; ``utilization``: the share
+    of the atlas the charts cover; ``seconds``: the child's time inside xatlas."""
+
+    corner_uv: np.ndarray
+    chart_of_face: np.ndarray
+    charts: int
+    split_faces: int
+    utilization: float
+    seconds: float
+
+
+def _split_along_seams(corner_vert, face_start, seams):
+    """One vertex copy per side of the seams: ``returns (new vertex of each corner (c,), original vertex of
+    each new vertex (m,))``. Corners of a vertex stay together when they are linked across non-seam edges."""
+    mesh_edges = meshdata.edges(corner_vert, face_start)
+    cut = np.ones(mesh_edges.vertices.shape[0], dtype=bool)
+    cut[mesh_edges.faces == 2] = False
+    found = mesh_edges.lookup(seams)
+    cut[found[found >= 0]] = True
+    # Two corners of the same vertex are linked when they sit at the two ends of a non-cut edge's sides:
+    # corner c (start of its edge) and the other side's corner that ends at the same vertex.
+    n = corner_vert.shape[0]
+    following = mesh_edges.next_corner
+    edge = mesh_edges.corner_edge
+    crossing = np.flatnonzero(~cut[edge])
+    order = np.argsort(edge[crossing], kind="stable")
+    sides = crossing[order]
+    one, two = sides[0::2], sides[1::2]
+    same = corner_vert[one] == corner_vert[two]  # faces wound against each other
+    pairs_a = np.concatenate([np.stack([one, np.where(same, two, following[two])], 1),
+                              np.stack([following[one], np.where(same, following[two], two)], 1)])
+    element = np.concatenate([np.arange(n), pairs_a[:, 0], pairs_a[:, 1]])
+    link = np.concatenate([np.arange(n), n + np.arange(pairs_a.shape[0]), n + np.arange(pairs_a.shape[0])])
+    wedge = meshdata.linked_components(element, link, n)
+    original = np.zeros(int(wedge.max()) + 1 if n else 0, dtype=np.int64)
+    original[wedge] = corner_vert
+    return wedge, original
+
+
+def prepare(positions, corner_vert, face_start, seams=None, respect_seams=True):
+    """What xatlas is given: ``returns (vertices (m, 3) float32, triangles (t, 3) uint32, triangle corners
+    (t, 3) int64)`` or raises :class:`MeshError` for input xatlas must not see."""
+    positions = np.asarray(positions, dtype=np.float64)
+    corner_vert = np.asarray(corner_vert, dtype=np.int64)
+    face_start = np.asarray(face_start, dtype=np.int64)
+    if face_start.shape[0] == 0:
+        raise MeshError("The mesh has no faces to unwrap")
+    if not np.isfinite(positions[corner_vert]).all():
+        raise MeshError("The mesh has vertices with NaN or infinite coordinates; fix or delete them first")
+    if positions.shape[0] >= 2**32 - 1 or corner_vert.shape[0] >= 2**31:
+        raise MeshError("The mesh is too large for xatlas")
+    triangle_corners = meshdata.fan_triangles(face_start, corner_vert.shape[0])
+    if respect_seams and seams is not None and len(seams):
+        vertex_of_corner, original = _split_along_seams(corner_vert, face_start, seams)
+        vertices = positions[original]
+    else:
+        vertex_of_corner, vertices = corner_vert, positions
+    triangles = vertex_of_corner[triangle_corners]
+    corners = positions[corner_vert[triangle_corners]]
+    doubled = np.linalg.norm(np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]), axis=1)
+    if not (doubled > 0).any():
+        raise MeshError("Every face of the mesh has zero area; there is nothing for xatlas to unwrap")
+    return (np.ascontiguousarray(vertices, dtype=np.float32), np.ascontiguousarray(triangles, dtype=np.uint32),
+            triangle_corners)
+
+
+def _run_xatlas(vertices, triangles, options: dict) -> dict:
+    """Inside the child: call xatlas and return plain arrays."""
+    try:
+        import xatlas  # noqa: PLC0415
+    except ImportError as error:
+        raise DependencyError("xatlas is not installed; reinstall the Textury extension") from error
+    p = vertices[triangles].astype(np.float64)
+    area = 0.5 * np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1).sum()
+    chart, pack = xatlas.ChartOptions(), xatlas.PackOptions()
+    share = options["max_chart_area"] or _PRESET_CHART_TRIANGLES[options["preset"]] / max(len(triangles), 1)
+    if 0 < share < 1:
+        chart.max_chart_area = float(area * share)
+    chart.max_iterations = _PRESET_ITERATIONS[options["preset"]]
+    pack.bruteForce = _PRESET_BRUTE_FORCE[options["preset"]]
+    pack.resolution = int(options["resolution"])
+    pack.padding = int(options["padding"])
+    # xatlas's packer "rotates" a chart by swapping u and v, which mirrors it: keep charts as they are
+    # (they are still turned to their hull's axis before packing).
+    pack.rotate_charts = False
+    chart.fix_winding = True  # LSCM may return a chart mirrored; this keeps every chart counter-clockwise
+    start = time.perf_counter()
+    atlas = xatlas.Atlas()
+    atlas.add_mesh(vertices, triangles)
+    atlas.generate(chart, pack)
+    mapping, indices, uvs = (np.asarray(array) for array in atlas[0])
+    chart_of_vertex = np.asarray(atlas.get_mesh_vertex_assignment(0)[1], dtype=np.int64)
+    charts, utilization = atlas.chart_count, atlas.utilization
+    return {"mapping": mapping.astype(np.int64), "indices": indices.astype(np.int64),
+            "uvs": uvs.astype(np.float64), "chart_of_vertex": chart_of_vertex,
+            "charts": np.int64(charts), "utilization": np.float64(utilization),
+            "seconds": np.float64(time.perf_counter() - start)}
+
+
+def _run_repack(uvs, triangles, options: dict) -> dict:
+    """Inside the child: pack an existing UV layout's islands again without overlaps."""
+    import xatlas  # noqa: PLC0415
+
+    pack = xatlas.PackOptions()
+    pack.bruteForce = _PRESET_BRUTE_FORCE[options["preset"]]
+    pack.resolution = int(options["resolution"])
+    pack.padding = int(options["padding"])
+    pack.rotate_charts = False
+    start = time.perf_counter()
+    atlas = xatlas.Atlas()
+    atlas.add_uv_mesh(uvs.astype(np.float32), triangles.astype(np.uint32))
+    atlas.generate(xatlas.ChartOptions(), pack)
+    mapping, indices, packed = (np.asarray(array) for array in atlas[0])
+    return {"mapping": mapping.astype(np.int64), "indices": indices.astype(np.int64),
+            "uvs": packed.astype(np.float64), "utilization": np.float64(atlas.utilization),
+            "seconds": np.float64(time.perf_counter() - start)}
+
+
+# The child: load this package from its folder under a private name, run, write the result.
+_CHILD = """
+import importlib.util, sys, json
+import numpy as np
+folder, job = sys.argv[1], sys.argv[2]
+spec = importlib.util.spec_from_file_location("_textury_core", folder + "/__init__.py",
+                                              submodule_search_locations=[folder])
+package = importlib.util.module_from_spec(spec)
+sys.modules["_textury_core"] = package
+spec.loader.exec_module(package)
+from _textury_core import unwrap
+from _textury_core.errors import TexturyError
+data = np.load(job + "/in.npz")
+options = json.loads(open(job + "/options.json").read())
+try:
+    run = unwrap._run_repack if options.get("mode") == "repack" else unwrap._run_xatlas
+    result = run(data["vertices"], data["triangles"], options)
+except TexturyError as error:
+    open(job + "/error.txt", "w").write(str(error))
+    sys.exit(3)
+np.savez(job + "/partial.npz", **result)
+import os
+os.replace(job + "/partial.npz", job + "/out.npz")
+"""
+
+
+def run_isolated(vertices, triangles, options: UnwrapOptions, progress=None, timeout=None, mode="unwrap") -> dict:
+    """Run xatlas in a child process. ``progress(fraction)`` is polled (an estimate: xatlas reports none)
+    and may return False to cancel (:class:`InterruptedError`); ``timeout`` seconds ends it too
+    (:class:`TimeoutError`). A crash in xatlas becomes :class:`MeshError`."""
+    folder = str(Path(__file__).resolve().parent)
+    with tempfile.TemporaryDirectory(prefix="textury-xatlas-") as job:
+        np.savez(os.path.join(job, "in.npz"), vertices=vertices, triangles=triangles)
+        Path(job, "options.json").write_text(json.dumps(dict(asdict(options), mode=mode)))
+        environment = dict(os.environ, PYTHONPATH=os.pathsep.join(p for p in sys.path if p))
+        child = subprocess.Popen([sys.executable, "-c", _CHILD, folder, job], env=environment,
+                                 stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+        start = time.monotonic()
+        expected = 2.0 + 2e-5 * triangles.shape[0]  # seconds, for the progress estimate only
+        try:
+            while child.poll() is None:
+                elapsed = time.monotonic() - start
+                if timeout is not None and elapsed > timeout:
+                    raise TimeoutError(f"xatlas took longer than {timeout:.0f} s")
+                if progress is not None and progress(min(0.95, elapsed / expected)) is False:
+                    raise InterruptedError("The unwrap was cancelled")
+                time.sleep(POLL_SECONDS)
+        finally:
+            if child.poll() is None:
+                child.kill()
+                child.wait()
+        stderr = child.stderr.read().decode(errors="replace") if child.stderr else ""
+        child.stderr.close()
+        error_file = Path(job, "error.txt")
+        if error_file.is_file():
+            raise DependencyError(error_file.read_text())
+        if child.returncode != 0 or not Path(job, "out.npz").is_file():
+            how = f"signal {-child.returncode}" if child.returncode < 0 else f"exit status {child.returncode}"
+            last = stderr.strip().splitlines()[-1:] or [""]
+            raise MeshError(f"xatlas stopped on this mesh ({how}) {last[0]}".strip()
+                            + "; try Unfold, or clean the mesh (Merge by Distance, Delete Loose)")
+        with np.load(os.path.join(job, "out.npz")) as data:
+            return {key: data[key] for key in data.files}
+
+
+def _close_split_faces(corner_uv, triangle_uv, triangle_corners, chart_of_triangle, first_of_face,
+                       face_of_triangle) -> int:
+    """Give every polygon whose fan triangles xatlas put in different charts the chart of its first
+    triangle: each later triangle keeps its own flattened shape from xatlas (``triangle_uv (t, 3, 2)``)
+    and is laid by a rotation and scale onto the diagonal it shares with the triangle before it, in
+    place. ``returns`` the number of polygons closed this way."""
+    split = chart_of_triangle != chart_of_triangle[first_of_face[face_of_triangle]]
+    faces = np.unique(face_of_triangle[split])
+    if faces.size == 0:
+        return 0
+    in_split = np.isin(face_of_triangle, faces)
+    fan_index = np.arange(face_of_triangle.shape[0]) - first_of_face[face_of_triangle]
+    # Fan position by fan position (polygons have few corners): triangle j needs triangle j - 1 placed.
+    for step in range(1, int(fan_index[in_split].max(initial=0)) + 1):
+        triangle = np.flatnonzero(in_split & (fan_index == step))
+        shape = triangle_uv[triangle]  # corners 0, j + 1, j + 2 of the face, as xatlas flattened them
+        start, end = corner_uv[triangle_corners[triangle, 0]], corner_uv[triangle_corners[triangle, 1]]
+        want = (end[:, 0] - start[:, 0]) + 1j * (end[:, 1] - start[:, 1])
+        have = (shape[:, 1, 0] - shape[:, 0, 0]) + 1j * (shape[:, 1, 1] - shape[:, 0, 1])
+        turn = np.divide(want, have, out=np.ones_like(want), where=have != 0)
+        far = (shape[:, 2, 0] - shape[:, 0, 0]) + 1j * (shape[:, 2, 1] - shape[:, 0, 1])
+        placed = start[:, 0] + 1j * start[:, 1] + turn * far
+        corner_uv[triangle_corners[triangle, 2], 0] = placed.real
+        corner_uv[triangle_corners[triangle, 2], 1] = placed.imag
+    return int(faces.size)
+
+
+def unwrap(positions, corner_vert, face_start, seams=None, options: UnwrapOptions | None = None,
+           progress=None, timeout=None) -> UnwrapResult:
+    """Unwrap a polygon mesh with xatlas: ``returns`` :class:`UnwrapResult` (UVs per face corner).
+
+    ``positions (n, 3)``, ``corner_vert (c,)``, ``face_start (f,)``; ``seams (k, 2)`` vertex pairs.
+    """
+    options = options or UnwrapOptions()
+    options.check()
+    corner_vert = np.asarray(corner_vert, dtype=np.int64)
+    face_start = np.asarray(face_start, dtype=np.int64)
+    n_face = face_start.shape[0]
+    sizes = meshdata.face_sizes(face_start, corner_vert.shape[0]).astype(np.int64)
+    face_of_triangle = np.repeat(np.arange(n_face), sizes - 2)
+    first_of_face = np.cumsum(sizes - 2) - (sizes - 2)
+    cuts = np.zeros((0, 2), dtype=np.int64) if seams is None or not options.respect_seams else \
+        np.asarray(seams, dtype=np.int64).reshape(-1, 2)
+    seconds = 0.0
+    for attempt in range(SPLIT_PASSES + 1):
+        vertices, triangles, triangle_corners = prepare(positions, corner_vert, face_start, cuts, True)
+        result = run_isolated(vertices, triangles, options, progress, timeout)
+        seconds += float(result["seconds"])
+        indices, uvs, mapping = result["indices"], result["uvs"], result["mapping"]
+        if indices.shape != triangles.shape or not np.array_equal(mapping[indices], triangles.astype(np.int64)):
+            raise MeshError("xatlas returned triangles that do not match the mesh; try Unfold instead")
+        chart_of_triangle = result["chart_of_vertex"][indices[:, 0]]
+        chart_of_face = chart_of_triangle[first_of_face]
+        split = chart_of_triangle != chart_of_face[face_of_triangle]
+        if not split.any() or attempt == SPLIT_PASSES:
+            break
+        # Polygons cut by a chart border: make every border run along polygon edges, and go again.
+        cuts = np.concatenate([cuts, _chart_borders(corner_vert, face_start, chart_of_face)])
+    corner_uv = np.zeros((corner_vert.shape[0], 2))
+    # Later triangles first, so that every corner keeps the UV of the first triangle it belongs to.
+    corner_uv[triangle_corners[::-1].reshape(-1)] = uvs[indices[::-1].reshape(-1)]
+    closed = _close_split_faces(corner_uv, uvs[indices], triangle_corners, chart_of_triangle, first_of_face,
+                                face_of_triangle)
+    utilization = float(result["utilization"])
+    if closed:
+        # A closed polygon reaches out of its chart: pack the islands again.
+        _, uv_vertex = np.unique(np.column_stack([corner_vert, corner_uv]), axis=0, return_inverse=True)
+        uv_vertex = uv_vertex.reshape(-1)
+        first_corner = np.zeros(int(uv_vertex.max()) + 1, dtype=np.int64)
+        first_corner[uv_vertex[::-1]] = np.arange(uv_vertex.shape[0])[::-1]
+        packed = run_isolated(corner_uv[first_corner], uv_vertex[triangle_corners], options, progress, timeout,
+                              mode="repack")
+        if packed["indices"].shape != triangle_corners.shape or not np.array_equal(
+                packed["mapping"][packed["indices"]], uv_vertex[triangle_corners]):
+            raise MeshError("xatlas could not pack the charts again; try Unfold instead")
+        corner_uv[triangle_corners[::-1].reshape(-1)] = packed["uvs"][packed["indices"][::-1].reshape(-1)]
+        seconds += float(packed["seconds"])
+        utilization = float(packed["utilization"])
+    return UnwrapResult(corner_uv, chart_of_face, int(result["charts"]), closed, utilization, seconds)
+
+
+def _chart_borders(corner_vert, face_start, chart_of_face) -> np.ndarray:
+    """Vertex pairs ``(k, 2)`` of the edges between faces of different charts."""
+    mesh_edges = meshdata.edges(corner_vert, face_start)
+    face_of_corner = np.repeat(np.arange(face_start.shape[0]), meshdata.face_sizes(face_start, corner_vert.shape[0]))
+    lowest = np.full(mesh_edges.vertices.shape[0], np.iinfo(np.int64).max)
+    highest = np.full(mesh_edges.vertices.shape[0], -1)
+    np.minimum.at(lowest, mesh_edges.corner_edge, chart_of_face[face_of_corner])
+    np.maximum.at(highest, mesh_edges.corner_edge, chart_of_face[face_of_corner])
+    return mesh_edges.vertices[lowest != highest]
