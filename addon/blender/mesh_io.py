@@ -36,6 +36,18 @@ def read_mesh(mesh, normals: bool = False) -> MeshArrays:
     return MeshArrays(positions.reshape(n_vert, 3), corner_vert, face_start, face_normals, mesh.name)
 
 
+def read_seams(mesh) -> np.ndarray:
+    """The vertex pairs of the edges marked as seams: ``returns (k, 2) int64``."""
+    n_edge = len(mesh.edges)
+    if not n_edge:
+        return np.zeros((0, 2), dtype=np.int64)
+    seam = np.zeros(n_edge, dtype=bool)
+    mesh.edges.foreach_get("use_seam", seam)
+    pairs = np.empty(n_edge * 2, dtype=np.int32)
+    mesh.edges.foreach_get("vertices", pairs)
+    return pairs.reshape(-1, 2)[seam].astype(np.int64)
+
+
 def selected_faces(mesh) -> np.ndarray:
     """Edit Mode's face selection as stored on the mesh (after leaving Edit Mode): ``(f,) bool``."""
     selection = np.zeros(len(mesh.polygons), dtype=bool)

@@ -10,6 +10,7 @@ from ..core.errors import TexturyError
 from . import baking, materials, modes, uvmap
 from .jobs import ModalJob
 from .properties import (
+    MAPPING_ITEMS,
     NODE_EXTENSION,
     BakeProperties,
     MappingProperties,
@@ -59,7 +60,14 @@ class TEXTURY_OT_map_uv(MappingProperties, bpy.types.Operator):
         in_edit_mode = context.mode == "EDIT_MESH"
         try:
             with modes.object_mode_data(context):
-                results = uvmap.map_objects(objects, mapping_options(self), self.uv_layer, in_edit_mode)
+                window_manager = context.window_manager
+                window_manager.progress_begin(0, 1000)
+                try:
+                    results = uvmap.map_objects(
+                        objects, mapping_options(self), self.uv_layer, in_edit_mode, self.mapping == "AUTO",
+                        self.time_budget, lambda f: window_manager.progress_update(int(1000 * f)) or True)
+                finally:
+                    window_manager.progress_end()
                 if self.image:
                     image = materials.load_image(self.image)
                     for name, layer, _ in results:
@@ -68,7 +76,7 @@ class TEXTURY_OT_map_uv(MappingProperties, bpy.types.Operator):
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}
         _, skipped = uvmap.mesh_objects(objects)
-        label = self.mapping.title()
+        label = dict((key, name) for key, name, _ in MAPPING_ITEMS)[self.mapping]
         for name, layer, report in results:
             self.report({"INFO"}, f"{label} mapping of '{name}' into '{layer}': {report.summary()}")
         if skipped:

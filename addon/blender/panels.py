@@ -29,6 +29,12 @@ def draw_mapping_options(layout, props, context):
         layout.prop(props, "caps")
     if kind == "CUBE":
         layout.prop(props, "cube_atlas")
+    if kind in ("UNFOLD", "XATLAS", "AUTO"):
+        layout.prop(props, "respect_seams")
+    if kind in ("XATLAS", "AUTO"):
+        layout.prop(props, "unwrap_preset")
+    if kind == "AUTO":
+        layout.prop(props, "time_budget")
     column = layout.column(align=True)
     column.prop(props, "uv_min")
     column.prop(props, "uv_max")

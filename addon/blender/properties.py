@@ -24,6 +24,14 @@ MAPPING_ITEMS = (
     ("CYLINDRICAL", "Cylindrical", "Wrap around an axis: u by angle, v by height; caps as discs"),
     ("SPHERICAL", "Spherical", "Wrap around a centre: u by longitude, v by latitude"),
     ("CUBE", "Cube", "Project each face along the axis its normal points to"),
+    ("UNFOLD", "Unfold", "Unroll the faces into the plane across shared edges, keeping every length"),
+    ("XATLAS", "Atlas (xatlas)", "Cut into charts, flatten and pack them with xatlas"),
+    ("AUTO", "Auto", "Try every mapping that fits, keep the least distorted, and say why"),
+)
+PRESET_ITEMS = (
+    ("FAST", "Fast", "Many small charts: quickest, more seams"),
+    ("BALANCED", "Balanced", "Charts of a few hundred triangles"),
+    ("QUALITY", "Quality", "xatlas's own defaults: fewer, larger charts and a tighter packing; slowest"),
 )
 AXIS_ITEMS = tuple((axis, axis, f"Along the object's local {axis} axis") for axis in mapping.AXES)
 ORIGIN_ITEMS = (
@@ -74,6 +82,13 @@ class MappingProperties:
                              description="Put each cube side in its own cell; off: every side on the whole square")
     image: StringProperty(name="Image", default="", subtype="FILE_PATH",
                           description="Optional image to show through the new UVs in the object's material")
+    unwrap_preset: EnumProperty(name="Atlas Preset", items=PRESET_ITEMS, default="BALANCED",
+                                description="How xatlas trades speed for fewer seams")
+    respect_seams: BoolProperty(name="Respect Seams", default=True,
+                                description="Unfold and xatlas never cross edges marked as seams")
+    time_budget: FloatProperty(name="Time Budget", default=20.0, min=1.0, soft_max=300.0, unit="TIME_ABSOLUTE",
+                               description="Auto: seconds it may spend trying mappings (xatlas is skipped "
+                               "when it would not fit)")
 
 
 
@@ -83,10 +98,11 @@ MAPPING_KEYS = tuple(MappingProperties.__annotations__)
 def mapping_options(props) -> mapping.MappingOptions:
     """The core options from anything holding the mapping properties (an operator or ``Scene.textury``)."""
     return mapping.MappingOptions(
-        mapping=props.mapping, axis=props.axis, origin=props.origin,
+        mapping="PLANAR" if props.mapping == "AUTO" else props.mapping, axis=props.axis, origin=props.origin,
         uv_min=tuple(props.uv_min), uv_max=tuple(props.uv_max), tiles=(props.tiles_u, props.tiles_v),
         mirror_u=props.mirror_u, fix_seams=props.fix_seams, fix_poles=props.fix_poles,
-        caps=props.caps, cube_atlas=props.cube_atlas,
+        caps=props.caps, cube_atlas=props.cube_atlas, unwrap_preset=props.unwrap_preset,
+        respect_seams=props.respect_seams,
     )
 
 

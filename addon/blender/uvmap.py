@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Mapping whole Blender objects: the one function the operator and the batch pipeline both call."""
 
-from ..core import mapping
+from ..core import auto, mapping
 from ..core.errors import MeshError
 from . import mesh_io
 
@@ -37,12 +37,15 @@ def layer_name(mesh, requested: str) -> str:
     return active.name if active is not None else DEFAULT_LAYER
 
 
-def map_objects(objects, options: mapping.MappingOptions, uv_layer: str = "", selected_only: bool = False):
+def map_objects(objects, options: mapping.MappingOptions, uv_layer: str = "", selected_only: bool = False,
+                automatic: bool = False, budget: float = auto.DEFAULT_BUDGET, progress=None):
     """Compute and write the mapping for every mesh among ``objects`` (Object Mode data).
 
     Everything is computed first and written only when every mesh succeeded, so a bad mesh changes
     nothing. A mesh shared by several objects is mapped once. With ``selected_only`` only the faces
-    selected in Edit Mode change. ``returns [(object name, layer name, MappingReport)]``; raises
+    selected in Edit Mode change. ``automatic``: AUTO (see :mod:`addon.core.auto`) within ``budget``
+    seconds per mesh; its reason joins the report's notes. ``returns [(object name, layer name,
+    MappingReport)]``; raises
     :class:`~addon.core.errors.TexturyError` with a message for people.
     """
     needs_normals = options.mapping in ("CUBE", "CYLINDRICAL")
@@ -57,11 +60,31 @@ def map_objects(objects, options: mapping.MappingOptions, uv_layer: str = "", se
         if selected_only:
             face_mask = mesh_io.selected_faces(mesh)
             current = mesh_io.read_uv(mesh, name)
-        uv, report = mapping.map_mesh(arrays, options, face_mask, current)
+        seams = mesh_io.read_seams(mesh) if options.respect_seams else None
+        if automatic:
+            uv, report = _auto(arrays, options, face_mask, current, seams, budget, progress)
+        else:
+            uv, report = mapping.map_mesh(arrays, options, face_mask, current, seams, progress)
         planned.append((obj, mesh, name, uv, report))
     for _, mesh, name, uv, _ in planned:
         mesh_io.write_uv(mesh, name, uv)
     return [(obj.name, name, report) for obj, _, name, _, report in planned]
+
+
+def _auto(arrays, options, face_mask, current, seams, budget, progress):
+    """AUTO on the mesh, or on Edit Mode's selected faces alone (the other corners keep ``current``)."""
+    target, corner_index = arrays, None
+    if face_mask is not None and not face_mask.all():
+        if not face_mask.any():
+            return current, mapping.MappingReport(notes=["no faces selected"])
+        target, corner_index = mapping.select_faces(arrays, face_mask)
+    choice = auto.choose(target, options, seams, budget, progress)
+    report = choice.report
+    report.notes.append(f"AUTO chose {choice.reason}")
+    if corner_index is None:
+        return choice.corner_uv, report
+    current[corner_index] = choice.corner_uv
+    return current, report
 
 
 def solid_objects(objects, attribute: str):

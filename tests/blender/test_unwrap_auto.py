@@ -1,0 +1,50 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""UNFOLD, XATLAS and AUTO through textury.map_uv on the bundled samples."""
+
+import bpy
+import numpy as np
+import pytest
+
+from addon.core import distortion
+from tests.blender.helpers import load_sample, slow_arrays, uv_of
+
+
+def _summary(obj, layer):
+    arrays = slow_arrays(obj.data)
+    return distortion.measure(arrays.positions, arrays.corner_vert, arrays.face_start, uv_of(obj.data, layer)).summary()
+
+
+@pytest.mark.parametrize(("sample", "expected"), [
+    ("can", ("Cylindrical", "Unfold")), ("globe", ("Spherical",)), ("globe_ico", ("Spherical",)),
+    ("crate", ("Cube",)), ("lamp_shade", ("Unfold",)), ("ring", ("Atlas (xatlas)",)), ("monkey", ("Atlas (xatlas)",)),
+])
+def test_auto_chooses_what_fits_each_sample_and_says_why(scene, sample, expected, capsys):
+    obj = load_sample(sample)
+    assert bpy.ops.textury.map_uv(mapping="AUTO", uv_layer="Auto") == {"FINISHED"}
+    summary = _summary(obj, "Auto")
+    assert summary.flipped == 0 and summary.degenerate == 0
+    assert np.isfinite(uv_of(obj.data, "Auto")).all()
+    chosen = {"Cylindrical": "cylindrical", "Unfold": "unfold", "Spherical": "spherical", "Cube": "cube",
+              "Atlas (xatlas)": "xatlas"}
+    assert any(f"AUTO chose {chosen[name]}:" in message for name in expected for message in _reports(capsys))
+
+
+def _reports(capsys):
+    """The operator's reports as Blender prints them in background mode."""
+    return [line for line in capsys.readouterr().out.splitlines() if "AUTO chose" in line] or [""]
+
+
+def test_unfold_of_the_lamp_shade_keeps_lengths(scene):
+    obj = load_sample("lamp_shade")
+    assert bpy.ops.textury.map_uv(mapping="UNFOLD", uv_layer="Unrolled") == {"FINISHED"}
+    summary = _summary(obj, "Unrolled")
+    assert abs(summary.linf - 1) < 1e-5 and summary.clean
+
+
+def test_xatlas_writes_only_the_named_layer(scene):
+    obj = load_sample("monkey")
+    before = uv_of(obj.data, obj.data.uv_layers.active.name).copy() if obj.data.uv_layers else None
+    assert bpy.ops.textury.map_uv(mapping="XATLAS", uv_layer="Atlas") == {"FINISHED"}
+    assert _summary(obj, "Atlas").flipped == 0
+    if before is not None:
+        assert uv_of(obj.data, obj.data.uv_layers[0].name).tobytes() == before.tobytes()

@@ -1,0 +1,120 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Isometric unfolding, the xatlas adapter and AUTO on meshes whose answers are known."""
+
+import numpy as np
+import pytest
+
+from addon.core import auto, distortion, mapping, unfold, unwrap
+from addon.core.errors import MeshError
+from tests.core import meshes
+
+
+def _measure(mesh, uv):
+    return distortion.measure(mesh.positions, mesh.corner_vert, mesh.face_start, uv)
+
+
+@pytest.mark.parametrize("mesh", [meshes.tube(24, 6), meshes.cone(32, 5), meshes.cone(16, 3, apex=False)],
+                         ids=["cylinder side", "cone", "lampshade"])
+def test_developable_surfaces_unfold_isometrically(mesh):
+    result = unfold.unfold(mesh.positions, mesh.corner_vert, mesh.face_start)
+    measured = _measure(mesh, result.corner_xy)
+    assert measured.scale == pytest.approx(1.0, abs=1e-12)  # lengths are kept, not just their ratios
+    np.testing.assert_allclose(measured.stretch_max, 1.0, atol=1e-9)
+    np.testing.assert_allclose(measured.stretch_min, 1.0, atol=1e-9)
+    summary = measured.summary()
+    assert summary.clean and result.islands == 1
+    # Through the planar formula into the unit square (float32 UVs): still within 1e-5 of an isometry.
+    uv, report = mapping.map_mesh(mesh, mapping.MappingOptions(mapping="UNFOLD"))
+    assert uv.min() >= 0 and uv.max() <= 1 and "1 island" in report.summary()
+    assert abs(_measure(mesh, uv).summary().linf - 1) < 1e-5
+
+
+def test_the_side_of_a_tube_has_one_cut_from_rim_to_rim():
+    mesh = meshes.tube(24, 6)
+    result = unfold.unfold(mesh.positions, mesh.corner_vert, mesh.face_start)
+    _, seam = distortion.seam_edges(mesh.corner_vert, mesh.face_start, result.corner_xy)
+    assert result.cut_edges == seam.sum() >= 6  # at least one edge per band of quads
+    width, height = np.ptp(result.corner_xy, axis=0)
+    assert width == pytest.approx(24 * 2 * np.sin(np.pi / 24))  # the unrolled perimeter
+    assert height == pytest.approx(2.0)  # +Z runs up +v
+
+
+def test_a_box_unfolds_into_a_net():
+    mesh = meshes.box(1, size=(2.0, 1.0, 0.5))
+    result = unfold.unfold(mesh.positions, mesh.corner_vert, mesh.face_start)
+    measured = _measure(mesh, result.corner_xy)
+    assert measured.summary().clean and result.islands == 1
+    np.testing.assert_allclose(measured.stretch_max, 1.0, atol=1e-12)
+    # A net of six rectangles: its area is the box's; of the seven cut edges of a cube's net, those split
+    # at both ends are seams (an edge ending at a leaf of the cut tree is not split there).
+    assert np.abs(measured.uv_area).sum() == pytest.approx(2 * (2 * 1 + 2 * 0.5 + 1 * 0.5))
+    assert 0 < result.cut_edges <= 7
+
+
+def test_seams_split_the_walk_into_islands_laid_side_by_side():
+    mesh = meshes.capped_cylinder(12)
+    rims = np.array([[s, (s + 1) % 12] for s in range(12)] + [[12 + s, 12 + (s + 1) % 12] for s in range(12)])
+    result = unfold.unfold(mesh.positions, mesh.corner_vert, mesh.face_start, rims)
+    assert result.islands == 3
+    assert _measure(mesh, result.corner_xy).summary().clean
+
+
+def test_the_walk_is_vectorised_by_layers():
+    mesh = meshes.tube(200, 100)  # 20 000 faces
+    result = unfold.unfold(mesh.positions, mesh.corner_vert, mesh.face_start)
+    assert result.layers < 400  # one NumPy step per layer of the breadth-first walk, not per face
+    assert _measure(mesh, result.corner_xy).summary().linf == pytest.approx(1.0, abs=1e-9)
+
+
+def test_xatlas_unwraps_a_torus_without_flips_or_overlaps():
+    mesh = meshes.torus(32, 16)
+    result = unwrap.unwrap(mesh.positions, mesh.corner_vert, mesh.face_start)
+    summary = _measure(mesh, result.corner_uv).summary()
+    assert summary.clean and summary.l2 < 1.1
+    assert result.charts >= 1 and result.corner_uv.min() >= 0 and result.corner_uv.max() <= 1
+
+
+@pytest.mark.xfail(strict=True, reason="xatlas welds the seam's vertex copies again at some vertices; "
+                   "open in issue 4")
+def test_xatlas_charts_never_cross_marked_seams():
+    mesh = meshes.torus(24, 12)
+    ring = np.array([[j, (j + 1) % 12] for j in range(12)])  # one minor circle
+    result = unwrap.unwrap(mesh.positions, mesh.corner_vert, mesh.face_start, ring)
+    mesh_edges, seam = distortion.seam_edges(mesh.corner_vert, mesh.face_start, result.corner_uv)
+    assert seam[mesh_edges.lookup(ring)].all()
+
+
+def test_a_crash_or_a_cancel_in_xatlas_is_an_error_not_the_end(monkeypatch):
+    mesh = meshes.torus(12, 6)
+    monkeypatch.setattr(unwrap, "_CHILD", "import os; os.abort()")
+    with pytest.raises(MeshError, match="xatlas stopped on this mesh"):
+        unwrap.unwrap(mesh.positions, mesh.corner_vert, mesh.face_start)
+    monkeypatch.setattr(unwrap, "_CHILD", "import time; time.sleep(60)")
+    with pytest.raises(InterruptedError):
+        unwrap.unwrap(mesh.positions, mesh.corner_vert, mesh.face_start, progress=lambda fraction: False)
+    with pytest.raises(TimeoutError):
+        unwrap.unwrap(mesh.positions, mesh.corner_vert, mesh.face_start, timeout=0.2)
+
+
+def test_bad_meshes_never_reach_xatlas():
+    mesh = meshes.torus(12, 6)
+    positions = mesh.positions.copy()
+    positions[3] = np.nan
+    with pytest.raises(MeshError, match="NaN"):
+        unwrap.unwrap(positions, mesh.corner_vert, mesh.face_start)
+    with pytest.raises(MeshError, match="no faces"):
+        unwrap.unwrap(positions, np.zeros(0, np.int32), np.zeros(0, np.int32))
+
+
+def test_auto_picks_what_fits_the_shape():
+    options = mapping.MappingOptions()
+    assert auto.choose(meshes.uv_sphere(24, 12), options).mapping == "SPHERICAL"
+    assert auto.choose(meshes.capped_cylinder(24), options).mapping in ("CYLINDRICAL", "UNFOLD")
+    assert auto.choose(meshes.cone(24, 4, apex=False), options).mapping == "UNFOLD"
+    torus = auto.choose(meshes.torus(24, 12), options)
+    assert torus.mapping == "XATLAS"
+    assert _measure(meshes.torus(24, 12), torus.corner_uv).summary().flipped == 0
+    assert "xatlas" in torus.reason and "left out" in torus.reason
+    # A tiny budget skips xatlas, and says so.
+    quick = auto.evaluate(meshes.torus(24, 12), options, budget=0.0)[0]
+    assert "not tried" in next(c for c in quick if c.mapping == "XATLAS").note
