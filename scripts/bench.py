@@ -275,7 +275,7 @@ def suite_unwrap(repeat: int, faces: int) -> list[dict]:
     import bpy  # noqa: PLC0415
 
     from addon.blender import mesh_io  # noqa: PLC0415
-    from addon.core import mapping  # noqa: PLC0415
+    from addon.core import mapping, shapes  # noqa: PLC0415
 
     bpy.ops.wm.read_factory_settings(use_empty=True)
     bpy.ops.mesh.primitive_monkey_add()
@@ -298,13 +298,11 @@ def suite_unwrap(repeat: int, faces: int) -> list[dict]:
         mesh_io.write_uv(monkey.data, "UVMap", result["uv"])
         rows.append(row(f"xatlas {preset.lower()}, monkey {len(monkey.data.polygons)} faces", ours_time, smart,
                         "uv.smart_project", l2_ours=round(_l2(monkey), 4), l2_theirs=round(smart_l2, 4)))
-    side = int(round(faces ** 0.5 / 2))
-    bpy.ops.mesh.primitive_cone_add(vertices=side * 2, depth=2.0, radius1=1.0, end_fill_type="NOTHING")
-    cone = bpy.context.active_object
-    bpy.ops.object.mode_set(mode="EDIT")
-    bpy.ops.mesh.select_all(action="SELECT")
-    bpy.ops.mesh.subdivide(number_cuts=side)
-    bpy.ops.object.mode_set(mode="OBJECT")
+    side = int(round(faces ** 0.5))
+    arrays_cone = shapes.cone(side, side)
+    cone_mesh = mesh_io.new_mesh("BenchCone", arrays_cone.positions, arrays_cone.corner_vert, arrays_cone.face_start)
+    cone = bpy.data.objects.new("BenchCone", cone_mesh)
+    bpy.context.scene.collection.objects.link(cone)
     cone.data.uv_layers.new(name="UVMap")
     cone_arrays = mesh_io.read_mesh(cone.data)
     unfolded = {}

@@ -39,8 +39,8 @@ def _poll_meshes(cls, context) -> bool:
     return True
 
 
-class TEXTURY_OT_map_uv(MappingProperties, bpy.types.Operator):
-    """Compute a texture mapping into a UV map: exact formulas, with seam, pole and cap repair"""
+class TEXTURY_OT_map_uv(MappingProperties, ModalJob, bpy.types.Operator):
+    """Compute a texture mapping into a UV map: exact formulas, unfolding, xatlas, or the best of them"""
 
     bl_idname = "textury.map_uv"
     bl_label = "Texture Mapping"
@@ -55,33 +55,58 @@ class TEXTURY_OT_map_uv(MappingProperties, bpy.types.Operator):
 
         draw_mapping_options(self.layout, self, context)
 
-    def execute(self, context):
+    def _plan(self, context):
         objects = _target_objects(context)
         in_edit_mode = context.mode == "EDIT_MESH"
-        try:
-            with modes.object_mode_data(context):
-                window_manager = context.window_manager
-                window_manager.progress_begin(0, 1000)
-                try:
-                    results = uvmap.map_objects(
-                        objects, mapping_options(self), self.uv_layer, in_edit_mode, self.mapping == "AUTO",
-                        self.time_budget, lambda f: window_manager.progress_update(int(1000 * f)) or True)
-                finally:
-                    window_manager.progress_end()
-                if self.image:
-                    image = materials.load_image(self.image)
-                    for name, layer, _ in results:
-                        materials.show_image(bpy.data.objects[name], image, layer, NODE_EXTENSION[self.wrap])
-        except TexturyError as error:
-            self.report({"ERROR"}, str(error))
-            return {"CANCELLED"}
+        with modes.object_mode_data(context):
+            return objects, uvmap.plan_mapping(objects, mapping_options(self), self.uv_layer, in_edit_mode,
+                                               self.mapping == "AUTO")
+
+    def _compute(self, jobs, progress=None):
+        return uvmap.compute_mapping(jobs, mapping_options(self), self.mapping == "AUTO", self.time_budget,
+                                     progress)
+
+    def _finish(self, context, objects, jobs, computed):
+        with modes.object_mode_data(context):
+            results = uvmap.write_mapping(jobs, computed)
+            if self.image:
+                image = materials.load_image(self.image)
+                for name, layer, _ in results:
+                    materials.show_image(bpy.data.objects[name], image, layer, NODE_EXTENSION[self.wrap])
         _, skipped = uvmap.mesh_objects(objects)
         label = dict((key, name) for key, name, _ in MAPPING_ITEMS)[self.mapping]
         for name, layer, report in results:
             self.report({"INFO"}, f"{label} mapping of '{name}' into '{layer}': {report.summary()}")
         if skipped:
             self.report({"WARNING"}, f"Skipped what is not a mesh: {', '.join(skipped)}")
+
+    def execute(self, context):
+        window_manager = context.window_manager
+        try:
+            objects, jobs = self._plan(context)
+            window_manager.progress_begin(0, 1000)
+            try:
+                computed = self._compute(jobs, lambda f: window_manager.progress_update(int(1000 * f)) or True)
+            finally:
+                window_manager.progress_end()
+            self._finish(context, objects, jobs, computed)
+        except TexturyError as error:
+            self.report({"ERROR"}, str(error))
+            return {"CANCELLED"}
         return {"FINISHED"}
+
+    def invoke(self, context, event):
+        """Unwrapping and AUTO can take seconds: in a window they run on a worker thread, Esc cancels."""
+        if context.window is None or self.mapping not in ("XATLAS", "AUTO"):
+            return self.execute(context)
+        try:
+            objects, jobs = self._plan(context)
+        except TexturyError as error:
+            self.report({"ERROR"}, str(error))
+            return {"CANCELLED"}
+        return self.start_job(context, lambda progress: self._compute(jobs, progress),
+                              lambda context, computed: self._finish(context, objects, jobs, computed),
+                              "Unwrapping" if self.mapping == "XATLAS" else "Trying mappings")
 
 
 class TEXTURY_OT_solid_coords(SolidProperties, bpy.types.Operator):

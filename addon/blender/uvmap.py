@@ -1,6 +1,10 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Mapping whole Blender objects: the one function the operator and the batch pipeline both call."""
 
+from dataclasses import dataclass
+
+import bpy
+
 from ..core import auto, mapping
 from ..core.errors import MeshError
 from . import mesh_io
@@ -37,19 +41,24 @@ def layer_name(mesh, requested: str) -> str:
     return active.name if active is not None else DEFAULT_LAYER
 
 
-def map_objects(objects, options: mapping.MappingOptions, uv_layer: str = "", selected_only: bool = False,
-                automatic: bool = False, budget: float = auto.DEFAULT_BUDGET, progress=None):
-    """Compute and write the mapping for every mesh among ``objects`` (Object Mode data).
+@dataclass
+class MappingJob:
+    """One mesh to map, read on the main thread: everything the computation needs, no Blender data."""
 
-    Everything is computed first and written only when every mesh succeeded, so a bad mesh changes
-    nothing. A mesh shared by several objects is mapped once. With ``selected_only`` only the faces
-    selected in Edit Mode change. ``automatic``: AUTO (see :mod:`addon.core.auto`) within ``budget``
-    seconds per mesh; its reason joins the report's notes. ``returns [(object name, layer name,
-    MappingReport)]``; raises
-    :class:`~addon.core.errors.TexturyError` with a message for people.
-    """
-    needs_normals = options.mapping in ("CUBE", "CYLINDRICAL")
-    planned = []
+    object_name: str
+    mesh_name: str
+    layer: str
+    arrays: object
+    face_mask: object
+    current: object
+    seams: object
+
+
+def plan_mapping(objects, options: mapping.MappingOptions, uv_layer: str = "", selected_only: bool = False,
+                 automatic: bool = False):
+    """Read every distinct mesh among ``objects`` (Object Mode data): ``returns [MappingJob]``."""
+    needs_normals = automatic or options.mapping in ("CUBE", "CYLINDRICAL")
+    jobs = []
     for obj in unique_mesh_objects(objects):
         mesh = obj.data
         name = layer_name(mesh, uv_layer)
@@ -61,14 +70,50 @@ def map_objects(objects, options: mapping.MappingOptions, uv_layer: str = "", se
             face_mask = mesh_io.selected_faces(mesh)
             current = mesh_io.read_uv(mesh, name)
         seams = mesh_io.read_seams(mesh) if options.respect_seams else None
+        jobs.append(MappingJob(obj.name, mesh.name, name, arrays, face_mask, current, seams))
+    return jobs
+
+
+def compute_mapping(jobs, options: mapping.MappingOptions, automatic: bool = False,
+                    budget: float = auto.DEFAULT_BUDGET, progress=None):
+    """The UVs of every job, touching no Blender data (safe on a worker thread): ``returns [(uv, report)]``.
+
+    ``progress(fraction)`` may return False to cancel (:class:`InterruptedError`).
+    """
+    results = []
+    for index, job in enumerate(jobs):
+        def job_progress(fraction, index=index):
+            return True if progress is None else progress((index + fraction) / len(jobs))
         if automatic:
-            uv, report = _auto(arrays, options, face_mask, current, seams, budget, progress)
+            results.append(_auto(job.arrays, options, job.face_mask, job.current, job.seams, budget, job_progress))
         else:
-            uv, report = mapping.map_mesh(arrays, options, face_mask, current, seams, progress)
-        planned.append((obj, mesh, name, uv, report))
-    for _, mesh, name, uv, _ in planned:
-        mesh_io.write_uv(mesh, name, uv)
-    return [(obj.name, name, report) for obj, _, name, _, report in planned]
+            results.append(mapping.map_mesh(job.arrays, options, job.face_mask, job.current, job.seams,
+                                            job_progress))
+    return results
+
+
+def write_mapping(jobs, results):
+    """Write the computed UVs (main thread): ``returns [(object name, layer name, MappingReport)]``."""
+    for job, (uv, _) in zip(jobs, results, strict=True):
+        mesh = bpy.data.meshes.get(job.mesh_name)
+        if mesh is None:
+            raise MeshError(f"The mesh of '{job.object_name}' is gone; nothing was written to it")
+        mesh_io.write_uv(mesh, job.layer, uv)
+    return [(job.object_name, job.layer, report) for job, (_, report) in zip(jobs, results, strict=True)]
+
+
+def map_objects(objects, options: mapping.MappingOptions, uv_layer: str = "", selected_only: bool = False,
+                automatic: bool = False, budget: float = auto.DEFAULT_BUDGET, progress=None):
+    """Compute and write the mapping for every mesh among ``objects`` (Object Mode data).
+
+    Everything is computed first and written only when every mesh succeeded, so a bad mesh changes
+    nothing. A mesh shared by several objects is mapped once. With ``selected_only`` only the faces
+    selected in Edit Mode change. ``automatic``: AUTO (see :mod:`addon.core.auto`) within ``budget``
+    seconds per mesh; its reason joins the report's notes. ``returns [(object name, layer name,
+    MappingReport)]``; raises :class:`~addon.core.errors.TexturyError` with a message for people.
+    """
+    jobs = plan_mapping(objects, options, uv_layer, selected_only, automatic)
+    return write_mapping(jobs, compute_mapping(jobs, options, automatic, budget, progress))
 
 
 def _auto(arrays, options, face_mask, current, seams, budget, progress):

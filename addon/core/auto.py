@@ -3,10 +3,10 @@
 
 Candidates: the analytic mappings (planar along the thinnest axis, cylindrical, spherical, cube), the
 isometric unfolding where the mesh unrolls (flat, or flat but for cone points), and xatlas, within a time
-budget. A candidate is out when its layout has flipped or collapsed faces. The others are ranked by
+budget. A candidate is out when its layout has flipped faces. The others are ranked by
 
     score = L2 stretch * (1 + SEAM_WEIGHT * seam length / sqrt(surface area))
-                       * (1 + OVERLAP_WEIGHT * share of faces that overlap)
+                       * (1 + OVERLAP_WEIGHT * share of faces that overlap or collapse)
 
 Distortion first; the seam term prefers one continuous chart (one seam down a globe) to many small ones
 of slightly lower stretch, as an artist who paints or tiles the texture would; overlaps weigh heavily
@@ -46,8 +46,7 @@ class Candidate:
 
     @property
     def eligible(self) -> bool:
-        return (self.summary is not None and not self.summary.flipped and not self.summary.degenerate
-                and np.isfinite(self.score))
+        return self.summary is not None and not self.summary.flipped and np.isfinite(self.score)
 
     def line(self) -> str:
         if self.summary is None:
@@ -126,8 +125,8 @@ def evaluate(mesh: MeshArrays, options: mapping.MappingOptions, seams=None, budg
             area_root = float(np.sqrt(measured.surface_area.sum())) or 1.0
         candidate.seam_ratio = distortion.seam_length(mesh.positions, mesh.corner_vert, mesh.face_start,
                                                       uv) / area_root
-        if not (candidate.summary.flipped or candidate.summary.degenerate):
-            overlap = candidate.summary.overlapping / max(candidate.summary.faces, 1)
+        if not candidate.summary.flipped:
+            overlap = (candidate.summary.overlapping + candidate.summary.degenerate) / max(candidate.summary.faces, 1)
             candidate.score = candidate.summary.l2 * (1 + SEAM_WEIGHT * candidate.seam_ratio) * \
                 (1 + OVERLAP_WEIGHT * overlap)
     return candidates, surface

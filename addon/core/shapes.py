@@ -30,3 +30,23 @@ def uv_sphere(segments: int = 32, rings: int = 16, radius: float = 1.0) -> MeshA
     sizes = np.concatenate([np.full(segments, 3), np.full(quads.shape[0], 4), np.full(segments, 3)])
     face_start = (np.cumsum(sizes) - sizes).astype(np.int32)
     return MeshArrays(positions, corner_vert, face_start, name="UVSphere")
+
+
+def cone(segments: int = 32, rows: int = 8, radius: float = 1.0, height: float = 2.0) -> MeshArrays:
+    """A cone's side standing on the origin, apex up: ``rows`` bands of quads and a triangle fan at the
+    apex, wound counter-clockwise seen from outside; open at the base. ``segments * rows`` faces."""
+    azimuth = 2 * np.pi * np.arange(segments) / segments
+    level = np.arange(rows) / rows
+    l, a = np.meshgrid(level, azimuth, indexing="ij")
+    ring = np.stack([radius * (1 - l) * np.cos(a), radius * (1 - l) * np.sin(a), height * l], axis=-1).reshape(-1, 3)
+    positions = np.concatenate([ring, [[0.0, 0.0, height]]])
+    s = np.arange(segments)
+    r = np.arange(rows - 1)[:, None]
+    quads = np.stack([r * segments + s, r * segments + (s + 1) % segments, (r + 1) * segments + (s + 1) % segments,
+                      (r + 1) * segments + s], axis=-1).reshape(-1, 4)
+    top = (rows - 1) * segments
+    fan = np.stack([top + s, top + (s + 1) % segments, np.full(segments, positions.shape[0] - 1)], axis=1)
+    corner_vert = np.concatenate([quads.ravel(), fan.ravel()]).astype(np.int32)
+    sizes = np.concatenate([np.full(quads.shape[0], 4), np.full(segments, 3)])
+    face_start = (np.cumsum(sizes) - sizes).astype(np.int32)
+    return MeshArrays(positions, corner_vert, face_start, name="Cone")

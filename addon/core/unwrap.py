@@ -9,10 +9,10 @@ seams are honoured by giving the vertices on them one copy per side, so no chart
 
 xatlas splits vertices where charts meet; its output is mapped back to face corners through the
 triangle each corner belongs to. xatlas charts triangles, so it may put two triangles of one polygon in
-different charts, which a polygon's corners cannot follow: it then runs again with the chart borders as
-seams, and a polygon still split joins its first triangle's chart (its other triangles keep their
-flattened shapes, laid on across the diagonals), after which the islands are packed again (reported as
-``split_faces``; such a polygon can still overlap its chart where it folds back).
+different charts, which a polygon's corners cannot follow: such a polygon joins its first triangle's
+chart, its other triangles keeping their flattened shapes, laid on across the diagonals (reported as
+``split_faces``; about 3 % of the quads of a subdivided monkey; where one folds back over its chart it can
+overlap it, a few faces in 100 000).
 """
 
 import json
@@ -35,8 +35,9 @@ _PRESET_CHART_TRIANGLES = {"FAST": 60, "BALANCED": 400, "QUALITY": 0}
 _PRESET_ITERATIONS = {"FAST": 1, "BALANCED": 1, "QUALITY": 2}
 _PRESET_BRUTE_FORCE = {"FAST": False, "BALANCED": False, "QUALITY": True}
 POLL_SECONDS = 0.05
-# Passes that re-run xatlas with the chart borders as seams when a polygon was split between charts.
-SPLIT_PASSES = 2
+# How far the copies of a seam's vertices are moved apart, as a share of the mesh's size (float32 keeps
+# about 1e-7 of it).
+SEAM_NUDGE = 1e-5
 
 
 @dataclass
@@ -105,6 +106,25 @@ def _split_along_seams(corner_vert, face_start, seams):
     return wedge, original
 
 
+def _apart(positions, original, vertex_of_corner, corner_vert, face_start) -> np.ndarray:
+    """The split vertices' positions, every copy after the first moved a hair (SEAM_NUDGE of the mesh's
+    size) towards the middle of its own faces: xatlas joins vertices at the same position back together
+    (it treats them as one), and then lets charts grow across the seam."""
+    vertices = positions[original].copy()
+    sizes = meshdata.face_sizes(face_start, corner_vert.shape[0])
+    face_of_corner = np.repeat(np.arange(face_start.shape[0]), sizes)
+    centre = np.add.reduceat(positions[corner_vert], face_start, axis=0) / sizes[:, None]
+    towards = np.zeros_like(vertices)
+    np.add.at(towards, vertex_of_corner, centre[face_of_corner] - positions[corner_vert])
+    copies = np.ones(vertices.shape[0], dtype=bool)
+    copies[np.unique(original, return_index=True)[1]] = False  # the first copy of each vertex stays put
+    length = np.linalg.norm(towards, axis=1, keepdims=True)
+    step = SEAM_NUDGE * float(np.ptp(positions[corner_vert], axis=0).max() or 1.0)
+    moved = copies[:, None] & (length > 0)
+    vertices += np.where(moved, towards / np.where(length > 0, length, 1.0) * step, 0.0)
+    return vertices
+
+
 def prepare(positions, corner_vert, face_start, seams=None, respect_seams=True):
     """What xatlas is given: ``returns (vertices (m, 3) float32, triangles (t, 3) uint32, triangle corners
     (t, 3) int64)`` or raises :class:`MeshError` for input xatlas must not see."""
@@ -120,7 +140,7 @@ def prepare(positions, corner_vert, face_start, seams=None, respect_seams=True):
     triangle_corners = meshdata.fan_triangles(face_start, corner_vert.shape[0])
     if respect_seams and seams is not None and len(seams):
         vertex_of_corner, original = _split_along_seams(corner_vert, face_start, seams)
-        vertices = positions[original]
+        vertices = _apart(positions, original, vertex_of_corner, corner_vert, face_start)
     else:
         vertex_of_corner, vertices = corner_vert, positions
     triangles = vertex_of_corner[triangle_corners]
@@ -165,25 +185,6 @@ def _run_xatlas(vertices, triangles, options: dict) -> dict:
             "seconds": np.float64(time.perf_counter() - start)}
 
 
-def _run_repack(uvs, triangles, options: dict) -> dict:
-    """Inside the child: pack an existing UV layout's islands again without overlaps."""
-    import xatlas  # noqa: PLC0415
-
-    pack = xatlas.PackOptions()
-    pack.bruteForce = _PRESET_BRUTE_FORCE[options["preset"]]
-    pack.resolution = int(options["resolution"])
-    pack.padding = int(options["padding"])
-    pack.rotate_charts = False
-    start = time.perf_counter()
-    atlas = xatlas.Atlas()
-    atlas.add_uv_mesh(uvs.astype(np.float32), triangles.astype(np.uint32))
-    atlas.generate(xatlas.ChartOptions(), pack)
-    mapping, indices, packed = (np.asarray(array) for array in atlas[0])
-    return {"mapping": mapping.astype(np.int64), "indices": indices.astype(np.int64),
-            "uvs": packed.astype(np.float64), "utilization": np.float64(atlas.utilization),
-            "seconds": np.float64(time.perf_counter() - start)}
-
-
 # The child: load this package from its folder under a private name, run, write the result.
 _CHILD = """
 import importlib.util, sys, json
@@ -199,8 +200,7 @@ from _textury_core.errors import TexturyError
 data = np.load(job + "/in.npz")
 options = json.loads(open(job + "/options.json").read())
 try:
-    run = unwrap._run_repack if options.get("mode") == "repack" else unwrap._run_xatlas
-    result = run(data["vertices"], data["triangles"], options)
+    result = unwrap._run_xatlas(data["vertices"], data["triangles"], options)
 except TexturyError as error:
     open(job + "/error.txt", "w").write(str(error))
     sys.exit(3)
@@ -210,14 +210,14 @@ os.replace(job + "/partial.npz", job + "/out.npz")
 """
 
 
-def run_isolated(vertices, triangles, options: UnwrapOptions, progress=None, timeout=None, mode="unwrap") -> dict:
+def run_isolated(vertices, triangles, options: UnwrapOptions, progress=None, timeout=None) -> dict:
     """Run xatlas in a child process. ``progress(fraction)`` is polled (an estimate: xatlas reports none)
     and may return False to cancel (:class:`InterruptedError`); ``timeout`` seconds ends it too
     (:class:`TimeoutError`). A crash in xatlas becomes :class:`MeshError`."""
     folder = str(Path(__file__).resolve().parent)
     with tempfile.TemporaryDirectory(prefix="textury-xatlas-") as job:
         np.savez(os.path.join(job, "in.npz"), vertices=vertices, triangles=triangles)
-        Path(job, "options.json").write_text(json.dumps(dict(asdict(options), mode=mode)))
+        Path(job, "options.json").write_text(json.dumps(asdict(options)))
         environment = dict(os.environ, PYTHONPATH=os.pathsep.join(p for p in sys.path if p))
         child = subprocess.Popen([sys.executable, "-c", _CHILD, folder, job], env=environment,
                                  stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
@@ -290,52 +290,16 @@ def unwrap(positions, corner_vert, face_start, seams=None, options: UnwrapOption
     sizes = meshdata.face_sizes(face_start, corner_vert.shape[0]).astype(np.int64)
     face_of_triangle = np.repeat(np.arange(n_face), sizes - 2)
     first_of_face = np.cumsum(sizes - 2) - (sizes - 2)
-    cuts = np.zeros((0, 2), dtype=np.int64) if seams is None or not options.respect_seams else \
-        np.asarray(seams, dtype=np.int64).reshape(-1, 2)
-    seconds = 0.0
-    for attempt in range(SPLIT_PASSES + 1):
-        vertices, triangles, triangle_corners = prepare(positions, corner_vert, face_start, cuts, True)
-        result = run_isolated(vertices, triangles, options, progress, timeout)
-        seconds += float(result["seconds"])
-        indices, uvs, mapping = result["indices"], result["uvs"], result["mapping"]
-        if indices.shape != triangles.shape or not np.array_equal(mapping[indices], triangles.astype(np.int64)):
-            raise MeshError("xatlas returned triangles that do not match the mesh; try Unfold instead")
-        chart_of_triangle = result["chart_of_vertex"][indices[:, 0]]
-        chart_of_face = chart_of_triangle[first_of_face]
-        split = chart_of_triangle != chart_of_face[face_of_triangle]
-        if not split.any() or attempt == SPLIT_PASSES:
-            break
-        # Polygons cut by a chart border: make every border run along polygon edges, and go again.
-        cuts = np.concatenate([cuts, _chart_borders(corner_vert, face_start, chart_of_face)])
+    vertices, triangles, triangle_corners = prepare(positions, corner_vert, face_start, seams, options.respect_seams)
+    result = run_isolated(vertices, triangles, options, progress, timeout)
+    indices, uvs, mapping = result["indices"], result["uvs"], result["mapping"]
+    if indices.shape != triangles.shape or not np.array_equal(mapping[indices], triangles.astype(np.int64)):
+        raise MeshError("xatlas returned triangles that do not match the mesh; try Unfold instead")
+    chart_of_triangle = result["chart_of_vertex"][indices[:, 0]]
     corner_uv = np.zeros((corner_vert.shape[0], 2))
     # Later triangles first, so that every corner keeps the UV of the first triangle it belongs to.
     corner_uv[triangle_corners[::-1].reshape(-1)] = uvs[indices[::-1].reshape(-1)]
     closed = _close_split_faces(corner_uv, uvs[indices], triangle_corners, chart_of_triangle, first_of_face,
                                 face_of_triangle)
-    utilization = float(result["utilization"])
-    if closed:
-        # A closed polygon reaches out of its chart: pack the islands again.
-        _, uv_vertex = np.unique(np.column_stack([corner_vert, corner_uv]), axis=0, return_inverse=True)
-        uv_vertex = uv_vertex.reshape(-1)
-        first_corner = np.zeros(int(uv_vertex.max()) + 1, dtype=np.int64)
-        first_corner[uv_vertex[::-1]] = np.arange(uv_vertex.shape[0])[::-1]
-        packed = run_isolated(corner_uv[first_corner], uv_vertex[triangle_corners], options, progress, timeout,
-                              mode="repack")
-        if packed["indices"].shape != triangle_corners.shape or not np.array_equal(
-                packed["mapping"][packed["indices"]], uv_vertex[triangle_corners]):
-            raise MeshError("xatlas could not pack the charts again; try Unfold instead")
-        corner_uv[triangle_corners[::-1].reshape(-1)] = packed["uvs"][packed["indices"][::-1].reshape(-1)]
-        seconds += float(packed["seconds"])
-        utilization = float(packed["utilization"])
-    return UnwrapResult(corner_uv, chart_of_face, int(result["charts"]), closed, utilization, seconds)
-
-
-def _chart_borders(corner_vert, face_start, chart_of_face) -> np.ndarray:
-    """Vertex pairs ``(k, 2)`` of the edges between faces of different charts."""
-    mesh_edges = meshdata.edges(corner_vert, face_start)
-    face_of_corner = np.repeat(np.arange(face_start.shape[0]), meshdata.face_sizes(face_start, corner_vert.shape[0]))
-    lowest = np.full(mesh_edges.vertices.shape[0], np.iinfo(np.int64).max)
-    highest = np.full(mesh_edges.vertices.shape[0], -1)
-    np.minimum.at(lowest, mesh_edges.corner_edge, chart_of_face[face_of_corner])
-    np.maximum.at(highest, mesh_edges.corner_edge, chart_of_face[face_of_corner])
-    return mesh_edges.vertices[lowest != highest]
+    return UnwrapResult(corner_uv, chart_of_triangle[first_of_face], int(result["charts"]), closed,
+                        float(result["utilization"]), float(result["seconds"]))

@@ -74,11 +74,11 @@ def test_xatlas_unwraps_a_torus_without_flips_or_overlaps():
     assert result.charts >= 1 and result.corner_uv.min() >= 0 and result.corner_uv.max() <= 1
 
 
-@pytest.mark.xfail(strict=True, reason="xatlas welds the seam's vertex copies again at some vertices; "
-                   "open in issue 4")
 def test_xatlas_charts_never_cross_marked_seams():
     mesh = meshes.torus(24, 12)
-    ring = np.array([[j, (j + 1) % 12] for j in range(12)])  # one minor circle
+    minor = [[j, (j + 1) % 12] for j in range(12)]  # one minor circle (vertex (i, j) is i * 12 + j)
+    major = [[i * 12, ((i + 1) % 24) * 12] for i in range(24)]  # the outer equator
+    ring = np.array(minor + major)
     result = unwrap.unwrap(mesh.positions, mesh.corner_vert, mesh.face_start, ring)
     mesh_edges, seam = distortion.seam_edges(mesh.corner_vert, mesh.face_start, result.corner_uv)
     assert seam[mesh_edges.lookup(ring)].all()
