@@ -57,14 +57,14 @@ def selected_faces(mesh) -> np.ndarray:
     return selection
 
 
-def check_layer_name(mesh, name: str, data_type: str) -> None:
+def check_layer_name(mesh, name: str, data_type: str, domain: str = "CORNER") -> None:
     """Raise :class:`MeshError` when ``name`` cannot hold our data (a built-in or differently typed attribute)."""
     if not name:
         raise MeshError("The layer needs a name")
     if name.startswith(_RESERVED_PREFIX) or name in _BUILTIN:
         raise MeshError(f"'{name}' is one of Blender's own attributes; choose another layer name")
     attribute = mesh.attributes.get(name)
-    if attribute is not None and (attribute.domain != "CORNER" or attribute.data_type != data_type):
+    if attribute is not None and (attribute.domain != domain or attribute.data_type != data_type):
         raise MeshError(
             f"'{mesh.name}' already has an attribute '{name}' of another kind "
             f"({attribute.domain.lower()} {attribute.data_type.lower()}); choose another name"

@@ -7,11 +7,12 @@ import bpy
 
 from ..core import bake, procedural
 from ..core.errors import TexturyError
-from . import baking, materials, modes, uvmap
+from . import analysis, baking, materials, modes, uvmap
 from .jobs import ModalJob
 from .properties import (
     MAPPING_ITEMS,
     NODE_EXTENSION,
+    AnalyseProperties,
     BakeProperties,
     MappingProperties,
     SolidProperties,
@@ -222,4 +223,62 @@ class TEXTURY_OT_bake_solid(BakeProperties, ModalJob, bpy.types.Operator):
                               lambda context, results: self._finish(context, sources, results), "Baking")
 
 
-classes = (TEXTURY_OT_map_uv, TEXTURY_OT_solid_coords, TEXTURY_OT_bake_solid)
+class TEXTURY_OT_analyze(AnalyseProperties, ModalJob, bpy.types.Operator):
+    """Measure the active object's UV map (distortion, flips, overlaps, seams) and every mapping Auto would try"""
+
+    bl_idname = "textury.analyze"
+    bl_label = "Analyse Mapping"
+    bl_options = {"REGISTER", "UNDO"}
+
+    @classmethod
+    def poll(cls, context):
+        if context.mode not in ("OBJECT", "EDIT_MESH"):
+            cls.poll_message_set("Works in Object Mode or mesh Edit Mode")
+            return False
+        obj = context.active_object
+        if obj is None or obj.type != "MESH":
+            cls.poll_message_set("Make a mesh object active")
+            return False
+        return True
+
+    def _read(self, context):
+        with modes.object_mode_data(context):
+            return analysis.read(context.active_object, self.uv_layer)
+
+    def _finish(self, context, result):
+        settings = context.scene.textury
+        settings.analysis_text = "\n".join(result.lines)
+        settings.analysis_object = result.object_name
+        if self.color_faces and result.measured is not None:
+            with modes.object_mode_data(context):
+                name = analysis.write_colours(bpy.data.objects[result.object_name], result.measured, self.metric)
+            result.lines.append(f"Face colours in '{name}' ({self.metric.lower()})")
+            settings.analysis_text = "\n".join(result.lines)
+        for line in result.lines:
+            self.report({"INFO"}, line.strip())
+
+    def execute(self, context):
+        try:
+            arrays, layer, uv, seams = self._read(context)
+            result = analysis.analyse(arrays, layer, uv, seams, self.candidates, self.time_budget)
+            self._finish(context, result)
+        except TexturyError as error:
+            self.report({"ERROR"}, str(error))
+            return {"CANCELLED"}
+        return {"FINISHED"}
+
+    def invoke(self, context, event):
+        """Trying every mapping can take seconds: in a window it runs on a worker thread, Esc cancels."""
+        if context.window is None or not self.candidates:
+            return self.execute(context)
+        try:
+            arrays, layer, uv, seams = self._read(context)
+        except TexturyError as error:
+            self.report({"ERROR"}, str(error))
+            return {"CANCELLED"}
+        return self.start_job(context, lambda progress: analysis.analyse(arrays, layer, uv, seams, True,
+                                                                         self.time_budget, progress),
+                              self._finish, "Analysing")
+
+
+classes = (TEXTURY_OT_map_uv, TEXTURY_OT_solid_coords, TEXTURY_OT_analyze, TEXTURY_OT_bake_solid)

@@ -106,6 +106,32 @@ def mapping_options(props) -> mapping.MappingOptions:
     )
 
 
+METRIC_ITEMS = (
+    ("STRETCH", "Stretch", "How much the texture is stretched or squeezed (the larger of G and 1/g)"),
+    ("ANGLE", "Angle", "How much angles change (G / g)"),
+    ("AREA", "Area", "How much a face's share of the texture differs from its share of the surface"),
+)
+
+
+class AnalyseProperties:
+    """The options of ``textury.analyze``."""
+
+    uv_layer: StringProperty(name="UV Map", default="",
+                             description="UV map to measure. Empty: the active UV map")
+    candidates: BoolProperty(name="Try Mappings", default=True,
+                             description="Also map the mesh every way Auto would (nothing is written) and "
+                             "measure each")
+    color_faces: BoolProperty(name="Colour Faces", default=False,
+                              description="Write the UV map's distortion per face into the colour attribute "
+                              "'Textury Distortion' and show it (blue none, green a quarter, red double; "
+                              "magenta flipped, yellow overlapping)")
+    metric: EnumProperty(name="Metric", items=METRIC_ITEMS, default="STRETCH",
+                         description="What the face colours show")
+    time_budget: FloatProperty(name="Time Budget", default=20.0, min=1.0, soft_max=300.0, unit="TIME_ABSOLUTE",
+                               description="Seconds the candidate mappings may take (xatlas is skipped when it "
+                               "would not fit)")
+
+
 class SolidProperties:
     """The options of ``textury.solid_coords``."""
 
@@ -227,6 +253,15 @@ class TexturySettings(bpy.types.PropertyGroup):
     __annotations__ = {key: value for key, value in
                        _merged_annotations(MappingProperties, SolidProperties, BakeProperties).items()
                        if key != "params_from_scene"}
+    __annotations__.update({
+        "analysis_candidates": AnalyseProperties.__annotations__["candidates"],
+        "analysis_color_faces": AnalyseProperties.__annotations__["color_faces"],
+        "analysis_metric": AnalyseProperties.__annotations__["metric"],
+        "analysis_text": StringProperty(name="Analysis", default="",
+                                        description="The last analysis, line by line (shown in the panel)"),
+        "analysis_object": StringProperty(name="Analysed Object", default="",
+                                          description="The object the last analysis was of"),
+    })
 
 
 CLASSES = (*TEXTURE_GROUPS.values(), TexturyTextureParams, TexturySettings)

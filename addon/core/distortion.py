@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import meshdata, raster
+from .errors import OptionError
 
 # A UV triangle with less than this share of the mean texture area per triangle counts as degenerate.
 DEGENERATE_SHARE = 1e-12
@@ -258,3 +259,37 @@ def seam_length(positions, corner_vert, face_start, corner_uv) -> float:
     mesh_edges, seam = seam_edges(corner_vert, face_start, corner_uv)
     ends = np.asarray(positions, dtype=np.float64)[mesh_edges.vertices[seam]]
     return float(np.linalg.norm(ends[:, 1] - ends[:, 0], axis=1).sum()) if ends.size else 0.0
+
+
+METRICS = ("STRETCH", "ANGLE", "AREA")
+# The colour ramp of :func:`face_colours`: no distortion, a quarter more, twice or more (linear RGB).
+_RAMP_COLOURS = np.array([[0.05, 0.2, 1.0], [0.1, 0.9, 0.2], [1.0, 0.05, 0.02]])
+FLIPPED_COLOUR = (1.0, 0.0, 1.0, 1.0)
+COLLAPSED_COLOUR = (0.0, 0.0, 0.0, 1.0)
+OVERLAP_COLOUR = (1.0, 0.85, 0.0, 1.0)
+
+
+def face_colours(measured: Distortion, metric: str = "STRETCH") -> np.ndarray:
+    """A colour per face showing where the layout distorts: ``returns (f, 4) float32`` linear RGBA.
+
+    ``metric``: 'STRETCH' (the larger of G and 1/g, normalised), 'ANGLE' (G / g) or 'AREA' (G g or its
+    inverse). Blue at 1, green at 1.25, red at 2 and beyond (log scale between); flipped faces magenta,
+    collapsed black, overlapping yellow.
+    """
+    if metric == "STRETCH":
+        value = np.maximum(measured.stretch_max, 1 / np.maximum(measured.stretch_min, 1e-300))
+    elif metric == "ANGLE":
+        value = measured.angle
+    elif metric == "AREA":
+        value = np.maximum(measured.area_ratio, 1 / np.maximum(measured.area_ratio, 1e-300))
+    else:
+        raise OptionError(f"The metric must be one of {METRICS}, not {metric!r}")
+    position = np.clip(np.log2(np.where(np.isfinite(value), np.maximum(value, 1.0), 2.0)), 0.0, 1.0)
+    stops = np.array([0.0, np.log2(1.25), 1.0])
+    colours = np.ones((value.shape[0], 4), dtype=np.float32)
+    for channel in range(3):
+        colours[:, channel] = np.interp(position, stops, _RAMP_COLOURS[:, channel])
+    colours[measured.overlapping] = OVERLAP_COLOUR
+    colours[measured.flipped] = FLIPPED_COLOUR
+    colours[measured.degenerate] = COLLAPSED_COLOUR
+    return colours

@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from addon.core import distortion
+from addon.core.errors import OptionError
 
 # The surface triangle: a right triangle in the z = 0 plane with legs 1 (x) and 1 (y).
 SURFACE = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0]])
@@ -76,3 +77,27 @@ def test_a_quad_split_along_its_diagonal_and_overlaps():
     half = apart.copy()
     half[4:] -= [0.5, 0.0]
     assert distortion.measure(positions, corner_vert, face_start, half).summary().overlapping == 2
+
+
+def test_face_colours_follow_the_ramp_and_mark_problems():
+    positions = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0], [3, 0, 0], [4, 0, 0], [3, 1, 0]])
+    corner_vert = np.arange(6)
+    face_start = np.array([0, 3])
+    # Face 0 an isometry, face 1 mirrored.
+    uv = np.array([[0, 0], [1, 0], [0, 1], [3, 0], [2, 0], [3, 1.0]])
+    measured = distortion.measure(positions, corner_vert, face_start, uv)
+    colours = distortion.face_colours(measured)
+    assert colours.dtype == np.float32 and colours.shape == (2, 4)
+    np.testing.assert_allclose(colours[0, :3], distortion._RAMP_COLOURS[0])
+    np.testing.assert_allclose(colours[1], distortion.FLIPPED_COLOUR)
+    # Twice as long along u: normalised, G = sqrt 2 and g = 1 / sqrt 2, so STRETCH sits halfway up the
+    # log scale (between green at 1.25 and red at 2) and ANGLE (G / g = 2) is red; the area is kept: blue.
+    stretched = distortion.measure(positions[:3], np.arange(3), np.array([0]), np.array([[0, 0], [2, 0], [0, 1.0]]))
+    halfway = (0.5 - np.log2(1.25)) / (1 - np.log2(1.25))
+    expected_red = 0.1 + halfway * (1.0 - 0.1)
+    assert distortion.face_colours(stretched, "STRETCH")[0, 0] == pytest.approx(expected_red, abs=1e-6)
+    np.testing.assert_allclose(distortion.face_colours(stretched, "ANGLE")[0, :3], distortion._RAMP_COLOURS[2])
+    np.testing.assert_allclose(distortion.face_colours(stretched, "AREA")[0, :3], distortion._RAMP_COLOURS[0],
+                               atol=1e-6)
+    with pytest.raises(OptionError):
+        distortion.face_colours(measured, "COLOUR")
