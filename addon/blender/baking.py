@@ -85,7 +85,7 @@ def write_channels(image: np.ndarray, paths: dict, image_format: str) -> dict:
 
 
 def bake_frames(source: BakeInput, texture: str, params, resolution, supersample, margin, times, folder,
-                image_format, channels, progress=None, seed=None):
+                image_format, channels, progress=None, seed=None, threads=None):
     """Bake ``source`` at each time in ``times`` (a list of (frame or None, t)) and write the files.
 
     ``returns [(frame, {channel: path})]``. ``progress(fraction)`` may return False to cancel.
@@ -98,7 +98,7 @@ def bake_frames(source: BakeInput, texture: str, params, resolution, supersample
             return progress((index + done / max(total, 1)) / len(times))
 
         image, _ = bake.bake_texture(source.positions, source.triangles, source.triangle_uvs, texture, params,
-                                     resolution, supersample, margin, t, seed=seed,
+                                     resolution, supersample, margin, t, seed=seed, threads=threads,
                                      progress=chunk_progress)
         paths = output_paths(folder, source.name, texture, image_format, channels, frame)
         results.append((frame, write_channels(image, paths, image_format)))

@@ -76,3 +76,14 @@ def show_image(obj, image, uv_layer: str, extension: str, socket: str = "Base Co
     tree.links.new(uv_node.outputs["UV"], texture.inputs["Vector"])
     tree.links.new(texture.outputs["Color"], bsdf.inputs[socket])
     return material
+
+
+def show_in_image_editors(context, image) -> int:
+    """Show ``image`` in every Image Editor of the current screen (none headless): ``returns`` how many."""
+    screen = getattr(context, "screen", None)
+    shown = 0
+    for area in screen.areas if screen is not None else ():
+        if area.type == "IMAGE_EDITOR":
+            area.spaces.active.image = image
+            shown += 1
+    return shown

@@ -5,9 +5,9 @@ from pathlib import Path
 
 import bpy
 
-from ..core import bake, procedural
+from ..core import bake, distortion, procedural
 from ..core.errors import TexturyError
-from . import analysis, baking, materials, modes, uvmap
+from . import analysis, baking, materials, mesh_io, modes, preferences, uvmap
 from .jobs import ModalJob
 from .properties import (
     MAPPING_ITEMS,
@@ -74,6 +74,13 @@ class TEXTURY_OT_map_uv(MappingProperties, ModalJob, bpy.types.Operator):
                 image = materials.load_image(self.image)
                 for name, layer, _ in results:
                     materials.show_image(bpy.data.objects[name], image, layer, NODE_EXTENSION[self.wrap])
+            if self.show_distortion:
+                for name, layer, _ in results:
+                    obj = bpy.data.objects[name]
+                    arrays = mesh_io.read_mesh(obj.data)
+                    measured = distortion.measure(arrays.positions, arrays.corner_vert, arrays.face_start,
+                                                  mesh_io.read_uv(obj.data, layer))
+                    analysis.write_colours(obj, measured, "STRETCH")
         _, skipped = uvmap.mesh_objects(objects)
         label = dict((key, name) for key, name, _ in MAPPING_ITEMS)[self.mapping]
         for name, layer, report in results:
@@ -153,8 +160,19 @@ class TEXTURY_OT_bake_solid(BakeProperties, ModalJob, bpy.types.Operator):
 
         draw_bake_options(self.layout, self, context)
 
+    def _defaults(self):
+        """A bake started from a menu (not from the panel, which passes its settings) takes the folder and
+        resolution from the preferences."""
+        prefs = preferences.current()
+        if not self.properties.is_property_set("output_folder"):
+            self.output_folder = prefs.output_folder
+        if not self.properties.is_property_set("resolution"):
+            self.resolution = tuple(prefs.resolution)
+
     def _jobs(self, context):
         """Everything read from Blender before the work starts (main thread only)."""
+        self._defaults()
+        self._threads = preferences.current().threads or None
         bake.check_request(self.resolution, self.supersample, self.margin)
         if not self.channels:
             raise TexturyError("Choose at least one channel to bake")
@@ -182,14 +200,18 @@ class TEXTURY_OT_bake_solid(BakeProperties, ModalJob, bpy.types.Operator):
             results.append(baking.bake_frames(
                 source, self.texture, params, tuple(self.resolution), self.supersample, self.margin, times,
                 folder, self.image_format, [c for c in baking.CHANNEL_FILES if c in self.channels],
-                object_progress, seed))
+                object_progress, seed, self._threads))
         return results
 
     def _finish(self, context, sources, results):
         for source, frames in zip(sources, results, strict=True):
             obj = bpy.data.objects[source.name]
             _, files = frames[0]
-            baking.wire_material(obj, files, self.uv_layer)
+            _, loaded = baking.wire_material(obj, files, self.uv_layer)
+            shown = loaded.get("COLOR")
+            if shown is not None:
+                context.scene.textury.last_image = shown.name
+                materials.show_in_image_editors(context, shown)
             count = sum(len(f) for _, f in frames)
             self.report({"INFO"}, f"Baked {self.texture.lower()} for '{obj.name}': {count} files in "
                                   f"{Path(files[next(iter(files))]).parent}")

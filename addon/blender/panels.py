@@ -1,10 +1,17 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """The Textury tab in the 3D Viewport sidebar and the entries in Blender's own menus."""
 
+from pathlib import Path
+
 import bpy
+from bl_operators.presets import AddPresetBase
 
 from ..core import procedural
 from .properties import BAKE_KEYS, MAPPING_KEYS
+
+# The presets that ship with the extension, and where the ones an artist adds are kept.
+PRESET_SUBDIR = "textury"
+BUNDLED_PRESETS = Path(__file__).resolve().parents[1] / "presets" / PRESET_SUBDIR
 
 
 def draw_mapping_options(layout, props, context):
@@ -44,10 +51,13 @@ def draw_mapping_options(layout, props, context):
     layout.prop(props, "image")
     if props.image:
         layout.prop(props, "wrap")
+    if hasattr(props, "show_distortion"):
+        layout.prop(props, "show_distortion")
 
 
-def draw_bake_options(layout, props, context):
-    """The bake options with the chosen texture's own parameters (drawn from its description)."""
+def draw_bake_options(layout, props, context, output=True):
+    """The bake options with the chosen texture's own parameters (drawn from its description); the
+    output options too unless the sidebar's Output panel shows them (``output=False``)."""
     layout.use_property_split = True
     layout.use_property_decorate = False
     layout.prop(props, "texture")
@@ -55,7 +65,11 @@ def draw_bake_options(layout, props, context):
     column = layout.column(align=True)
     for param in procedural.TEXTURES[props.texture].params:
         column.prop(group, param.name)
-    layout.prop(props, "uv_layer")
+    obj = context.object
+    if obj is not None and obj.type == "MESH":
+        layout.prop_search(props, "uv_layer", obj.data, "uv_layers")
+    else:
+        layout.prop(props, "uv_layer")
     layout.prop(props, "resolution")
     layout.prop(props, "supersample")
     layout.prop(props, "margin")
@@ -69,40 +83,141 @@ def draw_bake_options(layout, props, context):
         layout.prop(props, "time_per_frame")
     else:
         layout.prop(props, "time")
+    if output:
+        draw_output_options(layout, props)
+
+
+def draw_output_options(layout, props):
+    """Where and how baked images are written."""
     layout.prop(props, "output_folder")
     layout.prop(props, "image_format")
 
 
-class TEXTURY_PT_mapping(bpy.types.Panel):
+def _pass(operator, settings, keys):
+    """Hand the sidebar's settings to the operator button, so the redo panel starts from them."""
+    for key in keys:
+        setattr(operator, key, getattr(settings, key))
+    return operator
+
+
+class TexturyPanel:
+    """What every Textury sidebar panel shares: the 3D Viewport's sidebar, the Textury tab."""
+
     bl_space_type = "VIEW_3D"
     bl_region_type = "UI"
     bl_category = "Textury"
+
+
+class TEXTURY_MT_presets(bpy.types.Menu):
+    """Settings for common jobs: the ones Textury ships and the ones you add"""
+
+    bl_label = "Presets"
+    preset_subdir = PRESET_SUBDIR
+    preset_operator = "script.execute_preset"
+    preset_add_operator = "textury.preset_add"
+
+    def draw(self, context):
+        user = bpy.utils.user_resource("SCRIPTS", path=str(Path("presets") / PRESET_SUBDIR))
+        self.path_menu([str(BUNDLED_PRESETS), user], self.preset_operator,
+                       props_default={"menu_idname": self.bl_idname}, add_operator=self.preset_add_operator,
+                       filter_ext=lambda ext: ext.lower() == ".py")
+
+
+class TEXTURY_OT_preset_add(AddPresetBase, bpy.types.Operator):
+    """Keep the current Textury settings as a preset, or remove the chosen preset"""
+
+    bl_idname = "textury.preset_add"
+    bl_label = "Add Textury Preset"
+    preset_menu = "TEXTURY_MT_presets"
+    preset_subdir = PRESET_SUBDIR
+    preset_defines = ["settings = bpy.context.scene.textury"]
+    preset_values = [f"settings.{key}" for key in (*MAPPING_KEYS, *BAKE_KEYS) if key != "image"]
+
+
+class TEXTURY_PT_mapping(TexturyPanel, bpy.types.Panel):
     bl_label = "Mapping"
+    bl_order = 0
+
+    def draw_header_preset(self, context):
+        self.layout.menu("TEXTURY_MT_presets", text="", icon="PRESET")
 
     def draw(self, context):
         settings = context.scene.textury
         draw_mapping_options(self.layout, settings, context)
-        operator = self.layout.operator("textury.map_uv", icon="UV")
-        for key in MAPPING_KEYS:
-            setattr(operator, key, getattr(settings, key))
+        _pass(self.layout.operator("textury.map_uv", icon="UV"), settings, MAPPING_KEYS)
         self.layout.separator()
         self.layout.prop(settings, "attribute")
         self.layout.operator("textury.solid_coords").attribute = settings.attribute
 
 
-class TEXTURY_PT_solid(bpy.types.Panel):
-    bl_space_type = "VIEW_3D"
-    bl_region_type = "UI"
-    bl_category = "Textury"
+class TEXTURY_PT_analyse(TexturyPanel, bpy.types.Panel):
+    bl_label = "Analyse"
+    bl_order = 1
+    bl_options = {"DEFAULT_CLOSED"}
+
+    def draw(self, context):
+        layout = self.layout
+        settings = context.scene.textury
+        layout.use_property_split = True
+        layout.prop(settings, "analysis_candidates")
+        layout.prop(settings, "analysis_color_faces")
+        if settings.analysis_color_faces:
+            layout.prop(settings, "analysis_metric")
+        operator = layout.operator("textury.analyze", icon="VIEWZOOM")
+        operator.candidates = settings.analysis_candidates
+        operator.color_faces = settings.analysis_color_faces
+        operator.metric = settings.analysis_metric
+        obj = context.active_object
+        if settings.analysis_text and obj is not None and obj.name == settings.analysis_object:
+            column = layout.column(align=True)
+            for line in settings.analysis_text.splitlines():
+                column.label(text=line)
+
+
+class TEXTURY_PT_solid(TexturyPanel, bpy.types.Panel):
     bl_label = "Solid Textures"
+    bl_order = 2
+
+    def draw_header_preset(self, context):
+        self.layout.menu("TEXTURY_MT_presets", text="", icon="PRESET")
 
     def draw(self, context):
         settings = context.scene.textury
-        draw_bake_options(self.layout, settings, context)
-        operator = self.layout.operator("textury.bake_solid", icon="RENDER_STILL")
-        for key in BAKE_KEYS:
-            setattr(operator, key, getattr(settings, key))
+        draw_bake_options(self.layout, settings, context, output=False)
+        operator = _pass(self.layout.operator("textury.bake_solid", icon="RENDER_STILL"), settings, BAKE_KEYS)
         operator.params_from_scene = True
+
+
+class TEXTURY_PT_output(TexturyPanel, bpy.types.Panel):
+    bl_label = "Output"
+    bl_order = 3
+
+    def draw(self, context):
+        settings = context.scene.textury
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        draw_output_options(layout, settings)
+        image = bpy.data.images.get(settings.last_image) if settings.last_image else None
+        if image is not None:
+            layout.label(text=f"Last bake: {image.name} ({image.size[0]} x {image.size[1]})", icon="IMAGE_DATA")
+            preview = image.preview_ensure() if hasattr(image, "preview_ensure") else None
+            preview = preview or image.preview
+            if preview is not None:
+                layout.template_icon(icon_value=preview.icon_id, scale=8.0)
+
+
+class TEXTURY_MT_object(bpy.types.Menu):
+    """Textury's tools for the selected objects"""
+
+    bl_label = "Textury"
+
+    def draw(self, context):
+        layout = self.layout
+        layout.operator("textury.map_uv", icon="UV")
+        layout.operator("textury.analyze", icon="VIEWZOOM")
+        layout.operator("textury.solid_coords")
+        layout.operator("textury.bake_solid", icon="RENDER_STILL")
 
 
 def draw_uv_menu(self, context):
@@ -110,6 +225,12 @@ def draw_uv_menu(self, context):
     self.layout.operator("textury.map_uv", text="Textury Mapping")
 
 
-MENUS = ((bpy.types.VIEW3D_MT_uv_map, draw_uv_menu),)
+def draw_object_menu(self, context):
+    self.layout.separator()
+    self.layout.menu("TEXTURY_MT_object")
 
-classes = (TEXTURY_PT_mapping, TEXTURY_PT_solid)
+
+MENUS = ((bpy.types.VIEW3D_MT_uv_map, draw_uv_menu), (bpy.types.VIEW3D_MT_object, draw_object_menu))
+
+classes = (TEXTURY_MT_presets, TEXTURY_OT_preset_add, TEXTURY_MT_object, TEXTURY_PT_mapping, TEXTURY_PT_analyse,
+           TEXTURY_PT_solid, TEXTURY_PT_output)

@@ -82,6 +82,9 @@ class MappingProperties:
                              description="Put each cube side in its own cell; off: every side on the whole square")
     image: StringProperty(name="Image", default="", subtype="FILE_PATH",
                           description="Optional image to show through the new UVs in the object's material")
+    show_distortion: BoolProperty(name="Colour Distortion", default=False,
+                                  description="After mapping, colour the faces by how much the new UV map "
+                                  "stretches them (face attribute 'Textury Distortion')")
     unwrap_preset: EnumProperty(name="Atlas Preset", items=PRESET_ITEMS, default="BALANCED",
                                 description="How xatlas trades speed for fewer seams")
     respect_seams: BoolProperty(name="Respect Seams", default=True,
@@ -261,6 +264,8 @@ class TexturySettings(bpy.types.PropertyGroup):
                                         description="The last analysis, line by line (shown in the panel)"),
         "analysis_object": StringProperty(name="Analysed Object", default="",
                                           description="The object the last analysis was of"),
+        "last_image": StringProperty(name="Last Bake", default="",
+                                     description="The colour image the last bake wrote (previewed in Output)"),
     })
 
 

@@ -3,9 +3,9 @@
 
 import bpy
 
-from . import operators, panels, properties
+from . import operators, panels, preferences, properties
 
-CLASSES = (*properties.CLASSES, *operators.classes, *panels.classes)
+CLASSES = (*preferences.classes, *properties.CLASSES, *operators.classes, *panels.classes)
 
 
 def register():

@@ -9,7 +9,7 @@ from addon.blender import panels, registration
 
 
 def _ours_in_types():
-    return sorted(name for name in dir(bpy.types) if name.startswith("TEXTURY_") or name == "TexturySettings")
+    return sorted(name for name in dir(bpy.types) if name.startswith("TEXTURY_") or name in ("TexturySettings", "TexturyPreferences"))
 
 
 def _menu_functions():
@@ -63,4 +63,5 @@ def test_every_operator_is_registered_under_our_prefix():
             assert idname.startswith("textury.")
             category, name = idname.split(".")
             assert getattr(getattr(bpy.ops, category), name).poll is not None
-            assert "UNDO" in cls.bl_options
+            if "INTERNAL" not in cls.bl_options:  # the preset operator writes a file, not Blender data
+                assert "UNDO" in cls.bl_options
