@@ -8,6 +8,8 @@ own settings) takes the folder and resolution from here; every bake uses the num
 import bpy
 from bpy.props import IntProperty, IntVectorProperty, StringProperty
 
+from .properties import BLEND_RELATIVE
+
 # The extension's own package: this module lives in "<package>.blender".
 PACKAGE = __package__.rpartition(".")[0]
 DEFAULT_FOLDER = "//textures"
@@ -18,6 +20,7 @@ class TexturyPreferences(bpy.types.AddonPreferences):
     bl_idname = PACKAGE
 
     output_folder: StringProperty(name="Default Output Folder", default=DEFAULT_FOLDER, subtype="DIR_PATH",
+                                  options=BLEND_RELATIVE,
                                   description="Where bakes write their images when no folder is given "
                                   "(// is the .blend file's folder)")
     resolution: IntVectorProperty(name="Default Resolution", size=2, default=DEFAULT_RESOLUTION, min=1,

@@ -19,6 +19,10 @@ from bpy.props import (
 
 from ..core import mapping, procedural
 
+# Blender 4.5 and newer want paths that may start with "//" (the .blend's folder) to say so; 4.2 has no
+# such option and accepts them anyway.
+BLEND_RELATIVE = {"PATH_SUPPORTS_BLEND_RELATIVE"} if bpy.app.version >= (4, 5, 0) else set()
+
 MAPPING_ITEMS = (
     ("PLANAR", "Planar", "Project along an axis onto the plane and fit the bounding box"),
     ("CYLINDRICAL", "Cylindrical", "Wrap around an axis: u by angle, v by height; caps as discs"),
@@ -80,7 +84,7 @@ class MappingProperties:
                        description="Map a cylinder's end caps as discs in their own part of the UV square")
     cube_atlas: BoolProperty(name="Atlas", default=True,
                              description="Put each cube side in its own cell; off: every side on the whole square")
-    image: StringProperty(name="Image", default="", subtype="FILE_PATH",
+    image: StringProperty(name="Image", default="", subtype="FILE_PATH", options=BLEND_RELATIVE,
                           description="Optional image to show through the new UVs in the object's material")
     show_distortion: BoolProperty(name="Colour Distortion", default=False,
                                   description="After mapping, colour the faces by how much the new UV map "
@@ -171,7 +175,10 @@ def _texture_group(spec):
 # One property group per procedural texture, generated from the texture descriptions in the core.
 TEXTURE_GROUPS = {name: _texture_group(spec) for name, spec in procedural.TEXTURES.items()}
 TexturyTextureParams = type("TEXTURY_PG_texture_params", (bpy.types.PropertyGroup,), {
-    "__annotations__": {name.lower(): PointerProperty(type=group) for name, group in TEXTURE_GROUPS.items()},
+    "__annotations__": {
+        name.lower(): PointerProperty(type=group, name=procedural.TEXTURES[name].label,
+                                      description=f"The parameters of {procedural.TEXTURES[name].label}")
+        for name, group in TEXTURE_GROUPS.items()},
     "__doc__": "The parameters of every procedural texture",
 })
 
@@ -205,7 +212,8 @@ class BakeProperties:
 
     texture: EnumProperty(name="Texture", items=TEXTURE_ITEMS, default="MARBLE",
                           description="The procedural solid texture to bake")
-    params: PointerProperty(type=TexturyTextureParams)
+    params: PointerProperty(type=TexturyTextureParams, name="Parameters",
+                            description="The parameters of every texture (the chosen one's are used)")
     uv_layer: StringProperty(name="UV Map", default="", description="UV map to bake through. Empty: the active one")
     resolution: IntVectorProperty(name="Resolution", size=2, default=(1024, 1024), min=1, max=16384,
                                   description="Width and height of the baked images in texels")
@@ -215,7 +223,7 @@ class BakeProperties:
                         description="Texels of padding around each UV island")
     channels: EnumProperty(name="Channels", items=CHANNEL_ITEMS, default={"COLOR"}, options={"ENUM_FLAG"},
                            description="Which maps to write and wire into the material")
-    output_folder: StringProperty(name="Folder", default="//textures", subtype="DIR_PATH",
+    output_folder: StringProperty(name="Folder", default="//textures", subtype="DIR_PATH", options=BLEND_RELATIVE,
                                   description="Where the images are written ('//' is the .blend file's folder)")
     image_format: EnumProperty(name="Format", items=FORMAT_ITEMS, default="PNG8", description="File format")
     time: FloatProperty(name="Time", default=0.0, description="Time at which a still is baked")

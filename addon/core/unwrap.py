@@ -301,5 +301,12 @@ def unwrap(positions, corner_vert, face_start, seams=None, options: UnwrapOption
     corner_uv[triangle_corners[::-1].reshape(-1)] = uvs[indices[::-1].reshape(-1)]
     closed = _close_split_faces(corner_uv, uvs[indices], triangle_corners, chart_of_triangle, first_of_face,
                                 face_of_triangle)
+    # A closed polygon can reach a little past the atlas: fit the layout back into the unit square
+    # (one scale for both axes, so nothing distorts).
+    low = min(0.0, float(corner_uv.min()))
+    high = max(1.0, float(corner_uv.max()))
+    if low < 0.0 or high > 1.0:
+        corner_uv -= low
+        corner_uv /= high - low
     return UnwrapResult(corner_uv, chart_of_triangle[first_of_face], int(result["charts"]), closed,
                         float(result["utilization"]), float(result["seconds"]))

@@ -9,7 +9,8 @@ from addon.blender import panels, registration
 
 
 def _ours_in_types():
-    return sorted(name for name in dir(bpy.types) if name.startswith("TEXTURY_") or name in ("TexturySettings", "TexturyPreferences"))
+    return sorted(name for name in dir(bpy.types)
+                  if name.startswith("TEXTURY_") or name in ("TexturySettings", "TexturyPreferences"))
 
 
 def _menu_functions():

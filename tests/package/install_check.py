@@ -31,6 +31,15 @@ found["operator"] = sorted(bpy.ops.textury.map_uv(mapping="PLANAR", uv_layer="In
 mesh = bpy.context.active_object.data
 found["uv"] = sorted({tuple(round(c, 6) for c in loop.uv) for loop in mesh.uv_layers["Installed"].data})
 found["operator_module"] = bpy.types.TEXTURY_OT_map_uv.__module__
+# xatlas runs in a child process from the installed extension's own files and wheels.
+bpy.ops.mesh.primitive_monkey_add()
+found["xatlas"] = sorted(bpy.ops.textury.map_uv(mapping="XATLAS", uv_layer="Atlas"))
+atlas = [value for loop in bpy.context.active_object.data.uv_layers["Atlas"].data for value in loop.uv]
+found["xatlas_uv_range"] = [round(min(atlas), 3), round(max(atlas), 3)]
+preferences = bpy.context.preferences.addons[module].preferences
+found["preferences"] = [preferences.output_folder, list(preferences.resolution), preferences.threads]
+panels = sys.modules[module + ".blender.panels"]
+found["presets"] = sorted(path.stem for path in panels.BUNDLED_PRESETS.glob("*.py"))
 
 bpy.ops.preferences.addon_disable(module=module)
 found["disabled"] = not hasattr(bpy.types.Scene, "textury") and not hasattr(bpy.types, "TEXTURY_OT_map_uv")

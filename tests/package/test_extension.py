@@ -61,5 +61,9 @@ def test_install_enable_run_disable_remove(built_zip, tmp_path):
     assert found["operator"] == ["FINISHED"]
     assert found["uv"] == [[0.0, 0.0], [0.0, 1.0], [1.0, 0.0], [1.0, 1.0]]
     assert found["operator_module"].startswith("bl_ext.test.textury.")
+    assert found["xatlas"] == ["FINISHED"]
+    assert 0.0 <= found["xatlas_uv_range"][0] < found["xatlas_uv_range"][1] <= 1.0
+    assert found["preferences"] == ["//textures", [1024, 1024], 0]
+    assert found["presets"] == ["Globe", "Label on a Can", "Marble Statue", "Wooden Crate"]
     assert found["disabled"]
     assert found["uninstall"] == ["FINISHED"] and found["removed"]
