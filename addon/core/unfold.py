@@ -61,6 +61,16 @@ def _local_frames(positions, corner_vert, face_start, sizes):
     return local, normals, axis_u, axis_v
 
 
+def plane_coordinates(positions, corner_vert, face_start) -> np.ndarray:
+    """Each polygon drawn in its own plane, counter-clockwise: ``returns (c, 2) float64`` (isometric for
+    planar polygons)."""
+    positions = np.asarray(positions, dtype=np.float64)
+    corner_vert = np.asarray(corner_vert, dtype=np.int64)
+    face_start = np.asarray(face_start, dtype=np.int64)
+    sizes = meshdata.face_sizes(face_start, corner_vert.shape[0]).astype(np.int64)
+    return _local_frames(positions, corner_vert, face_start, sizes)[0]
+
+
 def _half_links(corner_edge, link_edge, face_of):
     """Both directions of every crossable edge: ``returns (source face, target face, source corner, target
     corner)`` arrays sorted by source face. ``link_edge (e,) bool`` marks the edges the walk may cross."""

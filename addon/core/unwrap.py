@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import meshdata
+from . import distortion, meshdata, raster, unfold
 from .errors import DependencyError, MeshError, OptionError
 
 PRESETS = ("FAST", "BALANCED", "QUALITY")
@@ -35,6 +35,13 @@ _PRESET_CHART_TRIANGLES = {"FAST": 60, "BALANCED": 400, "QUALITY": 0}
 _PRESET_ITERATIONS = {"FAST": 1, "BALANCED": 1, "QUALITY": 2}
 _PRESET_BRUTE_FORCE = {"FAST": False, "BALANCED": False, "QUALITY": True}
 POLL_SECONDS = 0.05
+# What changes from one try to the next when xatlas lays charts over each other (see :func:`unwrap`):
+# the chart size as a multiple of the preset's (0: no limit), or fewer chart-growing iterations.
+ATTEMPTS = {
+    "FAST": ({}, {"chart_scale": 4}, {"chart_scale": 0}),
+    "BALANCED": ({}, {"chart_scale": 4}, {"chart_scale": 0}),
+    "QUALITY": ({}, {"iterations": 1}, {"iterations": 1, "brute_force": False}),
+}
 # How far the copies of a seam's vertices are moved apart, as a share of the mesh's size (float32 keeps
 # about 1e-7 of it).
 SEAM_NUDGE = 1e-5
@@ -161,11 +168,12 @@ def _run_xatlas(vertices, triangles, options: dict) -> dict:
     p = vertices[triangles].astype(np.float64)
     area = 0.5 * np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1).sum()
     chart, pack = xatlas.ChartOptions(), xatlas.PackOptions()
-    share = options["max_chart_area"] or _PRESET_CHART_TRIANGLES[options["preset"]] / max(len(triangles), 1)
+    target = _PRESET_CHART_TRIANGLES[options["preset"]] * options.get("chart_scale", 1)
+    share = options["max_chart_area"] or target / max(len(triangles), 1)
     if 0 < share < 1:
         chart.max_chart_area = float(area * share)
-    chart.max_iterations = _PRESET_ITERATIONS[options["preset"]]
-    pack.bruteForce = _PRESET_BRUTE_FORCE[options["preset"]]
+    chart.max_iterations = options.get("iterations", _PRESET_ITERATIONS[options["preset"]])
+    pack.bruteForce = options.get("brute_force", _PRESET_BRUTE_FORCE[options["preset"]])
     pack.resolution = int(options["resolution"])
     pack.padding = int(options["padding"])
     # xatlas's packer "rotates" a chart by swapping u and v, which mirrors it: keep charts as they are
@@ -210,14 +218,14 @@ os.replace(job + "/partial.npz", job + "/out.npz")
 """
 
 
-def run_isolated(vertices, triangles, options: UnwrapOptions, progress=None, timeout=None) -> dict:
+def run_isolated(vertices, triangles, options: UnwrapOptions, progress=None, timeout=None, change=None) -> dict:
     """Run xatlas in a child process. ``progress(fraction)`` is polled (an estimate: xatlas reports none)
     and may return False to cancel (:class:`InterruptedError`); ``timeout`` seconds ends it too
     (:class:`TimeoutError`). A crash in xatlas becomes :class:`MeshError`."""
     folder = str(Path(__file__).resolve().parent)
     with tempfile.TemporaryDirectory(prefix="textury-xatlas-") as job:
         np.savez(os.path.join(job, "in.npz"), vertices=vertices, triangles=triangles)
-        Path(job, "options.json").write_text(json.dumps(asdict(options)))
+        Path(job, "options.json").write_text(json.dumps(dict(asdict(options), **(change or {}))))
         environment = dict(os.environ, PYTHONPATH=os.pathsep.join(p for p in sys.path if p))
         child = subprocess.Popen([sys.executable, "-c", _CHILD, folder, job], env=environment,
                                  stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
@@ -276,6 +284,58 @@ def _close_split_faces(corner_uv, triangle_uv, triangle_corners, chart_of_triang
     return int(faces.size)
 
 
+def _split_faces(chart_of_triangle, first_of_face, face_of_triangle) -> np.ndarray:
+    """``(f,) bool``: polygons whose fan triangles xatlas put in more than one chart."""
+    split = np.zeros(first_of_face.shape[0], dtype=bool)
+    split[face_of_triangle[chart_of_triangle != chart_of_triangle[first_of_face[face_of_triangle]]]] = True
+    return split
+
+
+def _detach_faces(corner_uv, positions, corner_vert, face_start, faces) -> None:
+    """Give each of ``faces`` its own island, drawn in its plane at the texel density it had, in place."""
+    sizes = meshdata.face_sizes(face_start, corner_vert.shape[0]).astype(np.int64)
+    counts = sizes[faces]
+    corners = np.repeat(face_start[faces] - (np.cumsum(counts) - counts), counts) + np.arange(counts.sum())
+    sub_start = np.cumsum(counts) - counts
+    local = unfold.plane_coordinates(positions, corner_vert[corners], sub_start)
+    before = np.abs(_shoelace(corner_uv[corners], sub_start))
+    surface = np.abs(_shoelace(local, sub_start))
+    scale = np.sqrt(np.divide(before, surface, out=np.zeros_like(before), where=surface > 0))
+    corner_uv[corners] = local * np.repeat(scale, counts)[:, None]
+
+
+def _shoelace(points, face_start) -> np.ndarray:
+    """Signed area of each polygon of 2-D ``points (c, 2)``: ``returns (f,)``."""
+    following = meshdata.next_corners(face_start, points.shape[0])
+    return 0.5 * np.add.reduceat(points[:, 0] * points[following, 1] - points[following, 0] * points[:, 1],
+                                 face_start)
+
+
+def _move_islands(corner_uv, triangle_corners, face_of_triangle, faces, gap) -> None:
+    """Take the UV islands that hold the ``faces`` (``(f,) bool``) out of the atlas and set them in a
+    column beside it, then fit everything back into the unit square (one scale), in place. A polygon
+    closed across a chart border reaches into a neighbouring chart; this keeps xatlas's packing for all
+    the others."""
+    island_of_triangle = raster.uv_islands(corner_uv[triangle_corners])
+    moving = np.unique(island_of_triangle[faces[face_of_triangle]])
+    corner_island = np.full(corner_uv.shape[0], -1, dtype=np.int64)
+    corner_island[triangle_corners.reshape(-1)] = np.repeat(island_of_triangle, 3)
+    x = float(corner_uv[:, 0].max()) + gap
+    y = 0.0
+    column = 0.0
+    for island in moving:  # islands, not faces: a handful
+        corners = corner_island == island
+        low = corner_uv[corners].min(axis=0)
+        size = corner_uv[corners].max(axis=0) - low
+        if y > 0 and y + size[1] > 1.0:
+            x, y, column = x + column + gap, 0.0, 0.0
+        corner_uv[corners] += np.array([x, y]) - low
+        y += size[1] + gap
+        column = max(column, float(size[0]))
+    side = float(max(corner_uv.max(axis=0).max(), 1.0))
+    corner_uv /= side
+
+
 def unwrap(positions, corner_vert, face_start, seams=None, options: UnwrapOptions | None = None,
            progress=None, timeout=None) -> UnwrapResult:
     """Unwrap a polygon mesh with xatlas: ``returns`` :class:`UnwrapResult` (UVs per face corner).
@@ -291,7 +351,27 @@ def unwrap(positions, corner_vert, face_start, seams=None, options: UnwrapOption
     face_of_triangle = np.repeat(np.arange(n_face), sizes - 2)
     first_of_face = np.cumsum(sizes - 2) - (sizes - 2)
     vertices, triangles, triangle_corners = prepare(positions, corner_vert, face_start, seams, options.respect_seams)
-    result = run_isolated(vertices, triangles, options, progress, timeout)
+    best = None
+    seconds = 0.0
+    # xatlas sometimes lays charts over each other; then it tries again with other settings (ATTEMPTS)
+    # and keeps the first clean layout, or the one with the fewest flipped and overlapping faces.
+    for change in ATTEMPTS[options.preset]:
+        attempt = _attempt(positions, corner_vert, face_start, vertices, triangles, triangle_corners, options,
+                           change, progress, timeout, first_of_face, face_of_triangle)
+        seconds += attempt[-1]
+        if best is None or attempt[0] < best[0]:
+            best = attempt
+        if attempt[0] == 0:
+            break
+    _, corner_uv, chart_of_face, charts, closed, utilization, _ = best
+    return UnwrapResult(corner_uv, chart_of_face, charts, closed, utilization, seconds)
+
+
+def _attempt(positions, corner_vert, face_start, vertices, triangles, triangle_corners, options, change, progress,
+             timeout, first_of_face, face_of_triangle):
+    """One xatlas run mapped back to corners: ``returns (problems, corner_uv, chart_of_face, charts,
+    closed polygons, utilization, seconds)``; problems counts flipped and overlapping faces."""
+    result = run_isolated(vertices, triangles, options, progress, timeout, change)
     indices, uvs, mapping = result["indices"], result["uvs"], result["mapping"]
     if indices.shape != triangles.shape or not np.array_equal(mapping[indices], triangles.astype(np.int64)):
         raise MeshError("xatlas returned triangles that do not match the mesh; try Unfold instead")
@@ -308,5 +388,18 @@ def unwrap(positions, corner_vert, face_start, seams=None, options: UnwrapOption
     if low < 0.0 or high > 1.0:
         corner_uv -= low
         corner_uv /= high - low
-    return UnwrapResult(corner_uv, chart_of_triangle[first_of_face], int(result["charts"]), closed,
-                        float(result["utilization"]), float(result["seconds"]))
+    measured = distortion.measure(positions, corner_vert, face_start, corner_uv)
+    gap = options.padding / options.resolution
+    if closed and measured.overlapping.any():
+        _move_islands(corner_uv, triangle_corners, face_of_triangle, measured.overlapping, gap)
+        measured = distortion.measure(positions, corner_vert, face_start, corner_uv)
+        # What still overlaps lies inside its own island: such polygons become islands of their own.
+        split = _split_faces(chart_of_triangle, first_of_face, face_of_triangle)
+        stuck = measured.overlapping & split
+        if stuck.any():
+            _detach_faces(corner_uv, positions, corner_vert, face_start, np.flatnonzero(stuck))
+            _move_islands(corner_uv, triangle_corners, face_of_triangle, stuck, gap)
+            measured = distortion.measure(positions, corner_vert, face_start, corner_uv)
+    problems = int(np.count_nonzero(measured.flipped | measured.overlapping))
+    return (problems, corner_uv, chart_of_triangle[first_of_face], int(result["charts"]), closed,
+            float(result["utilization"]), float(result["seconds"]))

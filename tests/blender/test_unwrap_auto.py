@@ -23,6 +23,8 @@ def test_auto_chooses_what_fits_each_sample_and_says_why(scene, sample, expected
     assert bpy.ops.textury.map_uv(mapping="AUTO", uv_layer="Auto") == {"FINISHED"}
     summary = _summary(obj, "Auto")
     assert summary.flipped == 0 and summary.degenerate == 0
+    if expected == ("Atlas (xatlas)",):  # the atlas keeps every chart apart
+        assert summary.overlapping == 0
     assert np.isfinite(uv_of(obj.data, "Auto")).all()
     chosen = {"Cylindrical": "cylindrical", "Unfold": "unfold", "Spherical": "spherical", "Cube": "cube",
               "Atlas (xatlas)": "xatlas"}
@@ -39,6 +41,16 @@ def test_unfold_of_the_lamp_shade_keeps_lengths(scene):
     assert bpy.ops.textury.map_uv(mapping="UNFOLD", uv_layer="Unrolled") == {"FINISHED"}
     summary = _summary(obj, "Unrolled")
     assert abs(summary.linf - 1) < 1e-5 and summary.clean
+
+
+@pytest.mark.parametrize("preset", ["FAST", "BALANCED", "QUALITY"])
+def test_every_atlas_preset_gives_the_monkey_clean_charts(scene, preset):
+    obj = load_sample("monkey")
+    assert bpy.ops.textury.map_uv(mapping="XATLAS", uv_layer="Atlas", unwrap_preset=preset) == {"FINISHED"}
+    summary = _summary(obj, "Atlas")
+    assert summary.clean and summary.l2 < 1.2
+    uv = uv_of(obj.data, "Atlas")
+    assert uv.min() >= 0 and uv.max() <= 1
 
 
 def test_xatlas_writes_only_the_named_layer(scene):
