@@ -29,9 +29,15 @@ def _target_objects(context):
     return list(context.selected_objects)
 
 
-def _poll_meshes(cls, context) -> bool:
+def _poll_mode(cls, context) -> bool:
     if context.mode not in ("OBJECT", "EDIT_MESH"):
         cls.poll_message_set("Works in Object Mode or mesh Edit Mode")
+        return False
+    return True
+
+
+def _poll_meshes(cls, context) -> bool:
+    if not _poll_mode(cls, context):
         return False
     objects = _target_objects(context)
     if not any(obj.type == "MESH" for obj in objects):
@@ -254,8 +260,7 @@ class TEXTURY_OT_analyze(AnalyseProperties, ModalJob, bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        if context.mode not in ("OBJECT", "EDIT_MESH"):
-            cls.poll_message_set("Works in Object Mode or mesh Edit Mode")
+        if not _poll_mode(cls, context):
             return False
         obj = context.active_object
         if obj is None or obj.type != "MESH":
