@@ -591,6 +591,10 @@ def _map_layout(mesh: MeshArrays, options: MappingOptions, report: MappingReport
     report.notes.append(f"xatlas: {result.charts} charts, {100 * result.utilization:.0f}% of the atlas used")
     if result.split_faces:
         report.notes.append(f"{result.split_faces} polygons kept whole across chart borders")
+    if result.tries > 1:
+        report.notes.append(f"{result.tries} tries")
+    if result.problems:
+        report.notes.append(f"{result.problems} faces still overlap or flip")
 
 
 def planar_formula(xy, low, high, uv_min=(0.0, 0.0), uv_max=(1.0, 1.0)) -> np.ndarray:

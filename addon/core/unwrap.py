@@ -36,12 +36,14 @@ _PRESET_ITERATIONS = {"FAST": 1, "BALANCED": 1, "QUALITY": 2}
 _PRESET_BRUTE_FORCE = {"FAST": False, "BALANCED": False, "QUALITY": True}
 POLL_SECONDS = 0.05
 # What changes from one try to the next when xatlas lays charts over each other (see :func:`unwrap`):
-# the chart size as a multiple of the preset's (0: no limit), or fewer chart-growing iterations.
+# smaller charts (a multiple of the preset's size), or fewer chart-growing iterations. Every retry is
+# cheaper than the try before it; none starts once the tries so far took RETRY_SECONDS.
 ATTEMPTS = {
-    "FAST": ({}, {"chart_scale": 4}, {"chart_scale": 0}),
-    "BALANCED": ({}, {"chart_scale": 4}, {"chart_scale": 0}),
-    "QUALITY": ({}, {"iterations": 1}, {"iterations": 1, "brute_force": False}),
+    "FAST": ({}, {"chart_scale": 0.5}, {"chart_scale": 0.25}),
+    "BALANCED": ({}, {"chart_scale": 0.25}, {"chart_scale": 0.1}),
+    "QUALITY": ({}, {"iterations": 1}, {"iterations": 1, "brute_force": False, "preset_charts": "BALANCED"}),
 }
+RETRY_SECONDS = 5.0
 # How far the copies of a seam's vertices are moved apart, as a share of the mesh's size (float32 keeps
 # about 1e-7 of it).
 SEAM_NUDGE = 1e-5
@@ -75,7 +77,8 @@ class UnwrapOptions:
 class UnwrapResult:
     """``corner_uv (c, 2) float64`` in the unit square; ``chart_of_face (f,) int64``; ``charts``;
     ``split_faces``: polygons whose triangles xatlas put in different charts; ``utilization``: the share
-    of the atlas the charts cover; ``seconds``: the child's time inside xatlas."""
+    of the atlas the charts cover; ``seconds``: the child's time inside xatlas; ``tries``: xatlas runs;
+    ``problems``: faces still flipped or overlapping in the layout kept (0 unless every try had some)."""
 
     corner_uv: np.ndarray
     chart_of_face: np.ndarray
@@ -83,6 +86,8 @@ class UnwrapResult:
     split_faces: int
     utilization: float
     seconds: float
+    tries: int = 1
+    problems: int = 0
 
 
 def _split_along_seams(corner_vert, face_start, seams):
@@ -168,7 +173,7 @@ def _run_xatlas(vertices, triangles, options: dict) -> dict:
     p = vertices[triangles].astype(np.float64)
     area = 0.5 * np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1).sum()
     chart, pack = xatlas.ChartOptions(), xatlas.PackOptions()
-    target = _PRESET_CHART_TRIANGLES[options["preset"]] * options.get("chart_scale", 1)
+    target = _PRESET_CHART_TRIANGLES[options.get("preset_charts", options["preset"])] * options.get("chart_scale", 1)
     share = options["max_chart_area"] or target / max(len(triangles), 1)
     if 0 < share < 1:
         chart.max_chart_area = float(area * share)
@@ -353,18 +358,20 @@ def unwrap(positions, corner_vert, face_start, seams=None, options: UnwrapOption
     vertices, triangles, triangle_corners = prepare(positions, corner_vert, face_start, seams, options.respect_seams)
     best = None
     seconds = 0.0
+    tries = 0
     # xatlas sometimes lays charts over each other; then it tries again with other settings (ATTEMPTS)
     # and keeps the first clean layout, or the one with the fewest flipped and overlapping faces.
     for change in ATTEMPTS[options.preset]:
         attempt = _attempt(positions, corner_vert, face_start, vertices, triangles, triangle_corners, options,
                            change, progress, timeout, first_of_face, face_of_triangle)
         seconds += attempt[-1]
+        tries += 1
         if best is None or attempt[0] < best[0]:
             best = attempt
-        if attempt[0] == 0:
+        if attempt[0] == 0 or seconds > RETRY_SECONDS:
             break
-    _, corner_uv, chart_of_face, charts, closed, utilization, _ = best
-    return UnwrapResult(corner_uv, chart_of_face, charts, closed, utilization, seconds)
+    problems, corner_uv, chart_of_face, charts, closed, utilization, _ = best
+    return UnwrapResult(corner_uv, chart_of_face, charts, closed, utilization, seconds, tries, problems)
 
 
 def _attempt(positions, corner_vert, face_start, vertices, triangles, triangle_corners, options, change, progress,
