@@ -11,7 +11,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from addon.core import mapping, procedural
+from addon.core import mapping, procedural, unwrap
 from addon.core.errors import TexturyError
 
 MESH_SUFFIXES = (".obj", ".glb", ".gltf")
@@ -29,7 +29,10 @@ def collect_inputs(inputs) -> list[Path]:
 
 
 def add_mapping_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--mapping", default="CYLINDRICAL", choices=mapping.MAPPINGS)
+    parser.add_argument("--mapping", default="CYLINDRICAL", choices=(*mapping.MAPPINGS, "AUTO"),
+                        help="AUTO tries every mapping that fits and keeps the least distorted")
+    parser.add_argument("--atlas-preset", default="BALANCED", choices=unwrap.PRESETS, help="xatlas preset")
+    parser.add_argument("--ignore-seams", action="store_true", help="unfold and xatlas may cross marked seams")
     parser.add_argument("--axis", default="Z", choices=mapping.AXES)
     parser.add_argument("--origin", default="BOUNDS", choices=mapping.ORIGINS)
     parser.add_argument("--tiles", type=float, nargs=2, default=(1.0, 1.0), metavar=("U", "V"))
@@ -43,11 +46,13 @@ def add_mapping_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def options_from(args, mapping_name=None) -> mapping.MappingOptions:
+    chosen = mapping_name or args.mapping
     options = mapping.MappingOptions(
-        mapping=mapping_name or args.mapping, axis=args.axis, origin=args.origin,
+        mapping="PLANAR" if chosen == "AUTO" else chosen, auto=chosen == "AUTO", axis=args.axis, origin=args.origin,
         uv_min=tuple(args.window[:2]), uv_max=tuple(args.window[2:]), tiles=tuple(args.tiles),
         mirror_u=args.mirror_u, fix_seams=not args.no_seam_repair, fix_poles=not args.no_pole_repair,
-        caps=not args.no_caps, cube_atlas=not args.cube_full,
+        caps=not args.no_caps, cube_atlas=not args.cube_full, unwrap_preset=args.atlas_preset,
+        respect_seams=not args.ignore_seams,
     )
     options.check()
     return options

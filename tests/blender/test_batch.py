@@ -1,0 +1,46 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""The batch pipeline from the command line, in its own process as a pipeline TD runs it."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _batch(*args):
+    return subprocess.run([sys.executable, str(ROOT / "scripts" / "batch.py"), *map(str, args)], cwd=ROOT,
+                          capture_output=True, text=True, timeout=600)
+
+
+def _uv_count(obj_file: Path) -> int:
+    return sum(1 for line in obj_file.read_text().splitlines() if line.startswith("vt "))
+
+
+def test_auto_maps_a_folder_of_samples_and_says_what_it_chose(tmp_path):
+    done = _batch(ROOT / "samples" / "can.obj", ROOT / "samples" / "crate.obj", "--mapping", "AUTO",
+                  "--out", tmp_path, "--preview", "0")
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert "2 of 2 files mapped" in done.stdout
+    assert "AUTO chose cylindrical" in done.stdout and "AUTO chose cube" in done.stdout
+    for name in ("can", "crate"):
+        assert _uv_count(tmp_path / f"{name}.obj") > 0
+
+
+def test_unfold_and_bake_in_one_job(tmp_path):
+    done = _batch(ROOT / "samples" / "lamp_shade.obj", "--mapping", "UNFOLD", "--bake", "WOOD", "--resolution",
+                  "64", "--out", tmp_path, "--preview", "0")
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert "unrolled into 1 island" in done.stdout
+    assert list(tmp_path.glob("*wood*.png"))
+
+
+def test_a_bad_file_fails_alone_and_the_run_says_so(tmp_path):
+    broken = tmp_path / "broken.obj"
+    broken.write_text("v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n")
+    done = _batch(broken, ROOT / "samples" / "can.obj", "--mapping", "XATLAS", "--out", tmp_path / "out",
+                  "--preview", "0")
+    assert done.returncode == 1
+    assert "FAIL" in done.stdout and "1 of 2 files mapped" in done.stdout
+    assert "Traceback" not in done.stdout + done.stderr
+    assert (tmp_path / "out" / "can.obj").is_file() and not (tmp_path / "out" / "broken.obj").exists()
