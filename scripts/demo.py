@@ -11,15 +11,17 @@ from scripts import batch
 ROOT = Path(__file__).resolve().parents[1]
 SAMPLES = ROOT / "samples"
 
-# The shape decides the mapping (the course material's rule); some samples also get a solid texture.
+# The shape decides the mapping (the course material's rule); where no analytic mapping fits, Auto finds
+# the best (the unfolding for the developable lamp shade, xatlas for the ring and the monkey) and says why.
+# Some samples also get a solid texture.
 CHOICES = {
     "can": ("CYLINDRICAL", None),
-    "lamp_shade": ("CYLINDRICAL", None),
+    "lamp_shade": ("UNFOLD", None),
     "globe": ("SPHERICAL", None),
     "globe_ico": ("SPHERICAL", "GRANITE"),
     "crate": ("CUBE", "WOOD"),
-    "monkey": ("CUBE", "MARBLE"),
-    "ring": ("CYLINDRICAL", "MARBLE"),
+    "monkey": ("AUTO", "MARBLE"),
+    "ring": ("AUTO", "MARBLE"),
     "sign": ("PLANAR", None),
 }
 
