@@ -5,7 +5,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..core import auto, developability, distortion, mapping
+from ..core import auto, developability, distortion, mapping, meshdata
 from ..core.errors import MeshError
 from . import mesh_io
 
@@ -34,6 +34,7 @@ def read(obj, uv_layer: str = ""):
     arrays.name = obj.name
     if not arrays.n_faces:
         raise MeshError(f"'{obj.name}' has no faces to analyse")
+    meshdata.validate(arrays)
     layer = uv_layer or (mesh.uv_layers.active.name if mesh.uv_layers.active else "")
     if uv_layer and uv_layer not in mesh.uv_layers:
         raise MeshError(f"'{obj.name}' has no UV map '{uv_layer}'")

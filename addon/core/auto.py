@@ -20,7 +20,7 @@ import numpy as np
 
 from . import developability, distortion, mapping
 from .errors import TexturyError
-from .meshdata import MeshArrays
+from .meshdata import MeshArrays, validate
 
 SEAM_WEIGHT = 0.05
 OVERLAP_WEIGHT = 10.0
@@ -81,6 +81,7 @@ def evaluate(mesh: MeshArrays, options: mapping.MappingOptions, seams=None, budg
     False to cancel (:class:`InterruptedError`).
     """
     start = time.monotonic()
+    validate(mesh)
     surface = developability.analyse(mesh.positions, mesh.corner_vert, mesh.face_start,
                                      seams if options.respect_seams else None)
     area_root = None

@@ -168,7 +168,9 @@ def measure(positions, corner_vert, face_start, corner_uv, overlap_resolution: i
     l2_sum = np.bincount(face_of, weights=surface * l2_tri ** 2, minlength=n_faces)
     l2 = np.sqrt(np.divide(l2_sum, face_surface, out=np.zeros(n_faces), where=face_surface > 0))
     angle = np.ones(n_faces)
-    np.maximum.at(angle, face_of, np.where(finite & (small_n > 0), big_n / np.where(small_n > 0, small_n, 1), 1.0))
+    ratio = np.ones_like(big_n)
+    np.divide(big_n, small_n, out=ratio, where=finite & (small_n > 0))
+    np.maximum.at(angle, face_of, ratio)
     area_ratio = np.divide(face_surface, np.abs(face_uv) * scale ** -2, out=np.ones(n_faces),
                            where=np.abs(face_uv) > 0)
     degenerate = np.zeros(n_faces, dtype=bool)

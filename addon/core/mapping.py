@@ -15,6 +15,7 @@ import numpy as np
 from . import unfold, unwrap
 from .errors import OptionError
 from .meshdata import MeshArrays, face_sizes, validate
+from .meshdata import problems as meshdata_problems
 
 TWO_PI = 2.0 * np.pi
 
@@ -577,6 +578,7 @@ def _map_unit(mesh: MeshArrays, used, options: MappingOptions, report: MappingRe
 def _map_layout(mesh: MeshArrays, options: MappingOptions, report: MappingReport, work, seams, progress) -> None:
     """UNFOLD or XATLAS into the unit square: the unfolding through the planar formula over its bounding
     square (one scale for both axes, so lengths keep their ratios), xatlas's atlas as it is."""
+    report.notes += meshdata_problems(mesh)
     if options.mapping == "UNFOLD":
         result = unfold.unfold(mesh.positions, mesh.corner_vert, mesh.face_start, seams)
         xy = result.corner_xy

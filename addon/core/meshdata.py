@@ -190,3 +190,24 @@ def linked_components(element, link, n: int) -> np.ndarray:
     # Every label is the smallest element of its component, so sorted labels follow first elements.
     _, renumbered = np.unique(label, return_inverse=True)
     return renumbered.reshape(-1).astype(np.int64)
+
+
+def problems(mesh: MeshArrays) -> list[str]:
+    """What an unfolding or an atlas should tell the user about the mesh, as sentences (empty when
+    nothing): faces of zero area, non-manifold edges, loose vertices. The mesh must have passed
+    :func:`validate`."""
+    notes = []
+    corner_vert = np.asarray(mesh.corner_vert, dtype=np.int64)
+    face_start = np.asarray(mesh.face_start, dtype=np.int64)
+    normals = newell_normals(mesh.positions, corner_vert, face_start, np.float64)
+    flat = int(np.count_nonzero(~(np.abs(normals).sum(axis=1) > 0)))
+    if flat:
+        notes.append(f"{flat} faces of zero area (their UVs collapse; Merge by Distance removes them)")
+    shared = edges(corner_vert, face_start).faces
+    non_manifold = int(np.count_nonzero(shared > 2))
+    if non_manifold:
+        notes.append(f"{non_manifold} non-manifold edges (treated as cuts)")
+    loose = int(np.count_nonzero(np.bincount(corner_vert, minlength=mesh.positions.shape[0]) == 0))
+    if loose:
+        notes.append(f"{loose} loose vertices (ignored; Delete Loose removes them)")
+    return notes

@@ -118,3 +118,21 @@ def test_auto_picks_what_fits_the_shape():
     # A tiny budget skips xatlas, and says so.
     quick = auto.evaluate(meshes.torus(24, 12), options, budget=0.0)[0]
     assert "not tried" in next(c for c in quick if c.mapping == "XATLAS").note
+
+
+def test_bad_meshes_get_clear_notes_or_errors():
+    # A zero-area face, a loose vertex and three faces on one edge.
+    positions = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [9, 9, 9], [2, 0, 0]])
+    corner_vert = np.array([0, 1, 2, 1, 0, 3, 0, 1, 4, 0, 1, 6])
+    face_start = np.array([0, 3, 6, 9])
+    mesh = meshes.MeshArrays(positions, corner_vert, face_start)
+    for kind in ("UNFOLD", "XATLAS"):
+        uv, report = mapping.map_mesh(mesh, mapping.MappingOptions(mapping=kind))
+        text = report.summary()
+        assert np.isfinite(uv).all()
+        assert "1 faces of zero area" in text and "non-manifold edges" in text and "1 loose vertices" in text
+    broken = meshes.MeshArrays(np.where(np.arange(7)[:, None] == 2, np.nan, positions), corner_vert, face_start)
+    for call in (lambda: auto.choose(broken, mapping.MappingOptions()),
+                 lambda: mapping.map_mesh(broken, mapping.MappingOptions(mapping="UNFOLD"))):
+        with pytest.raises(MeshError, match="NaN"):
+            call()
