@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import distortion, meshdata, raster, unfold
+from . import distortion, meshdata, unfold
 from .errors import DependencyError, MeshError, OptionError
 
 PRESETS = ("FAST", "BALANCED", "QUALITY")
@@ -316,20 +316,22 @@ def _shoelace(points, face_start) -> np.ndarray:
                                  face_start)
 
 
-def _move_islands(corner_uv, triangle_corners, face_of_triangle, faces, gap) -> None:
+def _move_islands(corner_uv, triangle_corners, island_of_triangle, faces, face_of_triangle, gap) -> None:
     """Take the UV islands that hold the ``faces`` (``(f,) bool``) out of the atlas and set them in a
     column beside it, then fit everything back into the unit square (one scale), in place. A polygon
     closed across a chart border reaches into a neighbouring chart; this keeps xatlas's packing for all
-    the others."""
-    island_of_triangle = raster.uv_islands(corner_uv[triangle_corners])
+    the others. ``island_of_triangle (t,)`` labels the islands."""
     moving = np.unique(island_of_triangle[faces[face_of_triangle]])
     corner_island = np.full(corner_uv.shape[0], -1, dtype=np.int64)
     corner_island[triangle_corners.reshape(-1)] = np.repeat(island_of_triangle, 3)
     x = float(corner_uv[:, 0].max()) + gap
     y = 0.0
     column = 0.0
-    for island in moving:  # islands, not faces: a handful
-        corners = corner_island == island
+    chosen = np.flatnonzero(np.isin(corner_island, moving))
+    chosen = chosen[np.argsort(corner_island[chosen], kind="stable")]
+    bounds = np.searchsorted(corner_island[chosen], np.append(moving, moving[-1] + 1) if moving.size else [0])
+    for index in range(moving.shape[0]):  # islands, not faces: a handful
+        corners = chosen[bounds[index]:bounds[index + 1]]
         low = corner_uv[corners].min(axis=0)
         size = corner_uv[corners].max(axis=0) - low
         if y > 0 and y + size[1] > 1.0:
@@ -398,14 +400,19 @@ def _attempt(positions, corner_vert, face_start, vertices, triangles, triangle_c
     measured = distortion.measure(positions, corner_vert, face_start, corner_uv)
     gap = options.padding / options.resolution
     if closed and measured.overlapping.any():
-        _move_islands(corner_uv, triangle_corners, face_of_triangle, measured.overlapping, gap)
+        # Islands are xatlas's charts, each closed polygon with the chart of its first triangle.
+        island_of_face = chart_of_triangle[first_of_face]
+        _move_islands(corner_uv, triangle_corners, island_of_face[face_of_triangle], measured.overlapping,
+                      face_of_triangle, gap)
         measured = distortion.measure(positions, corner_vert, face_start, corner_uv)
         # What still overlaps lies inside its own island: such polygons become islands of their own.
         split = _split_faces(chart_of_triangle, first_of_face, face_of_triangle)
         stuck = measured.overlapping & split
         if stuck.any():
             _detach_faces(corner_uv, positions, corner_vert, face_start, np.flatnonzero(stuck))
-            _move_islands(corner_uv, triangle_corners, face_of_triangle, stuck, gap)
+            island_of_face = island_of_face.copy()
+            island_of_face[stuck] = island_of_face.max() + 1 + np.arange(np.count_nonzero(stuck))
+            _move_islands(corner_uv, triangle_corners, island_of_face[face_of_triangle], stuck, face_of_triangle, gap)
             measured = distortion.measure(positions, corner_vert, face_start, corner_uv)
     problems = int(np.count_nonzero(measured.flipped | measured.overlapping))
     return (problems, corner_uv, chart_of_triangle[first_of_face], int(result["charts"]), closed,
