@@ -11,8 +11,10 @@ xatlas splits vertices where charts meet; its output is mapped back to face corn
 triangle each corner belongs to. xatlas charts triangles, so it may put two triangles of one polygon in
 different charts, which a polygon's corners cannot follow: such a polygon joins its first triangle's
 chart, its other triangles keeping their flattened shapes, laid on across the diagonals (reported as
-``split_faces``; about 3 % of the quads of a subdivided monkey; where one folds back over its chart it can
-overlap it, a few faces in 100 000).
+``split_faces``; about 3 % of the quads of a subdivided monkey). Every layout is then checked: an island
+that such a polygon made overlap another moves beside the atlas, a polygon that still overlaps its own
+island becomes an island of its own, and when xatlas itself laid charts over each other it runs again
+with smaller charts (:data:`ATTEMPTS`).
 """
 
 import json
