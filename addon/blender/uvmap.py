@@ -69,7 +69,8 @@ def plan_mapping(objects, options: mapping.MappingOptions, uv_layer: str = "", s
         if selected_only:
             face_mask = mesh_io.selected_faces(mesh)
             current = mesh_io.read_uv(mesh, name)
-        seams = mesh_io.read_seams(mesh) if options.respect_seams else None
+        needs_seams = options.respect_seams and (automatic or options.mapping in ("UNFOLD", "XATLAS"))
+        seams = mesh_io.read_seams(mesh) if needs_seams else None
         jobs.append(MappingJob(obj.name, mesh.name, name, arrays, face_mask, current, seams))
     return jobs
 
