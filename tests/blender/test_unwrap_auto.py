@@ -60,3 +60,30 @@ def test_xatlas_writes_only_the_named_layer(scene):
     assert _summary(obj, "Atlas").flipped == 0
     if before is not None:
         assert uv_of(obj.data, obj.data.uv_layers[0].name).tobytes() == before.tobytes()
+
+
+@pytest.mark.parametrize("kind", ["UNFOLD", "XATLAS", "AUTO"])
+def test_edit_mode_unwraps_only_the_selected_faces(scene, kind):
+    import bmesh
+
+    obj = load_sample("lamp_shade")
+    mesh = obj.data
+    assert bpy.ops.textury.map_uv(mapping="PLANAR", uv_layer="UVMap") == {"FINISHED"}
+    original = uv_of(mesh, "UVMap").copy()
+    selected = np.zeros(len(mesh.polygons), dtype=bool)
+    selected[: len(selected) // 2] = True
+    bpy.ops.object.mode_set(mode="EDIT")
+    bpy.ops.mesh.select_all(action="DESELECT")
+    edit = bmesh.from_edit_mesh(mesh)
+    edit.faces.ensure_lookup_table()
+    for index in np.flatnonzero(selected):
+        edit.faces[index].select_set(True)
+    bmesh.update_edit_mesh(mesh)
+    assert bpy.ops.textury.map_uv(mapping=kind, uv_layer="UVMap") == {"FINISHED"}
+    assert bpy.context.mode == "EDIT_MESH"
+    bpy.ops.object.mode_set(mode="OBJECT")
+    uv = uv_of(mesh, "UVMap")
+    corner_selected = np.repeat(selected, [p.loop_total for p in mesh.polygons])
+    assert uv[~corner_selected].tobytes() == original[~corner_selected].tobytes()
+    assert not np.allclose(uv[corner_selected], original[corner_selected])
+    assert np.isfinite(uv).all()
