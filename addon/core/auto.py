@@ -114,8 +114,12 @@ def evaluate(mesh: MeshArrays, options: mapping.MappingOptions, seams=None, budg
             if progress is not None:
                 def sub_progress(fraction, index=index):
                     return progress((index + fraction) / len(include))
-            uv, report = mapping.map_mesh(mesh, chosen, seams=seams, progress=sub_progress)
-        except (TexturyError, TimeoutError) as error:
+            uv, report = mapping.map_mesh(mesh, chosen, seams=seams, progress=sub_progress,
+                                          timeout=max(left, 1.0) if name == "XATLAS" else None)
+        except TimeoutError as error:
+            candidate.note = f"stopped: {error}, past the time budget"
+            continue
+        except TexturyError as error:
             candidate.note = f"failed: {error}"
             continue
         candidate.seconds = time.monotonic() - began

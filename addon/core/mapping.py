@@ -461,7 +461,7 @@ def _used_box(points: np.ndarray, used: np.ndarray) -> tuple[np.ndarray, np.ndar
 
 
 def map_mesh(
-    mesh: MeshArrays, options: MappingOptions, face_mask=None, out=None, seams=None, progress=None
+    mesh: MeshArrays, options: MappingOptions, face_mask=None, out=None, seams=None, progress=None, timeout=None
 ) -> tuple[np.ndarray, MappingReport]:
     """Map a mesh's corners to UVs with every repair, as the operator and the batch pipeline do.
 
@@ -469,7 +469,7 @@ def map_mesh(
     selection), whose vertices alone then define the bounds; ``out : (c, 2) float32``, the layer's current
     UVs, is written only at the mapped faces' corners (a new array when omitted). ``seams : (k, 2)``
     vertex pairs of marked seams (UNFOLD and XATLAS honour them when ``respect_seams``); ``progress`` as
-    in :func:`unwrap.unwrap` (XATLAS only).
+    in :func:`unwrap.unwrap` (XATLAS only), like ``timeout`` (seconds; :class:`TimeoutError` past it).
     ``returns (corner_uv (c, 2) float32, report)``. Never returns NaN or infinity.
 
     The work is done per vertex in float64 chunks, gathered to corners in float32 straight into the
@@ -490,7 +490,7 @@ def map_mesh(
     direct = corner_index is None and out.flags.c_contiguous and out.dtype == np.float32
     work = out if direct else np.empty((target.n_corners, 2), dtype=np.float32)
     if options.mapping in ("UNFOLD", "XATLAS"):
-        _map_layout(target, options, report, work, seams if options.respect_seams else None, progress)
+        _map_layout(target, options, report, work, seams if options.respect_seams else None, progress, timeout)
     else:
         _map_unit(target, used, options, report, work)
     # Window, then tiles: uv = tiles * (uv_min + (uv_max - uv_min) * unit), in place.
@@ -575,7 +575,8 @@ def _map_unit(mesh: MeshArrays, used, options: MappingOptions, report: MappingRe
         _map_caps(work, mesh, sizes, cap_face, axial, permutation, centre)
 
 
-def _map_layout(mesh: MeshArrays, options: MappingOptions, report: MappingReport, work, seams, progress) -> None:
+def _map_layout(mesh: MeshArrays, options: MappingOptions, report: MappingReport, work, seams, progress,
+                timeout=None) -> None:
     """UNFOLD or XATLAS into the unit square: the unfolding through the planar formula over its bounding
     square (one scale for both axes, so lengths keep their ratios), xatlas's atlas as it is."""
     report.notes += meshdata_problems(mesh)
@@ -589,7 +590,7 @@ def _map_layout(mesh: MeshArrays, options: MappingOptions, report: MappingReport
                             f"with {result.cut_edges} seam edges")
         return
     result = unwrap.unwrap(mesh.positions, mesh.corner_vert, mesh.face_start, seams,
-                           unwrap.UnwrapOptions(preset=options.unwrap_preset), progress)
+                           unwrap.UnwrapOptions(preset=options.unwrap_preset), progress, timeout)
     work[:] = result.corner_uv
     report.notes.append(f"xatlas: {result.charts} charts, {100 * result.utilization:.0f}% of the atlas used")
     if result.split_faces:

@@ -136,3 +136,11 @@ def test_bad_meshes_get_clear_notes_or_errors():
                  lambda: mapping.map_mesh(broken, mapping.MappingOptions(mapping="UNFOLD"))):
         with pytest.raises(MeshError, match="NaN"):
             call()
+
+
+def test_auto_stops_xatlas_at_the_end_of_its_budget(monkeypatch):
+    monkeypatch.setattr(unwrap, "_CHILD", "import time; time.sleep(60)")
+    monkeypatch.setattr(auto, "XATLAS_SECONDS_PER_TRIANGLE", 0.0)
+    candidates, _ = auto.evaluate(meshes.torus(12, 6), mapping.MappingOptions(), budget=1.5)
+    xatlas = next(c for c in candidates if c.mapping == "XATLAS")
+    assert xatlas.note.startswith("stopped:") and "time budget" in xatlas.note and xatlas.summary is None
