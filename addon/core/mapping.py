@@ -656,15 +656,18 @@ def _map_cube(mesh: MeshArrays, used, options: MappingOptions, work) -> None:
     offset = offset.astype(np.float32)
     flat_positions = np.ascontiguousarray(mesh.positions, dtype=np.float32).reshape(-1)
     corner_side = np.repeat(_cube_side(mesh.normals()), mesh.face_size())
-    tables = [(coordinate[:, k].astype(np.int64), np.ascontiguousarray(factor[:, k]),
+    tables = [(coordinate[:, k].astype(np.intp), np.ascontiguousarray(factor[:, k]),
                np.ascontiguousarray(offset[:, k])) for k in range(2)]
     for chunk in _chunks(mesh.n_corners, 4 * VERTEX_CHUNK):
-        base = mesh.corner_vert[chunk].astype(np.int64) * 3
-        side = corner_side[chunk]
+        base = mesh.corner_vert[chunk].astype(np.intp) * 3
+        side = corner_side[chunk].astype(np.intp)  # once, not once per lookup
         for k, (coordinate_of, factor_of, offset_of) in enumerate(tables):
-            value = np.take(flat_positions, base + np.take(coordinate_of, side))
-            value *= np.take(factor_of, side)
-            value += np.take(offset_of, side)
+            # mode="wrap" skips the bounds checks: every index was validated or comes from the tables.
+            index = np.take(coordinate_of, side, mode="wrap")
+            index += base
+            value = np.take(flat_positions, index, mode="wrap")
+            value *= np.take(factor_of, side, mode="wrap")
+            value += np.take(offset_of, side, mode="wrap")
             work[chunk, k] = value
 
 
