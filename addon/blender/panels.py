@@ -108,6 +108,13 @@ class TexturyPanel:
     bl_category = "Textury"
 
 
+class TexturyPresetPanel(TexturyPanel):
+    """A Textury panel with the presets menu in its header."""
+
+    def draw_header_preset(self, context):
+        self.layout.menu("TEXTURY_MT_presets", text="", icon="PRESET")
+
+
 class TEXTURY_MT_presets(bpy.types.Menu):
     """Settings for common jobs: the ones Textury ships and the ones you add"""
 
@@ -134,12 +141,9 @@ class TEXTURY_OT_preset_add(AddPresetBase, bpy.types.Operator):
     preset_values = [f"settings.{key}" for key in (*MAPPING_KEYS, *BAKE_KEYS) if key != "image"]
 
 
-class TEXTURY_PT_mapping(TexturyPanel, bpy.types.Panel):
+class TEXTURY_PT_mapping(TexturyPresetPanel, bpy.types.Panel):
     bl_label = "Mapping"
     bl_order = 0
-
-    def draw_header_preset(self, context):
-        self.layout.menu("TEXTURY_MT_presets", text="", icon="PRESET")
 
     def draw(self, context):
         settings = context.scene.textury
@@ -174,12 +178,9 @@ class TEXTURY_PT_analyse(TexturyPanel, bpy.types.Panel):
                 column.label(text=line)
 
 
-class TEXTURY_PT_solid(TexturyPanel, bpy.types.Panel):
+class TEXTURY_PT_solid(TexturyPresetPanel, bpy.types.Panel):
     bl_label = "Solid Textures"
     bl_order = 2
-
-    def draw_header_preset(self, context):
-        self.layout.menu("TEXTURY_MT_presets", text="", icon="PRESET")
 
     def draw(self, context):
         settings = context.scene.textury

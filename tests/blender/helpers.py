@@ -35,6 +35,19 @@ def load_sample(name: str):
     return obj
 
 
+def edit_with_faces_selected(obj, selected) -> None:
+    """Enter Edit Mode on ``obj`` with exactly the faces in ``selected`` ((f,) bool) selected."""
+    import bmesh  # noqa: PLC0415
+
+    bpy.ops.object.mode_set(mode="EDIT")
+    bpy.ops.mesh.select_all(action="DESELECT")
+    edit = bmesh.from_edit_mesh(obj.data)
+    edit.faces.ensure_lookup_table()
+    for index in np.flatnonzero(selected):
+        edit.faces[index].select_set(True)
+    bmesh.update_edit_mesh(obj.data)
+
+
 def uv_of(mesh, name: str) -> np.ndarray:
     """The UV layer through ``uv_layers[name].data`` (the slow, independent path): ``(c, 2) float32``."""
     data = np.empty(len(mesh.loops) * 2, dtype=np.float32)

@@ -1,13 +1,20 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """textury.map_uv and textury.solid_coords in headless Blender."""
 
-import bmesh
 import bpy
 import numpy as np
 import pytest
 
 from addon.core import mapping
-from tests.blender.helpers import SAMPLES, load_sample, select_only, slow_arrays, undo, uv_of
+from tests.blender.helpers import (
+    SAMPLES,
+    edit_with_faces_selected,
+    load_sample,
+    select_only,
+    slow_arrays,
+    undo,
+    uv_of,
+)
 
 
 @pytest.mark.parametrize("kind", mapping.MAPPINGS)
@@ -55,13 +62,7 @@ def test_edit_mode_maps_only_selected_faces(scene):
     original = uv_of(mesh, "UVMap").copy()
     selected = np.zeros(len(mesh.polygons), dtype=bool)
     selected[[0, 2]] = True
-    bpy.ops.object.mode_set(mode="EDIT")
-    bpy.ops.mesh.select_all(action="DESELECT")
-    edit = bmesh.from_edit_mesh(mesh)
-    edit.faces.ensure_lookup_table()
-    for index in np.flatnonzero(selected):
-        edit.faces[index].select_set(True)
-    bmesh.update_edit_mesh(mesh)
+    edit_with_faces_selected(obj, selected)
     assert bpy.ops.textury.map_uv(mapping="PLANAR", uv_layer="UVMap", axis="X") == {"FINISHED"}
     assert bpy.context.mode == "EDIT_MESH"
     bpy.ops.object.mode_set(mode="OBJECT")

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from addon.core import distortion
-from tests.blender.helpers import load_sample, slow_arrays, uv_of
+from tests.blender.helpers import edit_with_faces_selected, load_sample, slow_arrays, uv_of
 
 
 def _summary(obj, layer):
@@ -64,21 +64,13 @@ def test_xatlas_writes_only_the_named_layer(scene):
 
 @pytest.mark.parametrize("kind", ["UNFOLD", "XATLAS", "AUTO"])
 def test_edit_mode_unwraps_only_the_selected_faces(scene, kind):
-    import bmesh
-
     obj = load_sample("lamp_shade")
     mesh = obj.data
     assert bpy.ops.textury.map_uv(mapping="PLANAR", uv_layer="UVMap") == {"FINISHED"}
     original = uv_of(mesh, "UVMap").copy()
     selected = np.zeros(len(mesh.polygons), dtype=bool)
     selected[: len(selected) // 2] = True
-    bpy.ops.object.mode_set(mode="EDIT")
-    bpy.ops.mesh.select_all(action="DESELECT")
-    edit = bmesh.from_edit_mesh(mesh)
-    edit.faces.ensure_lookup_table()
-    for index in np.flatnonzero(selected):
-        edit.faces[index].select_set(True)
-    bmesh.update_edit_mesh(mesh)
+    edit_with_faces_selected(obj, selected)
     assert bpy.ops.textury.map_uv(mapping=kind, uv_layer="UVMap") == {"FINISHED"}
     assert bpy.context.mode == "EDIT_MESH"
     bpy.ops.object.mode_set(mode="OBJECT")
