@@ -88,21 +88,26 @@ def test_undo_restores_previous_uvs(scene):
     np.testing.assert_array_equal(uv_of(bpy.data.objects["globe"].data, "UVMap"), before)
 
 
-def test_bad_input_is_reported_and_changes_nothing(scene):
+@pytest.mark.parametrize("kind", ["CYLINDRICAL", "UNFOLD", "XATLAS", "AUTO"])
+def test_bad_input_is_reported_and_changes_nothing(scene, kind):
     empty_mesh = bpy.data.meshes.new("Nothing")
     empty = bpy.data.objects.new("Empty Mesh", empty_mesh)
     scene.collection.objects.link(empty)
     select_only(empty)
     with pytest.raises(RuntimeError, match="'Empty Mesh' has no faces"):
-        bpy.ops.textury.map_uv(mapping="CYLINDRICAL", uv_layer="New")
+        bpy.ops.textury.map_uv(mapping=kind, uv_layer="New")
     assert "New" not in empty_mesh.uv_layers
+    with pytest.raises(RuntimeError, match="has no faces"):
+        bpy.ops.textury.analyze()
 
     obj = load_sample("can")
     before = uv_of(obj.data, "UVMap").copy()
     obj.data.vertices[0].co = (float("nan"), 0.0, 0.0)
     with pytest.raises(RuntimeError, match="NaN"):
-        bpy.ops.textury.map_uv(mapping="CYLINDRICAL", uv_layer="UVMap")
+        bpy.ops.textury.map_uv(mapping=kind, uv_layer="UVMap")
     assert uv_of(obj.data, "UVMap").tobytes() == before.tobytes()
+    with pytest.raises(RuntimeError, match="NaN"):
+        bpy.ops.textury.analyze()
 
     with pytest.raises(RuntimeError, match="Blender's own attributes"):
         bpy.ops.textury.map_uv(uv_layer="position")
