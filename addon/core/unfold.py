@@ -4,8 +4,10 @@
 Each face is first drawn in its own plane (an orthonormal frame from its Newell normal and its first
 edge, which keeps planar faces exactly isometric and counter-clockwise). A breadth-first walk over the
 faces, across edges that are manifold and not marked as seams, then places every face by the rigid motion
-that lays its shared edge onto the parent's copy of that edge. The walk is vectorised layer by layer: all
-faces at the same distance from the root are placed at once. Edges the walk does not cross are cuts;
+that lays its shared edge onto the parent's copy of that edge. Quads go first in straight strips — a
+spine from the root across its most upright edges (round a cylinder), then ribs from every spine face —
+so that on a grid the cuts run straight (one vertical seam down a tube, not a zigzag); the rest follows
+breadth first. Every step is vectorised: all faces at the same step are placed at once. Edges the walk does not cross are cuts;
 where the surface is flat around them their two sides land on each other and are welded, so only the cuts
 the surface needs (the seam of a tube, the edges of a box's net) remain seams in UV.
 
@@ -108,7 +110,6 @@ def unfold(positions, corner_vert, face_start, seams=None) -> Unfolding:
         found = mesh_edges.lookup(seams)
         crossable[found[found >= 0]] = False
     source, target, source_corner, target_corner = _half_links(mesh_edges.corner_edge, crossable, face_of)
-    link_start = np.searchsorted(source, np.arange(n_face + 1))
     following = mesh_edges.next_corner
 
     uv = np.zeros((n_corner, 2))
@@ -122,8 +123,22 @@ def unfold(positions, corner_vert, face_start, seams=None) -> Unfolding:
     _place_roots(uv, local, roots, normals, axis_u, axis_v, face_start, sizes)
     placed[roots] = True
     island[roots] = np.arange(roots.shape[0])
-    frontier = roots
-    layers = 0
+    walk = _Walk(uv, local, corner_vert, following, face_start, sizes, source, target, source_corner,
+                 target_corner, placed, island)
+    # Quad strips first, so that the cuts of a grid run straight: a spine from each root across the edges
+    # that run most nearly up (so the spine goes round a cylinder), then ribs from every spine face.
+    quad_root = roots[sizes[roots] == 4]
+    spine_exit = _upright_corners(positions, corner_vert, face_start, quad_root, normals)
+    spine, spine_entry = walk.straight(np.concatenate([quad_root, quad_root]),
+                                       np.concatenate([spine_exit, _turn(spine_exit, face_start, quad_root, 2)]))
+    rib_faces = np.concatenate([quad_root, spine])
+    rib_from = np.concatenate([spine_exit, spine_entry])
+    walk.straight(np.concatenate([rib_faces, rib_faces]), np.concatenate(
+        [_turn(rib_from, face_start, rib_faces, 1), _turn(rib_from, face_start, rib_faces, 3)]))
+    # Then breadth first from everything placed, for the rest (triangles, n-gons, irregular regions).
+    frontier = np.flatnonzero(placed)
+    layers = walk.layers
+    link_start = np.searchsorted(source, np.arange(n_face + 1))
     while frontier.size:
         counts = link_start[frontier + 1] - link_start[frontier]
         links = np.repeat(link_start[frontier] - (np.cumsum(counts) - counts), counts) + np.arange(counts.sum())
@@ -132,16 +147,85 @@ def unfold(positions, corner_vert, face_start, seams=None) -> Unfolding:
             break
         # A face reached from several parents takes the first (lowest link index: deterministic).
         new_faces, first = np.unique(target[links], return_index=True)
-        links = links[first]
-        _place_children(uv, local, corner_vert, following, source_corner[links], target_corner[links],
-                        new_faces, face_start, sizes)
-        placed[new_faces] = True
-        island[new_faces] = island[source[links]]
+        walk.place(links[first], new_faces)
         frontier = new_faces
         layers += 1
     _arrange_islands(uv, island, face_of, roots.shape[0])
     cuts = _weld(uv, corner_vert, face_start)
     return Unfolding(uv, island, layers, cuts)
+
+
+def _turn(corner, face_start, faces, steps):
+    """The corner ``steps`` places on from ``corner`` around its quad ``faces``: ``(k,) int64``."""
+    first = face_start[faces]
+    return first + (corner - first + steps) % 4
+
+
+def _upright_corners(positions, corner_vert, face_start, quads, normals):
+    """For each quad, the corner whose edge runs most nearly along the object's +Z (or +Y for a quad
+    facing up or down): crossing it and its opposite edge walks round a cylinder, not up it."""
+    up = np.tile([0.0, 0.0, 1.0], (quads.shape[0], 1))
+    up[np.abs(normals[quads, 2]) > 0.999] = [0.0, 1.0, 0.0]
+    first = face_start[quads]
+    best = np.zeros(quads.shape[0])
+    chosen = first.copy()
+    for k in range(2):  # edges k and k + 2 are opposite
+        start, end = positions[corner_vert[first + k]], positions[corner_vert[first + k + 1]]
+        direction = end - start
+        length = np.linalg.norm(direction, axis=1)
+        along = np.abs(np.einsum("ij,ij->i", direction, up)) / np.where(length > 0, length, 1.0)
+        better = along > best + 1e-12
+        chosen = np.where(better, first + k, chosen)
+        best = np.where(better, along, best)
+    return chosen
+
+
+class _Walk:
+    """Placing faces across links (see :func:`_place_children`), and walking quad strips straight on."""
+
+    def __init__(self, uv, local, corner_vert, following, face_start, sizes, source, target, source_corner,
+                 target_corner, placed, island):
+        self.uv, self.local, self.corner_vert, self.following = uv, local, corner_vert, following
+        self.face_start, self.sizes = face_start, sizes
+        self.source, self.target = source, target
+        self.source_corner, self.target_corner = source_corner, target_corner
+        self.placed, self.island = placed, island
+        self.link_of_corner = np.full(corner_vert.shape[0], -1, dtype=np.int64)
+        self.link_of_corner[source_corner] = np.arange(source.shape[0])
+        self.layers = 0
+
+    def place(self, links, faces):
+        _place_children(self.uv, self.local, self.corner_vert, self.following, self.source_corner[links],
+                        self.target_corner[links], faces, self.face_start, self.sizes)
+        self.placed[faces] = True
+        self.island[faces] = self.island[self.source[links]]
+
+    def straight(self, faces, exits):
+        """From each quad in ``faces`` out through the edge at corner ``exits``, on through the opposite
+        edge of every quad reached, until a boundary, a placed face or a face that is not a quad.
+        ``returns (faces placed, the corner each was entered by)``."""
+        reached, entered = [], []
+        while faces.size:
+            links = self.link_of_corner[exits]
+            keep = links >= 0
+            links = links[keep]
+            keep = ~self.placed[self.target[links]]
+            links = links[keep]
+            if links.size == 0:
+                break
+            new_faces, first = np.unique(self.target[links], return_index=True)
+            links = links[first]
+            self.place(links, new_faces)
+            self.layers += 1
+            entry = self.target_corner[links]
+            reached.append(new_faces)
+            entered.append(entry)
+            quad = self.sizes[new_faces] == 4
+            faces, exits = new_faces[quad], _turn(entry[quad], self.face_start, new_faces[quad], 2)
+        if not reached:
+            empty = np.zeros(0, dtype=np.int64)
+            return empty, empty
+        return np.concatenate(reached), np.concatenate(entered)
 
 
 def _place_roots(uv, local, roots, normals, axis_u, axis_v, face_start, sizes):

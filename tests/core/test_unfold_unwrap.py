@@ -32,8 +32,11 @@ def test_developable_surfaces_unfold_isometrically(mesh):
 def test_the_side_of_a_tube_has_one_cut_from_rim_to_rim():
     mesh = meshes.tube(24, 6)
     result = unfold.unfold(mesh.positions, mesh.corner_vert, mesh.face_start)
-    _, seam = distortion.seam_edges(mesh.corner_vert, mesh.face_start, result.corner_xy)
-    assert result.cut_edges == seam.sum() >= 6  # at least one edge per band of quads
+    edges, seam = distortion.seam_edges(mesh.corner_vert, mesh.face_start, result.corner_xy)
+    # One straight cut: one edge per band of quads, all on the same vertical line of the tube.
+    assert result.cut_edges == seam.sum() == 6
+    ends = mesh.positions[edges.vertices[seam]]
+    np.testing.assert_allclose(ends[:, :, :2], np.broadcast_to(ends[0, 0, :2], ends[:, :, :2].shape), atol=1e-12)
     width, height = np.ptp(result.corner_xy, axis=0)
     assert width == pytest.approx(24 * 2 * np.sin(np.pi / 24))  # the unrolled perimeter
     assert height == pytest.approx(2.0)  # +Z runs up +v
