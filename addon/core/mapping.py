@@ -587,7 +587,7 @@ def _map_layout(mesh: MeshArrays, options: MappingOptions, report: MappingReport
         side = float((xy.max(axis=0) - low).max()) or 1.0
         work[:] = planar_formula(xy, low, low + side)
         report.notes.append(f"unrolled into {result.islands} island{'s' if result.islands != 1 else ''} "
-                            f"with {result.cut_edges} seam edges")
+                            f"with {result.cut_edges} seam edge{'s' if result.cut_edges != 1 else ''}")
         return
     result = unwrap.unwrap(mesh.positions, mesh.corner_vert, mesh.face_start, seams,
                            unwrap.UnwrapOptions(preset=options.unwrap_preset), progress, timeout)

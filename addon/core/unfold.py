@@ -2,14 +2,14 @@
 """Isometric unfolding: lay the faces into the plane one by one across shared edges, keeping every length.
 
 Each face is first drawn in its own plane (an orthonormal frame from its Newell normal and its first
-edge, which keeps planar faces exactly isometric and counter-clockwise). A breadth-first walk over the
-faces, across edges that are manifold and not marked as seams, then places every face by the rigid motion
-that lays its shared edge onto the parent's copy of that edge. Quads go first in straight strips — a
-spine from the root across its most upright edges (round a cylinder), then ribs from every spine face —
-so that on a grid the cuts run straight (one vertical seam down a tube, not a zigzag); the rest follows
-breadth first. Every step is vectorised: all faces at the same step are placed at once. Edges the walk does not cross are cuts;
-where the surface is flat around them their two sides land on each other and are welded, so only the cuts
-the surface needs (the seam of a tube, the edges of a box's net) remain seams in UV.
+edge, which keeps planar faces exactly isometric and counter-clockwise). A walk over the faces, across
+edges that are manifold and not marked as seams, then places every face by the rigid motion that lays its
+shared edge onto the parent's copy of that edge. Quads go first in straight strips — a spine from the
+root across its most upright edges (round a cylinder), then ribs from every spine face — so that on a
+grid the cuts run straight (one vertical seam down a tube, not a zigzag); the rest follows breadth first.
+Every step is vectorised: all faces at the same step are placed at once. Edges the walk does not cross
+are cuts; where the surface is flat around them their two sides land on each other and are welded, so
+only the cuts the surface needs (the seam of a tube, the edges of a box's net) remain seams in UV.
 
 Each island (a connected part of the walk) starts at its largest face, turned so that the object's +Z
 runs up the UV's +v where that face is not horizontal; islands are then set side by side in rows.
