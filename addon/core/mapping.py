@@ -20,7 +20,6 @@ from .meshdata import problems as meshdata_problems
 TWO_PI = 2.0 * np.pi
 
 MAPPINGS = ("PLANAR", "CYLINDRICAL", "SPHERICAL", "CUBE", "UNFOLD", "XATLAS")
-ANALYTIC = ("PLANAR", "CYLINDRICAL", "SPHERICAL", "CUBE")
 AXES = ("X", "Y", "Z")
 ORIGINS = ("BOUNDS", "OBJECT")
 WRAPS = ("REPEAT", "CLAMP", "MIRROR")
