@@ -65,29 +65,31 @@ class TEXTURY_OT_map_uv(MappingProperties, ModalJob, bpy.types.Operator):
     def _plan(self, context):
         objects = _target_objects(context)
         in_edit_mode = context.mode == "EDIT_MESH"
+        # Names, not objects: a modal job finishes later, when an object may be gone.
+        _, skipped = uvmap.mesh_objects(objects)
         with modes.object_mode_data(context):
-            return objects, uvmap.plan_mapping(objects, mapping_options(self), self.uv_layer, in_edit_mode,
+            return skipped, uvmap.plan_mapping(objects, mapping_options(self), self.uv_layer, in_edit_mode,
                                                self.mapping == "AUTO")
 
     def _compute(self, jobs, progress=None):
         return uvmap.compute_mapping(jobs, mapping_options(self), self.mapping == "AUTO", self.time_budget,
                                      progress)
 
-    def _finish(self, context, objects, jobs, computed):
+    def _finish(self, context, skipped, jobs, computed):
         with modes.object_mode_data(context):
             results = uvmap.write_mapping(jobs, computed)
+            present = [(bpy.data.objects.get(name), layer) for name, layer, _ in results]
+            present = [(obj, layer) for obj, layer in present if obj is not None]
             if self.image:
                 image = materials.load_image(self.image)
-                for name, layer, _ in results:
-                    materials.show_image(bpy.data.objects[name], image, layer, NODE_EXTENSION[self.wrap])
+                for obj, layer in present:
+                    materials.show_image(obj, image, layer, NODE_EXTENSION[self.wrap])
             if self.show_distortion:
-                for name, layer, _ in results:
-                    obj = bpy.data.objects[name]
+                for obj, layer in present:
                     arrays = mesh_io.read_mesh(obj.data)
                     measured = distortion.measure(arrays.positions, arrays.corner_vert, arrays.face_start,
                                                   mesh_io.read_uv(obj.data, layer))
                     analysis.write_colours(obj, measured, "STRETCH")
-        _, skipped = uvmap.mesh_objects(objects)
         label = dict((key, name) for key, name, _ in MAPPING_ITEMS)[self.mapping]
         for name, layer, report in results:
             self.report({"INFO"}, f"{label} mapping of '{name}' into '{layer}': {report.summary()}")
@@ -97,13 +99,13 @@ class TEXTURY_OT_map_uv(MappingProperties, ModalJob, bpy.types.Operator):
     def execute(self, context):
         window_manager = context.window_manager
         try:
-            objects, jobs = self._plan(context)
+            skipped, jobs = self._plan(context)
             window_manager.progress_begin(0, 1000)
             try:
                 computed = self._compute(jobs, lambda f: window_manager.progress_update(int(1000 * f)) or True)
             finally:
                 window_manager.progress_end()
-            self._finish(context, objects, jobs, computed)
+            self._finish(context, skipped, jobs, computed)
         except TexturyError as error:
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}
@@ -114,12 +116,12 @@ class TEXTURY_OT_map_uv(MappingProperties, ModalJob, bpy.types.Operator):
         if context.window is None or self.mapping not in ("XATLAS", "AUTO"):
             return self.execute(context)
         try:
-            objects, jobs = self._plan(context)
+            skipped, jobs = self._plan(context)
         except TexturyError as error:
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}
         return self.start_job(context, lambda progress: self._compute(jobs, progress),
-                              lambda context, computed: self._finish(context, objects, jobs, computed),
+                              lambda context, computed: self._finish(context, skipped, jobs, computed),
                               "Unwrapping" if self.mapping == "XATLAS" else "Trying mappings")
 
 
@@ -211,7 +213,10 @@ class TEXTURY_OT_bake_solid(BakeProperties, ModalJob, bpy.types.Operator):
 
     def _finish(self, context, sources, results):
         for source, frames in zip(sources, results, strict=True):
-            obj = bpy.data.objects[source.name]
+            obj = bpy.data.objects.get(source.name)
+            if obj is None:
+                folder = Path(next(iter(frames[0][1].values()))).parent
+                raise TexturyError(f"'{source.name}' was deleted while it baked; its images are in {folder}")
             _, files = frames[0]
             _, loaded = baking.wire_material(obj, files, self.uv_layer)
             shown = loaded.get("COLOR")
@@ -276,9 +281,10 @@ class TEXTURY_OT_analyze(AnalyseProperties, ModalJob, bpy.types.Operator):
         settings = context.scene.textury
         settings.analysis_text = "\n".join(result.lines)
         settings.analysis_object = result.object_name
-        if self.color_faces and result.measured is not None:
+        obj = bpy.data.objects.get(result.object_name)
+        if self.color_faces and result.measured is not None and obj is not None:
             with modes.object_mode_data(context):
-                name = analysis.write_colours(bpy.data.objects[result.object_name], result.measured, self.metric)
+                name = analysis.write_colours(obj, result.measured, self.metric)
             result.lines.append(f"Face colours in '{name}' ({self.metric.lower()})")
             settings.analysis_text = "\n".join(result.lines)
         for line in result.lines:

@@ -95,10 +95,11 @@ def compute_mapping(jobs, options: mapping.MappingOptions, automatic: bool = Fal
 
 def write_mapping(jobs, results):
     """Write the computed UVs (main thread): ``returns [(object name, layer name, MappingReport)]``."""
-    for job, (uv, _) in zip(jobs, results, strict=True):
-        mesh = bpy.data.meshes.get(job.mesh_name)
+    meshes = [bpy.data.meshes.get(job.mesh_name) for job in jobs]
+    for job, mesh in zip(jobs, meshes, strict=True):  # all there, or nothing is written
         if mesh is None:
-            raise MeshError(f"The mesh of '{job.object_name}' is gone; nothing was written to it")
+            raise MeshError(f"The mesh of '{job.object_name}' is gone; nothing was written")
+    for job, mesh, (uv, _) in zip(jobs, meshes, results, strict=True):
         mesh_io.write_uv(mesh, job.layer, uv)
     return [(job.object_name, job.layer, report) for job, (_, report) in zip(jobs, results, strict=True)]
 

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from addon.core import mapping
+from addon.core.errors import MeshError
 from tests.blender.helpers import (
     SAMPLES,
     edit_with_faces_selected,
@@ -192,3 +193,17 @@ def _signed_area(uv, face_start):
     following = np.arange(1, n + 1)
     following[face_start + sizes - 1] = face_start
     return 0.5 * np.add.reduceat(uv[:, 0] * uv[following, 1] - uv[following, 0] * uv[:, 1], face_start)
+
+
+def test_a_mesh_deleted_while_a_job_computes_is_an_error_not_a_crash(scene):
+    from addon.blender import uvmap
+
+    obj = load_sample("can")
+    options = mapping.MappingOptions(mapping="CYLINDRICAL")
+    jobs = uvmap.plan_mapping([obj], options, "Late")
+    computed = uvmap.compute_mapping(jobs, options)  # what a worker thread does
+    mesh = obj.data
+    bpy.data.objects.remove(obj)
+    bpy.data.meshes.remove(mesh)
+    with pytest.raises(MeshError, match="is gone; nothing was written"):
+        uvmap.write_mapping(jobs, computed)
