@@ -48,7 +48,8 @@ def add_mapping_arguments(parser: argparse.ArgumentParser) -> None:
 def options_from(args, mapping_name=None) -> mapping.MappingOptions:
     chosen = mapping_name or args.mapping
     options = mapping.MappingOptions(
-        mapping="PLANAR" if chosen == "AUTO" else chosen, auto=chosen == "AUTO", axis=args.axis, origin=args.origin,
+        mapping="PLANAR" if chosen == "AUTO" else chosen, auto=chosen == "AUTO", axis=args.axis,
+        origin=args.origin,
         uv_min=tuple(args.window[:2]), uv_max=tuple(args.window[2:]), tiles=tuple(args.tiles),
         mirror_u=args.mirror_u, fix_seams=not args.no_seam_repair, fix_poles=not args.no_pole_repair,
         caps=not args.no_caps, cube_atlas=not args.cube_full, unwrap_preset=args.atlas_preset,

@@ -68,12 +68,10 @@ class TEXTURY_OT_map_uv(MappingProperties, ModalJob, bpy.types.Operator):
         # Names, not objects: a modal job finishes later, when an object may be gone.
         _, skipped = uvmap.mesh_objects(objects)
         with modes.object_mode_data(context):
-            return skipped, uvmap.plan_mapping(objects, mapping_options(self), self.uv_layer, in_edit_mode,
-                                               self.mapping == "AUTO")
+            return skipped, uvmap.plan_mapping(objects, mapping_options(self), self.uv_layer, in_edit_mode)
 
     def _compute(self, jobs, progress=None):
-        return uvmap.compute_mapping(jobs, mapping_options(self), self.mapping == "AUTO", self.time_budget,
-                                     progress)
+        return uvmap.compute_mapping(jobs, mapping_options(self), self.time_budget, progress)
 
     def _finish(self, context, skipped, jobs, computed):
         with modes.object_mode_data(context):

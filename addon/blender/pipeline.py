@@ -143,7 +143,7 @@ def map_file(source: Path, out_dir: Path, options: mapping.MappingOptions, uv_la
     source = Path(source)
     try:
         objects = import_mesh_file(source)
-        reports = uvmap.map_objects(objects, options, uv_layer, automatic=options.auto)
+        reports = uvmap.map_objects(objects, options, uv_layer)
         outputs = [export_obj(objects, Path(out_dir) / f"{source.stem}.obj", uv_layer)]
         if texture is not None:
             for obj in objects:

@@ -105,7 +105,8 @@ MAPPING_KEYS = tuple(MappingProperties.__annotations__)
 def mapping_options(props) -> mapping.MappingOptions:
     """The core options from anything holding the mapping properties (an operator or ``Scene.textury``)."""
     return mapping.MappingOptions(
-        mapping="PLANAR" if props.mapping == "AUTO" else props.mapping, axis=props.axis, origin=props.origin,
+        mapping="PLANAR" if props.mapping == "AUTO" else props.mapping, auto=props.mapping == "AUTO",
+        axis=props.axis, origin=props.origin,
         uv_min=tuple(props.uv_min), uv_max=tuple(props.uv_max), tiles=(props.tiles_u, props.tiles_v),
         mirror_u=props.mirror_u, fix_seams=props.fix_seams, fix_poles=props.fix_poles,
         caps=props.caps, cube_atlas=props.cube_atlas, unwrap_preset=props.unwrap_preset,

@@ -54,10 +54,9 @@ class MappingJob:
     seams: object
 
 
-def plan_mapping(objects, options: mapping.MappingOptions, uv_layer: str = "", selected_only: bool = False,
-                 automatic: bool = False):
+def plan_mapping(objects, options: mapping.MappingOptions, uv_layer: str = "", selected_only: bool = False):
     """Read every distinct mesh among ``objects`` (Object Mode data): ``returns [MappingJob]``."""
-    needs_normals = automatic or options.mapping in ("CUBE", "CYLINDRICAL")
+    needs_normals = options.auto or options.mapping in ("CUBE", "CYLINDRICAL")
     jobs = []
     for obj in unique_mesh_objects(objects):
         mesh = obj.data
@@ -69,14 +68,13 @@ def plan_mapping(objects, options: mapping.MappingOptions, uv_layer: str = "", s
         if selected_only:
             face_mask = mesh_io.selected_faces(mesh)
             current = mesh_io.read_uv(mesh, name)
-        needs_seams = options.respect_seams and (automatic or options.mapping in ("UNFOLD", "XATLAS"))
+        needs_seams = options.respect_seams and (options.auto or options.mapping in ("UNFOLD", "XATLAS"))
         seams = mesh_io.read_seams(mesh) if needs_seams else None
         jobs.append(MappingJob(obj.name, mesh.name, name, arrays, face_mask, current, seams))
     return jobs
 
 
-def compute_mapping(jobs, options: mapping.MappingOptions, automatic: bool = False,
-                    budget: float = auto.DEFAULT_BUDGET, progress=None):
+def compute_mapping(jobs, options: mapping.MappingOptions, budget: float = auto.DEFAULT_BUDGET, progress=None):
     """The UVs of every job, touching no Blender data (safe on a worker thread): ``returns [(uv, report)]``.
 
     ``progress(fraction)`` may return False to cancel (:class:`InterruptedError`).
@@ -85,7 +83,7 @@ def compute_mapping(jobs, options: mapping.MappingOptions, automatic: bool = Fal
     for index, job in enumerate(jobs):
         def job_progress(fraction, index=index):
             return True if progress is None else progress((index + fraction) / len(jobs))
-        if automatic:
+        if options.auto:
             results.append(_auto(job.arrays, options, job.face_mask, job.current, job.seams, budget, job_progress))
         else:
             results.append(mapping.map_mesh(job.arrays, options, job.face_mask, job.current, job.seams,
@@ -105,17 +103,17 @@ def write_mapping(jobs, results):
 
 
 def map_objects(objects, options: mapping.MappingOptions, uv_layer: str = "", selected_only: bool = False,
-                automatic: bool = False, budget: float = auto.DEFAULT_BUDGET, progress=None):
+                budget: float = auto.DEFAULT_BUDGET, progress=None):
     """Compute and write the mapping for every mesh among ``objects`` (Object Mode data).
 
     Everything is computed first and written only when every mesh succeeded, so a bad mesh changes
     nothing. A mesh shared by several objects is mapped once. With ``selected_only`` only the faces
-    selected in Edit Mode change. ``automatic``: AUTO (see :mod:`addon.core.auto`) within ``budget``
+    selected in Edit Mode change. ``options.auto``: AUTO (see :mod:`addon.core.auto`) within ``budget``
     seconds per mesh; its reason joins the report's notes. ``returns [(object name, layer name,
     MappingReport)]``; raises :class:`~addon.core.errors.TexturyError` with a message for people.
     """
-    jobs = plan_mapping(objects, options, uv_layer, selected_only, automatic)
-    return write_mapping(jobs, compute_mapping(jobs, options, automatic, budget, progress))
+    jobs = plan_mapping(objects, options, uv_layer, selected_only)
+    return write_mapping(jobs, compute_mapping(jobs, options, budget, progress))
 
 
 def _auto(arrays, options, face_mask, current, seams, budget, progress):

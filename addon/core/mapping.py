@@ -398,7 +398,7 @@ class MappingOptions:
     cube_atlas: bool = True
     unwrap_preset: str = "BALANCED"
     respect_seams: bool = True
-    auto: bool = False  # let AUTO choose the mapping (the batch pipeline); ``mapping`` is then not used
+    auto: bool = False  # let AUTO choose the mapping (see auto.py); ``mapping`` is then not used
 
     def check(self) -> None:
         """Raise :class:`OptionError` when a field is out of range."""
