@@ -46,8 +46,9 @@ def analyse(arrays, layer, uv, seams, candidates: bool = True, budget: float = a
             progress=None) -> Analysis:
     """Any thread: developability, the UV map's distortion and (with ``candidates``) every mapping AUTO
     would try. ``returns`` :class:`Analysis`."""
-    mapping_check = mapping.MappingOptions()
-    surface = developability.analyse(arrays.positions, arrays.corner_vert, arrays.face_start, seams)
+    mesh_edges = meshdata.edges(arrays.corner_vert, arrays.face_start)
+    surface = developability.analyse(arrays.positions, arrays.corner_vert, arrays.face_start, seams,
+                                     mesh_edges=mesh_edges)
     lines = [f"Surface: {surface.describe()}"]
     measured = None
     if uv is not None:
@@ -55,20 +56,18 @@ def analyse(arrays, layer, uv, seams, candidates: bool = True, budget: float = a
             lines.append(f"UV map '{layer}': has NaN or infinite coordinates")
         else:
             measured = distortion.measure(arrays.positions, arrays.corner_vert, arrays.face_start, uv)
-            seams_ratio = distortion.seam_length(arrays.positions, arrays.corner_vert, arrays.face_start, uv)
-            root = float(np.sqrt(measured.surface_area.sum())) or 1.0
-            lines.append(f"UV map '{layer}': {measured.summary().describe()}; seams {seams_ratio / root:.2f}")
+            ratio = auto.seam_ratio(arrays, uv, measured, mesh_edges)
+            lines.append(f"UV map '{layer}': {measured.summary().describe()}; seams {ratio:.2f}")
     else:
         lines.append("No UV map yet")
     recommendation = None
     if candidates:
-        found, _ = auto.evaluate(arrays, mapping_check, seams, budget, progress)
+        found, _ = auto.evaluate(arrays, mapping.MappingOptions(), seams, budget, progress, surface=surface)
         lines += [f"  {candidate.line()}" for candidate in found]
-        eligible = [c for c in found if c.eligible]
-        if eligible:
-            best = min(eligible, key=lambda c: (c.score, auto.CANDIDATES.index(c.mapping)))
-            recommendation = best.mapping
-            lines.append(f"Auto would choose {best.mapping.lower()} (score {best.score:.3f})")
+        chosen = auto.best(found)
+        if chosen is not None:
+            recommendation = chosen.mapping
+            lines.append(f"Auto would choose {chosen.mapping.lower()} (score {chosen.score:.3f})")
         else:
             lines.append("Auto finds no mapping without flipped faces")
     return Analysis(arrays.name, layer, lines, measured, recommendation)

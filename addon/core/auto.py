@@ -18,7 +18,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from . import developability, distortion, mapping
+from . import developability, distortion, mapping, meshdata
 from .errors import TexturyError
 from .meshdata import MeshArrays, validate
 
@@ -73,18 +73,32 @@ def _thinnest_axis(mesh: MeshArrays) -> str:
     return "XYZ"[int(np.argmin(extent))]
 
 
+def seam_ratio(mesh: MeshArrays, uv, measured: distortion.Distortion, mesh_edges=None) -> float:
+    """The layout's seam length over the square root of the surface area (scale-free)."""
+    root = float(np.sqrt(measured.surface_area.sum())) or 1.0
+    return distortion.seam_length(mesh.positions, mesh.corner_vert, mesh.face_start, uv, mesh_edges) / root
+
+
+def best(candidates, include=CANDIDATES):
+    """The eligible candidate with the lowest score (ties: the earlier in ``include``), or None."""
+    eligible = [c for c in candidates if c.eligible]
+    return min(eligible, key=lambda c: (c.score, include.index(c.mapping))) if eligible else None
+
+
 def evaluate(mesh: MeshArrays, options: mapping.MappingOptions, seams=None, budget: float = DEFAULT_BUDGET,
-             progress=None, include=CANDIDATES) -> tuple[list, developability.Report]:
+             progress=None, include=CANDIDATES, surface=None) -> tuple[list, developability.Report]:
     """Map and measure every candidate; ``returns (candidates, developability report)``.
 
     ``options`` supplies the window, tiles and repairs shared by all; ``progress(fraction)`` may return
-    False to cancel (:class:`InterruptedError`).
+    False to cancel (:class:`InterruptedError`); ``surface``: the mesh's developability report when the
+    caller has it already (computed here otherwise).
     """
     start = time.monotonic()
     validate(mesh)
-    surface = developability.analyse(mesh.positions, mesh.corner_vert, mesh.face_start,
-                                     seams if options.respect_seams else None)
-    area_root = None
+    mesh_edges = meshdata.edges(mesh.corner_vert, mesh.face_start)  # once, for every candidate's seams
+    if surface is None:
+        surface = developability.analyse(mesh.positions, mesh.corner_vert, mesh.face_start,
+                                         seams if options.respect_seams else None, mesh_edges=mesh_edges)
     candidates = []
     for index, name in enumerate(include):
         if progress is not None and progress(index / len(include)) is False:
@@ -126,10 +140,7 @@ def evaluate(mesh: MeshArrays, options: mapping.MappingOptions, seams=None, budg
         candidate.uv, candidate.report = uv, report
         measured = distortion.measure(mesh.positions, mesh.corner_vert, mesh.face_start, uv)
         candidate.summary = measured.summary()
-        if area_root is None:
-            area_root = float(np.sqrt(measured.surface_area.sum())) or 1.0
-        candidate.seam_ratio = distortion.seam_length(mesh.positions, mesh.corner_vert, mesh.face_start,
-                                                      uv) / area_root
+        candidate.seam_ratio = seam_ratio(mesh, uv, measured, mesh_edges)
         if not candidate.summary.flipped:
             overlap = (candidate.summary.overlapping + candidate.summary.degenerate) / max(candidate.summary.faces, 1)
             candidate.score = candidate.summary.l2 * (1 + SEAM_WEIGHT * candidate.seam_ratio) * \
@@ -141,18 +152,17 @@ def choose(mesh: MeshArrays, options: mapping.MappingOptions, seams=None, budget
            progress=None, include=CANDIDATES) -> Choice:
     """The AUTO mapping: see the module docstring. Raises :class:`TexturyError` when nothing qualifies."""
     candidates, surface = evaluate(mesh, options, seams, budget, progress, include)
-    eligible = [c for c in candidates if c.eligible]
-    if not eligible:
+    chosen = best(candidates, include)
+    if chosen is None:
         raise TexturyError("AUTO found no mapping without flipped faces: "
                            + "; ".join(c.line() for c in candidates))
-    best = min(eligible, key=lambda c: (c.score, include.index(c.mapping)))
-    others = sorted((c for c in eligible if c is not best), key=lambda c: c.score)
-    reason = (f"{best.mapping.lower()}: lowest score {best.score:.3f} (L2 stretch {best.summary.l2:.3f}, "
-              f"seams {best.seam_ratio:.2f})")
+    others = sorted((c for c in candidates if c.eligible and c is not chosen), key=lambda c: c.score)
+    reason = (f"{chosen.mapping.lower()}: lowest score {chosen.score:.3f} (L2 stretch {chosen.summary.l2:.3f}, "
+              f"seams {chosen.seam_ratio:.2f})")
     if others:
         reason += "; then " + ", ".join(f"{c.mapping.lower()} {c.score:.3f}" for c in others[:3])
     left_out = [c.mapping.lower() for c in candidates if not c.eligible]
     if left_out:
         reason += f"; left out: {', '.join(left_out)}"
     reason += f"; the surface is {surface.describe()}"
-    return Choice(best.mapping, best.uv, best.report, candidates, surface, reason)
+    return Choice(chosen.mapping, chosen.uv, chosen.report, candidates, surface, reason)

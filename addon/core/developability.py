@@ -120,9 +120,11 @@ class Report:
         return text
 
 
-def analyse(positions, corner_vert, face_start, seams=None, tolerance: float = DEFAULT_TOLERANCE) -> Report:
+def analyse(positions, corner_vert, face_start, seams=None, tolerance: float = DEFAULT_TOLERANCE,
+            mesh_edges=None) -> Report:
     """Angle defects and verdicts for a polygon mesh (``positions (n, 3)``, ``corner_vert (c,)``,
-    ``face_start (f,)``); ``seams``: optional ``(k, 2)`` vertex pairs of edges that are cut.
+    ``face_start (f,)``); ``seams``: optional ``(k, 2)`` vertex pairs of edges that are cut;
+    ``mesh_edges``: the mesh's :class:`meshdata.Edges` when the caller has them.
 
     ``returns`` :class:`Report`.
     """
@@ -131,7 +133,8 @@ def analyse(positions, corner_vert, face_start, seams=None, tolerance: float = D
     face_start = np.asarray(face_start, dtype=np.int64)
     n_vert, n_corner, n_face = positions.shape[0], corner_vert.shape[0], face_start.shape[0]
     angles = corner_angles(positions, corner_vert, face_start)
-    mesh_edges = meshdata.edges(corner_vert, face_start)
+    if mesh_edges is None:
+        mesh_edges = meshdata.edges(corner_vert, face_start)
     cut = mesh_edges.faces != 2
     if seams is not None and len(seams):
         found = mesh_edges.lookup(seams)

@@ -227,16 +227,19 @@ def overlaps(triangle_uvs, face_of, n_faces: int, resolution: int = 512) -> np.n
     return result
 
 
-def seam_edges(corner_vert, face_start, corner_uv, tolerance: float = 1e-6) -> tuple[meshdata.Edges, np.ndarray]:
+def seam_edges(corner_vert, face_start, corner_uv, tolerance: float = 1e-6,
+               mesh_edges=None) -> tuple[meshdata.Edges, np.ndarray]:
     """Manifold edges whose two sides carry different UVs at both ends (the layout's seams).
 
     Sides that differ by one whole-number shift (a face moved across the seam of a cylindrical or
     spherical mapping, read through REPEAT) are continuous, and so is an edge that differs at one end
-    only (a pole, or the tip of a cut). ``tolerance`` is in UV units. ``returns (edges, seam (e,) bool)``.
+    only (a pole, or the tip of a cut). ``tolerance`` is in UV units; ``mesh_edges``: the mesh's
+    :class:`meshdata.Edges` when the caller has them. ``returns (edges, seam (e,) bool)``.
     """
     corner_vert = np.asarray(corner_vert, dtype=np.int64)
     corner_uv = np.asarray(corner_uv, dtype=np.float64)
-    mesh_edges = meshdata.edges(corner_vert, face_start)
+    if mesh_edges is None:
+        mesh_edges = meshdata.edges(corner_vert, face_start)
     seam = np.zeros(mesh_edges.vertices.shape[0], dtype=bool)
     manifold = mesh_edges.faces[mesh_edges.corner_edge] == 2
     corners = np.flatnonzero(manifold)
@@ -256,9 +259,9 @@ def seam_edges(corner_vert, face_start, corner_uv, tolerance: float = 1e-6) -> t
     return mesh_edges, seam
 
 
-def seam_length(positions, corner_vert, face_start, corner_uv) -> float:
+def seam_length(positions, corner_vert, face_start, corner_uv, mesh_edges=None) -> float:
     """Total surface length of the layout's seams (see :func:`seam_edges`)."""
-    mesh_edges, seam = seam_edges(corner_vert, face_start, corner_uv)
+    mesh_edges, seam = seam_edges(corner_vert, face_start, corner_uv, mesh_edges=mesh_edges)
     ends = np.asarray(positions, dtype=np.float64)[mesh_edges.vertices[seam]]
     return float(np.linalg.norm(ends[:, 1] - ends[:, 0], axis=1).sum()) if ends.size else 0.0
 
