@@ -7,7 +7,7 @@ import bpy
 
 from ..core import bake, distortion, procedural
 from ..core.errors import TexturyError
-from . import analysis, baking, materials, mesh_io, modes, preferences, uvmap
+from . import analysis, baking, materials, modes, preferences, uvmap
 from .jobs import ModalJob
 from .properties import (
     MAPPING_ITEMS,
@@ -82,12 +82,13 @@ class TEXTURY_OT_map_uv(MappingProperties, ModalJob, bpy.types.Operator):
                 image = materials.load_image(self.image)
                 for obj, layer in present:
                     materials.show_image(obj, image, layer, NODE_EXTENSION[self.wrap])
-            if self.show_distortion:
-                for obj, layer in present:
-                    arrays = mesh_io.read_mesh(obj.data)
-                    measured = distortion.measure(arrays.positions, arrays.corner_vert, arrays.face_start,
-                                                  mesh_io.read_uv(obj.data, layer))
-                    analysis.write_colours(obj, measured, "STRETCH")
+            if self.show_distortion:  # measured on the arrays and UVs just written, not read back
+                for job, (uv, _) in zip(jobs, computed, strict=True):
+                    obj = bpy.data.objects.get(job.object_name)
+                    if obj is not None:
+                        arrays = job.arrays
+                        measured = distortion.measure(arrays.positions, arrays.corner_vert, arrays.face_start, uv)
+                        analysis.write_colours(obj, measured, "STRETCH")
         label = dict((key, name) for key, name, _ in MAPPING_ITEMS)[self.mapping]
         for name, layer, report in results:
             self.report({"INFO"}, f"{label} mapping of '{name}' into '{layer}': {report.summary()}")
