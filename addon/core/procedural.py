@@ -148,7 +148,9 @@ def _check_precision(dtype):
 
 
 def _time_slices(t):
-    """The whole-time slices a time ``t`` blends: ``[(offset (3,), weight or None)]`` (None: the only one)."""
+    """The whole-time slices a time ``t`` blends: ``returns (here, there, blend)``: the offset (3,) of the
+    slice at or below ``t`` (None at t = 0), the next slice's offset and the fade weight towards it (both
+    None at a whole time)."""
     step = np.floor(t)
     fraction = float(t - step)
     here = step * _TIME_OFFSET if step else None

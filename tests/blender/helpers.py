@@ -48,6 +48,19 @@ def edit_with_faces_selected(obj, selected) -> None:
     bmesh.update_edit_mesh(obj.data)
 
 
+def map_selected_faces(obj, selected, **options):
+    """Run ``textury.map_uv`` in Edit Mode on the faces in ``selected`` only (the layer is ``UVMap``);
+    ``returns (layer before, layer after, selected corners)``, back in Object Mode."""
+    mesh = obj.data
+    before = uv_of(mesh, "UVMap").copy()
+    edit_with_faces_selected(obj, selected)
+    assert bpy.ops.textury.map_uv(uv_layer="UVMap", **options) == {"FINISHED"}
+    assert bpy.context.mode == "EDIT_MESH"
+    bpy.ops.object.mode_set(mode="OBJECT")
+    corner_selected = np.repeat(selected, [p.loop_total for p in mesh.polygons])
+    return before, uv_of(mesh, "UVMap"), corner_selected
+
+
 def uv_of(mesh, name: str) -> np.ndarray:
     """The UV layer through ``uv_layers[name].data`` (the slow, independent path): ``(c, 2) float32``."""
     data = np.empty(len(mesh.loops) * 2, dtype=np.float32)

@@ -9,8 +9,8 @@ from addon.core import mapping
 from addon.core.errors import MeshError
 from tests.blender.helpers import (
     SAMPLES,
-    edit_with_faces_selected,
     load_sample,
+    map_selected_faces,
     select_only,
     slow_arrays,
     undo,
@@ -59,16 +59,9 @@ def test_multiple_objects(scene):
 
 def test_edit_mode_maps_only_selected_faces(scene):
     obj = load_sample("crate")
-    mesh = obj.data
-    original = uv_of(mesh, "UVMap").copy()
-    selected = np.zeros(len(mesh.polygons), dtype=bool)
+    selected = np.zeros(len(obj.data.polygons), dtype=bool)
     selected[[0, 2]] = True
-    edit_with_faces_selected(obj, selected)
-    assert bpy.ops.textury.map_uv(mapping="PLANAR", uv_layer="UVMap", axis="X") == {"FINISHED"}
-    assert bpy.context.mode == "EDIT_MESH"
-    bpy.ops.object.mode_set(mode="OBJECT")
-    uv = uv_of(mesh, "UVMap")
-    corner_selected = np.repeat(selected, [p.loop_total for p in mesh.polygons])
+    original, uv, corner_selected = map_selected_faces(obj, selected, mapping="PLANAR", axis="X")
     assert uv[~corner_selected].tobytes() == original[~corner_selected].tobytes()
     assert not np.allclose(uv[corner_selected], original[corner_selected])
     # The selected faces alone define the bounds: together they span the whole window.

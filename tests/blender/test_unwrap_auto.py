@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from addon.core import distortion
-from tests.blender.helpers import edit_with_faces_selected, load_sample, slow_arrays, uv_of
+from tests.blender.helpers import load_sample, map_selected_faces, slow_arrays, uv_of
 
 
 def _summary(obj, layer):
@@ -67,15 +67,9 @@ def test_edit_mode_unwraps_only_the_selected_faces(scene, kind):
     obj = load_sample("lamp_shade")
     mesh = obj.data
     assert bpy.ops.textury.map_uv(mapping="PLANAR", uv_layer="UVMap") == {"FINISHED"}
-    original = uv_of(mesh, "UVMap").copy()
     selected = np.zeros(len(mesh.polygons), dtype=bool)
     selected[: len(selected) // 2] = True
-    edit_with_faces_selected(obj, selected)
-    assert bpy.ops.textury.map_uv(mapping=kind, uv_layer="UVMap") == {"FINISHED"}
-    assert bpy.context.mode == "EDIT_MESH"
-    bpy.ops.object.mode_set(mode="OBJECT")
-    uv = uv_of(mesh, "UVMap")
-    corner_selected = np.repeat(selected, [p.loop_total for p in mesh.polygons])
+    original, uv, corner_selected = map_selected_faces(obj, selected, mapping=kind)
     assert uv[~corner_selected].tobytes() == original[~corner_selected].tobytes()
     assert not np.allclose(uv[corner_selected], original[corner_selected])
     assert np.isfinite(uv).all()
