@@ -11,9 +11,9 @@ Suites:
   mapping  ``textury.map_uv`` (read, compute, seam and pole repair, write) against Blender's
            ``uv.cylinder_project`` / ``sphere_project`` / ``cube_project`` on all faces of 1 M faces,
            plus the peak memory of Textury's mapping against the mesh's corner data.
-  unwrap   xatlas through Textury's adapter (Fast, Balanced) against ``uv.smart_project`` on the monkey
-           subdivided to 126 k faces, and unfolding a finely divided cone against ``uv.unwrap``; with the
-           L2 stretch each achieves.
+  unwrap   ``textury.map_uv`` Atlas (Fast: projection charts; Balanced: xatlas) against
+           ``uv.smart_project`` on the monkey subdivided to 126 k faces, and Unfold on a finely divided
+           cone against ``uv.unwrap``; with the L2 stretch each achieves.
   bake     ``bake_texture(..., 'FBM', octaves 6)`` on the globe sample at 2048 x 2048 (rasterising and
            padding included) against Cycles baking the equivalent Noise Texture into Emission, at 1 sample
            and, with 2 x 2 supersampling, against 16 samples; plus peak memory at 4096 x 4096.
@@ -244,20 +244,26 @@ def suite_bake(repeat: int, faces: int) -> list[dict]:
     return rows
 
 
-def _edit_all(obj, operator, **kwargs):
+def _in_edit_mode(obj, operator, repeat, **kwargs) -> dict:
     """Time a Blender UV operator in Edit Mode on every face (entering Edit Mode not counted)."""
     import bpy  # noqa: PLC0415
 
+    _make_active(obj)
+    bpy.ops.object.mode_set(mode="EDIT")
+    bpy.ops.mesh.select_all(action="SELECT")
+    try:
+        return measure(lambda: operator(**kwargs), repeat)
+    finally:
+        bpy.ops.object.mode_set(mode="OBJECT")
+
+
+def _make_active(obj) -> None:
+    import bpy  # noqa: PLC0415
+
+    bpy.context.view_layer.update()  # an object linked just now gets its place in the view layer
     for other in bpy.context.view_layer.objects:
         other.select_set(other == obj)
     bpy.context.view_layer.objects.active = obj
-    bpy.ops.object.mode_set(mode="EDIT")
-    bpy.ops.mesh.select_all(action="SELECT")
-    start = time.perf_counter()
-    operator(**kwargs)
-    seconds = time.perf_counter() - start
-    bpy.ops.object.mode_set(mode="OBJECT")
-    return seconds
 
 
 def _l2(obj) -> float:
@@ -270,52 +276,50 @@ def _l2(obj) -> float:
 
 
 def suite_unwrap(repeat: int, faces: int) -> list[dict]:
-    """xatlas (our adapter, each preset) against Smart UV Project and Unwrap on the monkey subdivided to
-    over 100 k faces; unfolding of a finely divided cone against Unwrap. Distortion is Sander's L2 stretch."""
+    """The Atlas mapping (``textury.map_uv``: read, compute, write; each preset) against Smart UV Project on
+    the monkey subdivided to over 100 k faces; unfolding of a finely divided cone against Unwrap. Distortion
+    is Sander's L2 stretch. xatlas's presets run once (they take seconds), everything else ``repeat``
+    times; Unwrap on the cone once (half a minute)."""
     import bpy  # noqa: PLC0415
 
+    import addon  # noqa: PLC0415
     from addon.blender import mesh_io  # noqa: PLC0415
-    from addon.core import mapping, shapes  # noqa: PLC0415
+    from addon.core import shapes  # noqa: PLC0415
 
-    bpy.ops.wm.read_factory_settings(use_empty=True)
-    bpy.ops.mesh.primitive_monkey_add()
-    monkey = bpy.context.active_object
-    modifier = monkey.modifiers.new("Subdivision", "SUBSURF")
-    modifier.levels = 4
-    bpy.ops.object.modifier_apply(modifier=modifier.name)
-    monkey.data.uv_layers.new(name="UVMap")
-    rows = []
-    smart = {"median": _edit_all(monkey, bpy.ops.uv.smart_project), "min": 0, "max": 0, "runs": 1}
-    smart_l2 = _l2(monkey)
-    arrays = mesh_io.read_mesh(monkey.data)
-    for preset in ("FAST", "BALANCED"):
-        options = mapping.MappingOptions(mapping="XATLAS", unwrap_preset=preset)
-        result = {}
-
-        def ours(options=options, result=result):
-            result["uv"] = mapping.map_mesh(arrays, options)[0]
-        ours_time = measure(ours, 1)
-        mesh_io.write_uv(monkey.data, "UVMap", result["uv"])
-        rows.append(row(f"xatlas {preset.lower()}, monkey {len(monkey.data.polygons)} faces", ours_time, smart,
-                        "uv.smart_project", l2_ours=round(_l2(monkey), 4), l2_theirs=round(smart_l2, 4)))
-    side = int(round(faces ** 0.5))
-    arrays_cone = shapes.cone(side, side)
-    cone_mesh = mesh_io.new_mesh("BenchCone", arrays_cone.positions, arrays_cone.corner_vert, arrays_cone.face_start)
-    cone = bpy.data.objects.new("BenchCone", cone_mesh)
-    bpy.context.scene.collection.objects.link(cone)
-    cone.data.uv_layers.new(name="UVMap")
-    cone_arrays = mesh_io.read_mesh(cone.data)
-    unfolded = {}
-
-    def unfold_cone():
-        unfolded["uv"] = mapping.map_mesh(cone_arrays, mapping.MappingOptions(mapping="UNFOLD"))[0]
-    ours_time = measure(unfold_cone, repeat)
-    mesh_io.write_uv(cone.data, "UVMap", unfolded["uv"])
-    ours_l2 = _l2(cone)
-    theirs = {"median": _edit_all(cone, bpy.ops.uv.unwrap), "min": 0, "max": 0, "runs": 1}
-    rows.append(row(f"unfold, cone {len(cone.data.polygons)} faces", ours_time, theirs, "uv.unwrap",
-                    l2_ours=round(ours_l2, 6), l2_theirs=round(_l2(cone), 6)))
-    return rows
+    addon.register()
+    try:
+        bpy.ops.mesh.primitive_monkey_add()
+        monkey = bpy.context.active_object
+        modifier = monkey.modifiers.new("Subdivision", "SUBSURF")
+        modifier.levels = 4
+        bpy.ops.object.modifier_apply(modifier=modifier.name)
+        monkey.data.uv_layers.new(name="UVMap")
+        rows = []
+        smart = _in_edit_mode(monkey, bpy.ops.uv.smart_project, repeat)
+        smart_l2 = _l2(monkey)
+        _make_active(monkey)
+        for preset, runs in (("FAST", repeat), ("BALANCED", 1)):
+            ours = measure(lambda preset=preset: bpy.ops.textury.map_uv(
+                mapping="XATLAS", unwrap_preset=preset, uv_layer="UVMap"), runs)
+            engine = "projection charts" if preset == "FAST" else "xatlas"
+            rows.append(row(f"atlas {preset.lower()} ({engine}), monkey {len(monkey.data.polygons)} faces", ours,
+                            smart, "uv.smart_project", l2_ours=round(_l2(monkey), 4), l2_theirs=round(smart_l2, 4)))
+        side = int(round(faces ** 0.5))
+        arrays_cone = shapes.cone(side, side)
+        cone_mesh = mesh_io.new_mesh("BenchCone", arrays_cone.positions, arrays_cone.corner_vert,
+                                     arrays_cone.face_start)
+        cone = bpy.data.objects.new("BenchCone", cone_mesh)
+        bpy.context.scene.collection.objects.link(cone)
+        cone.data.uv_layers.new(name="UVMap")
+        _make_active(cone)
+        ours = measure(lambda: bpy.ops.textury.map_uv(mapping="UNFOLD", uv_layer="UVMap"), repeat)
+        ours_l2 = _l2(cone)
+        theirs = _in_edit_mode(cone, bpy.ops.uv.unwrap, 1)
+        rows.append(row(f"unfold, cone {len(cone.data.polygons)} faces", ours, theirs, "uv.unwrap",
+                        l2_ours=round(ours_l2, 6), l2_theirs=round(_l2(cone), 6)))
+        return rows
+    finally:
+        addon.unregister()
 
 
 SUITES = {"meshio": suite_meshio, "mapping": suite_mapping, "bake": suite_bake, "unwrap": suite_unwrap}

@@ -30,7 +30,7 @@ def read(obj, uv_layer: str = ""):
     if obj is None or obj.type != "MESH":
         raise MeshError("Analyse needs a mesh object; make one active")
     mesh = obj.data
-    arrays = mesh_io.read_mesh(mesh, normals=True)
+    arrays = mesh_io.read_mesh(mesh, normals=True, edges=True)
     arrays.name = obj.name
     if not arrays.n_faces:
         raise MeshError(f"'{obj.name}' has no faces to analyse")
@@ -46,7 +46,7 @@ def analyse(arrays, layer, uv, seams, candidates: bool = True, budget: float = a
             progress=None) -> Analysis:
     """Any thread: developability, the UV map's distortion and (with ``candidates``) every mapping AUTO
     would try. ``returns`` :class:`Analysis`."""
-    mesh_edges = meshdata.edges(arrays.corner_vert, arrays.face_start)
+    mesh_edges = arrays.mesh_edges()
     surface = developability.analyse(arrays.positions, arrays.corner_vert, arrays.face_start, seams,
                                      mesh_edges=mesh_edges)
     lines = [f"Surface: {surface.describe()}"]

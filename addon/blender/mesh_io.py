@@ -8,6 +8,7 @@ Reads fill preallocated contiguous arrays of the exact dtype with ``foreach_get`
 import bpy
 import numpy as np
 
+from ..core import meshdata
 from ..core.errors import MeshError
 from ..core.meshdata import MeshArrays
 
@@ -16,8 +17,10 @@ _RESERVED_PREFIX = "."
 _BUILTIN = {"position", "sharp_face", "sharp_edge", "material_index", "crease_vert", "crease_edge"}
 
 
-def read_mesh(mesh, normals: bool = False) -> MeshArrays:
-    """The mesh's vertices, corners and faces (and face normals when asked) as :class:`MeshArrays`."""
+def read_mesh(mesh, normals: bool = False, edges: bool = False) -> MeshArrays:
+    """The mesh's vertices, corners and faces (and face normals when asked) as :class:`MeshArrays`; with
+    ``edges``, the mesh's own edge table too (what the unwrappers need; faster than finding the edges
+    again)."""
     n_vert, n_corner, n_face = len(mesh.vertices), len(mesh.loops), len(mesh.polygons)
     positions = np.empty(n_vert * 3, dtype=np.float32)
     corner_vert = np.empty(n_corner, dtype=np.int32)
@@ -33,19 +36,33 @@ def read_mesh(mesh, normals: bool = False) -> MeshArrays:
         face_normals = np.empty(n_face * 3, dtype=np.float32)
         mesh.polygon_normals.foreach_get("vector", face_normals)
         face_normals = face_normals.reshape(n_face, 3)
-    return MeshArrays(positions.reshape(n_vert, 3), corner_vert, face_start, face_normals, mesh.name)
+    arrays = MeshArrays(positions.reshape(n_vert, 3), corner_vert, face_start, face_normals, mesh.name)
+    if edges and n_corner:
+        corner_edge = np.empty(n_corner, dtype=np.int32)
+        mesh.attributes[".corner_edge"].data.foreach_get("value", corner_edge)
+        arrays.cache_edges(meshdata.edges_from(corner_edge, _edge_vertices(mesh), face_start))
+    return arrays
+
+
+def _edge_vertices(mesh) -> np.ndarray:
+    pairs = np.empty(len(mesh.edges) * 2, dtype=np.int32)
+    if pairs.size:
+        mesh.attributes[".edge_verts"].data.foreach_get("value", pairs)
+    return pairs.reshape(-1, 2)
 
 
 def read_seams(mesh) -> np.ndarray:
-    """The vertex pairs of the edges marked as seams: ``returns (k, 2) int64``."""
+    """The vertex pairs of the edges marked as seams: ``returns (k, 2) int64``. Blender keeps the marks
+    in an edge attribute (``.uv_seam`` up to 4.x, ``uv_seam`` from 5.0) that exists only while an edge
+    is marked."""
     n_edge = len(mesh.edges)
-    if not n_edge:
+    attribute = next((a for a in (mesh.attributes.get(".uv_seam"), mesh.attributes.get("uv_seam"))
+                      if a is not None and a.domain == "EDGE" and a.data_type == "BOOLEAN"), None)
+    if not n_edge or attribute is None:
         return np.zeros((0, 2), dtype=np.int64)
     seam = np.zeros(n_edge, dtype=bool)
-    mesh.edges.foreach_get("use_seam", seam)
-    pairs = np.empty(n_edge * 2, dtype=np.int32)
-    mesh.edges.foreach_get("vertices", pairs)
-    return pairs.reshape(-1, 2)[seam].astype(np.int64)
+    attribute.data.foreach_get("value", seam)
+    return _edge_vertices(mesh)[seam].astype(np.int64)
 
 
 def selected_faces(mesh) -> np.ndarray:

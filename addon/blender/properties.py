@@ -29,12 +29,13 @@ MAPPING_ITEMS = (
     ("SPHERICAL", "Spherical", "Wrap around a centre: u by longitude, v by latitude"),
     ("CUBE", "Cube", "Project each face along the axis its normal points to"),
     ("UNFOLD", "Unfold", "Unroll the faces into the plane across shared edges, keeping every length"),
-    ("XATLAS", "Atlas (xatlas)", "Cut into charts, flatten and pack them with xatlas"),
+    ("XATLAS", "Atlas", "Cut into charts, flatten and pack them: by projection (Fast) or with xatlas"),
     ("AUTO", "Auto", "Try every mapping that fits, keep the least distorted, and say why"),
 )
 PRESET_ITEMS = (
-    ("FAST", "Fast", "Many small charts: quickest, more seams"),
-    ("BALANCED", "Balanced", "Charts of a few hundred triangles"),
+    ("FAST", "Fast", "Charts of faces that look the same way, each projected flat: a fraction of a second, "
+                     "more seams"),
+    ("BALANCED", "Balanced", "xatlas with charts of a few hundred triangles"),
     ("QUALITY", "Quality", "xatlas's own defaults: fewer, larger charts and a tighter packing; slowest"),
 )
 AXIS_ITEMS = tuple((axis, axis, f"Along the object's local {axis} axis") for axis in mapping.AXES)

@@ -62,7 +62,8 @@ def plan_mapping(objects, options: mapping.MappingOptions, uv_layer: str = "", s
         mesh = obj.data
         name = layer_name(mesh, uv_layer)
         mesh_io.check_layer_name(mesh, name, "FLOAT2")
-        arrays = mesh_io.read_mesh(mesh, normals=needs_normals)
+        arrays = mesh_io.read_mesh(mesh, normals=needs_normals,
+                                   edges=options.auto or options.mapping in ("UNFOLD", "XATLAS"))
         arrays.name = obj.name
         face_mask = current = None
         if selected_only:

@@ -18,7 +18,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from . import developability, distortion, mapping, meshdata
+from . import developability, distortion, mapping
 from .errors import TexturyError
 from .meshdata import MeshArrays, validate
 
@@ -95,7 +95,7 @@ def evaluate(mesh: MeshArrays, options: mapping.MappingOptions, seams=None, budg
     """
     start = time.monotonic()
     validate(mesh)
-    mesh_edges = meshdata.edges(mesh.corner_vert, mesh.face_start)  # once, for every candidate's seams
+    mesh_edges = mesh.mesh_edges()  # once, for every candidate's seams
     if surface is None:
         surface = developability.analyse(mesh.positions, mesh.corner_vert, mesh.face_start,
                                          seams if options.respect_seams else None, mesh_edges=mesh_edges)

@@ -193,16 +193,19 @@ def overlaps(triangle_uvs, face_of, n_faces: int, resolution: int = 512) -> np.n
     """
     result = np.zeros(n_faces, dtype=bool)
     triangle_uvs = np.asarray(triangle_uvs, dtype=np.float64)
-    finite = np.isfinite(triangle_uvs).all(axis=(1, 2))
+    with np.errstate(invalid="ignore"):
+        finite = np.isfinite(triangle_uvs.reshape(-1, 6).sum(axis=1))
     if not resolution or not finite.any():
         return result
-    low = triangle_uvs[finite].min(axis=(0, 1))
-    side = float((triangle_uvs[finite].max(axis=(0, 1)) - low).max())
+    points = (triangle_uvs if finite.all() else triangle_uvs[finite]).reshape(-1, 2)
+    low = points.min(axis=0)
+    side = float((points.max(axis=0) - low).max())
     if side <= 0:
         return result
     # A hair of margin so that no corner sits exactly on the grid's outer edge.
     normalised = (triangle_uvs - low) / (side * (1 + 1e-9)) * (1 - 1e-9) + 0.5e-9
-    normalised[~finite] = np.nan
+    if not finite.all():
+        normalised[~finite] = np.nan
     first = np.full(resolution * resolution, -1, dtype=np.int64)
     for fragments in raster.iter_fragments(normalised, (resolution, resolution)):
         face = face_of[fragments.triangle]

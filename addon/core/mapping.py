@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import unfold, unwrap
+from . import charts, unfold, unwrap
 from .errors import OptionError
 from .meshdata import MeshArrays, face_sizes, validate
 from .meshdata import problems as meshdata_problems
@@ -588,8 +588,14 @@ def _map_layout(mesh: MeshArrays, options: MappingOptions, report: MappingReport
         report.notes.append(f"unrolled into {result.islands} island{'s' if result.islands != 1 else ''} "
                             f"with {result.cut_edges} seam edge{'s' if result.cut_edges != 1 else ''}")
         return
-    result = unwrap.unwrap(mesh.positions, mesh.corner_vert, mesh.face_start, seams,
-                           unwrap.UnwrapOptions(preset=options.unwrap_preset), progress, timeout)
+    atlas = unwrap.UnwrapOptions(preset=options.unwrap_preset)
+    if options.unwrap_preset == "FAST":
+        charted = charts.layout(mesh, seams, atlas.resolution, atlas.padding, progress)
+        work[:] = charted.corner_uv
+        report.notes.append(f"projection charts: {charted.charts} charts, "
+                            f"{100 * charted.utilization:.0f}% of the atlas used")
+        return
+    result = unwrap.unwrap(mesh.positions, mesh.corner_vert, mesh.face_start, seams, atlas, progress, timeout)
     work[:] = result.corner_uv
     report.notes.append(f"xatlas: {result.charts} charts, {100 * result.utilization:.0f}% of the atlas used")
     if result.split_faces:

@@ -11,7 +11,7 @@ A mesh with ``n`` vertices, ``f`` faces and ``c`` corners (face-vertex pairs, Bl
 Everything here is vectorised; nothing loops over faces or corners in Python.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -27,6 +27,8 @@ class MeshArrays:
     face_start: np.ndarray
     face_normals: np.ndarray | None = None
     name: str = "mesh"
+    # What several steps of one job need, computed once (the arrays are not changed after creation).
+    _cache: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     @property
     def n_corners(self) -> int:
@@ -45,6 +47,30 @@ class MeshArrays:
         if self.face_normals is None:
             self.face_normals = newell_normals(self.positions, self.corner_vert, self.face_start)
         return self.face_normals
+
+    def corner_xyz(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The corners' x, y and z, ``returns`` three ``(c,) float64`` arrays."""
+        if "corner_xyz" not in self._cache:
+            positions = np.asarray(self.positions, dtype=np.float64)
+            self._cache["corner_xyz"] = tuple(np.ascontiguousarray(positions[:, k])[self.corner_vert]
+                                              for k in range(3))
+        return self._cache["corner_xyz"]
+
+    def area_vectors(self) -> np.ndarray:
+        """Each face's normal times twice its area (see :func:`area_vectors`): ``returns (f, 3) float64``."""
+        if "area_vectors" not in self._cache:
+            self._cache["area_vectors"] = area_vectors(self.corner_xyz(), self.face_start)
+        return self._cache["area_vectors"]
+
+    def mesh_edges(self) -> "Edges":
+        """The mesh's edges, see :func:`edges` (or the mesh's own table, see :meth:`cache_edges`)."""
+        if "edges" not in self._cache:
+            self._cache["edges"] = edges(self.corner_vert, self.face_start)
+        return self._cache["edges"]
+
+    def cache_edges(self, table: "Edges") -> None:
+        """Keep the mesh's own edge table (see :func:`edges_from`) for :meth:`mesh_edges`."""
+        self._cache["edges"] = table
 
 
 def face_sizes(face_start: np.ndarray, n_corners: int) -> np.ndarray:
@@ -107,6 +133,19 @@ def newell_normals(positions: np.ndarray, corner_vert: np.ndarray, face_start: n
     return normal.astype(dtype, copy=False)
 
 
+def area_vectors(corner_xyz, face_start) -> np.ndarray:
+    """Newell's vector of every face, its normal times twice its area: ``corner_xyz`` the corners'
+    x, y and z as three ``(c,) float64`` arrays, ``face_start (f,)``; ``returns (f, 3) float64``."""
+    x, y, z = corner_xyz
+    following = next_corners(face_start, x.shape[0])
+    xn, yn, zn = x[following], y[following], z[following]
+    if not len(face_start):
+        return np.zeros((0, 3))
+    return np.stack([np.add.reduceat((y - yn) * (z + zn), face_start),
+                     np.add.reduceat((z - zn) * (x + xn), face_start),
+                     np.add.reduceat((x - xn) * (y + yn), face_start)], axis=1)
+
+
 def fan_triangles(face_start: np.ndarray, n_corners: int) -> np.ndarray:
     """Split every face into a fan of triangles over its corners.
 
@@ -150,8 +189,15 @@ class Edges:
         stride = int(max(self.vertices.max(), pairs.max())) + 1
         keys = self.vertices[:, 0] * stride + self.vertices[:, 1]
         wanted = pairs[:, 0] * stride + pairs[:, 1]
+        order = None
+        if (keys[1:] < keys[:-1]).any():  # Blender's own edge order is not sorted
+            order = np.argsort(keys, kind="stable")
+            keys = keys[order]
         where = np.clip(np.searchsorted(keys, wanted), 0, keys.shape[0] - 1)
-        return np.where(keys[where] == wanted, where, -1)
+        found = keys[where] == wanted
+        if order is not None:
+            where = order[where]
+        return np.where(found, where, -1)
 
 
 def edges(corner_vert: np.ndarray, face_start: np.ndarray) -> Edges:
@@ -164,6 +210,16 @@ def edges(corner_vert: np.ndarray, face_start: np.ndarray) -> Edges:
                                             return_counts=True)
     vertices = np.stack([unique // stride, unique % stride], axis=1)
     return Edges(corner_edge.reshape(-1), vertices, counts, following)
+
+
+def edges_from(corner_edge, edge_vertices, face_start) -> Edges:
+    """:class:`Edges` from a mesh's own edge table (Blender's ``.corner_edge`` and ``.edge_verts``), in its
+    order: ``corner_edge (c,) int``, ``edge_vertices (e, 2) int``. Loose edges count no face sides."""
+    corner_edge = np.asarray(corner_edge, dtype=np.int64)
+    pairs = np.asarray(edge_vertices, dtype=np.int64).reshape(-1, 2)
+    vertices = np.stack([np.minimum(pairs[:, 0], pairs[:, 1]), np.maximum(pairs[:, 0], pairs[:, 1])], axis=1)
+    counts = np.bincount(corner_edge, minlength=vertices.shape[0])
+    return Edges(corner_edge, vertices, counts, next_corners(face_start, corner_edge.shape[0]))
 
 
 def linked_components(element, link, n: int) -> np.ndarray:
@@ -192,22 +248,51 @@ def linked_components(element, link, n: int) -> np.ndarray:
     return renumbered.reshape(-1).astype(np.int64)
 
 
+def pair_components(first, second, n: int, start=None) -> np.ndarray:
+    """Connected components of ``n`` elements joined in pairs ``first[k]``, ``second[k]`` (``(k,) int``):
+    ``returns (n,) int64`` labels 0 .. m-1 in order of each component's first element. Each round hooks
+    every label onto the smallest label it is paired with, then jumps pointers. ``start (n,) int``, when
+    known, gives each element a smaller element already known to be in its component (itself, or the
+    first element of a group it is known to be joined with); it saves rounds."""
+    label = np.arange(n, dtype=np.int64) if start is None else np.asarray(start, dtype=np.int64).copy()
+    first = np.asarray(first, dtype=np.int64)
+    second = np.asarray(second, dtype=np.int64)
+    while first.size:
+        a, b = label[first], label[second]
+        if np.array_equal(a, b):
+            break
+        smaller = np.minimum(a, b)
+        np.minimum.at(label, a, smaller)
+        np.minimum.at(label, b, smaller)
+        for _ in range(2):
+            label = label[label]
+    label = _settle(label)
+    _, renumbered = np.unique(label, return_inverse=True)
+    return renumbered.reshape(-1).astype(np.int64)
+
+
+def _settle(label):
+    """Follow every label to its root (labels only ever point to smaller ones)."""
+    while True:
+        jumped = label[label]
+        if np.array_equal(jumped, label):
+            return label
+        label = jumped
+
+
 def problems(mesh: MeshArrays) -> list[str]:
     """What an unfolding or an atlas should tell the user about the mesh, as sentences (empty when
     nothing): faces of zero area, non-manifold edges, loose vertices. The mesh must have passed
     :func:`validate`."""
     notes = []
-    corner_vert = np.asarray(mesh.corner_vert, dtype=np.int64)
-    face_start = np.asarray(mesh.face_start, dtype=np.int64)
-    normals = newell_normals(mesh.positions, corner_vert, face_start, np.float64)
-    flat = int(np.count_nonzero(~(np.abs(normals).sum(axis=1) > 0)))
+    flat = int(np.count_nonzero(~(np.abs(mesh.area_vectors()).sum(axis=1) > 0)))
     if flat:
         notes.append(f"{flat} faces of zero area (their UVs collapse; Merge by Distance removes them)")
-    shared = edges(corner_vert, face_start).faces
+    shared = mesh.mesh_edges().faces
     non_manifold = int(np.count_nonzero(shared > 2))
     if non_manifold:
         notes.append(f"{non_manifold} non-manifold edges (treated as cuts)")
-    loose = int(np.count_nonzero(np.bincount(corner_vert, minlength=mesh.positions.shape[0]) == 0))
+    loose = int(np.count_nonzero(np.bincount(mesh.corner_vert, minlength=mesh.positions.shape[0]) == 0))
     if loose:
         notes.append(f"{loose} loose vertices (ignored; Delete Loose removes them)")
     return notes

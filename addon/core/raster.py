@@ -75,23 +75,32 @@ def iter_fragments(triangle_uvs, resolution, supersample=1, max_samples=1 << 20)
 
 def _plan(triangle_uvs, resolution, supersample, max_samples):
     triangle_uvs, width, height, s = _check(triangle_uvs, resolution, supersample)
-    # Sample space: sample (a, b) of the supersampled grid sits at the integer point (a, b).
+    # Sample space: sample (a, b) of the supersampled grid sits at the integer point (a, b). Bounds are
+    # found corner by corner (reductions over the short corner axis are slow); only triangles that
+    # cover a sample get edge tables, which matters for many small triangles on a coarse grid.
     scale = np.array([width * s, height * s], dtype=np.float64)
     corners = triangle_uvs * scale - 0.5
-    finite = np.isfinite(corners).all(axis=(1, 2))
-    corners = np.where(finite[:, None, None], corners, 0.0)
-    d1, d2 = corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]
-    area = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]
-    usable = finite & (area != 0)
-    low = np.ceil(corners.min(axis=1))
-    high = np.floor(corners.max(axis=1))
-    low = np.maximum(low, 0).astype(np.int64)
-    high = np.minimum(high, scale - 1).astype(np.int64)
-    columns = np.where(usable, np.maximum(high[:, 0] - low[:, 0] + 1, 0), 0)
-    rows = np.where(usable, np.maximum(high[:, 1] - low[:, 1] + 1, 0), 0)
+    (x0, y0), (x1, y1), (x2, y2) = ((corners[:, k, 0], corners[:, k, 1]) for k in range(3))
+    with np.errstate(invalid="ignore"):
+        finite = np.isfinite(x0 + y0 + x1 + y1 + x2 + y2)
+        area = (x1 - x0) * (y2 - y0) - (y1 - y0) * (x2 - x0)
+        usable = finite & (area != 0)
+        low_x = np.ceil(np.minimum(np.minimum(x0, x1), x2))
+        low_y = np.ceil(np.minimum(np.minimum(y0, y1), y2))
+        high_x = np.floor(np.maximum(np.maximum(x0, x1), x2))
+        high_y = np.floor(np.maximum(np.maximum(y0, y1), y2))
+        usable &= (high_x >= np.maximum(low_x, 0)) & (low_x <= scale[0] - 1)
+        usable &= (high_y >= np.maximum(low_y, 0)) & (low_y <= scale[1] - 1)
+    live = np.flatnonzero(usable)
+    corners, area = corners[live], area[live]
+    low = np.stack([np.maximum(low_x[live], 0), np.maximum(low_y[live], 0)], axis=1).astype(np.int64)
+    high = np.stack([np.minimum(high_x[live], scale[0] - 1), np.minimum(high_y[live], scale[1] - 1)],
+                    axis=1).astype(np.int64)
+    columns = high[:, 0] - low[:, 0] + 1
+    rows = high[:, 1] - low[:, 1] + 1
     # Work items: a triangle, or a band of its rows when its box alone exceeds max_samples.
-    bands = np.where(columns * rows > 0, np.ceil(columns * rows / max_samples), 0).astype(np.int64)
-    band_rows = np.where(bands > 0, np.ceil(rows / np.maximum(bands, 1)), 0).astype(np.int64)
+    bands = np.ceil(columns * rows / max_samples).astype(np.int64)
+    band_rows = np.ceil(rows / bands).astype(np.int64)
     item_triangle = np.repeat(np.arange(corners.shape[0]), bands)
     item_band = np.arange(item_triangle.shape[0]) - np.repeat(np.cumsum(bands) - bands, bands)
     item_row0 = low[item_triangle, 1] + item_band * band_rows[item_triangle]
@@ -104,7 +113,7 @@ def _plan(triangle_uvs, resolution, supersample, max_samples):
     chunk_of = (total - items[2]) // max_samples
     boundaries = np.flatnonzero(np.diff(chunk_of)) + 1
     groups = [group for group in np.split(np.arange(items[0].shape[0]), boundaries) if group.size]
-    return groups, (_edge_tables(corners, area), area, low, columns, items, width, s)
+    return groups, (_edge_tables(corners, area), live, low, columns, items, width, s)
 
 
 def _edge_tables(corners, area):
@@ -151,7 +160,7 @@ def _row_spans(tables, tri, y, first, last):
 
 def _cover(context, group) -> Fragments:
     """The covered samples of one chunk of work items."""
-    (tables, clockwise, twice_area), _, low, columns, (item_triangle, item_row0, item_samples), width, s = context
+    (tables, clockwise, twice_area), live, low, columns, (item_triangle, item_row0, item_samples), width, s = context
     triangle, row0 = item_triangle[group], item_row0[group]
     rows = item_samples[group] // columns[triangle]
     # One entry per row of each item, then only the columns of each row's span.
@@ -176,7 +185,7 @@ def _cover(context, group) -> Fragments:
     flipped = np.take(clockwise, tri)
     bary[flipped, 1], bary[flipped, 2] = bary[flipped, 2].copy(), bary[flipped, 1].copy()
     texel = (b // s) * width + (a // s)
-    return Fragments(texel, tri, bary)
+    return Fragments(texel, live[tri], bary)
 
 
 def rasterize(triangle_uvs, resolution, supersample=1) -> Fragments:

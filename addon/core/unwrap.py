@@ -53,8 +53,9 @@ SEAM_NUDGE = 1e-5
 
 @dataclass
 class UnwrapOptions:
-    """``preset`` picks chart and packing settings: FAST (many small charts), BALANCED, QUALITY (xatlas's
-    own defaults, fewer and larger charts, brute-force packing); ``padding`` texels between charts at
+    """``preset`` picks chart and packing settings: FAST (many small charts; the Atlas mapping runs its
+    Fast preset through :mod:`.charts` instead), BALANCED, QUALITY (xatlas's own defaults, fewer and
+    larger charts, brute-force packing); ``padding`` texels between charts at
     ``resolution`` texels a side; ``respect_seams`` keeps charts from crossing marked seams;
     ``max_chart_area`` overrides the preset's share of the surface per chart when positive."""
 

@@ -16,18 +16,18 @@ def _summary(obj, layer):
 
 @pytest.mark.parametrize(("sample", "expected"), [
     ("can", ("Cylindrical", "Unfold")), ("globe", ("Spherical",)), ("globe_ico", ("Spherical",)),
-    ("crate", ("Cube",)), ("lamp_shade", ("Unfold",)), ("ring", ("Atlas (xatlas)",)), ("monkey", ("Atlas (xatlas)",)),
+    ("crate", ("Cube",)), ("lamp_shade", ("Unfold",)), ("ring", ("Atlas",)), ("monkey", ("Atlas",)),
 ])
 def test_auto_chooses_what_fits_each_sample_and_says_why(scene, sample, expected, capsys):
     obj = load_sample(sample)
     assert bpy.ops.textury.map_uv(mapping="AUTO", uv_layer="Auto") == {"FINISHED"}
     summary = _summary(obj, "Auto")
     assert summary.flipped == 0 and summary.degenerate == 0
-    if expected == ("Atlas (xatlas)",):  # the atlas keeps every chart apart
+    if expected == ("Atlas",):  # the atlas keeps every chart apart
         assert summary.overlapping == 0
     assert np.isfinite(uv_of(obj.data, "Auto")).all()
     chosen = {"Cylindrical": "cylindrical", "Unfold": "unfold", "Spherical": "spherical", "Cube": "cube",
-              "Atlas (xatlas)": "xatlas"}
+              "Atlas": "xatlas"}
     assert any(f"AUTO chose {chosen[name]}:" in message for name in expected for message in _reports(capsys))
 
 

@@ -1,0 +1,490 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Projection charts: an atlas in a fraction of a second, for the Atlas mapping's Fast preset.
+
+The faces are sorted by the way they face: each takes the nearest of a set of directions (the 26
+directions to the faces, edges and corners of a cube, moved by a few rounds of area-weighted k-means to
+where the mesh's normals actually gather). A chart is a connected run of faces with the same direction,
+joined across manifold edges that are not marked as seams. Each chart is projected orthographically onto
+the plane across its mean normal, which keeps lengths up to the tilt of each face (a face tilted by t
+shrinks by cos t across the tilt and not at all along it), turned to its principal axes, and the charts
+are packed on shelves into the unit square with a padding of whole texels.
+
+Faces with a triangle tilted more than :data:`MAX_TILT_DEGREES` from their chart's plane are drawn in
+their own plane as charts of their own, so no face turns over. A chart can still fold over itself where
+the surface winds round (a spiral ramp): every chart's boundary is checked for that
+(:func:`folded_charts`), a folded chart is cut in two across its longest side and the layout made again,
+and after :data:`SPLIT_ROUNDS` the faces of a chart still folded become charts of their own.
+"""
+
+import functools
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import meshdata
+from .errors import MeshError
+
+# k-means rounds that move the 26 starting directions to the mesh's own; each runs on at most
+# _SAMPLE_FACES faces (a regular sample), the last assignment on every face.
+KMEANS_ROUNDS = 3
+_SAMPLE_FACES = 20000
+MAX_TILT_DEGREES = 75.0
+# Charts of at most SMALL_CHART faces (the scraps between two directions on a coarse mesh) join a
+# neighbouring chart whose mean normal is within ABSORB_DEGREES of the face's, in ABSORB_ROUNDS rounds.
+SMALL_CHART = 3
+ABSORB_DEGREES = 60.0
+ABSORB_ROUNDS = 3
+SPLIT_ROUNDS = 6
+# Shelf widths tried, as multiples of the square root of the charts' total box area; the squarest wins.
+_SHELF_WIDTHS = (1.0, 1.08, 1.16, 1.25, 1.4)
+
+
+@dataclass
+class ChartLayout:
+    """``corner_uv (c, 2) float64`` in the unit square; ``chart_of_face (f,) int64``; ``charts``;
+    ``utilization``: the share of the square the charts cover; ``rounds``: layouts made (1 + splits);
+    ``seconds``."""
+
+    corner_uv: np.ndarray
+    chart_of_face: np.ndarray
+    charts: int
+    utilization: float
+    rounds: int
+    seconds: float
+
+
+def _lengths(vectors) -> np.ndarray:
+    """The length of every row of ``vectors (n, 3)`` (faster than ``norm(axis=1)`` on tall arrays)."""
+    return np.sqrt(np.einsum("ij,ij->i", vectors, vectors))
+
+
+def start_directions() -> np.ndarray:
+    """The 26 unit directions from a cube's centre to its faces, edges and corners: ``(26, 3) float64``."""
+    steps = np.array([(x, y, z) for x in (-1, 0, 1) for y in (-1, 0, 1) for z in (-1, 0, 1)
+                      if (x, y, z) != (0, 0, 0)], dtype=np.float64)
+    return steps / np.linalg.norm(steps, axis=1, keepdims=True)
+
+
+def cluster_directions(area_vectors: np.ndarray, rounds: int = KMEANS_ROUNDS) -> np.ndarray:
+    """Each face's direction: ``area_vectors (f, 3)`` (Newell vectors, twice the area along the normal);
+    ``returns (f,) int64`` indices into the directions found (faces of zero area get the first)."""
+    length = _lengths(area_vectors)
+    unit = np.divide(area_vectors, length[:, None], out=np.zeros_like(area_vectors), where=length[:, None] > 0)
+    unit32 = unit.astype(np.float32)
+    directions = start_directions()
+    step = max(1, unit.shape[0] // _SAMPLE_FACES)
+    sample, weights = unit32[::step], area_vectors[::step]
+    for _ in range(rounds):
+        nearest = np.argmax(sample @ directions.T.astype(np.float32), axis=1)
+        sums = np.stack([np.bincount(nearest, weights=weights[:, k], minlength=directions.shape[0])
+                         for k in range(3)], axis=1)
+        size = np.linalg.norm(sums, axis=1)
+        kept = size > 0
+        directions = sums[kept] / size[kept, None]
+    return np.argmax(unit32 @ directions.T.astype(np.float32), axis=1).astype(np.int64)
+
+
+def edge_faces(mesh_edges: meshdata.Edges, face_of_corner: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The two faces of every edge: ``returns (first, second)``, each ``(e,) int64``: the faces of the
+    edge's first and last corner, so both are the same face for an edge with one face side and two of
+    its faces for a non-manifold edge."""
+    corners = np.arange(face_of_corner.shape[0])
+    first = np.full(mesh_edges.faces.shape[0], corners.shape[0], dtype=np.int64)
+    second = np.zeros_like(first)
+    np.minimum.at(first, mesh_edges.corner_edge, corners)
+    np.maximum.at(second, mesh_edges.corner_edge, corners)
+    return face_of_corner[first], face_of_corner[second]
+
+
+def _basis(area_sum):
+    """An orthonormal frame per chart from its summed area vector: ``returns (normal, u axis, v axis)``."""
+    length = np.linalg.norm(area_sum, axis=1, keepdims=True)
+    normal = np.divide(area_sum, length, out=np.zeros_like(area_sum), where=length > 0)
+    normal[length[:, 0] <= 0] = (0.0, 0.0, 1.0)
+    helper = np.eye(3)[np.argmin(np.abs(normal), axis=1)]
+    axis_u = np.cross(helper, normal)
+    axis_u /= np.linalg.norm(axis_u, axis=1, keepdims=True)
+    return normal, axis_u, np.cross(normal, axis_u)
+
+
+def _principal(axis_u, axis_v, normal, anchor, weight, chart, n_chart):
+    """Turn each chart's axes to the principal axes of its faces (``anchor (f, 3)`` a point of each face,
+    weighted by area), so that long charts lie along u and pack tightly."""
+    u = np.einsum("ij,ij->i", anchor, axis_u[chart])
+    v = np.einsum("ij,ij->i", anchor, axis_v[chart])
+
+    def total(values):
+        return np.bincount(chart, weights=weight * values, minlength=n_chart)
+
+    mass = np.maximum(total(np.ones_like(u)), 1e-300)
+    mean_u, mean_v = total(u) / mass, total(v) / mass
+    cuu = total(u * u) / mass - mean_u ** 2
+    cvv = total(v * v) / mass - mean_v ** 2
+    cuv = total(u * v) / mass - mean_u * mean_v
+    angle = 0.5 * np.arctan2(2 * cuv, cuu - cvv)
+    cos, sin = np.cos(angle)[:, None], np.sin(angle)[:, None]
+    turned = cos * axis_u + sin * axis_v
+    return turned, np.cross(normal, turned)
+
+
+def _shelves(width, height, shelf_width):
+    """Next-fit shelves, tallest first: ``returns (x, y, used width, used height)`` of each box."""
+    order = np.lexsort((-width, -height))
+    x = np.empty_like(width)
+    y = np.empty_like(height)
+    cumulative = np.concatenate([[0.0], np.cumsum(width[order])])
+    first, top, widest = 0, 0.0, 0.0
+    count = order.shape[0]
+    while first < count:  # one pass per shelf, not per chart
+        last = int(np.searchsorted(cumulative, cumulative[first] + shelf_width, side="right")) - 1
+        last = max(last, first + 1)
+        boxes = order[first:last]
+        x[boxes] = cumulative[first:last] - cumulative[first]
+        y[boxes] = top
+        widest = max(widest, float(cumulative[last] - cumulative[first]))
+        top += float(height[order[first]])
+        first = last
+    return x, y, widest, top
+
+
+def pack(width, height, gap_share) -> tuple[np.ndarray, np.ndarray, float, float]:
+    """Place boxes ``width, height (k,)`` in a square, each ``gap_share`` of the square's side from the
+    next and half of it from the border: ``returns (x, y, side, gap)`` in the boxes' units (box k at
+    ``x[k], y[k]``, the square ``side`` across)."""
+    width = np.asarray(width, dtype=np.float64)
+    height = np.asarray(height, dtype=np.float64)
+    gap = 0.0
+    for _ in range(6):  # the gap depends on the side, the side on the gap: a few passes settle it
+        cell_w, cell_h = width + gap, height + gap
+        root = math.sqrt(float(np.sum(cell_w * cell_h))) or 1.0
+        best = None
+        for factor in _SHELF_WIDTHS:
+            x, y, used_w, used_h = _shelves(cell_w, cell_h, max(root * factor, float(cell_w.max())))
+            side = max(used_w, used_h)
+            if best is None or side < best[2]:
+                best = (x, y, side)
+        x, y, side = best
+        if gap >= gap_share * side * (1 - 1e-9):
+            break
+        gap = gap_share * side * 1.02
+    return x + gap / 2, y + gap / 2, side, gap
+
+
+def _layout(xyz, face_start, face_of_corner, area_vectors, balanced, gap_share, chart):
+    """Project, turn and pack the charts: ``returns (corner_uv (c, 2), utilization)``. A chart of one
+    face is seen along ``balanced (f, 3)``, the sum of its triangles' unit normals, which keeps every
+    triangle of a folded polygon facing the plane."""
+    n_chart = int(chart.max()) + 1
+    area_sum = np.stack([np.bincount(chart, weights=area_vectors[:, k], minlength=n_chart) for k in range(3)],
+                        axis=1)
+    alone = np.bincount(chart, minlength=n_chart)[chart] == 1
+    area_sum[chart[alone]] = balanced[alone]
+    normal, axis_u, axis_v = _basis(area_sum)
+    anchor = np.stack([component[face_start] for component in xyz], axis=1)
+    axis_u, axis_v = _principal(axis_u, axis_v, normal, anchor, _lengths(area_vectors), chart,
+                                n_chart)
+    corner_chart = chart[face_of_corner]
+    u = sum(component * axis_u[:, k][corner_chart] for k, component in enumerate(xyz))
+    v = sum(component * axis_v[:, k][corner_chart] for k, component in enumerate(xyz))
+    low = np.full((n_chart, 2), np.inf)
+    high = np.full((n_chart, 2), -np.inf)
+    for k, values in enumerate((u, v)):
+        np.minimum.at(low[:, k], chart, np.minimum.reduceat(values, face_start))
+        np.maximum.at(high[:, k], chart, np.maximum.reduceat(values, face_start))
+    size = high - low
+    x, y, side, _ = pack(size[:, 0], size[:, 1], gap_share)
+    corner_uv = np.empty((u.shape[0], 2))
+    corner_uv[:, 0] = (u - low[corner_chart, 0] + x[corner_chart]) / side
+    corner_uv[:, 1] = (v - low[corner_chart, 1] + y[corner_chart]) / side
+    covered = float(np.linalg.norm(area_sum, axis=1).sum()) / 2 / side ** 2
+    return corner_uv, covered
+
+
+def _split(chart, overlapping, face_centre, n_chart):
+    """Cut every chart that holds an overlapping face in two across its longest extent (at the median
+    of its faces): ``returns`` a label per face that tells the halves apart."""
+    bad = np.unique(chart[overlapping])
+    label = np.zeros(chart.shape[0], dtype=np.int64)
+    in_bad = np.isin(chart, bad)
+    faces = np.flatnonzero(in_bad)
+    centres = face_centre[faces]
+    low = np.full((n_chart, 3), np.inf)
+    high = np.full((n_chart, 3), -np.inf)
+    np.minimum.at(low, chart[faces], centres)
+    np.maximum.at(high, chart[faces], centres)
+    axis = np.argmax(high - low, axis=1)[chart[faces]]
+    along = centres[np.arange(faces.shape[0]), axis]
+    order = np.lexsort((along, chart[faces]))
+    sorted_chart = chart[faces][order]
+    start = np.searchsorted(sorted_chart, sorted_chart, side="left")
+    end = np.searchsorted(sorted_chart, sorted_chart, side="right")
+    rank = np.arange(order.shape[0]) - start
+    label[faces[order]] = (rank >= (end - start) // 2).astype(np.int64)
+    return label
+
+
+def layout(mesh: meshdata.MeshArrays, seams=None, resolution: int = 1024, padding: int = 2,
+           progress=None) -> ChartLayout:
+    """Projection charts for a polygon mesh (see :mod:`.meshdata`; validated); ``seams (k, 2)`` vertex
+    pairs no chart may cross; ``padding`` texels between charts at ``resolution`` texels a side;
+    ``progress(fraction)`` may return False to cancel (:class:`InterruptedError`). ``returns``
+    :class:`ChartLayout`."""
+    started = time.perf_counter()
+    corner_vert = np.asarray(mesh.corner_vert, dtype=np.int64)
+    face_start = np.asarray(mesh.face_start, dtype=np.int64)
+    n_face, n_corner = face_start.shape[0], corner_vert.shape[0]
+    if n_face == 0:
+        raise MeshError("The mesh has no faces to lay out in charts")
+
+    def report(fraction):
+        if progress is not None and progress(fraction) is False:
+            raise InterruptedError("The unwrap was cancelled")
+
+    sizes = meshdata.face_sizes(face_start, n_corner).astype(np.int64)
+    face_of_corner = np.repeat(np.arange(n_face), sizes)
+    xyz = mesh.corner_xyz()
+    area_vectors = mesh.area_vectors()
+    if not (np.abs(area_vectors).sum(axis=1) > 0).any():
+        raise MeshError("Every face of the mesh has zero area; there is nothing to lay out in charts")
+    direction = cluster_directions(area_vectors)
+    report(0.2)
+    mesh_edges = mesh.mesh_edges()
+    first, second = edge_faces(mesh_edges, face_of_corner)
+    crossable = mesh_edges.faces == 2
+    if seams is not None and len(seams):
+        cut = mesh_edges.lookup(seams)
+        crossable[cut[cut >= 0]] = False
+    triangle_vectors, face_of_triangle, balanced = _triangle_normals(xyz, face_start, sizes)
+    place = functools.partial(_layout, xyz, face_start, face_of_corner, area_vectors, balanced, padding / resolution)
+    label = direction
+    face_centre = None
+    rounds = 0
+    while True:
+        rounds += 1
+        label, chart, joined = _connect(label, first, second, crossable, area_vectors, absorb=rounds == 1)
+        chart = _detach_tilted(chart, area_vectors, triangle_vectors, face_of_triangle)
+        internal = joined & (chart[first] == chart[second])
+        corner_uv, covered = place(chart)
+        report(min(0.9, 0.4 + 0.1 * rounds))
+        folded = folded_charts(corner_uv, corner_vert, face_start, chart, internal[mesh_edges.corner_edge])
+        if not folded.any() or rounds > SPLIT_ROUNDS:
+            break
+        if face_centre is None:
+            face_centre = np.stack([np.add.reduceat(c, face_start) for c in xyz], axis=1) / sizes[:, None]
+        label = chart * 2 + _split(chart, folded[chart], face_centre, int(chart.max()) + 1)
+    if folded.any():  # the last resort: every face of a chart still folded is a chart of its own
+        alone = folded[chart]
+        chart = chart.copy()
+        chart[alone] = chart.max() + 1 + np.arange(np.count_nonzero(alone))
+        corner_uv, covered = place(chart)
+    return ChartLayout(corner_uv, chart, int(chart.max()) + 1, covered, rounds, time.perf_counter() - started)
+
+
+def _triangle_normals(xyz, face_start, sizes):
+    """``returns (triangle vectors (t, 3): normal times twice the area of each fan triangle, the face of
+    each triangle (t,), the sum of each face's unit triangle normals (f, 3))``."""
+    n_face = face_start.shape[0]
+    triangles = meshdata.fan_triangles(face_start, xyz[0].shape[0])
+    face_of_triangle = np.repeat(np.arange(n_face), sizes - 2)
+    x1, y1, z1 = (c[triangles[:, 1]] - c[triangles[:, 0]] for c in xyz)
+    x2, y2, z2 = (c[triangles[:, 2]] - c[triangles[:, 0]] for c in xyz)
+    vectors = np.stack([y1 * z2 - z1 * y2, z1 * x2 - x1 * z2, x1 * y2 - y1 * x2], axis=1)
+    doubled = _lengths(vectors)
+    unit = np.divide(vectors, doubled[:, None], out=np.zeros_like(vectors), where=doubled[:, None] > 0)
+    balanced = np.stack([np.bincount(face_of_triangle, weights=unit[:, k], minlength=n_face) for k in range(3)],
+                        axis=1)
+    return vectors, face_of_triangle, balanced
+
+
+def _connect(label, first, second, crossable, area_vectors, absorb):
+    """Charts: faces of the same label joined across crossable edges (``first``, ``second``: the faces of
+    each edge), with small charts absorbed by their neighbours when ``absorb``. ``returns (label, chart
+    (f,) int64, joined (e,) bool)``."""
+    n_face = label.shape[0]
+    start = None
+    for step in range(ABSORB_ROUNDS + 1):
+        joined = crossable & (label[first] == label[second])
+        chart = meshdata.pair_components(first[joined], second[joined], n_face, start)
+        last = not absorb or step == ABSORB_ROUNDS
+        moved = None if last else _absorb_small(label, chart, first, second, crossable, area_vectors)
+        if moved is None:
+            break
+        # Charts whose faces kept their labels stay joined: each face starts from its chart's first face.
+        faces = np.arange(n_face)
+        head = np.full(int(chart.max()) + 1, n_face)
+        np.minimum.at(head, chart, faces)
+        touched = np.zeros(head.shape[0], dtype=bool)
+        touched[chart[moved != label]] = True
+        start = np.where(touched[chart], faces, head[chart])
+        label = moved
+    return label, chart, joined
+
+
+def _absorb_small(label, chart, first, second, crossable, area_vectors):
+    """Give each face of a chart of at most :data:`SMALL_CHART` faces the label of the neighbouring
+    larger chart whose mean normal is nearest its own, where that is within :data:`ABSORB_DEGREES`:
+    ``returns`` the new label of each face, or None when no face moves."""
+    n_chart = int(chart.max()) + 1
+    faces_in = np.bincount(chart, minlength=n_chart)
+    small = faces_in[chart] <= SMALL_CHART
+    # Both directions of every crossable edge from a small chart's face into another chart.
+    source = np.concatenate([first[crossable], second[crossable]])
+    target = np.concatenate([second[crossable], first[crossable]])
+    keep = small[source] & ~small[target]
+    source, target = source[keep], target[keep]
+    if source.size == 0:
+        return None
+    area_sum = np.stack([np.bincount(chart, weights=area_vectors[:, k], minlength=n_chart) for k in range(3)],
+                        axis=1)
+    normal = _basis(area_sum)[0]
+    length = _lengths(area_vectors[source])
+    agree = np.einsum("ij,ij->i", area_vectors[source], normal[chart[target]]) / np.maximum(length, 1e-300)
+    order = np.lexsort((-agree, source))
+    source, target, agree = source[order], target[order], agree[order]
+    best = np.r_[True, source[1:] != source[:-1]] & (agree >= math.cos(math.radians(ABSORB_DEGREES)))
+    if not best.any():
+        return None
+    label = label.copy()
+    label[source[best]] = label[target[best]]
+    return label
+
+
+def _detach_tilted(chart, area_vectors, triangle_vectors, face_of_triangle):
+    """Faces with a triangle tilted more than :data:`MAX_TILT_DEGREES` from their chart's mean normal
+    become charts of their own (projected, they would shrink to slivers or turn over): ``area_vectors
+    (f, 3)``, ``triangle_vectors (t, 3)`` (normals times twice the area); ``returns`` the new chart of
+    each face."""
+    n_chart = int(chart.max()) + 1
+    area_sum = np.stack([np.bincount(chart, weights=area_vectors[:, k], minlength=n_chart) for k in range(3)],
+                        axis=1)
+    normal = _basis(area_sum)[0]
+    length = _lengths(triangle_vectors)
+    facing = np.einsum("ij,ij->i", triangle_vectors, normal[chart[face_of_triangle]])
+    tilted_triangle = (length > 0) & (facing <= length * math.cos(math.radians(MAX_TILT_DEGREES)))
+    if not tilted_triangle.any():
+        return chart
+    tilted = np.zeros(chart.shape[0], dtype=bool)
+    tilted[face_of_triangle[tilted_triangle]] = True
+    chart = chart.copy()
+    chart[tilted] = n_chart + np.arange(np.count_nonzero(tilted))
+    _, chart = np.unique(chart, return_inverse=True)
+    return chart.reshape(-1).astype(np.int64)
+
+
+def _orient(ax, ay, bx, by, cx, cy):
+    """Twice the signed area of triangles (a, b, c), element by element."""
+    return (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
+
+
+def _crossing_charts(u, v, start_vert, end_vert, chart_of_segment, n_chart):
+    """Charts two of whose boundary segments cross (not merely touch at a shared vertex): ``u, v (s, 2)``
+    the segments' start and end in UV; ``returns (n_chart,) bool``. Segments are hashed into a grid about
+    as fine as they are long, and only segments in the same cell are compared."""
+    crossing = np.zeros(n_chart, dtype=bool)
+    count = u.shape[0]
+    if count < 2:
+        return crossing
+    low = np.minimum(u, v)
+    high = np.maximum(u, v)
+    cells = max(1, min(4096, int(1.0 / max(float(np.median(high - low).max()), 1e-12))))
+    first = np.clip((low * cells).astype(np.int64), 0, cells - 1)
+    last = np.clip((high * cells).astype(np.int64), 0, cells - 1)
+    span = last - first + 1
+    covered = span[:, 0] * span[:, 1]
+    segment = np.repeat(np.arange(count), covered)
+    offset = np.arange(segment.shape[0]) - np.repeat(np.cumsum(covered) - covered, covered)
+    cx = first[segment, 0] + offset % span[segment, 0]
+    cy = first[segment, 1] + offset // span[segment, 0]
+    cell = cy * cells + cx
+    order = np.argsort(cell, kind="stable")
+    cell, segment = cell[order], segment[order]
+    run_end = np.searchsorted(cell, cell, side="right")
+    partners = run_end - np.arange(cell.shape[0]) - 1
+    left = np.repeat(np.arange(cell.shape[0]), partners)
+    right = left + 1 + np.arange(left.shape[0]) - np.repeat(np.cumsum(partners) - partners, partners)
+    a, b = segment[left], segment[right]
+    same_chart = chart_of_segment[a] == chart_of_segment[b]
+    apart = ((start_vert[a] != start_vert[b]) & (start_vert[a] != end_vert[b]) & (end_vert[a] != start_vert[b])
+             & (end_vert[a] != end_vert[b]))
+    keep = same_chart & apart
+    a, b = a[keep], b[keep]
+    o1 = _orient(u[a, 0], u[a, 1], v[a, 0], v[a, 1], u[b, 0], u[b, 1])
+    o2 = _orient(u[a, 0], u[a, 1], v[a, 0], v[a, 1], v[b, 0], v[b, 1])
+    o3 = _orient(u[b, 0], u[b, 1], v[b, 0], v[b, 1], u[a, 0], u[a, 1])
+    o4 = _orient(u[b, 0], u[b, 1], v[b, 0], v[b, 1], v[a, 0], v[a, 1])
+    crosses = (o1 * o2 < 0) & (o3 * o4 < 0)
+    crossing[chart_of_segment[a[crosses]]] = True
+    return crossing
+
+
+def _nested_charts(u, v, start_vert, end_vert, chart_of_segment, n_chart):
+    """Charts with several boundary loops, one of which lies where the others already cover the plane
+    (a chart that winds round onto itself without its boundaries crossing): ``returns (n_chart,) bool``.
+
+    With boundaries that do not cross, the number of times the chart covers a point is the sum of the
+    windings of its boundary loops round it; it is checked on both sides of every loop."""
+    nested = np.zeros(n_chart, dtype=bool)
+    stride = int(max(start_vert.max(initial=0), end_vert.max(initial=0))) + 1
+    keys, node = np.unique(np.concatenate([chart_of_segment * stride + start_vert,
+                                           chart_of_segment * stride + end_vert]), return_inverse=True)
+    node = node.reshape(2, -1)
+    loop_of_node = meshdata.pair_components(node[0], node[1], keys.shape[0])
+    loop = loop_of_node[node[0]]
+    n_loop = int(loop.max()) + 1 if loop.size else 0
+    chart_of_loop = np.zeros(n_loop, dtype=np.int64)
+    chart_of_loop[loop] = chart_of_segment
+    loops_per_chart = np.bincount(chart_of_loop, minlength=n_chart)
+    nested[loops_per_chart == 0] = True  # a closed chart covers some point twice
+    many = np.flatnonzero(loops_per_chart[chart_of_loop] > 1)
+    if many.size == 0:
+        return nested
+    twice_area = np.bincount(loop, weights=u[:, 0] * v[:, 1] - v[:, 0] * u[:, 1], minlength=n_loop)
+    turn = np.sign(twice_area).astype(np.int64)
+    point = np.zeros((n_loop, 2))
+    point[loop[::-1]] = u[::-1]  # a vertex of each loop
+    # Every segment of the chart against the point of every other loop of the chart.
+    segments = np.flatnonzero(loops_per_chart[chart_of_segment] > 1)
+    segments = segments[np.argsort(chart_of_segment[segments], kind="stable")]
+    seg_chart = chart_of_segment[segments]
+    chart_first = np.searchsorted(seg_chart, np.arange(n_chart), side="left")
+    chart_count = np.searchsorted(seg_chart, np.arange(n_chart), side="right") - chart_first
+    probe = many
+    counts = chart_count[chart_of_loop[probe]]
+    which = np.repeat(probe, counts)
+    seg = segments[np.repeat(chart_first[chart_of_loop[probe]], counts)
+                   + np.arange(which.shape[0]) - np.repeat(np.cumsum(counts) - counts, counts)]
+    other = loop[seg] != which
+    which, seg = which[other], seg[other]
+    px, py = point[which, 0], point[which, 1]
+    side = _orient(u[seg, 0], u[seg, 1], v[seg, 0], v[seg, 1], px, py)
+    upward = (u[seg, 1] <= py) & (v[seg, 1] > py) & (side > 0)
+    downward = (v[seg, 1] <= py) & (u[seg, 1] > py) & (side < 0)
+    winding = np.bincount(which, weights=upward.astype(np.float64) - downward, minlength=n_loop).astype(np.int64)
+    probed = np.zeros(n_loop, dtype=bool)
+    probed[probe] = True
+    bad = probed & ((winding + np.maximum(turn, 0) >= 2) | (winding + np.minimum(turn, 0) < 0))
+    nested[chart_of_loop[bad]] = True
+    return nested
+
+
+def folded_charts(corner_uv, corner_vert, face_start, chart, internal_corner) -> np.ndarray:
+    """Charts whose layout covers some point twice, for charts whose faces all keep their orientation:
+    ``corner_uv (c, 2)``; ``chart (f,)``; ``internal_corner (c,) bool`` marks the corners whose edge
+    (to the next corner) joins two faces of the same chart. ``returns (charts,) bool``.
+
+    A layout that keeps every face's orientation covers a point twice only if its boundary crosses
+    itself or one boundary loop lies inside what the others cover; both are checked on the boundary
+    alone, which is far shorter than the mesh."""
+    n_chart = int(chart.max()) + 1
+    following = meshdata.next_corners(face_start, corner_vert.shape[0])
+    boundary = np.flatnonzero(~internal_corner)
+    sizes = meshdata.face_sizes(face_start, corner_vert.shape[0]).astype(np.int64)
+    face_of_corner = np.repeat(np.arange(face_start.shape[0]), sizes)
+    chart_of_segment = chart[face_of_corner[boundary]]
+    start_vert, end_vert = corner_vert[boundary], corner_vert[following[boundary]]
+    u, v = corner_uv[boundary], corner_uv[following[boundary]]
+    folded = _crossing_charts(u, v, start_vert, end_vert, chart_of_segment, n_chart)
+    folded |= _nested_charts(u, v, start_vert, end_vert, chart_of_segment, n_chart)
+    return folded

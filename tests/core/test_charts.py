@@ -1,0 +1,178 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Projection charts (the Atlas mapping's Fast preset) on meshes whose answers are known."""
+
+import numpy as np
+import pytest
+
+from addon.core import charts, distortion, mapping, meshdata
+from tests.core import meshes
+
+
+def _measure(mesh, uv):
+    return distortion.measure(mesh.positions, mesh.corner_vert, mesh.face_start, uv)
+
+
+def _grid(columns, rows, height=None):
+    """A plane of quads over [0, columns] x [0, rows]; ``height(x, y)`` lifts it."""
+    x, y = np.meshgrid(np.arange(columns + 1.0), np.arange(rows + 1.0), indexing="xy")
+    z = np.zeros_like(x) if height is None else height(x, y)
+    positions = np.stack([x.ravel(), y.ravel(), z.ravel()], axis=1)
+    faces = [(r * (columns + 1) + c, r * (columns + 1) + c + 1, (r + 1) * (columns + 1) + c + 1,
+              (r + 1) * (columns + 1) + c) for r in range(rows) for c in range(columns)]
+    return meshes._mesh(positions, faces, "Grid")
+
+
+def _ramp(turns=1.5, steps_per_turn=24, inner=1.0, outer=2.0, rise=0.3):
+    """A spiral ramp (a strip of a helicoid): every face looks up, and seen from above it lies over
+    itself after one turn."""
+    steps = int(turns * steps_per_turn)
+    angle = np.linspace(0.0, 2 * np.pi * turns, steps + 1)
+    rings = []
+    for radius in (inner, outer):
+        rings.append(np.stack([radius * np.cos(angle), radius * np.sin(angle), rise * angle / (2 * np.pi)], axis=1))
+    positions = np.concatenate(rings)
+    faces = [(k, k + 1, steps + 2 + k, steps + 1 + k)[::-1] for k in range(steps)]
+    return meshes._mesh(positions, faces, "Ramp")
+
+
+def _charts_are_apart(layout, mesh, gap):
+    """Every pair of charts' bounding boxes is at least ``gap`` apart along u or v."""
+    sizes = meshdata.face_sizes(mesh.face_start, mesh.corner_vert.shape[0])
+    corner_chart = np.repeat(layout.chart_of_face, sizes)
+    low = np.array([layout.corner_uv[corner_chart == c].min(axis=0) for c in range(layout.charts)])
+    high = np.array([layout.corner_uv[corner_chart == c].max(axis=0) for c in range(layout.charts)])
+    for a in range(layout.charts):
+        for b in range(a + 1, layout.charts):
+            apart = np.maximum(low[b] - high[a], low[a] - high[b])
+            assert apart.max() >= gap * (1 - 1e-6), (a, b, apart)
+
+
+def test_a_flat_plane_is_one_chart_kept_exactly():
+    mesh = _grid(6, 4)
+    layout = charts.layout(mesh)
+    measured = _measure(mesh, layout.corner_uv)
+    assert layout.charts == 1 and layout.rounds == 1
+    np.testing.assert_allclose(measured.stretch_max, 1.0, atol=1e-12)
+    np.testing.assert_allclose(measured.stretch_min, 1.0, atol=1e-12)
+    # Turned to its principal axes (the long side along u) and fitted into the square with its padding.
+    width, height = np.ptp(layout.corner_uv, axis=0)
+    assert 1 - 2.1 / 1024 < width <= 1 - 2 / 1024 and height == pytest.approx(width * 4 / 6)
+    assert layout.corner_uv.min() >= 1 / 1024 * (1 - 1e-9)  # half the padding from the border
+
+
+def test_a_box_becomes_six_exact_charts_with_padding_between():
+    mesh = meshes.box(2, size=(2.0, 1.0, 0.5))
+    layout = charts.layout(mesh, resolution=256, padding=4)
+    measured = _measure(mesh, layout.corner_uv)
+    assert layout.charts == 6
+    # Each side is seen straight on: lengths are kept exactly, up to the atlas's one scale.
+    np.testing.assert_allclose(measured.stretch_max, 1.0, atol=1e-9)
+    np.testing.assert_allclose(measured.stretch_min, 1.0, atol=1e-9)
+    assert measured.summary().clean
+    _charts_are_apart(layout, mesh, 4 / 256)
+    assert layout.utilization == pytest.approx(np.abs(measured.uv_area).sum(), rel=1e-9)
+
+
+@pytest.mark.parametrize("mesh", [meshes.torus(48, 24), meshes.uv_sphere(32, 16), meshes.icosphere()],
+                         ids=["torus", "sphere", "icosphere"])
+def test_curved_meshes_get_clean_charts_of_low_stretch(mesh):
+    layout = charts.layout(mesh)
+    measured = _measure(mesh, layout.corner_uv)
+    summary = measured.summary()
+    assert summary.flipped == 0 and summary.overlapping == 0 and summary.degenerate == 0
+    assert layout.corner_uv.min() >= 0 and layout.corner_uv.max() <= 1
+    # No face is seen more than MAX_TILT_DEGREES off: its stretch stays below 1 / cos of that tilt.
+    assert summary.linf < 1 / np.cos(np.radians(charts.MAX_TILT_DEGREES))
+    assert summary.l2 < 1.05
+    _charts_are_apart(layout, mesh, 2 / 1024)
+
+
+def test_seams_cut_charts():
+    mesh = _grid(6, 4)
+    seam = np.array([[3 + 7 * r, 3 + 7 * (r + 1)] for r in range(4)])  # the line x = 3 from bottom to top
+    layout = charts.layout(mesh, seams=seam)
+    assert layout.charts == 2
+    x = mesh.positions[mesh.corner_vert[mesh.face_start], 0]
+    assert np.array_equal(layout.chart_of_face, (x >= 3).astype(int)) or np.array_equal(
+        layout.chart_of_face, (x < 3).astype(int))
+
+
+def test_a_spiral_ramp_that_lies_over_itself_is_cut_until_nothing_overlaps():
+    mesh = _ramp()
+    normals = meshdata.newell_normals(mesh.positions, mesh.corner_vert, mesh.face_start, np.float64)
+    assert (normals[:, 2] > 0.8).all()  # every face looks up: one direction, one chart before the check
+    layout = charts.layout(mesh)
+    summary = _measure(mesh, layout.corner_uv).summary()
+    assert layout.rounds > 1 and layout.charts >= 2
+    assert summary.overlapping == 0 and summary.flipped == 0
+
+
+def test_folded_charts_are_found_from_the_boundary_alone():
+    ring = _ramp(turns=1.0, steps_per_turn=24)  # exactly one turn: the ends meet, nothing overlaps
+    more = _ramp(turns=1.25, steps_per_turn=24)
+    for mesh, folded in ((ring, False), (more, True)):
+        uv = mesh.positions[mesh.corner_vert, :2]
+        chart = np.zeros(mesh.n_faces, dtype=np.int64)
+        mesh_edges = meshdata.edges(mesh.corner_vert, mesh.face_start)
+        internal = (mesh_edges.faces == 2)[mesh_edges.corner_edge]
+        result = charts.folded_charts(uv, mesh.corner_vert, mesh.face_start, chart, internal)
+        assert result.tolist() == [folded]
+    # An annulus (two loops, the hole turning clockwise) covers nothing twice; the same annulus with a
+    # second copy of the disc inside the hole's place does.
+    annulus = meshes.tube(24, 1)  # seen along its axis it is a circle: flatten it into a ring
+    flat = annulus.positions.copy()
+    scale = np.where(flat[:, 2] > 0, 2.0, 1.0)
+    flat[:, :2] *= scale[:, None]
+    uv = flat[annulus.corner_vert, :2]
+    mesh_edges = meshdata.edges(annulus.corner_vert, annulus.face_start)
+    internal = (mesh_edges.faces == 2)[mesh_edges.corner_edge]
+    chart = np.zeros(annulus.n_faces, dtype=np.int64)
+    signed = meshes.signed_uv_area(uv, annulus.face_start)
+    if (signed < 0).all():  # the tube's faces may run the other way round: mirror to keep them positive
+        uv = uv * np.array([1.0, -1.0])
+    assert (meshes.signed_uv_area(uv, annulus.face_start) > 0).all()
+    assert charts.folded_charts(uv, annulus.corner_vert, annulus.face_start, chart, internal).tolist() == [False]
+
+
+def test_packing_keeps_boxes_apart_and_inside_the_square():
+    rng = np.random.default_rng(7)
+    width, height = rng.uniform(0.1, 3.0, 200), rng.uniform(0.1, 3.0, 200)
+    x, y, side, gap = charts.pack(width, height, 0.01)
+    assert gap >= 0.01 * side * (1 - 1e-9)
+    assert x.min() >= gap / 2 - 1e-12 and y.min() >= gap / 2 - 1e-12
+    assert (x + width).max() <= side + 1e-9 and (y + height).max() <= side + 1e-9
+    left, right = np.triu_indices(200, 1)
+    apart = np.maximum.reduce([x[right] - (x[left] + width[left]), x[left] - (x[right] + width[right]),
+                               y[right] - (y[left] + height[left]), y[left] - (y[right] + height[right])])
+    assert apart.min() >= gap * (1 - 1e-9)
+    # Shelves waste little: the boxes fill most of the square.
+    assert (width * height).sum() / side ** 2 > 0.6
+
+
+def test_pair_components_agree_with_linked_components():
+    rng = np.random.default_rng(3)
+    first, second = rng.integers(0, 500, 400), rng.integers(0, 500, 400)
+    by_pairs = meshdata.pair_components(first, second, 500)
+    element = np.concatenate([first, second])
+    link = np.concatenate([np.arange(400), np.arange(400)])
+    assert np.array_equal(by_pairs, meshdata.linked_components(element, link, 500))
+
+
+def test_area_vectors_are_newell_normals_times_twice_the_area():
+    mesh = meshes.torus(12, 6)
+    vectors = meshdata.area_vectors(mesh.corner_xyz(), mesh.face_start)
+    normals = meshdata.newell_normals(mesh.positions, mesh.corner_vert, mesh.face_start, np.float64)
+    np.testing.assert_allclose(vectors / np.linalg.norm(vectors, axis=1, keepdims=True), normals, atol=1e-12)
+    triangles = meshdata.fan_triangles(mesh.face_start, mesh.n_corners)
+    p = mesh.positions[mesh.corner_vert[triangles]]
+    doubled = np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1)
+    planar_quads = np.add.reduceat(doubled, np.arange(0, doubled.shape[0], 2))
+    np.testing.assert_allclose(np.linalg.norm(vectors, axis=1), planar_quads, rtol=1e-9)
+
+
+def test_the_fast_atlas_preset_maps_through_projection_charts():
+    mesh = meshes.torus(48, 24)
+    uv, report = mapping.map_mesh(mesh, mapping.MappingOptions(mapping="XATLAS", unwrap_preset="FAST"))
+    assert "projection charts" in report.summary()
+    summary = _measure(mesh, uv).summary()
+    assert summary.clean and summary.l2 < 1.05
