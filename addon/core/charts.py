@@ -70,12 +70,14 @@ def start_directions() -> np.ndarray:
 def cluster_directions(area_vectors: np.ndarray, rounds: int = KMEANS_ROUNDS) -> np.ndarray:
     """Each face's direction: ``area_vectors (f, 3)`` (Newell vectors, twice the area along the normal);
     ``returns (f,) int64`` indices into the directions found (faces of zero area get the first)."""
-    length = _lengths(area_vectors)
-    unit = np.divide(area_vectors, length[:, None], out=np.zeros_like(area_vectors), where=length[:, None] > 0)
-    unit32 = unit.astype(np.float32)
+    # The nearest direction has the largest dot product with the area vector itself: its length (the
+    # face's area) scales every dot product alike, so no face is normalised; one scale for the whole
+    # mesh keeps single precision clear of overflow.
+    largest = float(np.abs(area_vectors).max(initial=0.0))
+    vectors32 = (area_vectors * (1.0 / largest if largest > 0 else 1.0)).astype(np.float32)
     directions = start_directions()
-    step = max(1, unit.shape[0] // _SAMPLE_FACES)
-    sample, weights = unit32[::step], area_vectors[::step]
+    step = max(1, area_vectors.shape[0] // _SAMPLE_FACES)
+    sample, weights = vectors32[::step], area_vectors[::step]
     for _ in range(rounds):
         nearest = np.argmax(sample @ directions.T.astype(np.float32), axis=1)
         sums = np.stack([np.bincount(nearest, weights=weights[:, k], minlength=directions.shape[0])
@@ -83,7 +85,7 @@ def cluster_directions(area_vectors: np.ndarray, rounds: int = KMEANS_ROUNDS) ->
         size = np.linalg.norm(sums, axis=1)
         kept = size > 0
         directions = sums[kept] / size[kept, None]
-    return np.argmax(unit32 @ directions.T.astype(np.float32), axis=1).astype(np.int64)
+    return np.argmax(vectors32 @ directions.T.astype(np.float32), axis=1).astype(np.int64)
 
 
 def edge_faces(mesh_edges: meshdata.Edges, face_of_corner: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -172,32 +174,37 @@ def pack(width, height, gap_share) -> tuple[np.ndarray, np.ndarray, float, float
     return x + gap / 2, y + gap / 2, side, gap
 
 
-def _layout(xyz, face_start, face_of_corner, area_vectors, balanced, gap_share, chart):
+def _layout(xyz, face_start, face_of_corner, area_vectors, triangles, gap_share, chart):
     """Project, turn and pack the charts: ``returns (corner_uv (c, 2), utilization)``. A chart of one
-    face is seen along ``balanced (f, 3)``, the sum of its triangles' unit normals, which keeps every
-    triangle of a folded polygon facing the plane."""
+    face is seen along the sum of its triangles' unit normals (``triangles``: their vectors and faces),
+    which keeps every triangle of a folded polygon facing the plane."""
     n_chart = int(chart.max()) + 1
     area_sum = np.stack([np.bincount(chart, weights=area_vectors[:, k], minlength=n_chart) for k in range(3)],
                         axis=1)
-    alone = np.bincount(chart, minlength=n_chart)[chart] == 1
-    area_sum[chart[alone]] = balanced[alone]
+    alone = np.flatnonzero(np.bincount(chart, minlength=n_chart)[chart] == 1)
+    if alone.size:
+        area_sum[chart[alone]] = _balanced(*triangles, alone)
     normal, axis_u, axis_v = _basis(area_sum)
     anchor = np.stack([component[face_start] for component in xyz], axis=1)
     axis_u, axis_v = _principal(axis_u, axis_v, normal, anchor, _lengths(area_vectors), chart,
                                 n_chart)
     corner_chart = chart[face_of_corner]
-    u = sum(component * axis_u[:, k][corner_chart] for k, component in enumerate(xyz))
-    v = sum(component * axis_v[:, k][corner_chart] for k, component in enumerate(xyz))
+    corner_uv = np.empty((corner_chart.shape[0], 2))
     low = np.full((n_chart, 2), np.inf)
     high = np.full((n_chart, 2), -np.inf)
-    for k, values in enumerate((u, v)):
+    projected = []
+    for k, axis in enumerate((axis_u, axis_v)):
+        values = xyz[0] * axis[:, 0][corner_chart]
+        values += xyz[1] * axis[:, 1][corner_chart]
+        values += xyz[2] * axis[:, 2][corner_chart]
         np.minimum.at(low[:, k], chart, np.minimum.reduceat(values, face_start))
         np.maximum.at(high[:, k], chart, np.maximum.reduceat(values, face_start))
+        projected.append(values)
     size = high - low
     x, y, side, _ = pack(size[:, 0], size[:, 1], gap_share)
-    corner_uv = np.empty((u.shape[0], 2))
-    corner_uv[:, 0] = (u - low[corner_chart, 0] + x[corner_chart]) / side
-    corner_uv[:, 1] = (v - low[corner_chart, 1] + y[corner_chart]) / side
+    for k, (values, place) in enumerate(zip(projected, (x, y), strict=True)):
+        values += (place - low[:, k])[corner_chart]
+        np.multiply(values, 1 / side, out=corner_uv[:, k])
     covered = float(np.linalg.norm(area_sum, axis=1).sum()) / 2 / side ** 2
     return corner_uv, covered
 
@@ -256,8 +263,9 @@ def layout(mesh: meshdata.MeshArrays, seams=None, resolution: int = 1024, paddin
     if seams is not None and len(seams):
         cut = mesh_edges.lookup(seams)
         crossable[cut[cut >= 0]] = False
-    triangle_vectors, face_of_triangle, balanced = _triangle_normals(xyz, face_start, sizes)
-    place = functools.partial(_layout, xyz, face_start, face_of_corner, area_vectors, balanced, padding / resolution)
+    triangle_vectors, face_of_triangle = _triangle_vectors(xyz, face_start, sizes, area_vectors)
+    place = functools.partial(_layout, xyz, face_start, face_of_corner, area_vectors,
+                              (triangle_vectors, face_of_triangle), padding / resolution)
     label = direction
     face_centre = None
     rounds = 0
@@ -282,20 +290,39 @@ def layout(mesh: meshdata.MeshArrays, seams=None, resolution: int = 1024, paddin
     return ChartLayout(corner_uv, chart, int(chart.max()) + 1, covered, rounds, time.perf_counter() - started)
 
 
-def _triangle_normals(xyz, face_start, sizes):
+def _triangle_vectors(xyz, face_start, sizes, area_vectors):
     """``returns (triangle vectors (t, 3): normal times twice the area of each fan triangle, the face of
-    each triangle (t,), the sum of each face's unit triangle normals (f, 3))``."""
+    each triangle (t,))``, in the order of :func:`meshdata.fan_triangles`. A face's fan triangles add up
+    to its Newell vector, so the last triangle of each face is that vector less the others (half the
+    work on quads, none on triangles)."""
     n_face = face_start.shape[0]
-    triangles = meshdata.fan_triangles(face_start, xyz[0].shape[0])
-    face_of_triangle = np.repeat(np.arange(n_face), sizes - 2)
-    x1, y1, z1 = (c[triangles[:, 1]] - c[triangles[:, 0]] for c in xyz)
-    x2, y2, z2 = (c[triangles[:, 2]] - c[triangles[:, 0]] for c in xyz)
-    vectors = np.stack([y1 * z2 - z1 * y2, z1 * x2 - x1 * z2, x1 * y2 - y1 * x2], axis=1)
-    doubled = _lengths(vectors)
-    unit = np.divide(vectors, doubled[:, None], out=np.zeros_like(vectors), where=doubled[:, None] > 0)
-    balanced = np.stack([np.bincount(face_of_triangle, weights=unit[:, k], minlength=n_face) for k in range(3)],
-                        axis=1)
-    return vectors, face_of_triangle, balanced
+    fan = sizes - 2
+    face_of_triangle = np.repeat(np.arange(n_face), fan)
+    vectors = np.empty((face_of_triangle.shape[0], 3))
+    last = np.cumsum(fan) - 1
+    vectors[last] = area_vectors
+    others = fan - 1  # the triangles before each face's last
+    if others.any():
+        face = np.repeat(np.arange(n_face), others)
+        step = np.arange(face.shape[0]) - np.repeat(np.cumsum(others) - others, others)
+        apex, near = face_start[face], face_start[face] + step + 1
+        x1, y1, z1 = (c[near] - c[apex] for c in xyz)
+        x2, y2, z2 = (c[near + 1] - c[apex] for c in xyz)
+        partial = np.stack([y1 * z2 - z1 * y2, z1 * x2 - x1 * z2, x1 * y2 - y1 * x2], axis=1)
+        vectors[last[face] - (others[face] - step)] = partial
+        for k in range(3):
+            vectors[last, k] -= np.bincount(face, weights=partial[:, k], minlength=n_face)
+    return vectors, face_of_triangle
+
+
+def _balanced(triangle_vectors, face_of_triangle, faces) -> np.ndarray:
+    """The sum of the unit normals of the triangles of ``faces (k,)``: ``returns (k, 3)``."""
+    chosen = np.isin(face_of_triangle, faces)
+    vectors = triangle_vectors[chosen]
+    length = _lengths(vectors)
+    unit = np.divide(vectors, length[:, None], out=np.zeros_like(vectors), where=length[:, None] > 0)
+    where = np.searchsorted(faces, face_of_triangle[chosen])
+    return np.stack([np.bincount(where, weights=unit[:, k], minlength=faces.shape[0]) for k in range(3)], axis=1)
 
 
 def _connect(label, first, second, crossable, area_vectors, absorb):

@@ -176,3 +176,15 @@ def test_the_fast_atlas_preset_maps_through_projection_charts():
     assert "projection charts" in report.summary()
     summary = _measure(mesh, uv).summary()
     assert summary.clean and summary.l2 < 1.05
+
+
+def test_fan_triangle_vectors_follow_fan_triangles():
+    mesh = meshes._mesh(np.random.default_rng(5).normal(size=(9, 3)), [[0, 1, 2], [2, 3, 4, 5], [5, 6, 7, 8, 0, 1]],
+                        "Mixed")
+    sizes = meshdata.face_sizes(mesh.face_start, mesh.n_corners).astype(np.int64)
+    vectors, face_of = charts._triangle_vectors(mesh.corner_xyz(), mesh.face_start.astype(np.int64), sizes,
+                                                mesh.area_vectors())
+    corners = meshdata.fan_triangles(mesh.face_start, mesh.n_corners)
+    p = mesh.positions[mesh.corner_vert[corners]]
+    np.testing.assert_allclose(vectors, np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), atol=1e-12)
+    assert face_of.tolist() == [0, 1, 1, 2, 2, 2, 2]
