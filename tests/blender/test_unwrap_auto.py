@@ -73,3 +73,56 @@ def test_edit_mode_unwraps_only_the_selected_faces(scene, kind):
     assert uv[~corner_selected].tobytes() == original[~corner_selected].tobytes()
     assert not np.allclose(uv[corner_selected], original[corner_selected])
     assert np.isfinite(uv).all()
+
+
+def _grid_object(cuts=5):
+    bpy.ops.mesh.primitive_grid_add(x_subdivisions=cuts + 1, y_subdivisions=cuts + 1, size=2.0)
+    return bpy.context.active_object
+
+
+def test_seams_and_edges_are_read_from_blenders_own_tables(scene):
+    from addon.blender import mesh_io  # noqa: PLC0415
+    from addon.core import meshdata  # noqa: PLC0415
+
+    obj = load_sample("monkey")
+    mesh = obj.data
+    assert mesh_io.read_seams(mesh).shape == (0, 2)  # no mark: no seam attribute at all
+    marked = np.arange(0, len(mesh.edges), 7)
+    for index in marked:
+        mesh.edges[int(index)].use_seam = True
+    # Against the per-element path, edge by edge.
+    expected = sorted(tuple(sorted(mesh.edges[int(i)].vertices)) for i in marked)
+    assert sorted(tuple(sorted(pair)) for pair in mesh_io.read_seams(mesh).tolist()) == expected
+    arrays = mesh_io.read_mesh(mesh, edges=True)
+    table = arrays.mesh_edges()
+    found = meshdata.edges(arrays.corner_vert, arrays.face_start)
+    assert sorted(map(tuple, table.vertices[table.faces > 0].tolist())) == sorted(map(tuple, found.vertices.tolist()))
+    # Every corner's edge joins its vertex and the next corner's; lookups find Blender's own edge index.
+    ends = np.sort(np.stack([arrays.corner_vert, arrays.corner_vert[table.next_corner]], axis=1), axis=1)
+    assert np.array_equal(table.vertices[table.corner_edge], ends)
+    assert np.array_equal(table.lookup(mesh_io.read_seams(mesh)), np.sort(marked))
+
+
+def test_the_fast_atlas_cuts_along_marked_seams(scene):
+    from addon.blender import mesh_io  # noqa: PLC0415
+
+    obj = _grid_object()
+    mesh = obj.data
+    line = [e.index for e in mesh.edges
+            if all(abs(mesh.vertices[v].co.x) < 1e-6 for v in e.vertices)]  # the middle line x = 0
+    assert len(line) == 6
+    for index in line:
+        mesh.edges[index].use_seam = True
+    assert bpy.ops.textury.map_uv(mapping="XATLAS", unwrap_preset="FAST", uv_layer="Atlas") == {"FINISHED"}
+    arrays = slow_arrays(mesh)
+    uv = uv_of(mesh, "Atlas")
+    edges, seam = distortion.seam_edges(arrays.corner_vert, arrays.face_start, uv)
+    cut = {tuple(pair) for pair in edges.vertices[seam].tolist()}
+    assert cut == {tuple(sorted(mesh.edges[i].vertices)) for i in line}
+    summary = _summary(obj, "Atlas")
+    assert summary.clean and summary.linf == pytest.approx(1.0, abs=1e-5)  # a flat grid, seen straight on
+    # The same grid with the seams ignored is one chart: no cut at all.
+    assert bpy.ops.textury.map_uv(mapping="XATLAS", unwrap_preset="FAST", uv_layer="Atlas",
+                                  respect_seams=False) == {"FINISHED"}
+    assert not distortion.seam_edges(arrays.corner_vert, arrays.face_start, uv_of(mesh, "Atlas"))[1].any()
+    assert mesh_io.read_seams(mesh).shape == (6, 2)  # the marks are the user's: left as they were
