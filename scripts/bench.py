@@ -41,7 +41,11 @@ def measure(function, repeat: int) -> dict:
         start = time.perf_counter()
         function()
         times.append(time.perf_counter() - start)
-    return {"median": statistics.median(times), "min": min(times), "max": max(times), "runs": repeat}
+    return _summary_of(times)
+
+
+def _summary_of(times: list[float]) -> dict:
+    return {"median": statistics.median(times), "min": min(times), "max": max(times), "runs": len(times)}
 
 
 def row(case: str, ours: dict, theirs: dict, alternative: str, **extra) -> dict:
@@ -295,15 +299,25 @@ def suite_unwrap(repeat: int, faces: int) -> list[dict]:
         bpy.ops.object.modifier_apply(modifier=modifier.name)
         monkey.data.uv_layers.new(name="UVMap")
         rows = []
-        smart = _in_edit_mode(monkey, bpy.ops.uv.smart_project, repeat)
+        # Fast and Smart UV Project take about as long, so they take turns, run after run: a slow spell of
+        # the machine then touches both alike.
+        fast_times, smart_times = [], []
+        for _ in range(repeat):
+            _make_active(monkey)
+            fast_times.append(measure(lambda: bpy.ops.textury.map_uv(
+                mapping="XATLAS", unwrap_preset="FAST", uv_layer="UVMap"), 1)["median"])
+            smart_times.append(_in_edit_mode(monkey, bpy.ops.uv.smart_project, 1)["median"])
         smart_l2 = _l2(monkey)
+        smart = _summary_of(smart_times)
+        faces_text = f"monkey {len(monkey.data.polygons)} faces"
         _make_active(monkey)
-        for preset, runs in (("FAST", repeat), ("BALANCED", 1)):
-            ours = measure(lambda preset=preset: bpy.ops.textury.map_uv(
-                mapping="XATLAS", unwrap_preset=preset, uv_layer="UVMap"), runs)
-            engine = "projection charts" if preset == "FAST" else "xatlas"
-            rows.append(row(f"atlas {preset.lower()} ({engine}), monkey {len(monkey.data.polygons)} faces", ours,
-                            smart, "uv.smart_project", l2_ours=round(_l2(monkey), 4), l2_theirs=round(smart_l2, 4)))
+        bpy.ops.textury.map_uv(mapping="XATLAS", unwrap_preset="FAST", uv_layer="UVMap")  # its layout, for L2
+        rows.append(row(f"atlas fast (projection charts), {faces_text}", _summary_of(fast_times), smart,
+                        "uv.smart_project", l2_ours=round(_l2(monkey), 4), l2_theirs=round(smart_l2, 4)))
+        balanced = measure(lambda: bpy.ops.textury.map_uv(mapping="XATLAS", unwrap_preset="BALANCED",
+                                                          uv_layer="UVMap"), 1)
+        rows.append(row(f"atlas balanced (xatlas), {faces_text}", balanced, smart, "uv.smart_project",
+                        l2_ours=round(_l2(monkey), 4), l2_theirs=round(smart_l2, 4)))
         side = int(round(faces ** 0.5))
         arrays_cone = shapes.cone(side, side)
         cone_mesh = mesh_io.new_mesh("BenchCone", arrays_cone.positions, arrays_cone.corner_vert,

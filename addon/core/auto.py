@@ -109,7 +109,7 @@ def evaluate(mesh: MeshArrays, options: mapping.MappingOptions, seams=None, budg
         if name == "UNFOLD" and not surface.unrolls:
             candidate.note = f"not tried: the surface is {surface.describe()}"
             continue
-        if name == "XATLAS":
+        if name == "XATLAS" and options.unwrap_preset != "FAST":  # Fast takes a fraction of a second
             triangles = mesh.n_corners - 2 * mesh.n_faces
             if triangles * XATLAS_SECONDS_PER_TRIANGLE > left:
                 candidate.note = f"not tried: xatlas would need about {triangles * XATLAS_SECONDS_PER_TRIANGLE:.0f} s"
