@@ -174,10 +174,13 @@ def pack(width, height, gap_share) -> tuple[np.ndarray, np.ndarray, float, float
     return x + gap / 2, y + gap / 2, side, gap
 
 
-def _layout(xyz, face_start, face_of_corner, area_vectors, triangles, gap_share, chart):
+def _layout(points, corner_vert, xyz, face_start, face_of_corner, area_vectors, triangles, gap_share, chart):
     """Project, turn and pack the charts: ``returns (corner_uv (c, 2), utilization)``. A chart of one
     face is seen along the sum of its triangles' unit normals (``triangles``: their vectors and faces),
-    which keeps every triangle of a folded polygon facing the plane."""
+    which keeps every triangle of a folded polygon facing the plane.
+
+    Most vertices lie in one chart: they are projected once, as vertices (``points (n, 3) float64``),
+    and only the corners of vertices on a border between charts are projected corner by corner."""
     n_chart = int(chart.max()) + 1
     area_sum = np.stack([np.bincount(chart, weights=area_vectors[:, k], minlength=n_chart) for k in range(3)],
                         axis=1)
@@ -189,22 +192,32 @@ def _layout(xyz, face_start, face_of_corner, area_vectors, triangles, gap_share,
     axis_u, axis_v = _principal(axis_u, axis_v, normal, anchor, _lengths(area_vectors), chart,
                                 n_chart)
     corner_chart = chart[face_of_corner]
-    corner_uv = np.empty((corner_chart.shape[0], 2))
+    vertex_chart = np.zeros(points.shape[0], dtype=np.int64)
+    vertex_chart[corner_vert] = corner_chart  # one of each vertex's charts (any will do)
+    border = np.flatnonzero(vertex_chart[corner_vert] != corner_chart)
+    border_chart = corner_chart[border]
+    used = np.zeros(points.shape[0], dtype=bool)
+    used[corner_vert] = True
     low = np.full((n_chart, 2), np.inf)
     high = np.full((n_chart, 2), -np.inf)
     projected = []
     for k, axis in enumerate((axis_u, axis_v)):
-        values = xyz[0] * axis[:, 0][corner_chart]
-        values += xyz[1] * axis[:, 1][corner_chart]
-        values += xyz[2] * axis[:, 2][corner_chart]
-        np.minimum.at(low[:, k], chart, np.minimum.reduceat(values, face_start))
-        np.maximum.at(high[:, k], chart, np.maximum.reduceat(values, face_start))
-        projected.append(values)
+        at_vertex = np.einsum("ij,ij->i", points, axis[vertex_chart])
+        at_border = sum(component[border] * axis[border_chart, j] for j, component in enumerate(xyz))
+        np.minimum.at(low[:, k], vertex_chart[used], at_vertex[used])
+        np.maximum.at(high[:, k], vertex_chart[used], at_vertex[used])
+        np.minimum.at(low[:, k], border_chart, at_border)
+        np.maximum.at(high[:, k], border_chart, at_border)
+        projected.append((at_vertex, at_border))
     size = high - low
     x, y, side, _ = pack(size[:, 0], size[:, 1], gap_share)
-    for k, (values, place) in enumerate(zip(projected, (x, y), strict=True)):
-        values += (place - low[:, k])[corner_chart]
-        np.multiply(values, 1 / side, out=corner_uv[:, k])
+    corner_uv = np.empty((corner_chart.shape[0], 2))
+    for k, ((at_vertex, at_border), place) in enumerate(zip(projected, (x, y), strict=True)):
+        shift = place - low[:, k]
+        at_vertex += shift[vertex_chart]
+        at_vertex /= side
+        corner_uv[:, k] = at_vertex[corner_vert]
+        corner_uv[border, k] = (at_border + shift[border_chart]) / side
     covered = float(np.linalg.norm(area_sum, axis=1).sum()) / 2 / side ** 2
     return corner_uv, covered
 
@@ -264,7 +277,8 @@ def layout(mesh: meshdata.MeshArrays, seams=None, resolution: int = 1024, paddin
         cut = mesh_edges.lookup(seams)
         crossable[cut[cut >= 0]] = False
     triangle_vectors, face_of_triangle = _triangle_vectors(xyz, face_start, sizes, area_vectors)
-    place = functools.partial(_layout, xyz, face_start, face_of_corner, area_vectors,
+    points = np.asarray(mesh.positions, dtype=np.float64)
+    place = functools.partial(_layout, points, corner_vert, xyz, face_start, face_of_corner, area_vectors,
                               (triangle_vectors, face_of_triangle), padding / resolution)
     label = direction
     face_centre = None

@@ -135,15 +135,36 @@ def newell_normals(positions: np.ndarray, corner_vert: np.ndarray, face_start: n
 
 def area_vectors(corner_xyz, face_start) -> np.ndarray:
     """Newell's vector of every face, its normal times twice its area: ``corner_xyz`` the corners'
-    x, y and z as three ``(c,) float64`` arrays, ``face_start (f,)``; ``returns (f, 3) float64``."""
+    x, y and z as three ``(c,) float64`` arrays, ``face_start (f,)``; ``returns (f, 3) float64``.
+
+    Triangles and quads, most faces of most meshes, take the cross product of their edges or diagonals
+    (the same vector, a quarter of the work); other polygons sum Newell's terms corner by corner."""
     x, y, z = corner_xyz
-    following = next_corners(face_start, x.shape[0])
-    xn, yn, zn = x[following], y[following], z[following]
-    if not len(face_start):
+    n_face = len(face_start)
+    if not n_face:
         return np.zeros((0, 3))
-    return np.stack([np.add.reduceat((y - yn) * (z + zn), face_start),
-                     np.add.reduceat((z - zn) * (x + xn), face_start),
-                     np.add.reduceat((x - xn) * (y + yn), face_start)], axis=1)
+    face_start = np.asarray(face_start, dtype=np.int64)
+    sizes = face_sizes(face_start, x.shape[0])
+    vectors = np.empty((n_face, 3))
+    for size, (a, b, c, d) in ((3, (1, 0, 2, 0)), (4, (2, 0, 3, 1))):
+        faces = np.flatnonzero(sizes == size)
+        if faces.size == n_face:
+            faces = slice(None)  # every face: no gathers
+        first = face_start[faces]
+        # (p_a - p_b) x (p_c - p_d): a triangle's two edges from its first corner, a quad's diagonals.
+        ux, uy, uz = (t[first + a] - t[first + b] for t in corner_xyz)
+        wx, wy, wz = (t[first + c] - t[first + d] for t in corner_xyz)
+        vectors[faces, 0] = uy * wz - uz * wy
+        vectors[faces, 1] = uz * wx - ux * wz
+        vectors[faces, 2] = ux * wy - uy * wx
+    other = sizes > 4
+    if other.any():
+        following = next_corners(face_start, x.shape[0])
+        xn, yn, zn = x[following], y[following], z[following]
+        vectors[other] = np.stack([np.add.reduceat((y - yn) * (z + zn), face_start),
+                                   np.add.reduceat((z - zn) * (x + xn), face_start),
+                                   np.add.reduceat((x - xn) * (y + yn), face_start)], axis=1)[other]
+    return vectors
 
 
 def fan_triangles(face_start: np.ndarray, n_corners: int) -> np.ndarray:
@@ -261,9 +282,13 @@ def pair_components(first, second, n: int, start=None) -> np.ndarray:
         a, b = label[first], label[second]
         if np.array_equal(a, b):
             break
+        # Only writes that lower a label; where a label is lowered several times one of them wins, any
+        # smaller label in the same component, which is all the rounds need (and far faster than
+        # minimum.at). A no-op write must never win over a lowering one, or the rounds could stall.
         smaller = np.minimum(a, b)
-        np.minimum.at(label, a, smaller)
-        np.minimum.at(label, b, smaller)
+        for side in (a, b):
+            lower = smaller < label[side]
+            label[side[lower]] = smaller[lower]
         for _ in range(2):
             label = label[label]
     label = _settle(label)

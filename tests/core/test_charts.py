@@ -149,13 +149,26 @@ def test_packing_keeps_boxes_apart_and_inside_the_square():
     assert (width * height).sum() / side ** 2 > 0.6
 
 
-def test_pair_components_agree_with_linked_components():
+@pytest.mark.parametrize("graph", ["random", "chain backwards", "star", "two stars"])
+def test_pair_components_agree_with_linked_components(graph):
     rng = np.random.default_rng(3)
-    first, second = rng.integers(0, 500, 400), rng.integers(0, 500, 400)
-    by_pairs = meshdata.pair_components(first, second, 500)
+    n = 500
+    if graph == "random":
+        first, second = rng.integers(0, n, 400), rng.integers(0, n, 400)
+    elif graph == "chain backwards":  # the smallest label has the longest way to go
+        first, second = np.arange(n - 1, 0, -1), np.arange(n - 2, -1, -1)
+    elif graph == "star":  # one label hooked by every pair at once
+        first, second = np.full(n - 1, n - 1), np.arange(n - 1)
+    else:
+        first = np.concatenate([np.full(200, 499), np.full(200, 250), [499]])
+        second = np.concatenate([np.arange(200), np.arange(260, 460), [250]])
+    by_pairs = meshdata.pair_components(first, second, n)
     element = np.concatenate([first, second])
-    link = np.concatenate([np.arange(400), np.arange(400)])
-    assert np.array_equal(by_pairs, meshdata.linked_components(element, link, 500))
+    link = np.concatenate([np.arange(first.shape[0]), np.arange(first.shape[0])])
+    assert np.array_equal(by_pairs, meshdata.linked_components(element, link, n))
+    # Starting from known groups (each element's group's first element) gives the same components.
+    start = np.minimum(np.arange(n), np.roll(np.arange(n), 1)) if graph == "chain backwards" else None
+    assert np.array_equal(meshdata.pair_components(first, second, n, start), by_pairs)
 
 
 def test_area_vectors_are_newell_normals_times_twice_the_area():
@@ -188,3 +201,14 @@ def test_fan_triangle_vectors_follow_fan_triangles():
     p = mesh.positions[mesh.corner_vert[corners]]
     np.testing.assert_allclose(vectors, np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), atol=1e-12)
     assert face_of.tolist() == [0, 1, 1, 2, 2, 2, 2]
+
+
+def test_area_vectors_of_triangles_quads_and_ngons_agree_with_newell():
+    rng = np.random.default_rng(11)
+    mesh = meshes._mesh(rng.normal(size=(12, 3)), [[0, 1, 2], [3, 4, 5, 6], [6, 7, 8, 9, 10, 11, 0], [1, 5, 9, 2]],
+                        "Mixed")
+    x, y, z = mesh.corner_xyz()
+    following = meshdata.next_corners(mesh.face_start, mesh.n_corners)
+    p = np.stack([x, y, z], axis=1)
+    newell = np.add.reduceat(np.cross(p, p[following]), mesh.face_start, axis=0)  # sum of p_i x p_(i+1)
+    np.testing.assert_allclose(meshdata.area_vectors(mesh.corner_xyz(), mesh.face_start), newell, atol=1e-12)
