@@ -212,3 +212,23 @@ def test_area_vectors_of_triangles_quads_and_ngons_agree_with_newell():
     p = np.stack([x, y, z], axis=1)
     newell = np.add.reduceat(np.cross(p, p[following]), mesh.face_start, axis=0)  # sum of p_i x p_(i+1)
     np.testing.assert_allclose(meshdata.area_vectors(mesh.corner_xyz(), mesh.face_start), newell, atol=1e-12)
+
+
+@pytest.mark.parametrize("mesh", [meshes.torus(48, 24), meshes.uv_sphere(32, 16)], ids=["torus", "sphere"])
+def test_neighbouring_charts_merge_while_every_face_stays_within_the_bound(mesh):
+    layout = charts.layout(mesh)
+    vectors = mesh.area_vectors()
+    # Before merging: one chart per connected run of faces with the same direction.
+    direction = charts.cluster_directions(vectors)
+    mesh_edges = meshdata.edges(mesh.corner_vert, mesh.face_start)
+    sizes = meshdata.face_sizes(mesh.face_start, mesh.n_corners)
+    first, second = charts.edge_faces(mesh_edges, np.repeat(np.arange(mesh.n_faces), sizes))
+    joined = (mesh_edges.faces == 2) & (direction[first] == direction[second])
+    runs = meshdata.pair_components(first[joined], second[joined], mesh.n_faces).max() + 1
+    assert layout.charts < runs
+    # After: every face of a chart within MERGE_DEGREES of the chart's mean normal.
+    sums = np.stack([np.bincount(layout.chart_of_face, weights=vectors[:, k]) for k in range(3)], axis=1)
+    normal = sums / np.linalg.norm(sums, axis=1, keepdims=True)
+    unit = vectors / np.linalg.norm(vectors, axis=1, keepdims=True)
+    angle = np.degrees(np.arccos(np.clip(np.einsum("ij,ij->i", unit, normal[layout.chart_of_face]), -1, 1)))
+    assert angle.max() <= charts.MERGE_DEGREES + 1e-9
