@@ -4,10 +4,12 @@
 The faces are sorted by the way they face: each takes the nearest of a set of directions (the 26
 directions to the faces, edges and corners of a cube, moved by a few rounds of area-weighted k-means to
 where the mesh's normals actually gather). A chart is a connected run of faces with the same direction,
-joined across manifold edges that are not marked as seams. Each chart is projected orthographically onto
-the plane across its mean normal, which keeps lengths up to the tilt of each face (a face tilted by t
-shrinks by cos t across the tilt and not at all along it), turned to its principal axes, and the charts
-are packed on shelves into the unit square with a padding of whole texels.
+joined across manifold edges that are not marked as seams; neighbouring charts then merge in pairs
+while every face of the merged chart stays within :data:`MERGE_DEGREES` of its mean normal. Each chart
+is projected orthographically onto the plane across its mean normal, which keeps lengths up to the
+tilt of each face (a face tilted by t shrinks by cos t across the tilt and not at all along it), turned
+to its principal axes, and the charts are packed on shelves into the unit square with a padding of
+whole texels.
 
 Faces with a triangle tilted more than :data:`MAX_TILT_DEGREES` from their chart's plane are drawn in
 their own plane as charts of their own, so no face turns over. A chart can still fold over itself where
@@ -31,11 +33,6 @@ from .errors import MeshError
 KMEANS_ROUNDS = 3
 _SAMPLE_FACES = 20000
 MAX_TILT_DEGREES = 75.0
-# Charts of at most SMALL_CHART faces (the scraps between two directions on a coarse mesh) join a
-# neighbouring chart whose mean normal is within ABSORB_DEGREES of the face's, in ABSORB_ROUNDS rounds.
-SMALL_CHART = 3
-ABSORB_DEGREES = 60.0
-ABSORB_ROUNDS = 3
 # Neighbouring charts merge, in pairs, while every face of the merged chart is sure to lie within
 # MERGE_DEGREES of its mean normal (fewer, larger charts; the stretch stays below 1 / cos of it).
 MERGE_DEGREES = 60.0
@@ -289,7 +286,7 @@ def layout(mesh: meshdata.MeshArrays, seams=None, resolution: int = 1024, paddin
     rounds = 0
     while True:
         rounds += 1
-        label, chart, joined = _connect(label, first, second, crossable, area_vectors, absorb=rounds == 1)
+        label, chart, joined = _connect(label, first, second, crossable, area_vectors, merge=rounds == 1)
         chart = _detach_tilted(chart, area_vectors, triangle_vectors, face_of_triangle)
         internal = joined & (chart[first] == chart[second])
         corner_uv, covered = place(chart)
@@ -343,28 +340,13 @@ def _balanced(triangle_vectors, face_of_triangle, faces) -> np.ndarray:
     return np.stack([np.bincount(where, weights=unit[:, k], minlength=faces.shape[0]) for k in range(3)], axis=1)
 
 
-def _connect(label, first, second, crossable, area_vectors, absorb):
+def _connect(label, first, second, crossable, area_vectors, merge):
     """Charts: faces of the same label joined across crossable edges (``first``, ``second``: the faces of
-    each edge), with small charts absorbed by their neighbours when ``absorb``. ``returns (label, chart
-    (f,) int64, joined (e,) bool)``."""
-    n_face = label.shape[0]
-    start = None
-    for step in range(ABSORB_ROUNDS + 1):
-        joined = crossable & (label[first] == label[second])
-        chart = meshdata.pair_components(first[joined], second[joined], n_face, start)
-        last = not absorb or step == ABSORB_ROUNDS
-        moved = None if last else _absorb_small(label, chart, first, second, crossable, area_vectors)
-        if moved is None:
-            break
-        # Charts whose faces kept their labels stay joined: each face starts from its chart's first face.
-        faces = np.arange(n_face)
-        head = np.full(int(chart.max()) + 1, n_face)
-        np.minimum.at(head, chart, faces)
-        touched = np.zeros(head.shape[0], dtype=bool)
-        touched[chart[moved != label]] = True
-        start = np.where(touched[chart], faces, head[chart])
-        label = moved
-    if absorb:
+    each edge), neighbouring charts then merged when ``merge`` (see :func:`_merge_neighbours`).
+    ``returns (label, chart (f,) int64, joined (e,) bool)``."""
+    joined = crossable & (label[first] == label[second])
+    chart = meshdata.pair_components(first[joined], second[joined], label.shape[0])
+    if merge:
         merged = _merge_neighbours(chart, first, second, crossable, area_vectors)
         if merged is not None:  # whole neighbouring charts united: still connected, so just renumbered
             kept = np.zeros(int(chart.max()) + 1, dtype=bool)
@@ -441,35 +423,6 @@ def _merge_neighbours(chart, first, second, crossable, area_vectors):
         if np.array_equal(settled, group):
             return group
         group = settled
-
-
-def _absorb_small(label, chart, first, second, crossable, area_vectors):
-    """Give each face of a chart of at most :data:`SMALL_CHART` faces the label of the neighbouring
-    larger chart whose mean normal is nearest its own, where that is within :data:`ABSORB_DEGREES`:
-    ``returns`` the new label of each face, or None when no face moves."""
-    n_chart = int(chart.max()) + 1
-    faces_in = np.bincount(chart, minlength=n_chart)
-    small = faces_in[chart] <= SMALL_CHART
-    # Both directions of every crossable edge from a small chart's face into another chart.
-    source = np.concatenate([first[crossable], second[crossable]])
-    target = np.concatenate([second[crossable], first[crossable]])
-    keep = small[source] & ~small[target]
-    source, target = source[keep], target[keep]
-    if source.size == 0:
-        return None
-    area_sum = np.stack([np.bincount(chart, weights=area_vectors[:, k], minlength=n_chart) for k in range(3)],
-                        axis=1)
-    normal = _basis(area_sum)[0]
-    length = _lengths(area_vectors[source])
-    agree = np.einsum("ij,ij->i", area_vectors[source], normal[chart[target]]) / np.maximum(length, 1e-300)
-    order = np.lexsort((-agree, source))
-    source, target, agree = source[order], target[order], agree[order]
-    best = np.r_[True, source[1:] != source[:-1]] & (agree >= math.cos(math.radians(ABSORB_DEGREES)))
-    if not best.any():
-        return None
-    label = label.copy()
-    label[source[best]] = label[target[best]]
-    return label
 
 
 def _detach_tilted(chart, area_vectors, triangle_vectors, face_of_triangle):

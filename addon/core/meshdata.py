@@ -269,13 +269,11 @@ def linked_components(element, link, n: int) -> np.ndarray:
     return renumbered.reshape(-1).astype(np.int64)
 
 
-def pair_components(first, second, n: int, start=None) -> np.ndarray:
+def pair_components(first, second, n: int) -> np.ndarray:
     """Connected components of ``n`` elements joined in pairs ``first[k]``, ``second[k]`` (``(k,) int``):
     ``returns (n,) int64`` labels 0 .. m-1 in order of each component's first element. Each round hooks
-    every label onto the smallest label it is paired with, then jumps pointers. ``start (n,) int``, when
-    known, gives each element a smaller element already known to be in its component (itself, or the
-    first element of a group it is known to be joined with); it saves rounds."""
-    label = np.arange(n, dtype=np.int64) if start is None else np.asarray(start, dtype=np.int64).copy()
+    every label onto the smallest label it is paired with, then jumps pointers."""
+    label = np.arange(n, dtype=np.int64)
     first = np.asarray(first, dtype=np.int64)
     second = np.asarray(second, dtype=np.int64)
     while first.size:

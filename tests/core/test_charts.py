@@ -166,9 +166,6 @@ def test_pair_components_agree_with_linked_components(graph):
     element = np.concatenate([first, second])
     link = np.concatenate([np.arange(first.shape[0]), np.arange(first.shape[0])])
     assert np.array_equal(by_pairs, meshdata.linked_components(element, link, n))
-    # Starting from known groups (each element's group's first element) gives the same components.
-    start = np.minimum(np.arange(n), np.roll(np.arange(n), 1)) if graph == "chain backwards" else None
-    assert np.array_equal(meshdata.pair_components(first, second, n, start), by_pairs)
 
 
 def test_area_vectors_are_newell_normals_times_twice_the_area():
