@@ -161,7 +161,8 @@ def map_file(source: Path, out_dir: Path, options: mapping.MappingOptions, uv_la
             outputs.append(render_preview(objects, Path(out_dir) / f"{source.stem}.png", preview_size))
         summary = "; ".join(f"{name}: {report.summary()}" for name, _, report in reports)
         baked = f", {texture.lower()} baked" if texture else ""
-        kind = "auto" if options.auto else options.mapping.lower()
+        kind = "auto" if options.auto else {"XATLAS": f"atlas ({options.unwrap_preset.lower()})"}.get(
+            options.mapping, options.mapping.lower())
         return JobResult(source, True, f"{kind} mapping{baked}, {summary}", outputs)
     except TexturyError as error:
         return JobResult(source, False, str(error))

@@ -223,10 +223,10 @@ def _layout(points, corner_vert, xyz, face_start, face_of_corner, area_vectors, 
     return corner_uv, covered
 
 
-def _split(chart, overlapping, face_centre, n_chart):
-    """Cut every chart that holds an overlapping face in two across its longest extent (at the median
+def _split(chart, folded, face_centre, n_chart):
+    """Cut every chart that holds a ``folded`` face in two across its longest extent (at the median
     of its faces): ``returns`` a label per face that tells the halves apart."""
-    bad = np.unique(chart[overlapping])
+    bad = np.unique(chart[folded])
     label = np.zeros(chart.shape[0], dtype=np.int64)
     in_bad = np.isin(chart, bad)
     faces = np.flatnonzero(in_bad)
