@@ -44,3 +44,11 @@ def test_a_bad_file_fails_alone_and_the_run_says_so(tmp_path):
     assert "FAIL" in done.stdout and "1 of 2 files mapped" in done.stdout
     assert "Traceback" not in done.stdout + done.stderr
     assert (tmp_path / "out" / "can.obj").is_file() and not (tmp_path / "out" / "broken.obj").exists()
+
+
+def test_the_fast_atlas_maps_the_ring_and_names_its_preset(tmp_path):
+    done = _batch(ROOT / "samples" / "ring.obj", "--mapping", "XATLAS", "--atlas-preset", "FAST", "--out", tmp_path,
+                  "--preview", "0")
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert "atlas (fast) mapping" in done.stdout and "projection charts" in done.stdout
+    assert _uv_count(tmp_path / "ring.obj") > 0

@@ -229,3 +229,15 @@ def test_neighbouring_charts_merge_while_every_face_stays_within_the_bound(mesh)
     unit = vectors / np.linalg.norm(vectors, axis=1, keepdims=True)
     angle = np.degrees(np.arccos(np.clip(np.einsum("ij,ij->i", unit, normal[layout.chart_of_face]), -1, 1)))
     assert angle.max() <= charts.MERGE_DEGREES + 1e-9
+
+
+def test_the_fast_atlas_can_be_cancelled():
+    calls = []
+
+    def progress(fraction):
+        calls.append(fraction)
+        return False  # Esc at the first report
+
+    with pytest.raises(InterruptedError):
+        charts.layout(meshes.torus(24, 12), progress=progress)
+    assert calls == [pytest.approx(0.2)]

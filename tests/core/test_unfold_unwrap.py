@@ -129,16 +129,21 @@ def test_bad_meshes_get_clear_notes_or_errors():
     corner_vert = np.array([0, 1, 2, 1, 0, 3, 0, 1, 4, 0, 1, 6])
     face_start = np.array([0, 3, 6, 9])
     mesh = meshes.MeshArrays(positions, corner_vert, face_start)
-    for kind in ("UNFOLD", "XATLAS"):
-        uv, report = mapping.map_mesh(mesh, mapping.MappingOptions(mapping=kind))
+    for kind, preset in (("UNFOLD", "BALANCED"), ("XATLAS", "BALANCED"), ("XATLAS", "FAST")):
+        mesh = meshes.MeshArrays(positions, corner_vert, face_start)  # nothing cached from the run before
+        uv, report = mapping.map_mesh(mesh, mapping.MappingOptions(mapping=kind, unwrap_preset=preset))
         text = report.summary()
         assert np.isfinite(uv).all()
         assert "1 faces of zero area" in text and "non-manifold edges" in text and "1 loose vertices" in text
     broken = meshes.MeshArrays(np.where(np.arange(7)[:, None] == 2, np.nan, positions), corner_vert, face_start)
     for call in (lambda: auto.choose(broken, mapping.MappingOptions()),
-                 lambda: mapping.map_mesh(broken, mapping.MappingOptions(mapping="UNFOLD"))):
+                 lambda: mapping.map_mesh(broken, mapping.MappingOptions(mapping="UNFOLD")),
+                 lambda: mapping.map_mesh(broken, mapping.MappingOptions(mapping="XATLAS", unwrap_preset="FAST"))):
         with pytest.raises(MeshError, match="NaN"):
             call()
+    flat = meshes.MeshArrays(np.zeros((4, 3)), np.array([0, 1, 2, 0, 2, 3]), np.array([0, 3]))
+    with pytest.raises(MeshError, match="zero area"):
+        mapping.map_mesh(flat, mapping.MappingOptions(mapping="XATLAS", unwrap_preset="FAST"))
 
 
 def test_auto_stops_xatlas_at_the_end_of_its_budget(monkeypatch):
