@@ -62,14 +62,15 @@ def test_xatlas_writes_only_the_named_layer(scene):
         assert uv_of(obj.data, obj.data.uv_layers[0].name).tobytes() == before.tobytes()
 
 
-@pytest.mark.parametrize("kind", ["UNFOLD", "XATLAS", "AUTO"])
-def test_edit_mode_unwraps_only_the_selected_faces(scene, kind):
+@pytest.mark.parametrize(("kind", "preset"), [("UNFOLD", "BALANCED"), ("XATLAS", "BALANCED"), ("XATLAS", "FAST"),
+                                             ("AUTO", "BALANCED")])
+def test_edit_mode_unwraps_only_the_selected_faces(scene, kind, preset):
     obj = load_sample("lamp_shade")
     mesh = obj.data
     assert bpy.ops.textury.map_uv(mapping="PLANAR", uv_layer="UVMap") == {"FINISHED"}
     selected = np.zeros(len(mesh.polygons), dtype=bool)
     selected[: len(selected) // 2] = True
-    original, uv, corner_selected = map_selected_faces(obj, selected, mapping=kind)
+    original, uv, corner_selected = map_selected_faces(obj, selected, mapping=kind, unwrap_preset=preset)
     assert uv[~corner_selected].tobytes() == original[~corner_selected].tobytes()
     assert not np.allclose(uv[corner_selected], original[corner_selected])
     assert np.isfinite(uv).all()
