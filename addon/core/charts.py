@@ -122,10 +122,9 @@ def _principal(axis_u, axis_v, normal, anchor, weight, chart, n_chart):
         return np.bincount(chart, weights=weight * values, minlength=n_chart)
 
     mass = np.maximum(total(np.ones_like(u)), 1e-300)
-    mean_u, mean_v = total(u) / mass, total(v) / mass
-    cuu = total(u * u) / mass - mean_u ** 2
-    cvv = total(v * v) / mass - mean_v ** 2
-    cuv = total(u * v) / mass - mean_u * mean_v
+    u -= (total(u) / mass)[chart]  # about each chart's centre: no cancellation far from the origin
+    v -= (total(v) / mass)[chart]
+    cuu, cvv, cuv = total(u * u), total(v * v), total(u * v)
     angle = 0.5 * np.arctan2(2 * cuv, cuu - cvv)
     cos, sin = np.cos(angle)[:, None], np.sin(angle)[:, None]
     turned = cos * axis_u + sin * axis_v

@@ -241,3 +241,11 @@ def test_the_fast_atlas_can_be_cancelled():
     with pytest.raises(InterruptedError):
         charts.layout(meshes.torus(24, 12), progress=progress)
     assert calls == [pytest.approx(0.2)]
+
+
+def test_a_chart_far_from_the_origin_is_laid_out_as_near_it():
+    near = _grid(6, 4)
+    far = meshes._mesh(near.positions + np.array([1e6, -2e6, 5e5]), [list(near.corner_vert[s:s + 4])
+                       for s in near.face_start], "Far")
+    a, b = charts.layout(near), charts.layout(far)
+    np.testing.assert_allclose(a.corner_uv, b.corner_uv, atol=1e-7)
