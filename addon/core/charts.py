@@ -91,14 +91,10 @@ def cluster_directions(area_vectors: np.ndarray, rounds: int = KMEANS_ROUNDS) ->
 
 def edge_faces(mesh_edges: meshdata.Edges, face_of_corner: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The two faces of every edge: ``returns (first, second)``, each ``(e,) int64``: the faces of the
-    edge's first and last corner, so both are the same face for an edge with one face side and two of
-    its faces for a non-manifold edge."""
-    corners = np.arange(face_of_corner.shape[0])
-    first = np.full(mesh_edges.faces.shape[0], corners.shape[0], dtype=np.int64)
-    second = np.zeros_like(first)
-    np.minimum.at(first, mesh_edges.corner_edge, corners)
-    np.maximum.at(second, mesh_edges.corner_edge, corners)
-    return face_of_corner[first], face_of_corner[second]
+    edge's first and last corner (:meth:`meshdata.Edges.side_corners`), so both are the same face for an
+    edge with one face side and two of its faces for a non-manifold edge (a loose edge gets face -1)."""
+    first, last = mesh_edges.side_corners()
+    return (np.where(first >= 0, face_of_corner[first], -1), np.where(last >= 0, face_of_corner[last], -1))
 
 
 def _basis(area_sum):

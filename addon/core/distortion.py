@@ -244,12 +244,10 @@ def seam_edges(corner_vert, face_start, corner_uv, tolerance: float = 1e-6,
     if mesh_edges is None:
         mesh_edges = meshdata.edges(corner_vert, face_start)
     seam = np.zeros(mesh_edges.vertices.shape[0], dtype=bool)
-    manifold = mesh_edges.faces[mesh_edges.corner_edge] == 2
-    corners = np.flatnonzero(manifold)
-    if corners.size == 0:
+    manifold = np.flatnonzero(mesh_edges.faces == 2)
+    if manifold.size == 0:
         return mesh_edges, seam
-    corners = corners[np.argsort(mesh_edges.corner_edge[corners], kind="stable")]
-    one, two = corners[0::2], corners[1::2]
+    one, two = (corners[manifold] for corners in mesh_edges.side_corners())
     following = mesh_edges.next_corner
     same_start = corner_vert[one] == corner_vert[two]
     two_a = np.where(same_start, two, following[two])
@@ -258,7 +256,7 @@ def seam_edges(corner_vert, face_start, corner_uv, tolerance: float = 1e-6,
     end = corner_uv[following[one]] - corner_uv[two_b]
     differs = (np.abs(start) > tolerance).any(axis=1) & (np.abs(end) > tolerance).any(axis=1)
     whole = (np.abs(start - np.round(start)) <= tolerance).all(axis=1) & (np.abs(end - start) <= tolerance).all(axis=1)
-    seam[mesh_edges.corner_edge[one]] = differs & ~whole
+    seam[manifold] = differs & ~whole
     return mesh_edges, seam
 
 

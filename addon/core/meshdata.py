@@ -202,6 +202,18 @@ class Edges:
     faces: np.ndarray
     next_corner: np.ndarray
 
+    def side_corners(self) -> tuple[np.ndarray, np.ndarray]:
+        """The first and the last corner along every edge: ``returns (first, last)``, each ``(e,) int64``;
+        an edge's two sides when it is manifold, the same corner twice on a boundary edge (-1 for both
+        on a loose edge)."""
+        corners = np.arange(self.corner_edge.shape[0], dtype=np.int64)
+        first = np.full(self.faces.shape[0], corners.shape[0], dtype=np.int64)
+        last = np.full(self.faces.shape[0], -1, dtype=np.int64)
+        np.minimum.at(first, self.corner_edge, corners)
+        np.maximum.at(last, self.corner_edge, corners)
+        first[last < 0] = -1
+        return first, last
+
     def lookup(self, pairs) -> np.ndarray:
         """Edge index of each vertex pair ``(k, 2)`` in either order, -1 where the mesh has no such edge."""
         pairs = np.sort(np.asarray(pairs, dtype=np.int64).reshape(-1, 2), axis=1)
@@ -248,25 +260,14 @@ def linked_components(element, link, n: int) -> np.ndarray:
 
     ``element : (k,) int`` and ``link : (k,) int`` pair each element with a link it touches (an edge, a
     UV point...); elements touching the same link are connected. ``returns (n,) int64`` labels 0 .. m-1,
-    numbered in order of each component's first element.
+    numbered in order of each component's first element (see :func:`pair_components`).
     """
-    label = np.arange(n)
     element = np.asarray(element, dtype=np.int64)
-    if element.size:
-        _, link = np.unique(np.asarray(link), return_inverse=True)
-        link = link.reshape(-1)
-        while True:
-            smallest = np.full(link.max() + 1, n)
-            np.minimum.at(smallest, link, label[element])
-            updated = label.copy()
-            np.minimum.at(updated, element, smallest[link])
-            updated = updated[updated]  # pointer jumping
-            if np.array_equal(updated, label):
-                break
-            label = updated
-    # Every label is the smallest element of its component, so sorted labels follow first elements.
-    _, renumbered = np.unique(label, return_inverse=True)
-    return renumbered.reshape(-1).astype(np.int64)
+    if not element.size:
+        return np.arange(n, dtype=np.int64)
+    # Every element is joined to the first element that touches the same link.
+    _, first, inverse = np.unique(np.asarray(link), return_index=True, return_inverse=True)
+    return pair_components(element, element[first][inverse.reshape(-1)], n)
 
 
 def pair_components(first, second, n: int) -> np.ndarray:

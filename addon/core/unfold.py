@@ -73,13 +73,11 @@ def plane_coordinates(positions, corner_vert, face_start) -> np.ndarray:
     return _local_frames(positions, corner_vert, face_start, sizes)[0]
 
 
-def _half_links(corner_edge, link_edge, face_of):
+def _half_links(mesh_edges, link_edge, face_of):
     """Both directions of every crossable edge: ``returns (source face, target face, source corner, target
-    corner)`` arrays sorted by source face. ``link_edge (e,) bool`` marks the edges the walk may cross."""
-    corners = np.flatnonzero(link_edge[corner_edge])
-    order = np.argsort(corner_edge[corners], kind="stable")
-    corners = corners[order]
-    first, second = corners[0::2], corners[1::2]  # each crossable edge has exactly two corners
+    corner)`` arrays sorted by source face. ``link_edge (e,) bool`` marks the edges the walk may cross
+    (each has exactly two corners)."""
+    first, second = (corners[link_edge] for corners in mesh_edges.side_corners())
     source = np.concatenate([face_of[first], face_of[second]])
     target = np.concatenate([face_of[second], face_of[first]])
     source_corner = np.concatenate([first, second])
@@ -109,7 +107,7 @@ def unfold(positions, corner_vert, face_start, seams=None) -> Unfolding:
     if seams is not None and len(seams):
         found = mesh_edges.lookup(seams)
         crossable[found[found >= 0]] = False
-    source, target, source_corner, target_corner = _half_links(mesh_edges.corner_edge, crossable, face_of)
+    source, target, source_corner, target_corner = _half_links(mesh_edges, crossable, face_of)
     following = mesh_edges.next_corner
 
     uv = np.zeros((n_corner, 2))
