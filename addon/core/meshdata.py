@@ -51,9 +51,7 @@ class MeshArrays:
     def corner_xyz(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The corners' x, y and z, ``returns`` three ``(c,) float64`` arrays."""
         if "corner_xyz" not in self._cache:
-            positions = np.asarray(self.positions, dtype=np.float64)
-            self._cache["corner_xyz"] = tuple(np.ascontiguousarray(positions[:, k])[self.corner_vert]
-                                              for k in range(3))
+            self._cache["corner_xyz"] = corner_coordinates(self.positions, self.corner_vert)
         return self._cache["corner_xyz"]
 
     def area_vectors(self) -> np.ndarray:
@@ -114,23 +112,20 @@ def newell_normals(positions: np.ndarray, corner_vert: np.ndarray, face_start: n
     """Unit face normals by Newell's method, robust for non-planar polygons.
 
     ``positions : (n, 3)``, ``corner_vert : (c,) int``, ``face_start : (f,) int``; ``returns (f, 3)`` of
-    ``dtype`` (computed in float64; zero for faces of zero area).
+    ``dtype`` (computed in float64 from :func:`area_vectors`; zero for faces of zero area).
     """
-    n_corners = corner_vert.shape[0]
-    sizes = face_sizes(face_start, n_corners)
-    # The next corner of the same face, wrapping the last corner to the face's first.
-    following = np.arange(1, n_corners + 1)
-    last = face_start + sizes - 1
-    following[last] = face_start
-    p = positions[corner_vert].astype(np.float64)
-    q = p[following]
-    cross = np.cross(p, q)
     if face_start.shape[0] == 0:
         return np.zeros((0, 3), dtype=dtype)
-    normal = np.add.reduceat(cross, face_start, axis=0)
-    length = np.linalg.norm(normal, axis=1, keepdims=True)
+    normal = area_vectors(corner_coordinates(positions, corner_vert), face_start)
+    length = np.sqrt(np.einsum("ij,ij->i", normal, normal))[:, None]
     np.divide(normal, length, out=normal, where=length > 0)
     return normal.astype(dtype, copy=False)
+
+
+def corner_coordinates(positions, corner_vert) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The corners' x, y and z: ``returns`` three ``(c,) float64`` arrays."""
+    positions = np.asarray(positions, dtype=np.float64)
+    return tuple(np.ascontiguousarray(positions[:, k])[corner_vert] for k in range(3))
 
 
 def area_vectors(corner_xyz, face_start) -> np.ndarray:
