@@ -61,6 +61,12 @@ def _lengths(vectors) -> np.ndarray:
     return np.sqrt(np.einsum("ij,ij->i", vectors, vectors))
 
 
+def _group_sums(group, vectors, n_group) -> np.ndarray:
+    """The sum of the rows of ``vectors (k, 3)`` in each of ``n_group`` groups (``group (k,) int``):
+    ``returns (n_group, 3)``."""
+    return np.stack([np.bincount(group, weights=vectors[:, k], minlength=n_group) for k in range(3)], axis=1)
+
+
 def start_directions() -> np.ndarray:
     """The 26 unit directions from a cube's centre to its faces, edges and corners: ``(26, 3) float64``."""
     steps = np.array([(x, y, z) for x in (-1, 0, 1) for y in (-1, 0, 1) for z in (-1, 0, 1)
@@ -81,8 +87,7 @@ def cluster_directions(area_vectors: np.ndarray, rounds: int = KMEANS_ROUNDS) ->
     sample, weights = vectors32[::step], area_vectors[::step]
     for _ in range(rounds):
         nearest = np.argmax(sample @ directions.T.astype(np.float32), axis=1)
-        sums = np.stack([np.bincount(nearest, weights=weights[:, k], minlength=directions.shape[0])
-                         for k in range(3)], axis=1)
+        sums = _group_sums(nearest, weights, directions.shape[0])
         size = np.linalg.norm(sums, axis=1)
         kept = size > 0
         directions = sums[kept] / size[kept, None]
@@ -178,8 +183,7 @@ def _layout(points, corner_vert, xyz, face_start, face_of_corner, area_vectors, 
     Most vertices lie in one chart: they are projected once, as vertices (``points (n, 3) float64``),
     and only the corners of vertices on a border between charts are projected corner by corner."""
     n_chart = int(chart.max()) + 1
-    area_sum = np.stack([np.bincount(chart, weights=area_vectors[:, k], minlength=n_chart) for k in range(3)],
-                        axis=1)
+    area_sum = _group_sums(chart, area_vectors, n_chart)
     alone = np.flatnonzero(np.bincount(chart, minlength=n_chart)[chart] == 1)
     if alone.size:
         area_sum[chart[alone]] = _balanced(*triangles, alone)
@@ -320,8 +324,7 @@ def _triangle_vectors(xyz, face_start, sizes, area_vectors):
         x2, y2, z2 = (c[near + 1] - c[apex] for c in xyz)
         partial = np.stack([y1 * z2 - z1 * y2, z1 * x2 - x1 * z2, x1 * y2 - y1 * x2], axis=1)
         vectors[last[face] - (others[face] - step)] = partial
-        for k in range(3):
-            vectors[last, k] -= np.bincount(face, weights=partial[:, k], minlength=n_face)
+        vectors[last] -= _group_sums(face, partial, n_face)
     return vectors, face_of_triangle
 
 
@@ -332,7 +335,7 @@ def _balanced(triangle_vectors, face_of_triangle, faces) -> np.ndarray:
     length = _lengths(vectors)
     unit = np.divide(vectors, length[:, None], out=np.zeros_like(vectors), where=length[:, None] > 0)
     where = np.searchsorted(faces, face_of_triangle[chosen])
-    return np.stack([np.bincount(where, weights=unit[:, k], minlength=faces.shape[0]) for k in range(3)], axis=1)
+    return _group_sums(where, unit, faces.shape[0])
 
 
 def _connect(label, first, second, crossable, area_vectors, merge):
@@ -363,7 +366,7 @@ def _merge_neighbours(chart, first, second, crossable, area_vectors):
     merged normal to each part's, plus the part's own widest angle). ``returns`` the chart each chart
     went into, or None when nothing merges."""
     n_chart = int(chart.max()) + 1
-    sums = np.stack([np.bincount(chart, weights=area_vectors[:, k], minlength=n_chart) for k in range(3)], axis=1)
+    sums = _group_sums(chart, area_vectors, n_chart)
     length = _lengths(area_vectors)
     normal = _basis(sums)[0]
     facing = np.einsum("ij,ij->i", area_vectors, normal[chart]) / np.maximum(length, 1e-300)
@@ -426,8 +429,7 @@ def _detach_tilted(chart, area_vectors, triangle_vectors, face_of_triangle):
     (f, 3)``, ``triangle_vectors (t, 3)`` (normals times twice the area); ``returns`` the new chart of
     each face."""
     n_chart = int(chart.max()) + 1
-    area_sum = np.stack([np.bincount(chart, weights=area_vectors[:, k], minlength=n_chart) for k in range(3)],
-                        axis=1)
+    area_sum = _group_sums(chart, area_vectors, n_chart)
     normal = _basis(area_sum)[0]
     length = _lengths(triangle_vectors)
     facing = np.einsum("ij,ij->i", triangle_vectors, normal[chart[face_of_triangle]])
