@@ -580,7 +580,7 @@ def _map_layout(mesh: MeshArrays, options: MappingOptions, report: MappingReport
     square (one scale for both axes, so lengths keep their ratios), xatlas's atlas as it is."""
     report.notes += meshdata_problems(mesh)
     if options.mapping == "UNFOLD":
-        result = unfold.unfold(mesh.positions, mesh.corner_vert, mesh.face_start, seams)
+        result = unfold.unfold(mesh.positions, mesh.corner_vert, mesh.face_start, seams, mesh.mesh_edges())
         xy = result.corner_xy
         low = xy.min(axis=0)
         side = float((xy.max(axis=0) - low).max()) or 1.0

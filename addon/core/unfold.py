@@ -45,10 +45,11 @@ class Unfolding:
         return int(self.island_of_face.max()) + 1 if self.island_of_face.size else 0
 
 
-def _local_frames(positions, corner_vert, face_start, sizes):
+def _local_frames(positions, corner_vert, face_start, sizes, normals=None):
     """Every corner's coordinates in its face's plane: ``returns (c, 2) float64``, and the frames' origins
-    ``(f, 3)`` and axes ``(f, 3)`` x2."""
-    normals = meshdata.newell_normals(positions, corner_vert, face_start, np.float64)
+    ``(f, 3)`` and axes ``(f, 3)`` x2. ``normals (f, 3)``: the unit face normals, when known."""
+    if normals is None:
+        normals = meshdata.newell_normals(positions, corner_vert, face_start, np.float64)
     first = positions[corner_vert[face_start]]
     second = positions[corner_vert[face_start + 1]]
     axis_u = second - first
@@ -86,9 +87,10 @@ def _half_links(mesh_edges, link_edge, face_of):
     return source[order], target[order], source_corner[order], target_corner[order]
 
 
-def unfold(positions, corner_vert, face_start, seams=None) -> Unfolding:
+def unfold(positions, corner_vert, face_start, seams=None, mesh_edges=None) -> Unfolding:
     """Unroll a polygon mesh (``positions (n, 3)``, ``corner_vert (c,)``, ``face_start (f,)``) into the
-    plane; ``seams``: optional ``(k, 2)`` vertex pairs the walk must not cross. ``returns`` :class:`Unfolding`.
+    plane; ``seams``: optional ``(k, 2)`` vertex pairs the walk must not cross; ``mesh_edges``: the mesh's
+    :class:`meshdata.Edges` when the caller has them. ``returns`` :class:`Unfolding`.
     """
     positions = np.asarray(positions, dtype=np.float64)
     corner_vert = np.asarray(corner_vert, dtype=np.int64)
@@ -98,11 +100,12 @@ def unfold(positions, corner_vert, face_start, seams=None) -> Unfolding:
         raise MeshError("The mesh has no faces to unfold")
     sizes = meshdata.face_sizes(face_start, n_corner).astype(np.int64)
     face_of = np.repeat(np.arange(n_face), sizes)
-    local, normals, axis_u, axis_v = _local_frames(positions, corner_vert, face_start, sizes)
-    area = 0.5 * np.linalg.norm(np.add.reduceat(
-        np.cross(positions[corner_vert], positions[corner_vert[meshdata.next_corners(face_start, n_corner)]]),
-        face_start, axis=0), axis=1)
-    mesh_edges = meshdata.edges(corner_vert, face_start)
+    vectors = meshdata.area_vectors(meshdata.corner_coordinates(positions, corner_vert), face_start)
+    area = 0.5 * np.sqrt(np.einsum("ij,ij->i", vectors, vectors))
+    normals = np.divide(vectors, 2 * area[:, None], out=np.zeros_like(vectors), where=area[:, None] > 0)
+    local, normals, axis_u, axis_v = _local_frames(positions, corner_vert, face_start, sizes, normals)
+    if mesh_edges is None:
+        mesh_edges = meshdata.edges(corner_vert, face_start)
     crossable = mesh_edges.faces == 2
     if seams is not None and len(seams):
         found = mesh_edges.lookup(seams)
