@@ -57,20 +57,19 @@ class MappingJob:
 def plan_mapping(objects, options: mapping.MappingOptions, uv_layer: str = "", selected_only: bool = False):
     """Read every distinct mesh among ``objects`` (Object Mode data): ``returns [MappingJob]``."""
     needs_normals = options.auto or options.mapping in ("CUBE", "CYLINDRICAL")
+    unwraps = options.auto or options.mapping in ("UNFOLD", "XATLAS")  # these need edges and seams
     jobs = []
     for obj in unique_mesh_objects(objects):
         mesh = obj.data
         name = layer_name(mesh, uv_layer)
         mesh_io.check_layer_name(mesh, name, "FLOAT2")
-        arrays = mesh_io.read_mesh(mesh, normals=needs_normals,
-                                   edges=options.auto or options.mapping in ("UNFOLD", "XATLAS"))
+        arrays = mesh_io.read_mesh(mesh, normals=needs_normals, edges=unwraps)
         arrays.name = obj.name
         face_mask = current = None
         if selected_only:
             face_mask = mesh_io.selected_faces(mesh)
             current = mesh_io.read_uv(mesh, name)
-        needs_seams = options.respect_seams and (options.auto or options.mapping in ("UNFOLD", "XATLAS"))
-        seams = mesh_io.read_seams(mesh) if needs_seams else None
+        seams = mesh_io.read_seams(mesh) if unwraps and options.respect_seams else None
         jobs.append(MappingJob(obj.name, mesh.name, name, arrays, face_mask, current, seams))
     return jobs
 
