@@ -37,6 +37,7 @@ MAX_TILT_DEGREES = 75.0
 # MERGE_DEGREES of its mean normal (fewer, larger charts; the stretch stays below 1 / cos of it).
 MERGE_DEGREES = 60.0
 MERGE_ROUNDS = 8
+MERGE_PASSES = 2
 SPLIT_ROUNDS = 6
 # Shelf widths tried, as multiples of the square root of the charts' total box area; the squarest wins.
 _SHELF_WIDTHS = (1.0, 1.08, 1.16, 1.25, 1.4)
@@ -362,17 +363,14 @@ def _angle(a, b) -> np.ndarray:
 
 def _merge_neighbours(chart, first, second, crossable, area_vectors):
     """Unite neighbouring charts in pairs, each with the neighbour it fits best, while the merged chart's
-    faces are sure to lie within :data:`MERGE_DEGREES` of its mean normal (the bound: the angle from the
-    merged normal to each part's, plus the part's own widest angle). ``returns`` the chart each chart
-    went into, or None when nothing merges."""
+    faces are sure to lie within :data:`MERGE_DEGREES` of its mean normal. Within a pass the test is a
+    bound (the angle from the merged normal to each part's, plus the part's own widest angle); each of
+    :data:`MERGE_PASSES` passes starts from the charts' exact widest angles. ``returns`` the chart each
+    chart went into, or None when nothing merges."""
     n_chart = int(chart.max()) + 1
     sums = _group_sums(chart, area_vectors, n_chart)
-    length = _lengths(area_vectors)
     normal = _basis(sums)[0]
-    facing = np.einsum("ij,ij->i", area_vectors, normal[chart]) / np.maximum(length, 1e-300)
-    lowest = np.ones(n_chart)
-    np.minimum.at(lowest, chart, np.where(length > 0, facing, 1.0))
-    spread = np.arccos(np.clip(lowest, -1.0, 1.0))  # each chart's widest angle from its mean normal
+    length = _lengths(area_vectors)
     across = crossable & (chart[first] != chart[second])
     one, two = chart[first[across]], chart[second[across]]
     pairs = np.unique(np.minimum(one, two) * n_chart + np.maximum(one, two))
@@ -380,47 +378,51 @@ def _merge_neighbours(chart, first, second, crossable, area_vectors):
     limit = math.radians(MERGE_DEGREES)
     group = np.arange(n_chart)
     merged_any = False
-    for _ in range(MERGE_ROUNDS):
-        if one.size == 0:
+    for _ in range(MERGE_PASSES):
+        current = meshdata.roots(group)[chart]
+        facing = np.einsum("ij,ij->i", area_vectors, normal[current]) / np.maximum(length, 1e-300)
+        lowest = np.ones(n_chart)
+        np.minimum.at(lowest, current, np.where(length > 0, facing, 1.0))
+        spread = np.arccos(np.clip(lowest, -1.0, 1.0))  # each chart's widest angle from its mean normal
+        merged = False
+        for _ in range(MERGE_ROUNDS):
+            if one.size == 0:
+                break
+            unit = _basis(sums[one] + sums[two])[0]
+            bound = np.maximum(_angle(unit, normal[one]) + spread[one], _angle(unit, normal[two]) + spread[two])
+            fits = bound <= limit
+            if not fits.any():
+                break
+            # Every chart's best fitting neighbour; pairs that choose each other merge.
+            candidate_one, candidate_two, candidate_bound = one[fits], two[fits], bound[fits]
+            chooser = np.concatenate([candidate_one, candidate_two])
+            chosen = np.concatenate([candidate_two, candidate_one])
+            scores = np.concatenate([candidate_bound, candidate_bound])
+            order = np.lexsort((chosen, scores, chooser))
+            chooser, chosen = chooser[order], chosen[order]
+            firsts = np.r_[True, chooser[1:] != chooser[:-1]]
+            best = np.full(n_chart, -1)
+            best[chooser[firsts]] = chosen[firsts]
+            mutual = (best[candidate_one] == candidate_two) & (best[candidate_two] == candidate_one)
+            if not mutual.any():
+                break
+            keep, gone = candidate_one[mutual], candidate_two[mutual]
+            merged = True
+            spread[keep] = candidate_bound[mutual]  # the merged chart's widest angle, as far as known
+            sums[keep] += sums[gone]
+            normal[keep] = _basis(sums[keep])[0]
+            group[gone] = keep
+            # The pairs of the charts that merged now start from the chart they merged into.
+            rename = np.arange(n_chart)
+            rename[gone] = keep
+            one, two = rename[one], rename[two]
+            distinct = one != two
+            pairs = np.unique(np.minimum(one, two)[distinct] * n_chart + np.maximum(one, two)[distinct])
+            one, two = pairs // n_chart, pairs % n_chart
+        if not merged:
             break
-        unit = _basis(sums[one] + sums[two])[0]
-        bound = np.maximum(_angle(unit, normal[one]) + spread[one], _angle(unit, normal[two]) + spread[two])
-        fits = bound <= limit
-        if not fits.any():
-            break
-        # Every chart's best fitting neighbour; pairs that choose each other merge.
-        candidate_one, candidate_two, candidate_bound = one[fits], two[fits], bound[fits]
-        chooser = np.concatenate([candidate_one, candidate_two])
-        chosen = np.concatenate([candidate_two, candidate_one])
-        scores = np.concatenate([candidate_bound, candidate_bound])
-        order = np.lexsort((chosen, scores, chooser))
-        chooser, chosen = chooser[order], chosen[order]
-        firsts = np.r_[True, chooser[1:] != chooser[:-1]]
-        best = np.full(n_chart, -1)
-        best[chooser[firsts]] = chosen[firsts]
-        mutual = (best[candidate_one] == candidate_two) & (best[candidate_two] == candidate_one)
-        if not mutual.any():
-            break
-        keep, gone = candidate_one[mutual], candidate_two[mutual]
         merged_any = True
-        spread[keep] = candidate_bound[mutual]  # the bound is the merged chart's widest angle, as far as known
-        sums[keep] += sums[gone]
-        normal[keep] = _basis(sums[keep])[0]
-        group[gone] = keep
-        # The pairs of the charts that merged now start from the chart they merged into.
-        rename = np.arange(n_chart)
-        rename[gone] = keep
-        one, two = rename[one], rename[two]
-        distinct = one != two
-        pairs = np.unique(np.minimum(one, two)[distinct] * n_chart + np.maximum(one, two)[distinct])
-        one, two = pairs // n_chart, pairs % n_chart
-    if not merged_any:
-        return None
-    while True:  # follow merges of merges to the chart that holds them all
-        settled = group[group]
-        if np.array_equal(settled, group):
-            return group
-        group = settled
+    return meshdata.roots(group) if merged_any else None
 
 
 def _detach_tilted(chart, area_vectors, triangle_vectors, face_of_triangle):

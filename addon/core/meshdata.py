@@ -285,13 +285,14 @@ def pair_components(first, second, n: int) -> np.ndarray:
             label[side[lower]] = smaller[lower]
         for _ in range(2):
             label = label[label]
-    label = _settle(label)
+    label = roots(label)
     _, renumbered = np.unique(label, return_inverse=True)
     return renumbered.reshape(-1).astype(np.int64)
 
 
-def _settle(label):
-    """Follow every label to its root (labels only ever point to smaller ones)."""
+def roots(label) -> np.ndarray:
+    """Follow every pointer ``label (n,) int`` (each element's parent; a root points to itself, and the
+    pointers have no cycles but those) to its root: ``returns (n,) int64``."""
     while True:
         jumped = label[label]
         if np.array_equal(jumped, label):
