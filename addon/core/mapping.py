@@ -489,7 +489,8 @@ def map_mesh(
     direct = corner_index is None and out.flags.c_contiguous and out.dtype == np.float32
     work = out if direct else np.empty((target.n_corners, 2), dtype=np.float32)
     if options.mapping in ("UNFOLD", "XATLAS"):
-        _map_layout(target, options, report, work, seams if options.respect_seams else None, progress, timeout)
+        _map_layout(target, used, options, report, work, seams if options.respect_seams else None, progress,
+                    timeout)
     else:
         _map_unit(target, used, options, report, work)
     # Window, then tiles: uv = tiles * (uv_min + (uv_max - uv_min) * unit), in place.
@@ -574,11 +575,11 @@ def _map_unit(mesh: MeshArrays, used, options: MappingOptions, report: MappingRe
         _map_caps(work, mesh, sizes, cap_face, axial, permutation, centre)
 
 
-def _map_layout(mesh: MeshArrays, options: MappingOptions, report: MappingReport, work, seams, progress,
+def _map_layout(mesh: MeshArrays, used, options: MappingOptions, report: MappingReport, work, seams, progress,
                 timeout=None) -> None:
     """UNFOLD or XATLAS into the unit square: the unfolding through the planar formula over its bounding
     square (one scale for both axes, so lengths keep their ratios), xatlas's atlas as it is."""
-    report.notes += meshdata_problems(mesh)
+    report.notes += meshdata_problems(mesh, used)
     if options.mapping == "UNFOLD":
         result = unfold.unfold(mesh.positions, mesh.corner_vert, mesh.face_start, seams, mesh.mesh_edges())
         xy = result.corner_xy

@@ -300,10 +300,10 @@ def roots(label) -> np.ndarray:
         label = jumped
 
 
-def problems(mesh: MeshArrays) -> list[str]:
+def problems(mesh: MeshArrays, used=None) -> list[str]:
     """What an unfolding or an atlas should tell the user about the mesh, as sentences (empty when
     nothing): faces of zero area, non-manifold edges, loose vertices. The mesh must have passed
-    :func:`validate`."""
+    :func:`validate`; ``used (n,) bool``, what it returned, saves finding the used vertices again."""
     notes = []
     flat = int(np.count_nonzero(~(np.abs(mesh.area_vectors()).sum(axis=1) > 0)))
     if flat:
@@ -312,7 +312,9 @@ def problems(mesh: MeshArrays) -> list[str]:
     non_manifold = int(np.count_nonzero(shared > 2))
     if non_manifold:
         notes.append(f"{non_manifold} non-manifold edges (treated as cuts)")
-    loose = int(np.count_nonzero(np.bincount(mesh.corner_vert, minlength=mesh.positions.shape[0]) == 0))
+    if used is None:
+        used = np.bincount(mesh.corner_vert, minlength=mesh.positions.shape[0]) > 0
+    loose = int(np.count_nonzero(~used))
     if loose:
         notes.append(f"{loose} loose vertices (ignored; Delete Loose removes them)")
     return notes
