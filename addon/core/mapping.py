@@ -20,6 +20,8 @@ from .meshdata import problems as meshdata_problems
 TWO_PI = 2.0 * np.pi
 
 MAPPINGS = ("PLANAR", "CYLINDRICAL", "SPHERICAL", "CUBE", "UNFOLD", "XATLAS")
+# The Atlas mapping's presets: FAST is Textury's projection charts (:mod:`.charts`), the others xatlas's.
+ATLAS_PRESETS = ("FAST", *unwrap.PRESETS)
 AXES = ("X", "Y", "Z")
 ORIGINS = ("BOUNDS", "OBJECT")
 WRAPS = ("REPEAT", "CLAMP", "MIRROR")
@@ -406,7 +408,7 @@ class MappingOptions:
             ("mapping", self.mapping, MAPPINGS),
             ("axis", self.axis, AXES),
             ("origin", self.origin, ORIGINS),
-            ("unwrap_preset", self.unwrap_preset, unwrap.PRESETS),
+            ("unwrap_preset", self.unwrap_preset, ATLAS_PRESETS),
         ):
             if value not in allowed:
                 raise OptionError(f"{name} must be one of {allowed}, not {value!r}")
@@ -589,14 +591,15 @@ def _map_layout(mesh: MeshArrays, used, options: MappingOptions, report: Mapping
         report.notes.append(f"unrolled into {result.islands} island{'s' if result.islands != 1 else ''} "
                             f"with {result.cut_edges} seam edge{'s' if result.cut_edges != 1 else ''}")
         return
-    atlas = unwrap.UnwrapOptions(preset=options.unwrap_preset)
     if options.unwrap_preset == "FAST":
-        charted = charts.layout(mesh, seams, atlas.resolution, atlas.padding, progress)
+        defaults = unwrap.UnwrapOptions()  # the same atlas resolution and padding as xatlas's
+        charted = charts.layout(mesh, seams, defaults.resolution, defaults.padding, progress)
         work[:] = charted.corner_uv
         report.notes.append(f"projection charts: {charted.charts} charts, "
                             f"{100 * charted.utilization:.0f}% of the atlas used")
         return
-    result = unwrap.unwrap(mesh.positions, mesh.corner_vert, mesh.face_start, seams, atlas, progress, timeout)
+    result = unwrap.unwrap(mesh.positions, mesh.corner_vert, mesh.face_start, seams,
+                           unwrap.UnwrapOptions(preset=options.unwrap_preset), progress, timeout)
     work[:] = result.corner_uv
     report.notes.append(f"xatlas: {result.charts} charts, {100 * result.utilization:.0f}% of the atlas used")
     if result.split_faces:

@@ -31,17 +31,17 @@ import numpy as np
 from . import distortion, meshdata, unfold
 from .errors import DependencyError, MeshError, OptionError
 
-PRESETS = ("FAST", "BALANCED", "QUALITY")
+# xatlas's presets (the Atlas mapping's Fast preset is :mod:`.charts`, not xatlas).
+PRESETS = ("BALANCED", "QUALITY")
 # About this many triangles per chart (0: no limit): small charts are fast to flatten and nearly flat.
-_PRESET_CHART_TRIANGLES = {"FAST": 60, "BALANCED": 400, "QUALITY": 0}
-_PRESET_ITERATIONS = {"FAST": 1, "BALANCED": 1, "QUALITY": 2}
-_PRESET_BRUTE_FORCE = {"FAST": False, "BALANCED": False, "QUALITY": True}
+_PRESET_CHART_TRIANGLES = {"BALANCED": 400, "QUALITY": 0}
+_PRESET_ITERATIONS = {"BALANCED": 1, "QUALITY": 2}
+_PRESET_BRUTE_FORCE = {"BALANCED": False, "QUALITY": True}
 POLL_SECONDS = 0.05
 # What changes from one try to the next when xatlas lays charts over each other (see :func:`unwrap`):
 # smaller charts (a multiple of the preset's size), or fewer chart-growing iterations. Every retry is
 # cheaper than the try before it; none starts once the tries so far took RETRY_SECONDS.
 ATTEMPTS = {
-    "FAST": ({}, {"chart_scale": 0.5}, {"chart_scale": 0.25}),
     "BALANCED": ({}, {"chart_scale": 0.25}, {"chart_scale": 0.1}),
     "QUALITY": ({}, {"iterations": 1}, {"iterations": 1, "brute_force": False, "preset_charts": "BALANCED"}),
 }
@@ -53,9 +53,8 @@ SEAM_NUDGE = 1e-5
 
 @dataclass
 class UnwrapOptions:
-    """``preset`` picks chart and packing settings: FAST (many small charts; the Atlas mapping runs its
-    Fast preset through :mod:`.charts` instead), BALANCED, QUALITY (xatlas's own defaults, fewer and
-    larger charts, brute-force packing); ``padding`` texels between charts at
+    """``preset`` picks chart and packing settings: BALANCED (charts of a few hundred triangles), QUALITY
+    (xatlas's own defaults, fewer and larger charts, brute-force packing); ``padding`` texels between charts at
     ``resolution`` texels a side; ``respect_seams`` keeps charts from crossing marked seams;
     ``max_chart_area`` overrides the preset's share of the surface per chart when positive."""
 

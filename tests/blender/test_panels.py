@@ -112,6 +112,13 @@ def test_the_sidebar_has_the_panels_in_the_order_of_the_work():
     assert all(issubclass(cls, panels.TexturyPanel) for cls in PANELS)
 
 
+def test_the_menus_offer_exactly_what_the_core_maps():
+    from addon.core import mapping  # noqa: PLC0415
+
+    assert [item[0] for item in properties.MAPPING_ITEMS] == [*mapping.MAPPINGS, "AUTO"]
+    assert [item[0] for item in properties.PRESET_ITEMS] == list(mapping.ATLAS_PRESETS)
+
+
 @pytest.mark.parametrize("kind", [item[0] for item in properties.MAPPING_ITEMS])
 def test_the_mapping_panel_shows_what_applies_and_passes_it_on(scene, kind):
     select_only(load_sample("can"))
