@@ -39,8 +39,10 @@ MERGE_DEGREES = 60.0
 MERGE_ROUNDS = 8
 MERGE_PASSES = 2
 SPLIT_ROUNDS = 6
+# Turns tried for each chart's box, evenly over a quarter turn (the principal axes are the first).
+TURN_STEPS = 18
 # Shelf widths tried, as multiples of the square root of the charts' total box area; the squarest wins.
-_SHELF_WIDTHS = (1.0, 1.08, 1.16, 1.25, 1.4)
+_SHELF_WIDTHS = tuple(1.0 + 0.04 * k for k in range(13))
 
 
 @dataclass
@@ -176,10 +178,13 @@ def pack(width, height, gap_share) -> tuple[np.ndarray, np.ndarray, float, float
     return x + gap / 2, y + gap / 2, side, gap
 
 
-def _layout(points, corner_vert, xyz, face_start, face_of_corner, area_vectors, triangles, gap_share, chart):
+def _layout(points, corner_vert, xyz, face_start, face_of_corner, area_vectors, triangles, gap_share, chart,
+            boundary=None):
     """Project, turn and pack the charts: ``returns (corner_uv (c, 2), utilization)``. A chart of one
     face is seen along the sum of its triangles' unit normals (``triangles``: their vectors and faces),
-    which keeps every triangle of a folded polygon facing the plane.
+    which keeps every triangle of a folded polygon facing the plane. Each chart is turned to its
+    principal axes, then, given the corners on the charts' borders (``boundary (k,)``, where the hull
+    lies), to the nearest of :data:`TURN_STEPS` turns that gives it the smallest box.
 
     Most vertices lie in one chart: they are projected once, as vertices (``points (n, 3) float64``),
     and only the corners of vertices on a border between charts are projected corner by corner."""
@@ -193,6 +198,8 @@ def _layout(points, corner_vert, xyz, face_start, face_of_corner, area_vectors, 
     axis_u, axis_v = _principal(axis_u, axis_v, normal, anchor, _lengths(area_vectors), chart,
                                 n_chart)
     corner_chart = chart[face_of_corner]
+    if boundary is not None and boundary.size:
+        axis_u, axis_v = _smallest_box(axis_u, axis_v, xyz, boundary, corner_chart[boundary], n_chart)
     vertex_chart = np.zeros(points.shape[0], dtype=np.int64)
     vertex_chart[corner_vert] = corner_chart  # one of each vertex's charts (any will do)
     border = np.flatnonzero(vertex_chart[corner_vert] != corner_chart)
@@ -221,6 +228,35 @@ def _layout(points, corner_vert, xyz, face_start, face_of_corner, area_vectors, 
         corner_uv[border, k] = (at_border + shift[border_chart]) / side
     covered = float(np.linalg.norm(area_sum, axis=1).sum()) / 2 / side ** 2
     return corner_uv, covered
+
+
+def _smallest_box(axis_u, axis_v, xyz, corners, corner_chart, n_chart):
+    """Turn each chart's axes by the angle in [0, 90) degrees, in :data:`TURN_STEPS` steps, whose box
+    round the chart's ``corners (k,)`` (its border, so its hull) has the least area, and a quarter turn
+    more where that box is taller than wide: ``returns (u axis, v axis)``. Turns, never a mirror, so
+    every face keeps its orientation."""
+    order = np.argsort(corner_chart, kind="stable")
+    corners, group = corners[order], corner_chart[order]
+    start = np.flatnonzero(np.r_[True, group[1:] != group[:-1]])
+    charts_here = group[start]
+    u = sum(c[corners] * axis_u[group, k] for k, c in enumerate(xyz))
+    v = sum(c[corners] * axis_v[group, k] for k, c in enumerate(xyz))
+    best_area = np.full(charts_here.shape[0], np.inf)
+    best_angle = np.zeros(charts_here.shape[0])
+    for angle in np.arange(TURN_STEPS) * (0.5 * np.pi / TURN_STEPS):
+        cos, sin = math.cos(angle), math.sin(angle)
+        turned_u, turned_v = cos * u - sin * v, sin * u + cos * v
+        width = np.maximum.reduceat(turned_u, start) - np.minimum.reduceat(turned_u, start)
+        height = np.maximum.reduceat(turned_v, start) - np.minimum.reduceat(turned_v, start)
+        area = width * height
+        better = area < best_area * (1 - 1e-9)  # ties keep the smaller turn (the principal axes)
+        # Lying down (wider than tall) stacks best on shelves: a quarter turn more where it stands.
+        best_area[better] = area[better]
+        best_angle[better] = angle + np.where(height[better] > width[better], 0.5 * np.pi, 0.0)
+    angle = np.zeros(n_chart)
+    angle[charts_here] = best_angle
+    cos, sin = np.cos(angle)[:, None], np.sin(angle)[:, None]
+    return cos * axis_u - sin * axis_v, sin * axis_u + cos * axis_v
 
 
 def _split(chart, folded, face_centre, n_chart):
@@ -289,7 +325,7 @@ def layout(mesh: meshdata.MeshArrays, seams=None, resolution: int = 1024, paddin
         label, chart, joined = _connect(label, first, second, crossable, area_vectors, merge=rounds == 1)
         chart = _detach_tilted(chart, area_vectors, triangle_vectors, face_of_triangle)
         internal = joined & (chart[first] == chart[second])
-        corner_uv, covered = place(chart)
+        corner_uv, covered = place(chart, np.flatnonzero(~internal[mesh_edges.corner_edge]))
         report(min(0.9, 0.4 + 0.1 * rounds))
         folded = folded_charts(corner_uv, corner_vert, face_start, chart, internal[mesh_edges.corner_edge])
         if not folded.any() or rounds > SPLIT_ROUNDS:

@@ -249,3 +249,16 @@ def test_a_chart_far_from_the_origin_is_laid_out_as_near_it():
                        for s in near.face_start], "Far")
     a, b = charts.layout(near), charts.layout(far)
     np.testing.assert_allclose(a.corner_uv, b.corner_uv, atol=1e-7)
+
+
+def test_a_square_chart_is_turned_to_its_smallest_box_not_mirrored():
+    square = _grid(4, 4)  # principal axes say nothing about a square: every direction is one
+    turn = np.radians(30.0)
+    rotation = np.array([[np.cos(turn), -np.sin(turn), 0], [np.sin(turn), np.cos(turn), 0], [0, 0, 1]])
+    mesh = meshes._mesh(square.positions @ rotation.T, [list(square.corner_vert[s:s + 4]) for s in square.face_start],
+                        "Turned")
+    layout = charts.layout(mesh)
+    measured = _measure(mesh, layout.corner_uv)
+    width, height = np.ptp(layout.corner_uv, axis=0)
+    assert np.abs(measured.uv_area).sum() == pytest.approx(width * height, rel=1e-9)  # sides along u and v
+    assert measured.summary().clean and (measured.uv_area > 0).all()  # turned, never mirrored
