@@ -42,6 +42,9 @@ SPLIT_ROUNDS = 6
 # Turns tried for each chart's box, evenly over a quarter turn (the principal axes are the first).
 TURN_STEPS = 18
 # Shelf widths tried, as multiples of the square root of the charts' total box area; the squarest wins.
+# Up to FIRST_FIT_BOXES charts each go on the first shelf with room (a loop per chart), more on the
+# current shelf only (a loop per shelf).
+FIRST_FIT_BOXES = 2000
 _SHELF_WIDTHS = tuple(1.0 + 0.04 * k for k in range(13))
 
 
@@ -155,6 +158,29 @@ def _shelves(width, height, shelf_width):
     return x, y, widest, top
 
 
+def _first_fit_shelves(width, height, shelf_width):
+    """First-fit shelves, tallest first: each box goes on the lowest shelf with room for it, so short
+    boxes fill the ends of earlier shelves. ``returns (x, y, used width, used height)``."""
+    order = np.lexsort((-width, -height))
+    x = np.empty_like(width)
+    y = np.empty_like(height)
+    bottoms, filled = [], []  # per shelf: its y and how far it is filled
+    top = 0.0
+    for box in order.tolist():  # boxes, a few hundred (see FIRST_FIT_BOXES)
+        w = float(width[box])
+        for shelf, used in enumerate(filled):
+            if used + w <= shelf_width:
+                x[box], y[box] = used, bottoms[shelf]
+                filled[shelf] = used + w
+                break
+        else:
+            bottoms.append(top)
+            filled.append(w)
+            x[box], y[box] = 0.0, top
+            top += float(height[box])
+    return x, y, max(filled, default=0.0), top
+
+
 def pack(width, height, gap_share) -> tuple[np.ndarray, np.ndarray, float, float]:
     """Place boxes ``width, height (k,)`` in a square, each ``gap_share`` of the square's side from the
     next and half of it from the border: ``returns (x, y, side, gap)`` in the boxes' units (box k at
@@ -166,8 +192,9 @@ def pack(width, height, gap_share) -> tuple[np.ndarray, np.ndarray, float, float
         cell_w, cell_h = width + gap, height + gap
         root = math.sqrt(float(np.sum(cell_w * cell_h))) or 1.0
         best = None
+        shelves = _first_fit_shelves if width.shape[0] <= FIRST_FIT_BOXES else _shelves
         for factor in _SHELF_WIDTHS:
-            x, y, used_w, used_h = _shelves(cell_w, cell_h, max(root * factor, float(cell_w.max())))
+            x, y, used_w, used_h = shelves(cell_w, cell_h, max(root * factor, float(cell_w.max())))
             side = max(used_w, used_h)
             if best is None or side < best[2]:
                 best = (x, y, side)

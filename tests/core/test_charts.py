@@ -134,7 +134,10 @@ def test_folded_charts_are_found_from_the_boundary_alone():
     assert charts.folded_charts(uv, annulus.corner_vert, annulus.face_start, chart, internal).tolist() == [False]
 
 
-def test_packing_keeps_boxes_apart_and_inside_the_square():
+@pytest.mark.parametrize("first_fit", [True, False], ids=["first fit", "next fit"])
+def test_packing_keeps_boxes_apart_and_inside_the_square(monkeypatch, first_fit):
+    if not first_fit:
+        monkeypatch.setattr(charts, "FIRST_FIT_BOXES", 0)  # what a mesh of thousands of charts gets
     rng = np.random.default_rng(7)
     width, height = rng.uniform(0.1, 3.0, 200), rng.uniform(0.1, 3.0, 200)
     x, y, side, gap = charts.pack(width, height, 0.01)
