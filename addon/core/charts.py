@@ -20,7 +20,6 @@ and after :data:`SPLIT_ROUNDS` the faces of a chart still folded become charts o
 
 import functools
 import math
-import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -51,15 +50,13 @@ _SHELF_WIDTHS = tuple(1.0 + 0.04 * k for k in range(13))
 @dataclass
 class ChartLayout:
     """``corner_uv (c, 2) float64`` in the unit square; ``chart_of_face (f,) int64``; ``charts``;
-    ``utilization``: the share of the square the charts cover; ``rounds``: layouts made (1 + splits);
-    ``seconds``."""
+    ``utilization``: the share of the square the charts cover; ``rounds``: layouts made (1 + splits)."""
 
     corner_uv: np.ndarray
     chart_of_face: np.ndarray
     charts: int
     utilization: float
     rounds: int
-    seconds: float
 
 
 def _lengths(vectors) -> np.ndarray:
@@ -315,7 +312,6 @@ def layout(mesh: meshdata.MeshArrays, seams=None, resolution: int = 1024, paddin
     pairs no chart may cross; ``padding`` texels between charts at ``resolution`` texels a side;
     ``progress(fraction)`` may return False to cancel (:class:`InterruptedError`). ``returns``
     :class:`ChartLayout`."""
-    started = time.perf_counter()
     corner_vert = np.asarray(mesh.corner_vert, dtype=np.int64)
     face_start = np.asarray(mesh.face_start, dtype=np.int64)
     n_face, n_corner = face_start.shape[0], corner_vert.shape[0]
@@ -365,7 +361,7 @@ def layout(mesh: meshdata.MeshArrays, seams=None, resolution: int = 1024, paddin
         chart = chart.copy()
         chart[alone] = chart.max() + 1 + np.arange(np.count_nonzero(alone))
         corner_uv, covered = place(chart)
-    return ChartLayout(corner_uv, chart, int(chart.max()) + 1, covered, rounds, time.perf_counter() - started)
+    return ChartLayout(corner_uv, chart, int(chart.max()) + 1, covered, rounds)
 
 
 def _triangle_vectors(xyz, face_start, sizes, area_vectors):
