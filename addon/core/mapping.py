@@ -68,18 +68,20 @@ def _normalise(values: np.ndarray, lo, hi) -> np.ndarray:
     return out
 
 
+# The cyclic permutation that turns each local axis into +Z (det +1), for the cylinder and the sphere.
+_AXIS_ORDER = {"Z": [0, 1, 2], "X": [1, 2, 0], "Y": [2, 0, 1]}
+# What the planar mapping keeps of a point, seen from the positive end of its axis (Y: Blender's front view).
+_PLANAR_KEEP = {"Z": [0, 1], "X": [1, 2], "Y": [0, 2]}
+
+
 def axis_frame(points: np.ndarray, axis: str = "Z") -> np.ndarray:
     """Rotate points so that the local ``axis`` becomes +Z (a cyclic permutation of the axes, det +1).
 
     ``points : (n, 3)``, ``returns (n, 3)`` (a view for 'Z', a copy otherwise).
     """
-    if axis == "Z":
-        return points
-    if axis == "X":
-        return points[:, [1, 2, 0]]
-    if axis == "Y":
-        return points[:, [2, 0, 1]]
-    raise OptionError(f"axis must be one of {AXES}, not {axis!r}")
+    if axis not in _AXIS_ORDER:
+        raise OptionError(f"axis must be one of {AXES}, not {axis!r}")
+    return points if axis == "Z" else points[:, _AXIS_ORDER[axis]]
 
 
 def planar(points, axis="Z", bounds=None, uv_min=(0.0, 0.0), uv_max=(1.0, 1.0)) -> np.ndarray:
@@ -94,7 +96,7 @@ def planar(points, axis="Z", bounds=None, uv_min=(0.0, 0.0), uv_max=(1.0, 1.0)) 
         v = vmin + (vmax - vmin) * (y - ymin) / (ymax - ymin)
     """
     points = _as_points(points)
-    keep = {"Z": [0, 1], "X": [1, 2], "Y": [0, 2]}.get(axis)
+    keep = _PLANAR_KEEP.get(axis)
     if keep is None:
         raise OptionError(f"axis must be one of {AXES}, not {axis!r}")
     flat = points[:, keep]
@@ -527,9 +529,9 @@ def _map_unit(mesh: MeshArrays, used, options: MappingOptions, report: MappingRe
     if options.mapping == "CUBE":
         _map_cube(mesh, used, options, work)
         return
-    permutation = {"Z": [0, 1, 2], "X": [1, 2, 0], "Y": [2, 0, 1]}[options.axis]
-    lo, hi = _used_box(positions, used)
-    lo, hi = np.asarray(lo, dtype=np.float64)[permutation], np.asarray(hi, dtype=np.float64)[permutation]
+    raw_lo, raw_hi = _used_box(positions, used)
+    permutation = _AXIS_ORDER[options.axis]
+    lo, hi = np.asarray(raw_lo, dtype=np.float64)[permutation], np.asarray(raw_hi, dtype=np.float64)[permutation]
     centre = np.zeros(3)
     if options.mapping != "PLANAR" and options.origin == "BOUNDS":
         centre = (lo + hi) / 2
@@ -547,14 +549,15 @@ def _map_unit(mesh: MeshArrays, used, options: MappingOptions, report: MappingRe
     vertex_uv = np.empty((n_vert, 2), dtype=np.float32)
     any_pole = False
     for chunk in _chunks(n_vert):
-        frame = positions[chunk].astype(np.float64)[:, permutation] - centre
-        if options.mapping == "PLANAR":
-            uv = _normalise(frame[:, :2], lo[:2], hi[:2])
-        elif options.mapping == "CYLINDRICAL":
+        if options.mapping == "PLANAR":  # the documented formula itself, over the used vertices' box
+            vertex_uv[chunk] = planar(positions[chunk], options.axis, (raw_lo, raw_hi))
+            continue
+        frame = axis_frame(positions[chunk].astype(np.float64), options.axis) - centre
+        if options.mapping == "CYLINDRICAL":
             uv = cylindrical(frame, height=float(hi[2] - lo[2]), mirror_u=options.mirror_u)
         else:
             uv = spherical(frame, mirror_u=options.mirror_u)
-        if options.mapping != "PLANAR" and options.fix_poles:
+        if options.fix_poles:
             pole = np.hypot(frame[:, 0], frame[:, 1]) <= pole_scale
             if pole.any():
                 any_pole = True
