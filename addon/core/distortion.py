@@ -20,11 +20,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import meshdata, raster
+from . import meshdata, overlap
 from .errors import OptionError
 
-# A UV triangle with less than this share of the mean texture area per triangle counts as degenerate.
-DEGENERATE_SHARE = 1e-12
+# A UV triangle with less than this share of the texture area its surface area deserves (at the layout's
+# overall scale) counts as collapsed: it shows no texture.
+DEGENERATE_SHARE = 1e-6
+# Overlaps are found exactly (see :mod:`.overlap`); this resolution sets their depth tolerance (a thousandth
+# of one of its texels). 2048 is the finest resolution most bakes use; a bake at a finer one passes its own.
+OVERLAP_RESOLUTION = 2048
 
 
 def triangle_jacobians(points, uvs) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -69,8 +73,10 @@ class Summary:
     threshold: float
     faces: int
     flipped: int            # faces whose UV winding is reversed
-    degenerate: int         # faces whose UVs have no area
+    degenerate: int         # faces whose UVs have (next to) no area: collapsed
     overlapping: int        # faces whose UVs overlap another face's
+    overlap_area: float = 0.0   # the share of the surface on overlapping faces
+    usage: float = 0.0          # the share of the layout's bounding square that the faces cover
 
     @property
     def clean(self) -> bool:
@@ -79,10 +85,14 @@ class Summary:
 
     def describe(self) -> str:
         text = (f"L2 stretch {self.l2:.3f}, max {self.linf:.3f}, angle {self.angle_mean:.3f}, "
-                f"area {self.area_mean:.3f}, {100 * self.share_distorted:.1f}% of faces beyond {self.threshold:g}")
-        problems = [f"{n} {label}" for n, label in ((self.flipped, "flipped"), (self.degenerate, "degenerate"),
+                f"area {self.area_mean:.3f}, {100 * self.share_distorted:.1f}% of faces beyond {self.threshold:g}, "
+                f"{100 * self.usage:.0f}% of its square used")
+        problems = [f"{n} {label}" for n, label in ((self.flipped, "flipped"), (self.degenerate, "collapsed"),
                                                      (self.overlapping, "overlapping")) if n]
-        return text + (f"; {', '.join(problems)} faces" if problems else "")
+        if not problems:
+            return text + "; no flipped, collapsed or overlapping face"
+        overlap_text = f" ({100 * self.overlap_area:.1f}% of the surface)" if self.overlapping else ""
+        return text + f"; {', '.join(problems)} faces{overlap_text}"
 
 
 @dataclass
@@ -105,6 +115,7 @@ class Distortion:
     degenerate: np.ndarray
     overlapping: np.ndarray
     scale: float
+    usage: float = 0.0
 
     def summary(self, threshold: float = 1.25) -> Summary:
         good = ~self.degenerate
@@ -126,17 +137,22 @@ class Distortion:
             share_distorted=float(distorted.mean()) if faces else 0.0, threshold=float(threshold), faces=faces,
             flipped=int(np.count_nonzero(self.flipped)), degenerate=int(np.count_nonzero(self.degenerate)),
             overlapping=int(np.count_nonzero(self.overlapping)),
+            overlap_area=float(self.surface_area[self.overlapping].sum() / self.surface_area.sum())
+            if self.surface_area.sum() > 0 else 0.0,
+            usage=self.usage,
         )
 
 
-def measure(positions, corner_vert, face_start, corner_uv, overlap_resolution: int = 512) -> Distortion:
+def measure(positions, corner_vert, face_start, corner_uv, overlap_resolution: int = OVERLAP_RESOLUTION,
+            cancel=None) -> Distortion:
     """Measure the layout ``corner_uv : (c, 2)`` of a polygon mesh (``positions (n, 3)``, ``corner_vert
     (c,)``, ``face_start (f,)``).
 
-    Overlaps are found by rasterising the UV triangles over the layout's bounding square at
-    ``overlap_resolution`` texels a side (0: skip): two faces overlap when both cover a texel centre, so
-    overlaps smaller than a texel are not seen. Faces of zero surface area are ignored (they show no
-    texture). ``returns`` :class:`Distortion`.
+    Overlaps are found exactly (:func:`overlap.faces`), deeper than a thousandth of a texel at
+    ``overlap_resolution`` texels across the layout's bounding square (0: not looked for). A face is
+    collapsed when its UVs have less than a millionth of the area its surface deserves. Faces of zero
+    surface area are ignored (they show no texture). ``cancel()`` may return True to stop the overlap
+    search (:class:`InterruptedError`). ``returns`` :class:`Distortion`.
     """
     positions = np.asarray(positions, dtype=np.float64)
     corner_vert = np.asarray(corner_vert)
@@ -152,7 +168,8 @@ def measure(positions, corner_vert, face_start, corner_uv, overlap_resolution: i
     uv_total = np.abs(signed).sum()
     surface_total = surface.sum()
     scale = float(np.sqrt(uv_total / surface_total)) if surface_total > 0 and uv_total > 0 else 1.0
-    tiny = DEGENERATE_SHARE * (uv_total / max(len(signed), 1))
+    # Each triangle's fair share of the texture: its surface area at the layout's overall scale.
+    tiny = DEGENERATE_SHARE * surface * (uv_total / surface_total if surface_total > 0 else 0.0)
     degenerate_tri = (np.abs(signed) <= tiny) & (surface > 0)
     big_n = np.where(degenerate_tri, np.inf, big * scale)
     small_n = np.where(degenerate_tri, 0.0, small * scale)
@@ -180,54 +197,22 @@ def measure(positions, corner_vert, face_start, corner_uv, overlap_resolution: i
     np.logical_or.at(flipped, face_of, flipped_tri)
     shown = face_surface > 0
     stretch_min[~np.isfinite(stretch_min)] = 0.0
-    overlapping = overlaps(uvs, face_of, n_faces, overlap_resolution) & shown
+    overlapping = np.zeros(n_faces, dtype=bool)
+    if overlap_resolution:
+        overlapping = overlap.faces(uvs, face_of, n_faces, overlap_resolution, cancel) & shown
     return Distortion(face_surface, face_uv, stretch_max, stretch_min, l2, angle, area_ratio,
-                      flipped & shown & ~degenerate, degenerate & shown, overlapping, scale)
+                      flipped & shown & ~degenerate, degenerate & shown, overlapping, scale,
+                      _usage(corner_uv, uv_total))
 
 
-def overlaps(triangle_uvs, face_of, n_faces: int, resolution: int = 512) -> np.ndarray:
-    """Faces whose UV triangles cover a texel centre that another face also covers.
-
-    ``triangle_uvs : (t, 3, 2)``, ``face_of : (t,)`` the face of each triangle; the grid spans the
-    layout's bounding square at ``resolution`` a side. ``returns (f,) bool``.
-    """
-    result = np.zeros(n_faces, dtype=bool)
-    triangle_uvs = np.asarray(triangle_uvs, dtype=np.float64)
+def _usage(corner_uv, uv_total) -> float:
+    """The share of the layout's bounding square that its faces cover (overlaps counted twice)."""
     with np.errstate(invalid="ignore"):
-        finite = np.isfinite(triangle_uvs.reshape(-1, 6).sum(axis=1))
-    if not resolution or not finite.any():
-        return result
-    points = (triangle_uvs if finite.all() else triangle_uvs[finite]).reshape(-1, 2)
-    low = points.min(axis=0)
-    side = float((points.max(axis=0) - low).max())
-    if side <= 0:
-        return result
-    # A hair of margin so that no corner sits exactly on the grid's outer edge.
-    normalised = (triangle_uvs - low) / (side * (1 + 1e-9)) * (1 - 1e-9) + 0.5e-9
-    if not finite.all():
-        normalised[~finite] = np.nan
-    first = np.full(resolution * resolution, -1, dtype=np.int64)
-    for fragments in raster.iter_fragments(normalised, (resolution, resolution)):
-        face = face_of[fragments.triangle]
-        order = np.argsort(fragments.texel, kind="stable")
-        texel, face = fragments.texel[order], face[order]
-        # Within the chunk: texels whose fragments come from more than one face.
-        start = np.flatnonzero(np.r_[True, texel[1:] != texel[:-1]])
-        low_face = np.minimum.reduceat(face, start)
-        high_face = np.maximum.reduceat(face, start)
-        unique_texel = texel[start]
-        mixed = low_face != high_face
-        # Against earlier chunks: the face that first covered the texel.
-        earlier = first[unique_texel]
-        clash = (earlier >= 0) & ((earlier != low_face) | mixed)
-        hit = mixed | clash
-        if hit.any():
-            in_hit = np.repeat(hit, np.diff(np.r_[start, texel.size]))
-            result[face[in_hit]] = True
-            result[earlier[clash]] = True
-        fresh = earlier < 0
-        first[unique_texel[fresh]] = low_face[fresh]
-    return result
+        finite = corner_uv[np.isfinite(corner_uv).all(axis=1)]
+    if not finite.size:
+        return 0.0
+    side = float(np.ptp(finite, axis=0).max())
+    return float(uv_total / side ** 2) if side > 0 else 0.0
 
 
 def seam_edges(corner_vert, face_start, corner_uv, tolerance: float = 1e-6,
