@@ -360,6 +360,7 @@ def layout(mesh: meshdata.MeshArrays, seams=None, resolution: int = 1024, paddin
         alone = folded[chart]
         chart = chart.copy()
         chart[alone] = chart.max() + 1 + np.arange(np.count_nonzero(alone))
+        chart = np.unique(chart, return_inverse=True)[1].reshape(-1).astype(np.int64)  # no empty chart
         corner_uv, covered = place(chart)
     return ChartLayout(corner_uv, chart, int(chart.max()) + 1, covered, rounds)
 
