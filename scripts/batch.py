@@ -31,7 +31,7 @@ def collect_inputs(inputs) -> list[Path]:
 def add_mapping_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--mapping", default="CYLINDRICAL", choices=(*mapping.MAPPINGS, "AUTO"),
                         help="AUTO tries every mapping that fits and keeps the least distorted")
-    parser.add_argument("--atlas-preset", default="BALANCED", choices=mapping.ATLAS_PRESETS,
+    parser.add_argument("--atlas-preset", default="FAST", choices=mapping.ATLAS_PRESETS,
                         help="the Atlas mapping's preset: FAST (projection charts), BALANCED or QUALITY (xatlas)")
     parser.add_argument("--ignore-seams", action="store_true", help="unfold and xatlas may cross marked seams")
     parser.add_argument("--axis", default="Z", choices=mapping.AXES)

@@ -305,16 +305,16 @@ def suite_unwrap(repeat: int, faces: int) -> list[dict]:
         for _ in range(repeat):
             _make_active(monkey)
             fast_times.append(measure(lambda: bpy.ops.textury.map_uv(
-                mapping="XATLAS", unwrap_preset="FAST", uv_layer="UVMap"), 1)["median"])
+                mapping="ATLAS", unwrap_preset="FAST", uv_layer="UVMap"), 1)["median"])
             smart_times.append(_in_edit_mode(monkey, bpy.ops.uv.smart_project, 1)["median"])
         smart_l2 = _l2(monkey)
         smart = _summary_of(smart_times)
         faces_text = f"monkey {len(monkey.data.polygons)} faces"
         _make_active(monkey)
-        bpy.ops.textury.map_uv(mapping="XATLAS", unwrap_preset="FAST", uv_layer="UVMap")  # its layout, for L2
+        bpy.ops.textury.map_uv(mapping="ATLAS", unwrap_preset="FAST", uv_layer="UVMap")  # its layout, for L2
         rows.append(row(f"atlas fast (projection charts), {faces_text}", _summary_of(fast_times), smart,
                         "uv.smart_project", l2_ours=round(_l2(monkey), 4), l2_theirs=round(smart_l2, 4)))
-        balanced = measure(lambda: bpy.ops.textury.map_uv(mapping="XATLAS", unwrap_preset="BALANCED",
+        balanced = measure(lambda: bpy.ops.textury.map_uv(mapping="ATLAS", unwrap_preset="BALANCED",
                                                           uv_layer="UVMap"), 1)
         rows.append(row(f"atlas balanced (xatlas), {faces_text}", balanced, smart, "uv.smart_project",
                         l2_ours=round(_l2(monkey), 4), l2_theirs=round(smart_l2, 4)))

@@ -62,12 +62,13 @@ def analyse(arrays, layer, uv, seams, candidates: bool = True, budget: float = a
         lines.append("No UV map yet")
     recommendation = None
     if candidates:
-        found, _ = auto.evaluate(arrays, mapping.MappingOptions(), seams, budget, progress, surface=surface)
+        found, _ = auto.evaluate(arrays, mapping.MappingOptions(), seams, budget, progress, surface=surface,
+                                 count_overlaps=True)
         lines += [f"  {candidate.line()}" for candidate in found]
         chosen = auto.best(found)
         if chosen is not None:
             recommendation = chosen.mapping
-            lines.append(f"Auto would choose {chosen.mapping.lower()} (score {chosen.score:.3f})")
+            lines.append(f"Auto would choose {chosen.name} (score {chosen.score:.3f})")
         else:
             lines.append("Auto finds no mapping without flipped faces")
     return Analysis(arrays.name, layer, lines, measured, recommendation)

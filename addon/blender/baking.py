@@ -5,14 +5,14 @@ The operator and the batch pipeline call :func:`read_bake_input`, :func:`bake_fr
 :func:`wire_material`; nothing of the bake itself is done here.
 """
 
-import os
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
 import bpy
 import numpy as np
 
-from ..core import bake, images
+from ..core import bake, files, images
 from ..core.errors import MeshError, TexturyError
 from . import materials, mesh_io
 
@@ -64,10 +64,10 @@ def output_paths(folder, object_name: str, texture: str, image_format: str, chan
 
 
 def resolve_folder(folder: str) -> Path:
-    """An output folder from a Blender path (``//`` is the .blend's folder; unsaved files use the temp dir)."""
-    if folder.startswith("//") and not bpy.data.filepath:
-        return Path(bpy.app.tempdir or os.getcwd()) / folder[2:]
-    return Path(bpy.path.abspath(folder))
+    """An output folder from a Blender path (``//`` is the .blend's folder, refused while the file is unsaved:
+    Blender deletes its temporary folder at quit), created and checked for writing."""
+    blend = str(Path(bpy.data.filepath).parent) if bpy.data.filepath else None
+    return files.ensure_folder(files.output_folder(folder, blend))
 
 
 def write_channels(image: np.ndarray, paths: dict, image_format: str) -> dict:
@@ -139,8 +139,14 @@ def wire_material(obj, files: dict, uv_layer: str, extension: str = "REPEAT"):
 def frame_times(animate: bool, frame_start: int, frame_end: int, time_per_frame: float, still_time: float):
     """The (frame, t) pairs to bake: one still at ``still_time``, or every frame of the range at
     ``t = frame * time_per_frame``."""
+    if not math.isfinite(still_time):
+        raise TexturyError(f"The time must be a finite number, not {still_time}")
     if not animate:
         return [(None, still_time)]
+    if frame_start < 0:
+        raise TexturyError(f"Frames start at 0 or later, not {frame_start}")
+    if not (math.isfinite(time_per_frame) and time_per_frame >= 0):
+        raise TexturyError(f"The time per frame must be 0 or more, not {time_per_frame}")
     if frame_end < frame_start:
         raise TexturyError(f"The frame range {frame_start} to {frame_end} is empty")
     if frame_end - frame_start >= 10000:

@@ -112,7 +112,7 @@ class TEXTURY_OT_map_uv(MappingProperties, ModalJob, bpy.types.Operator):
 
     def invoke(self, context, event):
         """Unwrapping and AUTO can take seconds: in a window they run on a worker thread, Esc cancels."""
-        if context.window is None or self.mapping not in ("XATLAS", "AUTO"):
+        if context.window is None or self.mapping not in ("ATLAS", "AUTO"):
             return self.execute(context)
         try:
             skipped, jobs = self._plan(context)
@@ -121,7 +121,7 @@ class TEXTURY_OT_map_uv(MappingProperties, ModalJob, bpy.types.Operator):
             return {"CANCELLED"}
         return self.start_job(context, lambda progress: self._compute(jobs, progress),
                               lambda context, computed: self._finish(context, skipped, jobs, computed),
-                              "Unwrapping" if self.mapping == "XATLAS" else "Trying mappings")
+                              "Unwrapping" if self.mapping == "ATLAS" else "Trying mappings")
 
 
 class TEXTURY_OT_solid_coords(SolidProperties, bpy.types.Operator):
@@ -180,7 +180,10 @@ class TEXTURY_OT_bake_solid(BakeProperties, ModalJob, bpy.types.Operator):
         """Everything read from Blender before the work starts (main thread only)."""
         self._defaults()
         self._threads = preferences.current().threads or None
-        bake.check_request(self.resolution, self.supersample, self.margin)
+        self._folder = baking.resolve_folder(self.output_folder)  # refused now, before any work
+        bake.check_request(self.resolution, self.supersample, self.margin, threads=self._threads)
+        if self.seed < -1:
+            raise TexturyError(f"The seed is -1 (Perlin's own permutation) or a number from 0 up, not {self.seed}")
         if not self.channels:
             raise TexturyError("Choose at least one channel to bake")
         if self.params_from_scene:
@@ -197,7 +200,7 @@ class TEXTURY_OT_bake_solid(BakeProperties, ModalJob, bpy.types.Operator):
         return params, times, sources
 
     def _bake(self, params, times, sources, progress=None):
-        folder = baking.resolve_folder(self.output_folder)
+        folder = self._folder
         seed = None if self.seed < 0 else self.seed
         results = []
         for index, source in enumerate(sources):

@@ -36,9 +36,9 @@ def draw_mapping_options(layout, props, context):
         layout.prop(props, "caps")
     if kind == "CUBE":
         layout.prop(props, "cube_atlas")
-    if kind in ("UNFOLD", "XATLAS", "AUTO"):
+    if kind in ("UNFOLD", "ATLAS", "AUTO"):
         layout.prop(props, "respect_seams")
-    if kind in ("XATLAS", "AUTO"):
+    if kind in ("ATLAS", "AUTO"):
         layout.prop(props, "unwrap_preset")
     if kind == "AUTO":
         layout.prop(props, "time_budget")

@@ -3,15 +3,13 @@
 functions (nothing here is a second implementation of what the operators do)."""
 
 import math
-import os
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import bpy
 from mathutils import Vector
 
-from ..core import mapping
+from ..core import files, mapping
 from ..core.errors import TexturyError
 from . import baking, materials, uvmap
 
@@ -115,19 +113,9 @@ def _render_to(scene, temporary: str) -> None:
 
 def _atomic(path: Path, write) -> Path:
     """Call ``write(temporary_path)`` and rename the result into ``path``; nothing half-written remains."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    handle, temporary = tempfile.mkstemp(prefix=f".{path.stem}-", suffix=path.suffix, dir=path.parent)
-    os.close(handle)
-    try:
+    with files.atomic_write(path) as temporary:
         write(temporary)
-        if os.path.getsize(temporary) == 0:
-            raise TexturyError(f"Nothing was written for '{path.name}'")
-        os.replace(temporary, path)
-    finally:
-        if os.path.exists(temporary):
-            os.remove(temporary)
-    return path
+    return Path(path)
 
 
 def map_file(source: Path, out_dir: Path, options: mapping.MappingOptions, uv_layer: str = "Textury",
@@ -161,7 +149,7 @@ def map_file(source: Path, out_dir: Path, options: mapping.MappingOptions, uv_la
             outputs.append(render_preview(objects, Path(out_dir) / f"{source.stem}.png", preview_size))
         summary = "; ".join(f"{name}: {report.summary()}" for name, _, report in reports)
         baked = f", {texture.lower()} baked" if texture else ""
-        kind = "auto" if options.auto else {"XATLAS": f"atlas ({options.unwrap_preset.lower()})"}.get(
+        kind = "auto" if options.auto else {"ATLAS": f"atlas ({options.unwrap_preset.lower()})"}.get(
             options.mapping, options.mapping.lower())
         return JobResult(source, True, f"{kind} mapping{baked}, {summary}", outputs)
     except TexturyError as error:

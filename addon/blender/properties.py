@@ -29,7 +29,7 @@ MAPPING_ITEMS = (
     ("SPHERICAL", "Spherical", "Wrap around a centre: u by longitude, v by latitude"),
     ("CUBE", "Cube", "Project each face along the axis its normal points to"),
     ("UNFOLD", "Unfold", "Unroll the faces into the plane across shared edges, keeping every length"),
-    ("XATLAS", "Atlas", "Cut into charts, flatten and pack them: by projection (Fast) or with xatlas"),
+    ("ATLAS", "Atlas", "Cut into charts, flatten and pack them: by projection (Fast) or with xatlas"),
     ("AUTO", "Auto", "Try every mapping that fits, keep the least distorted, and say why"),
 )
 PRESET_ITEMS = (
@@ -64,9 +64,9 @@ class MappingProperties:
                        description="Projection axis (planar) or the cylinder's and sphere's polar axis")
     origin: EnumProperty(name="Origin", items=ORIGIN_ITEMS, default="BOUNDS",
                          description="Centre of the cylindrical and spherical mappings")
-    tiles_u: FloatProperty(name="Tiles U", default=1.0, min=0.001, soft_max=64.0,
+    tiles_u: FloatProperty(name="Tiles U", default=1.0, soft_min=0.001, soft_max=64.0,
                            description="How many times the texture repeats along U")
-    tiles_v: FloatProperty(name="Tiles V", default=1.0, min=0.001, soft_max=64.0,
+    tiles_v: FloatProperty(name="Tiles V", default=1.0, soft_min=0.001, soft_max=64.0,
                            description="How many times the texture repeats along V")
     wrap: EnumProperty(name="Wrap", items=WRAP_ITEMS, default="REPEAT",
                        description="What the image does outside the unit square")
@@ -90,11 +90,12 @@ class MappingProperties:
     show_distortion: BoolProperty(name="Colour Distortion", default=False,
                                   description="After mapping, colour the faces by how much the new UV map "
                                   "stretches them (face attribute 'Textury Distortion')")
-    unwrap_preset: EnumProperty(name="Atlas Preset", items=PRESET_ITEMS, default="BALANCED",
-                                description="How xatlas trades speed for fewer seams")
+    unwrap_preset: EnumProperty(name="Atlas Preset", items=PRESET_ITEMS, default="FAST",
+                                description="The Atlas engine: Fast (projection charts) or xatlas (Balanced, "
+                                "Quality: slower, fewer seams); Auto tries xatlas only with Balanced or Quality")
     respect_seams: BoolProperty(name="Respect Seams", default=True,
                                 description="Unfold and xatlas never cross edges marked as seams")
-    time_budget: FloatProperty(name="Time Budget", default=20.0, min=1.0, soft_max=300.0, unit="TIME_ABSOLUTE",
+    time_budget: FloatProperty(name="Time Budget", default=20.0, soft_min=1.0, soft_max=300.0, unit="TIME_ABSOLUTE",
                                description="Auto: seconds it may spend trying mappings (xatlas is skipped "
                                "when it would not fit)")
 
@@ -136,7 +137,7 @@ class AnalyseProperties:
                               "magenta flipped, yellow overlapping)")
     metric: EnumProperty(name="Metric", items=METRIC_ITEMS, default="STRETCH",
                          description="What the face colours show")
-    time_budget: FloatProperty(name="Time Budget", default=20.0, min=1.0, soft_max=300.0, unit="TIME_ABSOLUTE",
+    time_budget: FloatProperty(name="Time Budget", default=20.0, soft_min=1.0, soft_max=300.0, unit="TIME_ABSOLUTE",
                                description="Seconds the candidate mappings may take (xatlas is skipped when it "
                                "would not fit)")
 
@@ -155,13 +156,15 @@ def _param_property(param):
         items = tuple((item, item, f"{param.description}: {item}") for item in param.items)
         return EnumProperty(name=label, items=items, default=param.default, description=param.description)
     if param.kind == "color":
-        return FloatVectorProperty(name=label, subtype="COLOR", size=3, default=param.default, min=0.0,
+        return FloatVectorProperty(name=label, subtype="COLOR", size=3, default=param.default, soft_min=0.0,
                                    soft_max=1.0, description=param.description)
+    # Soft limits only: the panel's sliders stop there, and a script's value out of range is refused with
+    # the allowed range by the texture's own check instead of being clamped without a word.
     limits = {}
     if param.minimum is not None:
-        limits["min"] = param.minimum
+        limits["soft_min"] = param.minimum
     if param.maximum is not None:
-        limits["max"] = param.maximum
+        limits["soft_max"] = param.maximum
     if param.kind == "int":
         return IntProperty(name=label, default=param.default, description=param.description,
                            **{k: int(v) for k, v in limits.items()})
@@ -217,11 +220,11 @@ class BakeProperties:
     params: PointerProperty(type=TexturyTextureParams, name="Parameters",
                             description="The parameters of every texture (the chosen one's are used)")
     uv_layer: StringProperty(name="UV Map", default="", description="UV map to bake through. Empty: the active one")
-    resolution: IntVectorProperty(name="Resolution", size=2, default=(1024, 1024), min=1, max=16384,
+    resolution: IntVectorProperty(name="Resolution", size=2, default=(1024, 1024), soft_min=1, soft_max=16384,
                                   description="Width and height of the baked images in texels")
-    supersample: IntProperty(name="Supersampling", default=1, min=1, max=8,
+    supersample: IntProperty(name="Supersampling", default=1, soft_min=1, soft_max=8,
                              description="Samples per texel along each axis (anti-aliasing)")
-    margin: IntProperty(name="Margin", default=16, min=0, max=1024,
+    margin: IntProperty(name="Margin", default=16, soft_min=0, soft_max=1024,
                         description="Texels of padding around each UV island")
     channels: EnumProperty(name="Channels", items=CHANNEL_ITEMS, default={"COLOR"}, options={"ENUM_FLAG"},
                            description="Which maps to write and wire into the material")
@@ -231,11 +234,11 @@ class BakeProperties:
     time: FloatProperty(name="Time", default=0.0, description="Time at which a still is baked")
     animate: BoolProperty(name="Image Sequence", default=False,
                           description="Bake every frame of the range into numbered files")
-    frame_start: IntProperty(name="Start", default=1, min=0, description="First frame of the sequence")
-    frame_end: IntProperty(name="End", default=24, min=0, description="Last frame of the sequence")
-    time_per_frame: FloatProperty(name="Time per Frame", default=1.0 / 24.0, min=0.0,
+    frame_start: IntProperty(name="Start", default=1, soft_min=0, description="First frame of the sequence")
+    frame_end: IntProperty(name="End", default=24, soft_min=0, description="Last frame of the sequence")
+    time_per_frame: FloatProperty(name="Time per Frame", default=1.0 / 24.0, soft_min=0.0,
                                   description="How far the texture's time advances from frame to frame")
-    seed: IntProperty(name="Seed", default=-1, min=-1,
+    seed: IntProperty(name="Seed", default=-1, soft_min=-1,
                       description="Noise permutation: -1 for Perlin's own, any other number reshuffles it")
     params_from_scene: BoolProperty(name="Sidebar Parameters", default=False, options={"HIDDEN", "SKIP_SAVE"},
                                     description="Take the texture's parameters from the sidebar settings")

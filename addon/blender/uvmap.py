@@ -57,7 +57,7 @@ class MappingJob:
 def plan_mapping(objects, options: mapping.MappingOptions, uv_layer: str = "", selected_only: bool = False):
     """Read every distinct mesh among ``objects`` (Object Mode data): ``returns [MappingJob]``."""
     needs_normals = options.auto or options.mapping in ("CUBE", "CYLINDRICAL")
-    unwraps = options.auto or options.mapping in ("UNFOLD", "XATLAS")  # these need edges and seams
+    unwraps = options.auto or options.mapping in ("UNFOLD", "ATLAS")  # these need edges and seams
     jobs = []
     for obj in unique_mesh_objects(objects):
         mesh = obj.data

@@ -8,6 +8,7 @@ island outward by ``margin`` texels without ever mixing two islands or touching 
 """
 
 import os
+import sys
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
@@ -17,17 +18,57 @@ from .errors import OptionError
 
 CHANNELS = ("R", "G", "B", "specular", "alpha")
 MAX_SIDE = 16384
-# Bytes per texel the bake holds: the sums of five channels, the sample count, the island, two masks.
-BYTES_PER_TEXEL = 5 * 4 + 4 + 4 + 2
+# What a bake holds, measured as the process's peak (``bench.py bake``, 2048 to 8192 texels a side, every
+# channel set, format and supersampling alike; the files are encoded strip by strip): per texel, the sums of
+# five channels (20 bytes), the sample count, the island (4 each) and the padding's masks, about 34 bytes
+# in all; per worker thread, the chunks of samples it evaluates and the ones waiting to be added.
+BYTES_PER_TEXEL = 36
+BYTES_PER_WORKER = 56 << 20
 SAMPLES_PER_CHUNK = 1 << 17
-DEFAULT_MEMORY_LIMIT = 8 << 30
+# A bake may take at most this share of the memory the machine has free when it starts.
+MEMORY_SHARE = 0.9
 # Noise is interpolated in single precision for baking: within 1e-5 of float64, far below an 8- or 16-bit
 # file's step or a half float's, and about twice as fast.
 NOISE_PRECISION = np.float32
 
 
-def check_request(resolution, supersample=1, margin=16, memory_limit=DEFAULT_MEMORY_LIMIT) -> tuple[int, int]:
-    """Reject absurd requests before any work: ``returns (width, height)`` or raises :class:`OptionError`."""
+def memory_needed(width: int, height: int, threads=None) -> int:
+    """The bytes a ``width`` x ``height`` bake needs at its peak (see :data:`BYTES_PER_TEXEL`)."""
+    return int(width) * int(height) * BYTES_PER_TEXEL + (threads or _default_threads()) * BYTES_PER_WORKER
+
+
+def available_memory() -> int | None:
+    """The memory this machine has free now, in bytes (None where it cannot be told)."""
+    try:
+        with open("/proc/meminfo") as handle:  # Linux: what can be had without swapping
+            for line in handle:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    if sys.platform == "win32":
+        import ctypes  # noqa: PLC0415
+
+        class _Status(ctypes.Structure):
+            _fields_ = [("length", ctypes.c_ulong), ("load", ctypes.c_ulong), ("total", ctypes.c_ulonglong),
+                        ("free", ctypes.c_ulonglong), ("page_total", ctypes.c_ulonglong),
+                        ("page_free", ctypes.c_ulonglong), ("virtual_total", ctypes.c_ulonglong),
+                        ("virtual_free", ctypes.c_ulonglong), ("extended", ctypes.c_ulonglong)]
+
+        status = _Status(length=ctypes.sizeof(_Status))
+        if ctypes.windll.kernel32.GlobalMemoryStatusEx(ctypes.byref(status)):
+            return int(status.free)
+        return None
+    try:  # macOS and other Unixes: free pages (a lower bound: macOS also frees cached pages on demand)
+        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (ValueError, OSError, AttributeError):
+        return None
+
+
+def check_request(resolution, supersample=1, margin=16, memory_limit=None, threads=None) -> tuple[int, int]:
+    """Reject absurd requests before any work: ``returns (width, height)`` or raises :class:`OptionError`.
+
+    ``memory_limit``: bytes the bake may use (default: :data:`MEMORY_SHARE` of the memory free now)."""
     try:
         width, height = (int(value) for value in resolution)
     except (TypeError, ValueError):
@@ -38,11 +79,14 @@ def check_request(resolution, supersample=1, margin=16, memory_limit=DEFAULT_MEM
         raise OptionError(f"Supersampling must be a whole number from 1 to 8, not {supersample}")
     if int(margin) != margin or not 0 <= margin <= 1024:
         raise OptionError(f"The margin must be a whole number of texels from 0 to 1024, not {margin}")
-    needed = width * height * BYTES_PER_TEXEL
-    if needed > memory_limit:
+    needed = memory_needed(width, height, threads)
+    if memory_limit is None:
+        free = available_memory()
+        memory_limit = None if free is None else int(free * MEMORY_SHARE)
+    if memory_limit is not None and needed > memory_limit:
         raise OptionError(
-            f"A {width} x {height} bake needs about {needed / 2**30:.1f} GiB of memory, more than the "
-            f"{memory_limit / 2**30:.1f} GiB allowed; choose a smaller resolution"
+            f"A {width} x {height} bake needs about {needed / 2**30:.1f} GiB of memory and "
+            f"{memory_limit / 2**30:.1f} GiB can be had now; choose a smaller resolution or free some memory"
         )
     return width, height
 
@@ -53,7 +97,7 @@ def _default_threads() -> int:
 
 def bake_texture(positions, triangles, triangle_uvs, texture, params=None, resolution=(1024, 1024),
                  supersample=1, margin=16, t=0.0, seed=None, threads=None, progress=None,
-                 memory_limit=DEFAULT_MEMORY_LIMIT, repeat=True):
+                 memory_limit=None, repeat=True):
     """Bake the procedural ``texture`` over the mesh's UV layout.
 
     ``positions : (n, 3)`` object-space vertices, ``triangles : (m, 3) int`` vertex indices,
@@ -68,7 +112,7 @@ def bake_texture(positions, triangles, triangle_uvs, texture, params=None, resol
     ``returns (image (H, W, 5) float32, coverage (H, W) bool)``: channels :data:`CHANNELS` (linear colour,
     specular, alpha); ``coverage`` marks texels with at least one sample inside a triangle.
     """
-    width, height = check_request(resolution, supersample, margin, memory_limit)
+    width, height = check_request(resolution, supersample, margin, memory_limit, threads)
     spec = procedural.texture_spec(texture)
     values = spec.resolve(params)
     positions = np.asarray(positions, dtype=np.float64)

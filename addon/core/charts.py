@@ -35,6 +35,8 @@ MAX_TILT_DEGREES = 75.0
 # Neighbouring charts merge, in pairs, while every face of the merged chart is sure to lie within
 # MERGE_DEGREES of its mean normal (fewer, larger charts; the stretch stays below 1 / cos of it).
 MERGE_DEGREES = 60.0
+# ... but never across an edge where the surface folds by more than this (a crease: a box's edge).
+CREASE_DEGREES = 60.0
 MERGE_ROUNDS = 8
 MERGE_PASSES = 2
 SPLIT_ROUNDS = 6
@@ -406,7 +408,8 @@ def _connect(label, first, second, crossable, area_vectors, merge):
     joined = crossable & (label[first] == label[second])
     chart = meshdata.pair_components(first[joined], second[joined], label.shape[0])
     if merge:
-        merged = _merge_neighbours(chart, first, second, crossable, area_vectors)
+        merged = _merge_neighbours(chart, first, second, crossable & _gentle(first, second, area_vectors),
+                                   area_vectors)
         if merged is not None:  # whole neighbouring charts united: still connected, so just renumbered
             kept = np.zeros(int(chart.max()) + 1, dtype=bool)
             kept[merged] = True
@@ -419,6 +422,14 @@ def _connect(label, first, second, crossable, area_vectors, merge):
 def _angle(a, b) -> np.ndarray:
     """The angle between unit vectors, row by row: ``returns (k,)`` radians."""
     return np.arccos(np.clip(np.einsum("ij,ij->i", a, b), -1.0, 1.0))
+
+
+def _gentle(first, second, area_vectors) -> np.ndarray:
+    """Edges whose two faces meet at less than :data:`CREASE_DEGREES` (``(e,) bool``): charts merge only
+    across such edges, so a box's sides stay charts of their own instead of pairing up at 45 degrees."""
+    length = _lengths(area_vectors)
+    dot = np.einsum("ij,ij->i", area_vectors[first], area_vectors[second])
+    return dot >= length[first] * length[second] * math.cos(math.radians(CREASE_DEGREES))
 
 
 def _merge_neighbours(chart, first, second, crossable, area_vectors):

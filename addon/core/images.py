@@ -7,17 +7,18 @@ sRGB-encoded PNG (8 or 16 bit) or linear EXR (half or float); data maps (normals
 written without any transfer function and tagged Non-Color.
 """
 
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
 from .colour import linear_to_srgb, srgb_to_linear
 from .errors import DependencyError, TexturyError
+from .files import atomic_write
 
 KINDS = ("color", "data")
 FORMATS = {".png": (8, 16), ".exr": ("half", "float")}
+# Texels encoded and handed to OpenImageIO at a time: the writer's memory stays this small.
+STRIP_TEXELS = 1 << 18
 
 
 def _oiio():
@@ -54,16 +55,8 @@ def write_image(path, pixels, kind="color", bits=None) -> Path:
         pixels = pixels[:, :, None]
     if pixels.ndim != 3 or pixels.shape[2] not in (1, 2, 3, 4) or 0 in pixels.shape:
         raise TexturyError(f"An image needs shape (H, W, 1 to 4), not {pixels.shape}")
-    if not np.isfinite(pixels).all():
-        raise TexturyError("The image holds NaN or infinite values; nothing was written")
     height, width, channels = pixels.shape
-    encoded = pixels
     if suffix == ".png":
-        encoded = np.clip(pixels, 0.0, 1.0)
-        if kind == "color":
-            encoded = encoded.copy()
-            colour_channels = min(channels, 3)
-            encoded[:, :, :colour_channels] = linear_to_srgb(encoded[:, :, :colour_channels])
         pixel_type = oiio.UINT8 if bits == 8 else oiio.UINT16
     else:
         pixel_type = oiio.HALF if bits == "half" else oiio.FLOAT
@@ -71,24 +64,35 @@ def write_image(path, pixels, kind="color", bits=None) -> Path:
     if channels == 4:
         spec.alpha_channel = 3
     spec.attribute("oiio:ColorSpace", ("sRGB" if suffix == ".png" else "lin_rec709") if kind == "color" else "Raw")
-    path.parent.mkdir(parents=True, exist_ok=True)
-    handle, temporary = tempfile.mkstemp(prefix=f".{path.stem}-", suffix=suffix, dir=path.parent)
-    os.close(handle)
-    try:
+    rows = max(1, STRIP_TEXELS // width)
+    with atomic_write(path) as temporary:
         output = oiio.ImageOutput.create(temporary)
         if output is None or not output.open(temporary, spec):
             raise TexturyError(f"Could not write '{path}': {oiio.geterror()}")
-        # Files start at the top row; memory starts at the bottom.
-        ok = output.write_image(np.ascontiguousarray(encoded[::-1]))
-        output.close()
-        if not ok:
-            raise TexturyError(f"Could not write '{path}': {oiio.geterror()}")
-        os.replace(temporary, path)
-    except BaseException:
-        if os.path.exists(temporary):
-            os.remove(temporary)
-        raise
+        try:
+            # Strip by strip from the file's first (top) row, which is memory's last: encoding never holds
+            # more than a strip, whatever the image's size.
+            for top in range(0, height, rows):
+                count = min(rows, height - top)
+                strip = pixels[height - top - count:height - top][::-1]
+                if not np.isfinite(strip).all():
+                    raise TexturyError("The image holds NaN or infinite values; nothing was written")
+                if not output.write_scanlines(top, top + strip.shape[0], 0, _encode(strip, suffix, kind)):
+                    raise TexturyError(f"Could not write '{path}': {oiio.geterror()}")
+        finally:
+            output.close()
     return path
+
+
+def _encode(strip, suffix, kind) -> np.ndarray:
+    """One strip of rows ``(h, W, C)`` as the file stores it: PNG clipped to [0, 1], colour sRGB-encoded."""
+    if suffix != ".png":
+        return np.ascontiguousarray(strip)
+    encoded = np.clip(strip, 0.0, 1.0)
+    if kind == "color":
+        colour_channels = min(strip.shape[2], 3)
+        encoded[:, :, :colour_channels] = linear_to_srgb(encoded[:, :, :colour_channels])
+    return encoded
 
 
 def read_image(path, kind="color") -> np.ndarray:

@@ -12,14 +12,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import charts, unfold, unwrap
-from .errors import OptionError
+from . import charts, distortion, unfold, unwrap
+from .errors import MeshError, OptionError
 from .meshdata import MeshArrays, face_sizes, validate
 from .meshdata import problems as meshdata_problems
 
 TWO_PI = 2.0 * np.pi
 
-MAPPINGS = ("PLANAR", "CYLINDRICAL", "SPHERICAL", "CUBE", "UNFOLD", "XATLAS")
+MAPPINGS = ("PLANAR", "CYLINDRICAL", "SPHERICAL", "CUBE", "UNFOLD", "ATLAS")
+# Names that were used before and are still understood.
+OLD_NAMES = {"XATLAS": "ATLAS"}
 # The Atlas mapping's presets: FAST is Textury's projection charts (:mod:`.charts`), the others xatlas's.
 ATLAS_PRESETS = ("FAST", *unwrap.PRESETS)
 AXES = ("X", "Y", "Z")
@@ -400,12 +402,13 @@ class MappingOptions:
     fix_poles: bool = True
     caps: bool = True
     cube_atlas: bool = True
-    unwrap_preset: str = "BALANCED"
+    unwrap_preset: str = "FAST"
     respect_seams: bool = True
     auto: bool = False  # let AUTO choose the mapping (see auto.py); ``mapping`` is then not used
 
     def check(self) -> None:
-        """Raise :class:`OptionError` when a field is out of range."""
+        """Raise :class:`OptionError` when a field is out of range (an old mapping name becomes its new one)."""
+        self.mapping = OLD_NAMES.get(self.mapping, self.mapping)
         for name, value, allowed in (
             ("mapping", self.mapping, MAPPINGS),
             ("axis", self.axis, AXES),
@@ -464,16 +467,19 @@ def _used_box(points: np.ndarray, used: np.ndarray) -> tuple[np.ndarray, np.ndar
 
 
 def map_mesh(
-    mesh: MeshArrays, options: MappingOptions, face_mask=None, out=None, seams=None, progress=None, timeout=None
+    mesh: MeshArrays, options: MappingOptions, face_mask=None, out=None, seams=None, progress=None, timeout=None,
+    verify: bool = True,
 ) -> tuple[np.ndarray, MappingReport]:
     """Map a mesh's corners to UVs with every repair, as the operator and the batch pipeline do.
 
     ``mesh``: see :mod:`.meshdata`; ``face_mask : (f,) bool`` limits the work to some faces (Edit Mode's
     selection), whose vertices alone then define the bounds; ``out : (c, 2) float32``, the layer's current
     UVs, is written only at the mapped faces' corners (a new array when omitted). ``seams : (k, 2)``
-    vertex pairs of marked seams (UNFOLD and XATLAS honour them when ``respect_seams``); ``progress`` as
-    in :func:`unwrap.unwrap` (XATLAS only), like ``timeout`` (seconds; :class:`TimeoutError` past it).
-    ``returns (corner_uv (c, 2) float32, report)``. Never returns NaN or infinity.
+    vertex pairs of marked seams (UNFOLD and ATLAS honour them when ``respect_seams``); ``progress`` as
+    in :func:`unwrap.unwrap` (ATLAS only), like ``timeout`` (seconds; :class:`TimeoutError` past it).
+    ``returns (corner_uv (c, 2) float32, report)``. Never returns NaN or infinity. With ``verify`` an
+    unfolding or an atlas is checked for flipped, collapsed and overlapping faces: a broken unfolding is an
+    error, a broken xatlas layout gives way to the Fast atlas (AUTO checks its candidates itself).
 
     The work is done per vertex in float64 chunks, gathered to corners in float32 straight into the
     output, and repaired only where repairs are needed, so memory stays near the size of the output.
@@ -492,9 +498,9 @@ def map_mesh(
     report = MappingReport(faces=target.n_faces)
     direct = corner_index is None and out.flags.c_contiguous and out.dtype == np.float32
     work = out if direct else np.empty((target.n_corners, 2), dtype=np.float32)
-    if options.mapping in ("UNFOLD", "XATLAS"):
+    if options.mapping in ("UNFOLD", "ATLAS"):
         _map_layout(target, used, options, report, work, seams if options.respect_seams else None, progress,
-                    timeout)
+                    timeout, verify)
     else:
         _map_unit(target, used, options, report, work)
     # Window, then tiles: uv = tiles * (uv_min + (uv_max - uv_min) * unit), in place.
@@ -581,9 +587,10 @@ def _map_unit(mesh: MeshArrays, used, options: MappingOptions, report: MappingRe
 
 
 def _map_layout(mesh: MeshArrays, used, options: MappingOptions, report: MappingReport, work, seams, progress,
-                timeout=None) -> None:
-    """UNFOLD or XATLAS into the unit square: the unfolding through the planar formula over its bounding
-    square (one scale for both axes, so lengths keep their ratios), xatlas's atlas as it is."""
+                timeout=None, verify=True) -> None:
+    """UNFOLD or ATLAS into the unit square: the unfolding through the planar formula over its bounding
+    square (one scale for both axes, so lengths keep their ratios), an atlas as it is packed. With
+    ``verify`` the layout is checked (see :func:`map_mesh`)."""
     report.notes += meshdata_problems(mesh, used)
     if options.mapping == "UNFOLD":
         result = unfold.unfold(mesh.positions, mesh.corner_vert, mesh.face_start, seams, mesh.mesh_edges())
@@ -591,26 +598,52 @@ def _map_layout(mesh: MeshArrays, used, options: MappingOptions, report: Mapping
         low = xy.min(axis=0)
         side = float((xy.max(axis=0) - low).max()) or 1.0
         work[:] = planar_formula(xy, low, low + side)
+        wrong = _layout_problems(mesh, work) if verify else None
+        if wrong:
+            raise MeshError(f"Unfolding '{mesh.name}' would leave {wrong}; the surface does not unroll into the "
+                            "plane without folding over itself: try Atlas, or mark seams where it should be cut")
         report.notes.append(f"unrolled into {result.islands} island{'s' if result.islands != 1 else ''} "
                             f"with {result.cut_edges} seam edge{'s' if result.cut_edges != 1 else ''}")
         return
-    if options.unwrap_preset == "FAST":
-        defaults = unwrap.UnwrapOptions()  # the same atlas resolution and padding as xatlas's
-        charted = charts.layout(mesh, seams, defaults.resolution, defaults.padding, progress)
-        work[:] = charted.corner_uv
-        report.notes.append(f"projection charts: {charted.charts} charts, "
-                            f"{100 * charted.utilization:.0f}% of the atlas used")
-        return
-    result = unwrap.unwrap(mesh.positions, mesh.corner_vert, mesh.face_start, seams,
-                           unwrap.UnwrapOptions(preset=options.unwrap_preset), progress, timeout)
-    work[:] = result.corner_uv
-    report.notes.append(f"xatlas: {result.charts} charts, {100 * result.utilization:.0f}% of the atlas used")
-    if result.split_faces:
-        report.notes.append(f"{result.split_faces} polygons kept whole across chart borders")
-    if result.tries > 1:
-        report.notes.append(f"{result.tries} tries")
-    if result.problems:
-        report.notes.append(f"{result.problems} faces still overlap or flip")
+    if options.unwrap_preset != "FAST":
+        result = unwrap.unwrap(mesh.positions, mesh.corner_vert, mesh.face_start, seams,
+                               unwrap.UnwrapOptions(preset=options.unwrap_preset), progress, timeout)
+        work[:] = result.corner_uv
+        wrong = _layout_problems(mesh, work) if verify else None
+        if not wrong:
+            report.notes.append(f"xatlas: {result.charts} charts, "
+                                f"{100 * _coverage(mesh, work):.0f}% of the square used")
+            if result.split_faces:
+                report.notes.append(f"{result.split_faces} polygons kept whole across chart borders")
+            if result.tries > 1:
+                report.notes.append(f"{result.tries} tries")
+            return
+        report.notes.append(f"xatlas left {wrong} after {result.tries} "
+                            f"tr{'ies' if result.tries > 1 else 'y'}, so the Fast atlas was used instead")
+    defaults = unwrap.UnwrapOptions()  # the same atlas resolution and padding as xatlas's
+    charted = charts.layout(mesh, seams, defaults.resolution, defaults.padding, progress)
+    work[:] = charted.corner_uv
+    wrong = _layout_problems(mesh, work) if verify else None
+    if wrong:
+        raise MeshError(f"The atlas of '{mesh.name}' would leave {wrong}; nothing was written")
+    report.notes.append(f"projection charts: {charted.charts} charts, {100 * _coverage(mesh, work):.0f}% of the "
+                        "square used")
+
+
+def _coverage(mesh: MeshArrays, corner_uv) -> float:
+    """The share of the unit square that the faces' UVs cover."""
+    return distortion.measure(mesh.positions, mesh.corner_vert, mesh.face_start, corner_uv, 0).usage
+
+
+def _layout_problems(mesh: MeshArrays, corner_uv) -> str | None:
+    """What is wrong with a layout, as words ('3 flipped and 12 overlapping faces'), or None when no face is
+    flipped, collapsed or lying over another."""
+    summary = distortion.measure(mesh.positions, mesh.corner_vert, mesh.face_start, corner_uv).summary()
+    if summary.clean:
+        return None
+    parts = [f"{count} {kind}" for count, kind in ((summary.flipped, "flipped"), (summary.degenerate, "collapsed"),
+                                                   (summary.overlapping, "overlapping")) if count]
+    return " and ".join([", ".join(parts[:-1]), parts[-1]] if len(parts) > 1 else parts) + " faces"
 
 
 def planar_formula(xy, low, high, uv_min=(0.0, 0.0), uv_max=(1.0, 1.0)) -> np.ndarray:

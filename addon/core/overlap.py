@@ -28,7 +28,8 @@ MAX_LEVEL = 16
 PAIR_CHUNK = 1 << 18
 
 
-def faces(triangle_uvs, face_of, n_faces: int, resolution: int = 2048, cancel=None, stats=None) -> np.ndarray:
+def faces(triangle_uvs, face_of, n_faces: int, resolution: int = 2048, cancel=None, stats=None,
+          any_only: bool = False) -> np.ndarray:
     """The faces whose UV triangles overlap a triangle of another face: ``returns (f,) bool``.
 
     ``triangle_uvs : (t, 3, 2)``, ``face_of : (t,) int`` the face of each triangle. Depths are measured
@@ -36,7 +37,8 @@ def faces(triangle_uvs, face_of, n_faces: int, resolution: int = 2048, cancel=No
     texel at ``resolution`` texels across that square. Triangles with NaN corners or no area are left
     out (they cover nothing). ``cancel()`` is called between rounds and may return True to stop
     (:class:`InterruptedError`). ``stats``: a dict that receives ``pairs``, the triangle pairs whose
-    boxes were compared (the work done).
+    boxes were compared (the work done). With ``any_only`` the search stops at the first overlap found
+    (the result then tells whether the layout is clean, not every face that overlaps).
     """
     result = np.zeros(n_faces, dtype=bool)
     tri = np.asarray(triangle_uvs, dtype=np.float64).reshape(-1, 3, 2)
@@ -84,15 +86,21 @@ def faces(triangle_uvs, face_of, n_faces: int, resolution: int = 2048, cancel=No
     rank = np.arange(mine.shape[0]) - np.repeat(np.cumsum(partners) - partners, partners)
     other = first[mine] + np.where(probe[mine], rank, place[mine] + 1 + rank)
     for chunk in range(0, mine.shape[0], PAIR_CHUNK):
+        if cancel is not None and cancel():
+            raise InterruptedError("The overlap check was cancelled")
         part = slice(chunk, chunk + PAIR_CHUNK)
         test.run(triangle[mine[part]], triangle[other[part]], cell[mine[part]], found)
+        if any_only and found.any():
+            active = np.zeros(0, dtype=np.int64)
+            break
+    else:
+        active = np.flatnonzero(~few)
     # Crowded cells: each entry against the cell's own triangles one after the other, in rounds. An own
     # triangle stops once its face is known to overlap (a pair of own triangles is met from both sides, so
     # a face found early never holds the others up): Blender's UV Reset takes a round or two. A triangle
     # looking in from a finer level is met from its side only, so it goes on while its partner is unknown.
-    active = np.flatnonzero(~few)
     step = 0
-    while active.size:
+    while active.size and not (any_only and found.any()):
         if cancel is not None and cancel():
             raise InterruptedError("The overlap check was cancelled")
         reach = np.where(probe[active], owned[active], owned[active] - 1)

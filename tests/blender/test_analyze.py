@@ -19,7 +19,7 @@ def test_analyse_reports_the_uv_map_the_candidates_and_the_recommendation(scene)
     assert settings.analysis_object == obj.name
     assert lines[0].startswith("Surface: not developable") and "positive" in lines[0]
     assert lines[1].startswith(f"UV map '{obj.data.uv_layers.active.name}': L2 stretch")
-    for name in ("planar", "cylindrical", "spherical", "cube", "unfold", "xatlas"):
+    for name in ("planar", "cylindrical", "spherical", "cube", "unfold", "atlas (fast)"):
         assert any(line.strip().startswith(f"{name}:") for line in lines), name
     assert lines[-1].startswith("Auto would choose spherical")
     # The numbers are the core's on the same layer.

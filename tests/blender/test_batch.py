@@ -38,7 +38,7 @@ def test_unfold_and_bake_in_one_job(tmp_path):
 def test_a_bad_file_fails_alone_and_the_run_says_so(tmp_path):
     broken = tmp_path / "broken.obj"
     broken.write_text("v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n")
-    done = _batch(broken, ROOT / "samples" / "can.obj", "--mapping", "XATLAS", "--out", tmp_path / "out",
+    done = _batch(broken, ROOT / "samples" / "can.obj", "--mapping", "ATLAS", "--out", tmp_path / "out",
                   "--preview", "0")
     assert done.returncode == 1
     assert "FAIL" in done.stdout and "1 of 2 files mapped" in done.stdout
@@ -47,7 +47,7 @@ def test_a_bad_file_fails_alone_and_the_run_says_so(tmp_path):
 
 
 def test_the_fast_atlas_maps_the_ring_and_names_its_preset(tmp_path):
-    done = _batch(ROOT / "samples" / "ring.obj", "--mapping", "XATLAS", "--atlas-preset", "FAST", "--out", tmp_path,
+    done = _batch(ROOT / "samples" / "ring.obj", "--mapping", "ATLAS", "--atlas-preset", "FAST", "--out", tmp_path,
                   "--preview", "0")
     assert done.returncode == 0, done.stdout + done.stderr
     assert "atlas (fast) mapping" in done.stdout and "projection charts" in done.stdout

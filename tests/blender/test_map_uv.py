@@ -82,7 +82,7 @@ def test_undo_restores_previous_uvs(scene):
     np.testing.assert_array_equal(uv_of(bpy.data.objects["globe"].data, "UVMap"), before)
 
 
-@pytest.mark.parametrize("kind", ["CYLINDRICAL", "UNFOLD", "XATLAS", "AUTO"])
+@pytest.mark.parametrize("kind", ["CYLINDRICAL", "UNFOLD", "ATLAS", "AUTO"])
 def test_bad_input_is_reported_and_changes_nothing(scene, kind):
     empty_mesh = bpy.data.meshes.new("Nothing")
     empty = bpy.data.objects.new("Empty Mesh", empty_mesh)

@@ -129,7 +129,7 @@ def test_the_mapping_panel_shows_what_applies_and_passes_it_on(scene, kind):
     assert ("caps" in drawn) == (kind == "CYLINDRICAL")
     assert ("cube_atlas" in drawn) == (kind == "CUBE")
     assert ("mirror_u" in drawn) == (kind in ("CYLINDRICAL", "SPHERICAL"))
-    assert ("unwrap_preset" in drawn) == (kind in ("XATLAS", "AUTO"))
+    assert ("unwrap_preset" in drawn) == (kind in ("ATLAS", "AUTO"))
     assert ("time_budget" in drawn) == (kind == "AUTO")
     (mapping_button, coordinates_button) = _buttons(record)
     assert mapping_button.idname == "textury.map_uv" and mapping_button.values["mapping"] == kind

@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""UNFOLD, XATLAS and AUTO through textury.map_uv on the bundled samples."""
+"""UNFOLD, ATLAS and AUTO through textury.map_uv on the bundled samples."""
 
 import bpy
 import numpy as np
@@ -27,7 +27,7 @@ def test_auto_chooses_what_fits_each_sample_and_says_why(scene, sample, expected
         assert summary.overlapping == 0
     assert np.isfinite(uv_of(obj.data, "Auto")).all()
     chosen = {"Cylindrical": "cylindrical", "Unfold": "unfold", "Spherical": "spherical", "Cube": "cube",
-              "Atlas": "xatlas"}
+              "Atlas": "atlas (fast)"}
     assert any(f"AUTO chose {chosen[name]}:" in message for name in expected for message in _reports(capsys))
 
 
@@ -46,7 +46,7 @@ def test_unfold_of_the_lamp_shade_keeps_lengths(scene):
 @pytest.mark.parametrize("preset", ["FAST", "BALANCED", "QUALITY"])
 def test_every_atlas_preset_gives_the_monkey_clean_charts(scene, preset):
     obj = load_sample("monkey")
-    assert bpy.ops.textury.map_uv(mapping="XATLAS", uv_layer="Atlas", unwrap_preset=preset) == {"FINISHED"}
+    assert bpy.ops.textury.map_uv(mapping="ATLAS", uv_layer="Atlas", unwrap_preset=preset) == {"FINISHED"}
     summary = _summary(obj, "Atlas")
     assert summary.clean and summary.l2 < 1.2
     uv = uv_of(obj.data, "Atlas")
@@ -56,13 +56,13 @@ def test_every_atlas_preset_gives_the_monkey_clean_charts(scene, preset):
 def test_xatlas_writes_only_the_named_layer(scene):
     obj = load_sample("monkey")
     before = uv_of(obj.data, obj.data.uv_layers.active.name).copy() if obj.data.uv_layers else None
-    assert bpy.ops.textury.map_uv(mapping="XATLAS", uv_layer="Atlas") == {"FINISHED"}
+    assert bpy.ops.textury.map_uv(mapping="ATLAS", uv_layer="Atlas") == {"FINISHED"}
     assert _summary(obj, "Atlas").flipped == 0
     if before is not None:
         assert uv_of(obj.data, obj.data.uv_layers[0].name).tobytes() == before.tobytes()
 
 
-@pytest.mark.parametrize(("kind", "preset"), [("UNFOLD", "BALANCED"), ("XATLAS", "BALANCED"), ("XATLAS", "FAST"),
+@pytest.mark.parametrize(("kind", "preset"), [("UNFOLD", "BALANCED"), ("ATLAS", "BALANCED"), ("ATLAS", "FAST"),
                                              ("AUTO", "BALANCED")])
 def test_edit_mode_unwraps_only_the_selected_faces(scene, kind, preset):
     obj = load_sample("lamp_shade")
@@ -114,7 +114,7 @@ def test_the_fast_atlas_cuts_along_marked_seams(scene):
     assert len(line) == 6
     for index in line:
         mesh.edges[index].use_seam = True
-    assert bpy.ops.textury.map_uv(mapping="XATLAS", unwrap_preset="FAST", uv_layer="Atlas") == {"FINISHED"}
+    assert bpy.ops.textury.map_uv(mapping="ATLAS", unwrap_preset="FAST", uv_layer="Atlas") == {"FINISHED"}
     arrays = slow_arrays(mesh)
     uv = uv_of(mesh, "Atlas")
     edges, seam = distortion.seam_edges(arrays.corner_vert, arrays.face_start, uv)
@@ -123,7 +123,7 @@ def test_the_fast_atlas_cuts_along_marked_seams(scene):
     summary = _summary(obj, "Atlas")
     assert summary.clean and summary.linf == pytest.approx(1.0, abs=1e-5)  # a flat grid, seen straight on
     # The same grid with the seams ignored is one chart: no cut at all.
-    assert bpy.ops.textury.map_uv(mapping="XATLAS", unwrap_preset="FAST", uv_layer="Atlas",
+    assert bpy.ops.textury.map_uv(mapping="ATLAS", unwrap_preset="FAST", uv_layer="Atlas",
                                   respect_seams=False) == {"FINISHED"}
     assert not distortion.seam_edges(arrays.corner_vert, arrays.face_start, uv_of(mesh, "Atlas"))[1].any()
     assert mesh_io.read_seams(mesh).shape == (6, 2)  # the marks are the user's: left as they were

@@ -185,7 +185,7 @@ def test_area_vectors_are_newell_normals_times_twice_the_area():
 
 def test_the_fast_atlas_preset_maps_through_projection_charts():
     mesh = meshes.torus(48, 24)
-    uv, report = mapping.map_mesh(mesh, mapping.MappingOptions(mapping="XATLAS", unwrap_preset="FAST"))
+    uv, report = mapping.map_mesh(mesh, mapping.MappingOptions(mapping="ATLAS", unwrap_preset="FAST"))
     assert "projection charts" in report.summary()
     summary = _measure(mesh, uv).summary()
     assert summary.clean and summary.l2 < 1.05

@@ -230,7 +230,7 @@ def test_zero_radius_points_everywhere_stay_finite():
     positions = np.array([[0, 0, 0], [0, 0, 1], [0, 0, 2]], dtype=float)
     mesh = MeshArrays(positions, np.array([0, 1, 2], np.int32), np.array([0], np.int32))
     for kind in mapping.MAPPINGS:
-        if kind == "XATLAS":  # xatlas is never handed a mesh without area: a clear error instead
+        if kind == "ATLAS":  # xatlas is never handed a mesh without area: a clear error instead
             with pytest.raises(MeshError, match="zero area"):
                 mapping.map_mesh(mesh, mapping.MappingOptions(mapping=kind))
             continue

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from addon.core import auto, distortion, mapping, unfold, unwrap
-from addon.core.errors import MeshError
+from addon.core.errors import MeshError, OptionError
 from tests.core import meshes
 
 
@@ -115,12 +115,22 @@ def test_auto_picks_what_fits_the_shape():
     assert auto.choose(meshes.capped_cylinder(24), options).mapping in ("CYLINDRICAL", "UNFOLD")
     assert auto.choose(meshes.cone(24, 4, apex=False), options).mapping == "UNFOLD"
     torus = auto.choose(meshes.torus(24, 12), options)
-    assert torus.mapping == "XATLAS"
-    assert _measure(meshes.torus(24, 12), torus.corner_uv).summary().flipped == 0
-    assert "xatlas" in torus.reason and "left out" in torus.reason
-    # A tiny budget skips xatlas, and says so.
-    quick = auto.evaluate(meshes.torus(24, 12), options, budget=0.0)[0]
-    assert "not tried" in next(c for c in quick if c.mapping == "XATLAS").note
+    assert torus.mapping == "ATLAS" and torus.chosen.mapping == "FAST"
+    assert _measure(meshes.torus(24, 12), torus.corner_uv).summary().clean
+    assert torus.reason.startswith("atlas (fast): the clean layout") and "not clean" in torus.reason
+    # With xatlas among the candidates (a Balanced preset) it is tried too.
+    balanced = auto.choose(meshes.torus(24, 12), mapping.MappingOptions(unwrap_preset="BALANCED"))
+    assert any(c.mapping == "XATLAS" and c.summary is not None for c in balanced.candidates)
+
+
+def test_a_spent_budget_still_gives_the_clean_fast_atlas_and_says_so():
+    choice = auto.choose(meshes.torus(24, 12), mapping.MappingOptions(unwrap_preset="BALANCED"), budget=1e-9)
+    assert choice.chosen.mapping == "FAST" and choice.chosen.clean
+    skipped = [c for c in choice.candidates if c.mapping != "FAST"]
+    assert skipped and all("budget" in c.note and c.summary is None for c in skipped)
+    assert "the time budget ran out" in choice.reason
+    with pytest.raises(OptionError, match="time budget"):
+        auto.choose(meshes.torus(24, 12), mapping.MappingOptions(), budget=0.0)
 
 
 def test_bad_meshes_get_clear_notes_or_errors():
@@ -129,7 +139,7 @@ def test_bad_meshes_get_clear_notes_or_errors():
     corner_vert = np.array([0, 1, 2, 1, 0, 3, 0, 1, 4, 0, 1, 6])
     face_start = np.array([0, 3, 6, 9])
     mesh = meshes.MeshArrays(positions, corner_vert, face_start)
-    for kind, preset in (("UNFOLD", "BALANCED"), ("XATLAS", "BALANCED"), ("XATLAS", "FAST")):
+    for kind, preset in (("UNFOLD", "BALANCED"), ("ATLAS", "BALANCED"), ("ATLAS", "FAST")):
         mesh = meshes.MeshArrays(positions, corner_vert, face_start)  # nothing cached from the run before
         uv, report = mapping.map_mesh(mesh, mapping.MappingOptions(mapping=kind, unwrap_preset=preset))
         text = report.summary()
@@ -138,17 +148,17 @@ def test_bad_meshes_get_clear_notes_or_errors():
     broken = meshes.MeshArrays(np.where(np.arange(7)[:, None] == 2, np.nan, positions), corner_vert, face_start)
     for call in (lambda: auto.choose(broken, mapping.MappingOptions()),
                  lambda: mapping.map_mesh(broken, mapping.MappingOptions(mapping="UNFOLD")),
-                 lambda: mapping.map_mesh(broken, mapping.MappingOptions(mapping="XATLAS", unwrap_preset="FAST"))):
+                 lambda: mapping.map_mesh(broken, mapping.MappingOptions(mapping="ATLAS", unwrap_preset="FAST"))):
         with pytest.raises(MeshError, match="NaN"):
             call()
     flat = meshes.MeshArrays(np.zeros((4, 3)), np.array([0, 1, 2, 0, 2, 3]), np.array([0, 3]))
     with pytest.raises(MeshError, match="zero area"):
-        mapping.map_mesh(flat, mapping.MappingOptions(mapping="XATLAS", unwrap_preset="FAST"))
+        mapping.map_mesh(flat, mapping.MappingOptions(mapping="ATLAS", unwrap_preset="FAST"))
 
 
 def test_auto_stops_xatlas_at_the_end_of_its_budget(monkeypatch):
     monkeypatch.setattr(unwrap, "_CHILD", "import time; time.sleep(60)")
     monkeypatch.setattr(auto, "XATLAS_SECONDS_PER_TRIANGLE", 0.0)
-    candidates, _ = auto.evaluate(meshes.torus(12, 6), mapping.MappingOptions(), budget=1.5)
+    candidates, _ = auto.evaluate(meshes.torus(12, 6), mapping.MappingOptions(unwrap_preset="BALANCED"), budget=1.5)
     xatlas = next(c for c in candidates if c.mapping == "XATLAS")
     assert xatlas.note.startswith("stopped:") and "time budget" in xatlas.note and xatlas.summary is None

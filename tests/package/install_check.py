@@ -33,7 +33,7 @@ found["uv"] = sorted({tuple(round(c, 6) for c in loop.uv) for loop in mesh.uv_la
 found["operator_module"] = bpy.types.TEXTURY_OT_map_uv.__module__
 # xatlas runs in a child process from the installed extension's own files and wheels.
 bpy.ops.mesh.primitive_monkey_add()
-found["xatlas"] = sorted(bpy.ops.textury.map_uv(mapping="XATLAS", uv_layer="Atlas"))
+found["xatlas"] = sorted(bpy.ops.textury.map_uv(mapping="ATLAS", uv_layer="Atlas"))
 atlas = [value for loop in bpy.context.active_object.data.uv_layers["Atlas"].data for value in loop.uv]
 found["xatlas_uv_range"] = [round(min(atlas), 3), round(max(atlas), 3)]
 preferences = bpy.context.preferences.addons[module].preferences

@@ -1,0 +1,106 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Output folders and files: where things go, written whole or not at all, and OS errors as sentences.
+
+Every file Textury writes goes through :func:`atomic_write`: it is written under a temporary name in its
+own folder and renamed into place, so an interrupted run never leaves half a file, and it gets the
+permissions any new file gets (0644 under the usual umask 022), not the temporary file's private 0600.
+Every folder goes through :func:`output_folder` and :func:`ensure_folder`. Any :class:`OSError` on the way
+becomes a :class:`TexturyError` that names the path and says what is wrong (:func:`explain`).
+"""
+
+import errno
+import os
+import tempfile
+from contextlib import contextmanager
+from pathlib import Path
+
+from .errors import TexturyError
+
+
+def _read_umask() -> int:
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+# What a newly created file's mode would be, read once (reading it means setting it for an instant).
+NEW_FILE_MODE = 0o666 & ~_read_umask()
+
+_REASONS = {
+    errno.EACCES: "permission denied",
+    errno.EPERM: "permission denied",
+    errno.EROFS: "the disk is read-only",
+    errno.ENOSPC: "the disk is full",
+    errno.EDQUOT: "the disk quota is used up",
+    errno.ENOTDIR: "a file stands where a folder is needed",
+    errno.EISDIR: "a folder of that name is in the way",
+    errno.EEXIST: "a file of that name is in the way",
+    errno.ENAMETOOLONG: "the name is too long",
+    errno.ENOENT: "it does not exist",
+}
+
+
+def explain(error: OSError, path) -> TexturyError:
+    """The error for people: ``"Could not write '<path>': the disk is full"``."""
+    reason = _REASONS.get(error.errno, error.strerror or str(error))
+    return TexturyError(f"Could not write '{path}': {reason}")
+
+
+def output_folder(text: str, blend_folder: str | None) -> Path:
+    """The folder a user typed, resolved: ``//`` is the .blend file's folder (``blend_folder``; None while
+    the file is unsaved, when such a path has nowhere safe to go), ``~`` the home folder; an empty text is
+    refused. Nothing is created here (see :func:`ensure_folder`)."""
+    text = (text or "").strip()
+    if not text:
+        raise TexturyError("Choose an output folder: the folder is empty")
+    if text.startswith("//"):
+        if blend_folder is None:
+            raise TexturyError(
+                f"'{text}' is relative to the .blend file, which is not saved yet: save the file first, or "
+                "choose an absolute output folder (Blender deletes its temporary folder when it quits)")
+        return Path(blend_folder) / text[2:]
+    return Path(os.path.expanduser(text))
+
+
+def ensure_folder(folder) -> Path:
+    """Create ``folder`` (and its parents) if needed and check that files can be written in it: ``returns``
+    it, or raises :class:`TexturyError` naming what is in the way."""
+    folder = Path(folder)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except FileExistsError:
+        raise TexturyError(f"Could not use '{folder}' as a folder: a file of that name is in the way") from None
+    except OSError as error:
+        raise explain(error, folder) from None
+    if not folder.is_dir():
+        raise TexturyError(f"Could not use '{folder}' as a folder: a file of that name is in the way")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise TexturyError(f"Could not write in '{folder}': permission denied")
+    return folder
+
+
+@contextmanager
+def atomic_write(path):
+    """``with atomic_write(path) as temporary: ...write temporary...``: on success the temporary file
+    replaces ``path`` (with :data:`NEW_FILE_MODE`); on any error it is removed and ``path`` is untouched.
+    An empty result is an error too. OS errors become :class:`TexturyError`."""
+    path = Path(path)
+    ensure_folder(path.parent)
+    if path.is_dir():
+        raise TexturyError(f"Could not write '{path}': a folder of that name is in the way")
+    try:
+        handle, temporary = tempfile.mkstemp(prefix=f".{path.stem}-", suffix=path.suffix, dir=path.parent)
+        os.close(handle)
+    except OSError as error:
+        raise explain(error, path) from None
+    try:
+        yield temporary
+        if os.path.getsize(temporary) == 0:
+            raise TexturyError(f"Nothing was written for '{path}'")
+        os.chmod(temporary, NEW_FILE_MODE)
+        os.replace(temporary, path)
+    except OSError as error:
+        raise explain(error, path) from None
+    finally:
+        if os.path.exists(temporary):
+            os.remove(temporary)
