@@ -25,7 +25,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from . import developability, distortion, mapping, meshdata, overlap
+from . import developability, distortion, mapping, overlap
 from .errors import OptionError, TexturyError
 from .meshdata import MeshArrays, validate
 
@@ -173,8 +173,6 @@ def evaluate(mesh: MeshArrays, options: mapping.MappingOptions, seams=None, budg
     if surface is None:
         surface = developability.analyse(mesh.positions, mesh.corner_vert, mesh.face_start,
                                          seams if options.respect_seams else None, mesh_edges=mesh_edges)
-    triangles = meshdata.fan_triangles(mesh.face_start, mesh.n_corners)
-    face_of = np.repeat(np.arange(mesh.n_faces), mesh.face_size() - 2)
     names = [n for n in include if n != "XATLAS" or options.unwrap_preset != "FAST"]
     steps = len(names) + 1
 
@@ -196,20 +194,20 @@ def evaluate(mesh: MeshArrays, options: mapping.MappingOptions, seams=None, budg
         if not candidate.summary.flipped:
             candidate.score = _score(candidate, False)
         if name == "FAST":  # the fallback is checked at once: whatever the budget, a clean answer stays
-            _check(candidate, triangles, face_of, mesh.n_faces, resolution, count_overlaps)
+            _check(candidate, mesh, resolution, count_overlaps)
     report(len(names))
     # Overlaps in score order, until a clean layout is found: nothing after it can win.
     for candidate in sorted((c for c in candidates if c.eligible), key=_rank):
         if not candidate.checked:
             if any(c.clean and _rank(c) < _rank(candidate) for c in candidates) and not count_overlaps:
                 continue
-            _check(candidate, triangles, face_of, mesh.n_faces, resolution, count_overlaps)
+            _check(candidate, mesh, resolution, count_overlaps)
         if candidate.clean and not count_overlaps:
             break
     if not any(c.clean for c in candidates):  # nothing clean: the least bad one needs its overlaps counted
         for candidate in candidates:
             if candidate.eligible and not candidate.counted:
-                _check(candidate, triangles, face_of, mesh.n_faces, resolution, True)
+                _check(candidate, mesh, resolution, True)
     return candidates, surface
 
 
@@ -258,10 +256,13 @@ def _try(candidate, mesh, options, seams, surface, clock, progress, index, steps
     return True
 
 
-def _check(candidate, triangles, face_of, n_faces, resolution, count) -> None:
+def _check(candidate, mesh, resolution, count) -> None:
     """Search the candidate's layout for overlaps (all of them with ``count``, else up to the first)."""
-    found = overlap.faces(candidate.uv[triangles], face_of, n_faces, resolution, any_only=not count)
-    found &= candidate.measured.surface_area > 0
+    measured = candidate.measured
+    one_way = not (measured.flipped.any() or measured.degenerate.any())
+    found = overlap.layout_faces(candidate.uv, mesh.corner_vert, mesh.face_start, mesh.mesh_edges(), resolution,
+                                 one_way, any_only=not count)
+    found &= measured.surface_area > 0
     candidate.measured.overlapping = found
     candidate.summary = candidate.measured.summary()
     candidate.checked, candidate.counted = True, count or not found.any()

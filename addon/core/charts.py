@@ -13,9 +13,10 @@ whole texels.
 
 Faces with a triangle tilted more than :data:`MAX_TILT_DEGREES` from their chart's plane are drawn in
 their own plane as charts of their own, so no face turns over. A chart can still fold over itself where
-the surface winds round (a spiral ramp): every chart's boundary is checked for that
-(:func:`folded_charts`), a folded chart is cut in two across its longest side and the layout made again,
-and after :data:`SPLIT_ROUNDS` the faces of a chart still folded become charts of their own.
+the surface winds round (a spiral ramp, an ear): every layout is checked (:func:`overlap.suspects` proves
+most charts clean from their vertices and boundaries; the faces of the others are searched exactly), a
+chart with faces that lie over each other is cut in two across its longest side and the layout made
+again, and after :data:`SPLIT_ROUNDS` every face that still lies over another becomes a chart of its own.
 """
 
 import functools
@@ -24,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import meshdata
+from . import meshdata, overlap
 from .errors import MeshError
 
 # k-means rounds that move the 26 starting directions to the mesh's own; each runs on at most
@@ -40,6 +41,9 @@ CREASE_DEGREES = 60.0
 MERGE_ROUNDS = 8
 MERGE_PASSES = 2
 SPLIT_ROUNDS = 6
+# Rounds of the check (proof, exact search of what it cannot clear, overlapping faces set apart); one
+# clears every overlap, the others are a safeguard.
+CHECK_ROUNDS = 3
 # Turns tried for each chart's box, evenly over a quarter turn (the principal axes are the first).
 TURN_STEPS = 18
 # Shelf widths tried, as multiples of the square root of the charts' total box area; the squarest wins.
@@ -342,29 +346,51 @@ def layout(mesh: meshdata.MeshArrays, seams=None, resolution: int = 1024, paddin
     points = np.asarray(mesh.positions, dtype=np.float64)
     place = functools.partial(_layout, points, corner_vert, xyz, face_start, face_of_corner, area_vectors,
                               (triangle_vectors, face_of_triangle), padding / resolution)
-    label = direction
-    face_centre = None
-    rounds = 0
-    while True:
+    label, chart, joined = _connect(direction, first, second, crossable, area_vectors, merge=True)
+    chart = _detach_tilted(chart, area_vectors, triangle_vectors, face_of_triangle)
+    internal = joined & (chart[first] == chart[second])
+    corner_uv, covered = place(chart, np.flatnonzero(~internal[mesh_edges.corner_edge]))
+    report(0.6)
+    rounds = 1
+    # Every face that lies over another of its chart becomes a chart of its own, and what is left of each
+    # chart falls apart into its connected pieces: no two faces that overlapped stay together.
+    overlapping = _overlapping(corner_uv, corner_vert, face_start, sizes, mesh_edges, chart)
+    while overlapping.any() and rounds <= CHECK_ROUNDS:
         rounds += 1
-        label, chart, joined = _connect(label, first, second, crossable, area_vectors, merge=rounds == 1)
-        chart = _detach_tilted(chart, area_vectors, triangle_vectors, face_of_triangle)
-        internal = joined & (chart[first] == chart[second])
+        kept = internal & ~overlapping[first] & ~overlapping[second]
+        chart = meshdata.pair_components(first[kept], second[kept], n_face)  # kept edges lie within charts
+        internal = kept
         corner_uv, covered = place(chart, np.flatnonzero(~internal[mesh_edges.corner_edge]))
-        report(min(0.9, 0.4 + 0.1 * rounds))
-        folded = folded_charts(corner_uv, corner_vert, face_start, chart, internal[mesh_edges.corner_edge])
-        if not folded.any() or rounds > SPLIT_ROUNDS:
-            break
-        if face_centre is None:
-            face_centre = np.stack([np.add.reduceat(c, face_start) for c in xyz], axis=1) / sizes[:, None]
-        label = chart * 2 + _split(chart, folded[chart], face_centre, int(chart.max()) + 1)
-    if folded.any():  # the last resort: every face of a chart still folded is a chart of its own
-        alone = folded[chart]
-        chart = chart.copy()
-        chart[alone] = chart.max() + 1 + np.arange(np.count_nonzero(alone))
-        chart = np.unique(chart, return_inverse=True)[1].reshape(-1).astype(np.int64)  # no empty chart
-        corner_uv, covered = place(chart)
+        report(min(0.9, 0.6 + 0.1 * rounds))
+        overlapping = _overlapping(corner_uv, corner_vert, face_start, sizes, mesh_edges, chart)
     return ChartLayout(corner_uv, chart, int(chart.max()) + 1, covered, rounds)
+
+
+def _overlapping(corner_uv, corner_vert, face_start, sizes, mesh_edges, chart) -> np.ndarray:
+    """The faces that lie over another face of their chart (the packing keeps charts apart, so no others
+    can): ``returns (f,) bool``. The proof of :func:`overlap.suspects` clears most charts at once; the
+    faces of the charts it cannot clear are searched pair by pair, exactly."""
+    suspect = overlap.suspects(corner_uv, corner_vert, face_start, mesh_edges)
+    if not suspect.any():
+        return suspect
+    return _overlapping_faces(corner_uv, face_start, sizes, np.isin(chart, np.unique(chart[suspect])))
+
+
+def _alone(chart, faces) -> np.ndarray:
+    """Every face in ``faces ((f,) bool)`` a chart of its own, the charts numbered without gaps."""
+    chart = chart.copy()
+    chart[faces] = chart.max() + 1 + np.arange(np.count_nonzero(faces))
+    return np.unique(chart, return_inverse=True)[1].reshape(-1).astype(np.int64)
+
+
+def _overlapping_faces(corner_uv, face_start, sizes, chosen) -> np.ndarray:
+    """Which of the ``chosen ((f,) bool)`` faces lie over one another in ``corner_uv``: ``returns (f,) bool``."""
+    faces = np.flatnonzero(chosen)
+    triangles = meshdata.fan_triangles(face_start, corner_uv.shape[0])
+    face_of_triangle = np.repeat(np.arange(face_start.shape[0]), sizes - 2)
+    picked = chosen[face_of_triangle]
+    found = overlap.faces(corner_uv[triangles[picked]], face_of_triangle[picked], face_start.shape[0])
+    return found & chosen if faces.size else found
 
 
 def _triangle_vectors(xyz, face_start, sizes, area_vectors):
@@ -515,120 +541,3 @@ def _detach_tilted(chart, area_vectors, triangle_vectors, face_of_triangle):
     chart[tilted] = n_chart + np.arange(np.count_nonzero(tilted))
     _, chart = np.unique(chart, return_inverse=True)
     return chart.reshape(-1).astype(np.int64)
-
-
-def _orient(ax, ay, bx, by, cx, cy):
-    """Twice the signed area of triangles (a, b, c), element by element."""
-    return (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
-
-
-def _crossing_charts(u, v, start_vert, end_vert, chart_of_segment, n_chart):
-    """Charts two of whose boundary segments cross (not merely touch at a shared vertex): ``u, v (s, 2)``
-    the segments' start and end in UV; ``returns (n_chart,) bool``. Segments are hashed into a grid about
-    as fine as they are long, and only segments in the same cell are compared."""
-    crossing = np.zeros(n_chart, dtype=bool)
-    count = u.shape[0]
-    if count < 2:
-        return crossing
-    low = np.minimum(u, v)
-    high = np.maximum(u, v)
-    cells = max(1, min(4096, int(1.0 / max(float(np.median(high - low).max()), 1e-12))))
-    first = np.clip((low * cells).astype(np.int64), 0, cells - 1)
-    last = np.clip((high * cells).astype(np.int64), 0, cells - 1)
-    span = last - first + 1
-    covered = span[:, 0] * span[:, 1]
-    segment = np.repeat(np.arange(count), covered)
-    offset = np.arange(segment.shape[0]) - np.repeat(np.cumsum(covered) - covered, covered)
-    cx = first[segment, 0] + offset % span[segment, 0]
-    cy = first[segment, 1] + offset // span[segment, 0]
-    cell = cy * cells + cx
-    order = np.argsort(cell, kind="stable")
-    cell, segment = cell[order], segment[order]
-    run_end = np.searchsorted(cell, cell, side="right")
-    partners = run_end - np.arange(cell.shape[0]) - 1
-    left = np.repeat(np.arange(cell.shape[0]), partners)
-    right = left + 1 + np.arange(left.shape[0]) - np.repeat(np.cumsum(partners) - partners, partners)
-    a, b = segment[left], segment[right]
-    same_chart = chart_of_segment[a] == chart_of_segment[b]
-    apart = ((start_vert[a] != start_vert[b]) & (start_vert[a] != end_vert[b]) & (end_vert[a] != start_vert[b])
-             & (end_vert[a] != end_vert[b]))
-    keep = same_chart & apart
-    a, b = a[keep], b[keep]
-    o1 = _orient(u[a, 0], u[a, 1], v[a, 0], v[a, 1], u[b, 0], u[b, 1])
-    o2 = _orient(u[a, 0], u[a, 1], v[a, 0], v[a, 1], v[b, 0], v[b, 1])
-    o3 = _orient(u[b, 0], u[b, 1], v[b, 0], v[b, 1], u[a, 0], u[a, 1])
-    o4 = _orient(u[b, 0], u[b, 1], v[b, 0], v[b, 1], v[a, 0], v[a, 1])
-    crosses = (o1 * o2 < 0) & (o3 * o4 < 0)
-    crossing[chart_of_segment[a[crosses]]] = True
-    return crossing
-
-
-def _nested_charts(u, v, start_vert, end_vert, chart_of_segment, n_chart):
-    """Charts with several boundary loops, one of which lies where the others already cover the plane
-    (a chart that winds round onto itself without its boundaries crossing): ``returns (n_chart,) bool``.
-
-    With boundaries that do not cross, the number of times the chart covers a point is the sum of the
-    windings of its boundary loops round it; it is checked on both sides of every loop."""
-    nested = np.zeros(n_chart, dtype=bool)
-    stride = int(max(start_vert.max(initial=0), end_vert.max(initial=0))) + 1
-    keys, node = np.unique(np.concatenate([chart_of_segment * stride + start_vert,
-                                           chart_of_segment * stride + end_vert]), return_inverse=True)
-    node = node.reshape(2, -1)
-    loop_of_node = meshdata.pair_components(node[0], node[1], keys.shape[0])
-    loop = loop_of_node[node[0]]
-    n_loop = int(loop.max()) + 1 if loop.size else 0
-    chart_of_loop = np.zeros(n_loop, dtype=np.int64)
-    chart_of_loop[loop] = chart_of_segment
-    loops_per_chart = np.bincount(chart_of_loop, minlength=n_chart)
-    nested[loops_per_chart == 0] = True  # a closed chart covers some point twice
-    many = np.flatnonzero(loops_per_chart[chart_of_loop] > 1)
-    if many.size == 0:
-        return nested
-    twice_area = np.bincount(loop, weights=u[:, 0] * v[:, 1] - v[:, 0] * u[:, 1], minlength=n_loop)
-    turn = np.sign(twice_area).astype(np.int64)
-    point = np.zeros((n_loop, 2))
-    point[loop[::-1]] = u[::-1]  # a vertex of each loop
-    # Every segment of the chart against the point of every other loop of the chart.
-    segments = np.flatnonzero(loops_per_chart[chart_of_segment] > 1)
-    segments = segments[np.argsort(chart_of_segment[segments], kind="stable")]
-    seg_chart = chart_of_segment[segments]
-    chart_first = np.searchsorted(seg_chart, np.arange(n_chart), side="left")
-    chart_count = np.searchsorted(seg_chart, np.arange(n_chart), side="right") - chart_first
-    probe = many
-    counts = chart_count[chart_of_loop[probe]]
-    which = np.repeat(probe, counts)
-    seg = segments[np.repeat(chart_first[chart_of_loop[probe]], counts)
-                   + np.arange(which.shape[0]) - np.repeat(np.cumsum(counts) - counts, counts)]
-    other = loop[seg] != which
-    which, seg = which[other], seg[other]
-    px, py = point[which, 0], point[which, 1]
-    side = _orient(u[seg, 0], u[seg, 1], v[seg, 0], v[seg, 1], px, py)
-    upward = (u[seg, 1] <= py) & (v[seg, 1] > py) & (side > 0)
-    downward = (v[seg, 1] <= py) & (u[seg, 1] > py) & (side < 0)
-    winding = np.bincount(which, weights=upward.astype(np.float64) - downward, minlength=n_loop).astype(np.int64)
-    probed = np.zeros(n_loop, dtype=bool)
-    probed[probe] = True
-    bad = probed & ((winding + np.maximum(turn, 0) >= 2) | (winding + np.minimum(turn, 0) < 0))
-    nested[chart_of_loop[bad]] = True
-    return nested
-
-
-def folded_charts(corner_uv, corner_vert, face_start, chart, internal_corner) -> np.ndarray:
-    """Charts whose layout covers some point twice, for charts whose faces all keep their orientation:
-    ``corner_uv (c, 2)``; ``chart (f,)``; ``internal_corner (c,) bool`` marks the corners whose edge
-    (to the next corner) joins two faces of the same chart. ``returns (charts,) bool``.
-
-    A layout that keeps every face's orientation covers a point twice only if its boundary crosses
-    itself or one boundary loop lies inside what the others cover; both are checked on the boundary
-    alone, which is far shorter than the mesh."""
-    n_chart = int(chart.max()) + 1
-    following = meshdata.next_corners(face_start, corner_vert.shape[0])
-    boundary = np.flatnonzero(~internal_corner)
-    sizes = meshdata.face_sizes(face_start, corner_vert.shape[0]).astype(np.int64)
-    face_of_corner = np.repeat(np.arange(face_start.shape[0]), sizes)
-    chart_of_segment = chart[face_of_corner[boundary]]
-    start_vert, end_vert = corner_vert[boundary], corner_vert[following[boundary]]
-    u, v = corner_uv[boundary], corner_uv[following[boundary]]
-    folded = _crossing_charts(u, v, start_vert, end_vert, chart_of_segment, n_chart)
-    folded |= _nested_charts(u, v, start_vert, end_vert, chart_of_segment, n_chart)
-    return folded

@@ -144,7 +144,7 @@ class Distortion:
 
 
 def measure(positions, corner_vert, face_start, corner_uv, overlap_resolution: int = OVERLAP_RESOLUTION,
-            cancel=None) -> Distortion:
+            cancel=None, mesh_edges=None) -> Distortion:
     """Measure the layout ``corner_uv : (c, 2)`` of a polygon mesh (``positions (n, 3)``, ``corner_vert
     (c,)``, ``face_start (f,)``).
 
@@ -152,7 +152,8 @@ def measure(positions, corner_vert, face_start, corner_uv, overlap_resolution: i
     ``overlap_resolution`` texels across the layout's bounding square (0: not looked for). A face is
     collapsed when its UVs have less than a millionth of the area its surface deserves. Faces of zero
     surface area are ignored (they show no texture). ``cancel()`` may return True to stop the overlap
-    search (:class:`InterruptedError`). ``returns`` :class:`Distortion`.
+    search (:class:`InterruptedError`); ``mesh_edges``: the mesh's :class:`meshdata.Edges` when the caller
+    has them. ``returns`` :class:`Distortion`.
     """
     positions = np.asarray(positions, dtype=np.float64)
     corner_vert = np.asarray(corner_vert)
@@ -199,7 +200,9 @@ def measure(positions, corner_vert, face_start, corner_uv, overlap_resolution: i
     stretch_min[~np.isfinite(stretch_min)] = 0.0
     overlapping = np.zeros(n_faces, dtype=bool)
     if overlap_resolution:
-        overlapping = overlap.faces(uvs, face_of, n_faces, overlap_resolution, cancel) & shown
+        one_way = not (flipped_tri.any() or degenerate_tri.any())
+        overlapping = overlap.layout_faces(corner_uv, corner_vert, face_start, mesh_edges, overlap_resolution,
+                                           one_way, cancel=cancel) & shown
     return Distortion(face_surface, face_uv, stretch_max, stretch_min, l2, angle, area_ratio,
                       flipped & shown & ~degenerate, degenerate & shown, overlapping, scale,
                       _usage(corner_uv, uv_total))

@@ -17,6 +17,8 @@ face lies over the others (Blender's UV Reset) is settled in the first rounds, n
 
 import numpy as np
 
+from . import meshdata
+
 # Depth below which two triangles count as touching, not overlapping, as a share of a texel at the
 # check resolution (see :func:`faces`).
 TEXEL_SHARE = 1e-3
@@ -266,3 +268,210 @@ def _cell_of(points, cell_size) -> np.ndarray:
     return row * MAX_CELLS + column
 
 
+
+
+def layout_faces(corner_uv, corner_vert, face_start, mesh_edges=None, resolution: int = 2048, one_way=False,
+                 any_only=False, cancel=None) -> np.ndarray:
+    """The faces of a polygon layout that lie over another face: ``returns (f,) bool``.
+
+    ``one_way``: the caller knows that every triangle keeps its winding (none flipped or collapsed); then
+    :func:`certified_clean` is tried first and, when it proves the layout clean, the exact search is not
+    needed. Otherwise (or when the proof fails) :func:`faces` searches every candidate pair.
+    ``corner_uv (c, 2)``, ``corner_vert (c,)``, ``face_start (f,)``; ``mesh_edges``: the mesh's
+    :class:`meshdata.Edges` (found here when not given); the rest as for :func:`faces`.
+    """
+    n_faces = len(face_start)
+    if one_way:
+        if mesh_edges is None:
+            mesh_edges = meshdata.edges(corner_vert, face_start)
+        if certified_clean(corner_uv, corner_vert, face_start, mesh_edges):
+            return np.zeros(n_faces, dtype=bool)
+    triangles = meshdata.fan_triangles(face_start, len(corner_vert))
+    face_of = np.repeat(np.arange(n_faces), meshdata.face_sizes(face_start, len(corner_vert)) - 2)
+    return faces(np.asarray(corner_uv)[triangles], face_of, n_faces, resolution, cancel, any_only=any_only)
+
+
+def certified_clean(corner_uv, corner_vert, face_start, mesh_edges) -> bool:
+    """A quick proof that no face lies over another, for a layout whose triangles all keep their winding
+    (none flipped or collapsed, which the caller has checked): True when proved, False when it could not
+    be (the layout may still be clean; :func:`faces` then decides, exactly). See :func:`suspects`."""
+    return not suspects(corner_uv, corner_vert, face_start, mesh_edges).any()
+
+
+def suspects(corner_uv, corner_vert, face_start, mesh_edges) -> np.ndarray:
+    """The faces near which a layout might cover the plane twice: ``returns (f,) bool``, none when the
+    layout is proved clean. The triangles must all keep their winding (none flipped or collapsed).
+
+    Such a layout covers a point twice only if (1) the faces meeting at a UV point overlap there (they
+    wind round a vertex more than once, or two fans at one point lie over each other), (2) the boundaries
+    of the charts cross or touch away from such points, or (3) a boundary loop lies where other faces
+    already cover the plane. (1) is the corners' angles round each UV point, (2) a grid-hashed test of the
+    boundary segments, (3) one winding count per connected boundary. All three look at vertices and
+    boundaries only, so this takes a fraction of :func:`faces`'s time. What is marked: the faces at such
+    points and segments, and every face on a boundary whose winding count is wrong; anything unusual (a
+    concave polygon corner, an edge whose faces are wound against each other) marks its faces too. An
+    overlap of a whole chart that lies inside another marks only the inner one.
+
+    ``corner_uv (c, 2)``, ``corner_vert (c,)``, ``face_start (f,)``, ``mesh_edges``: :class:`meshdata.Edges`.
+    """
+    uv = np.asarray(corner_uv, dtype=np.float32).astype(np.float64)  # as a UV map stores it
+    corner_vert = np.asarray(corner_vert, dtype=np.int64)
+    n = corner_vert.shape[0]
+    n_face = len(face_start)
+    face_of_corner = np.repeat(np.arange(n_face), meshdata.face_sizes(face_start, n))
+    marked = np.zeros(n_face, dtype=bool)
+    following = mesh_edges.next_corner
+    # Corner groups: the corners at one UV point (of one vertex, or of copies of it, as split meshes have).
+    bits = np.ascontiguousarray(np.asarray(corner_uv, dtype=np.float32)).view(np.int64).reshape(-1)
+    _, group = np.unique(bits, return_inverse=True)
+    group = group.reshape(-1)
+    n_group = int(group.max()) + 1 if n else 0
+    # Boundary sides: every side of a boundary or non-manifold edge, and both sides of a manifold edge
+    # whose faces disagree on its UVs (a seam).
+    side_first, side_last = mesh_edges.side_corners()
+    edge = mesh_edges.corner_edge
+    two_sided = mesh_edges.faces[edge] == 2
+    one, two = side_first[edge], side_last[edge]
+    other = np.where(one == np.arange(n), two, one)
+    wound_apart = corner_vert[other] != corner_vert  # the other side runs the other way, as it should
+    marked[face_of_corner[two_sided & ~wound_apart]] = True
+    joined = two_sided & wound_apart & (group[following[other]] == group) & (group[other] == group[following])
+    boundary = np.flatnonzero(~joined)
+    # (1) Each corner's face covers the angle from the edge to its next corner round to the edge to its
+    # previous one. Round a point with one fan of faces (no boundary there, or one boundary gap) those
+    # angles add up to at most a turn; where several fans meet at one point, their angles must not overlap.
+    previous = np.empty_like(following)
+    previous[following] = np.arange(n)
+    to_next, to_previous = uv[following] - uv, uv[previous] - uv
+    angle = np.arctan2(to_next[:, 0] * to_previous[:, 1] - to_next[:, 1] * to_previous[:, 0],
+                       (to_next * to_previous).sum(axis=1))
+    marked[face_of_corner[angle <= 0]] = True  # a reflex or flat polygon corner: left to the exact search
+    slack = 1e-9
+    bad_group = np.bincount(group, weights=angle, minlength=n_group) > 2 * np.pi * (1 + slack)
+    pinched = np.flatnonzero(np.isin(group, np.flatnonzero(np.bincount(group[boundary], minlength=n_group) > 1)))
+    if pinched.size:
+        heading = np.mod(np.arctan2(to_next[pinched, 1], to_next[pinched, 0]), 2 * np.pi)
+        order = np.lexsort((heading, group[pinched]))
+        where, begin = group[pinched][order], heading[order]
+        reach = begin + angle[pinched][order]
+        new = np.r_[True, where[1:] != where[:-1]]
+        clash = np.zeros(order.shape[0], dtype=bool)
+        clash[1:] = ~new[1:] & (begin[1:] < reach[:-1] - slack)
+        ends = np.r_[np.flatnonzero(new)[1:] - 1, order.shape[0] - 1]
+        clash[new] |= begin[new] + 2 * np.pi < reach[ends] - slack  # the first and the last round the point
+        bad_group[where[clash]] = True
+    marked[face_of_corner[bad_group[group]]] = True
+    if not boundary.size:  # a closed surface laid out without a cut: it cannot lie flat without folding
+        marked[:] = True
+        return marked
+    start, end = group[boundary], group[following[boundary]]
+    a, b = uv[boundary], uv[following[boundary]]
+    # (2) Boundary segments that meet anywhere but at the UV point they share.
+    marked[face_of_corner[boundary[_segments_meet(a, b, start, end)]]] = True
+    # (3) One point inside each connected boundary, next to it: covered exactly once.
+    loop = meshdata.pair_components(start, end, n_group)[start]
+    _, pick = np.unique(loop, return_index=True)
+    corner = boundary[pick]
+    probe = (uv[corner] + uv[following[corner]] + uv[previous[corner]]) / 3  # inside the corner's own face
+    wrong = np.flatnonzero(_winding(a, b, np.unique(loop, return_inverse=True)[1].reshape(-1), probe) != 1)
+    marked[face_of_corner[boundary[np.isin(loop, wrong)]]] = True
+    return marked
+
+
+def _segments_meet(a, b, start, end) -> np.ndarray:
+    """The segments ``a -> b`` (``(s, 2)`` each) that meet another one, other than one that shares an end
+    group with it (``start``, ``end``: the corner groups at their ends): ``returns (s,) bool``. Segments
+    are hashed into a grid about as fine as they are long, and only segments that share a cell are
+    compared; where that would take too long, every segment is returned."""
+    count = a.shape[0]
+    low, high = np.minimum(a, b), np.maximum(a, b)
+    origin = low.min(axis=0)
+    side = float((high.max(axis=0) - origin).max()) or 1.0
+    cells = int(np.clip(side / max(float(np.median((high - low).max(axis=1))), side / 4096), 1, 4096))
+    first = np.clip(((low - origin) / side * cells).astype(np.int64), 0, cells - 1)
+    last = np.clip(((high - origin) / side * cells).astype(np.int64), 0, cells - 1)
+    span = last - first + 1
+    covered = span[:, 0] * span[:, 1]
+    if covered.sum() > 64 * count:
+        return np.ones(count, dtype=bool)  # segments far longer than most: left to the exact search
+    segment = np.repeat(np.arange(count), covered)
+    offset = np.arange(segment.shape[0]) - np.repeat(np.cumsum(covered) - covered, covered)
+    cell = (first[segment, 1] + offset // span[segment, 0]) * cells + first[segment, 0] + offset % span[segment, 0]
+    order = np.argsort(cell, kind="stable")
+    cell, segment = cell[order], segment[order]
+    run_end = np.searchsorted(cell, cell, side="right")
+    partners = run_end - np.arange(cell.shape[0]) - 1
+    if partners.sum() > 256 * count:
+        return np.ones(count, dtype=bool)
+    left = np.repeat(np.arange(cell.shape[0]), partners)
+    right = left + 1 + np.arange(left.shape[0]) - np.repeat(np.cumsum(partners) - partners, partners)
+    i, j = segment[left], segment[right]
+    shared = (start[i] == start[j]) | (start[i] == end[j]) | (end[i] == start[j]) | (end[i] == end[j])
+    i, j = i[~shared], j[~shared]
+    boxes = ((np.minimum(high[i], high[j]) - np.maximum(low[i], low[j])) >= 0).all(axis=1)
+    i, j = i[boxes], j[boxes]
+    meeting = np.zeros(count, dtype=bool)
+    if not i.size:
+        return meeting
+
+    def orient(p, q, r):
+        return (q[:, 0] - p[:, 0]) * (r[:, 1] - p[:, 1]) - (q[:, 1] - p[:, 1]) * (r[:, 0] - p[:, 0])
+
+    o1, o2 = orient(a[i], b[i], a[j]), orient(a[i], b[i], b[j])
+    o3, o4 = orient(a[j], b[j], a[i]), orient(a[j], b[j], b[i])
+    # Closed segments meet unless one lies strictly on one side of the other's line (boxes already meet,
+    # so collinear segments with overlapping boxes meet too).
+    meet = (o1 * o2 <= 0) & (o3 * o4 <= 0)
+    meeting[i[meet]] = True
+    meeting[j[meet]] = True
+    return meeting
+
+
+def _winding(a, b, loop, points) -> np.ndarray:
+    """How many times the segments ``a -> b`` (``(s, 2)``; ``loop (s,)`` the boundary each belongs to) wind
+    round each of ``points (p, 2)``: ``returns (p,) int64``. A horizontal ray from each point counts upward
+    crossings to its right as +1 and downward ones as -1. Only boundaries whose box holds the point can
+    wind round it: the boxes are hashed into a grid, and each point meets the segments of those alone."""
+    n_loop = int(loop.max()) + 1
+    order = np.argsort(loop, kind="stable")
+    a, b, loop = a[order], b[order], loop[order]
+    loop_start = np.searchsorted(loop, np.arange(n_loop))
+    loop_count = np.bincount(loop, minlength=n_loop)
+    low = np.minimum(np.minimum.reduceat(a, loop_start), np.minimum.reduceat(b, loop_start))
+    high = np.maximum(np.maximum.reduceat(a, loop_start), np.maximum.reduceat(b, loop_start))
+    origin = np.minimum(low.min(axis=0), points.min(axis=0))
+    side = float(max((high.max(axis=0) - origin).max(), (points.max(axis=0) - origin).max())) or 1.0
+    cells = int(np.clip(np.sqrt(n_loop), 1, 1024))
+    while True:
+        first = np.clip(((low - origin) / side * cells).astype(np.int64), 0, cells - 1)
+        last = np.clip(((high - origin) / side * cells).astype(np.int64), 0, cells - 1)
+        span = last - first + 1
+        covered = span[:, 0] * span[:, 1]
+        if covered.sum() <= 16 * n_loop + 1024 or cells == 1:
+            break
+        cells = max(1, cells // 2)
+    box = np.repeat(np.arange(n_loop), covered)
+    offset = np.arange(box.shape[0]) - np.repeat(np.cumsum(covered) - covered, covered)
+    cell = (first[box, 1] + offset // span[box, 0]) * cells + first[box, 0] + offset % span[box, 0]
+    by_cell = np.argsort(cell, kind="stable")
+    cell, box = cell[by_cell], box[by_cell]
+    where = np.clip(((points - origin) / side * cells).astype(np.int64), 0, cells - 1)
+    point_cell = where[:, 1] * cells + where[:, 0]
+    begin, finish = np.searchsorted(cell, point_cell, "left"), np.searchsorted(cell, point_cell, "right")
+    counts = finish - begin
+    point = np.repeat(np.arange(points.shape[0]), counts)
+    rank = np.arange(point.shape[0]) - np.repeat(np.cumsum(counts) - counts, counts)
+    candidate = box[np.repeat(begin, counts) + rank]
+    inside = ((points[point] >= low[candidate]) & (points[point] <= high[candidate])).all(axis=1)
+    point, candidate = point[inside], candidate[inside]
+    # Every segment of each candidate boundary against its point.
+    counts = loop_count[candidate]
+    pair_point = np.repeat(point, counts)
+    seg = np.repeat(loop_start[candidate], counts) + np.arange(pair_point.shape[0]) - np.repeat(
+        np.cumsum(counts) - counts, counts)
+    px, py = points[pair_point, 0], points[pair_point, 1]
+    ax, ay, bx, by = a[seg, 0], a[seg, 1], b[seg, 0], b[seg, 1]
+    turn = (bx - ax) * (py - ay) - (by - ay) * (px - ax)
+    up = (ay <= py) & (by > py) & (turn > 0)
+    down = (by <= py) & (ay > py) & (turn < 0)
+    return np.bincount(pair_point, weights=up.astype(np.int64) - down, minlength=points.shape[0]).astype(np.int64)

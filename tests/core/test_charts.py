@@ -4,7 +4,7 @@
 import numpy as np
 import pytest
 
-from addon.core import charts, distortion, mapping, meshdata
+from addon.core import charts, distortion, mapping, meshdata, overlap
 from tests.core import meshes
 
 
@@ -107,31 +107,27 @@ def test_a_spiral_ramp_that_lies_over_itself_is_cut_until_nothing_overlaps():
     assert summary.overlapping == 0 and summary.flipped == 0
 
 
-def test_folded_charts_are_found_from_the_boundary_alone():
+def test_the_fold_check_clears_a_ring_and_an_annulus_and_catches_a_ramp_of_more_than_a_turn():
     ring = _ramp(turns=1.0, steps_per_turn=24)  # exactly one turn: the ends meet, nothing overlaps
     more = _ramp(turns=1.25, steps_per_turn=24)
     for mesh, folded in ((ring, False), (more, True)):
         uv = mesh.positions[mesh.corner_vert, :2]
-        chart = np.zeros(mesh.n_faces, dtype=np.int64)
         mesh_edges = meshdata.edges(mesh.corner_vert, mesh.face_start)
-        internal = (mesh_edges.faces == 2)[mesh_edges.corner_edge]
-        result = charts.folded_charts(uv, mesh.corner_vert, mesh.face_start, chart, internal)
-        assert result.tolist() == [folded]
-    # An annulus (two loops, the hole turning clockwise) covers nothing twice; the same annulus with a
-    # second copy of the disc inside the hole's place does.
+        assert overlap.certified_clean(uv, mesh.corner_vert, mesh.face_start, mesh_edges) == (not folded)
+        found = overlap.layout_faces(uv, mesh.corner_vert, mesh.face_start, mesh_edges, one_way=True)
+        assert found.any() == folded
+    # An annulus (two loops, the hole turning clockwise) covers nothing twice.
     annulus = meshes.tube(24, 1)  # seen along its axis it is a circle: flatten it into a ring
     flat = annulus.positions.copy()
     scale = np.where(flat[:, 2] > 0, 2.0, 1.0)
     flat[:, :2] *= scale[:, None]
     uv = flat[annulus.corner_vert, :2]
-    mesh_edges = meshdata.edges(annulus.corner_vert, annulus.face_start)
-    internal = (mesh_edges.faces == 2)[mesh_edges.corner_edge]
-    chart = np.zeros(annulus.n_faces, dtype=np.int64)
     signed = meshes.signed_uv_area(uv, annulus.face_start)
     if (signed < 0).all():  # the tube's faces may run the other way round: mirror to keep them positive
         uv = uv * np.array([1.0, -1.0])
     assert (meshes.signed_uv_area(uv, annulus.face_start) > 0).all()
-    assert charts.folded_charts(uv, annulus.corner_vert, annulus.face_start, chart, internal).tolist() == [False]
+    mesh_edges = meshdata.edges(annulus.corner_vert, annulus.face_start)
+    assert overlap.certified_clean(uv, annulus.corner_vert, annulus.face_start, mesh_edges)
 
 
 @pytest.mark.parametrize("first_fit", [True, False], ids=["first fit", "next fit"])

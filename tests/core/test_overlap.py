@@ -5,7 +5,8 @@ where every face lies over every other."""
 import numpy as np
 import pytest
 
-from addon.core import overlap
+from addon.core import meshdata, overlap
+from tests.core import meshes
 
 
 def _depths(layout) -> np.ndarray:
@@ -109,3 +110,73 @@ def test_a_clean_fine_grid_is_clean_in_near_linear_work():
     stats = {}
     assert not overlap.faces(layout, np.repeat(np.arange(side * side), 2), side * side, stats=stats).any()
     assert stats["pairs"] <= 20 * len(layout)
+
+
+def _grid(side):
+    """A flat grid of side x side quads in the unit square: ``returns (positions, corner_vert, face_start)``."""
+    x, y = np.meshgrid(np.linspace(0, 1, side + 1), np.linspace(0, 1, side + 1))
+    positions = np.stack([x.ravel(), y.ravel(), np.zeros(x.size)], axis=1)
+    index = np.arange((side + 1) ** 2).reshape(side + 1, side + 1)
+    quads = np.stack([index[:-1, :-1], index[:-1, 1:], index[1:, 1:], index[1:, :-1]], axis=2).reshape(-1, 4)
+    return positions, quads.reshape(-1), np.arange(0, quads.size, 4)
+
+
+def _certified_and_exact(corner_uv, corner_vert, face_start):
+    triangles = meshdata.fan_triangles(face_start, len(corner_vert))
+    face_of = np.repeat(np.arange(len(face_start)), meshdata.face_sizes(face_start, len(corner_vert)) - 2)
+    certified = overlap.certified_clean(corner_uv, corner_vert, face_start, meshdata.edges(corner_vert, face_start))
+    return certified, overlap.faces(corner_uv[triangles], face_of, len(face_start)).any()
+
+
+def test_the_quick_proof_never_calls_a_folded_layout_clean():
+    # Grids bent into annulus sectors, some of more than a full turn (they lie over themselves without any
+    # face turning over), some less, with a small random ripple.
+    positions, corner_vert, face_start = _grid(12)
+    rng = np.random.default_rng(7)
+    outcomes = []
+    for _ in range(60):
+        p = positions[:, :2] + rng.uniform(0, 0.01) * np.sin(rng.uniform(1, 3) * 2 * np.pi * positions[:, 1::-1])
+        turn = p[:, 0] * rng.uniform(np.pi, 4 * np.pi)
+        radius = 1 + (1 - p[:, 1]) * rng.uniform(0.1, 1.0)  # outward as v falls: faces keep their winding
+        uv = np.stack([radius * np.cos(turn), radius * np.sin(turn)], axis=1)
+        corner_uv = uv[corner_vert]
+        if (meshes.signed_uv_area(corner_uv, face_start) <= 0).any():
+            continue  # the proof's precondition: no face turned over
+        tri = meshdata.fan_triangles(face_start, len(corner_vert))
+        d1, d2 = corner_uv[tri[:, 1]] - corner_uv[tri[:, 0]], corner_uv[tri[:, 2]] - corner_uv[tri[:, 0]]
+        if (d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0] <= 0).any():
+            continue
+        certified, overlapping = _certified_and_exact(corner_uv, corner_vert, face_start)
+        assert not (certified and overlapping)
+        outcomes.append((certified, overlapping))
+    assert any(c for c, _ in outcomes) and any(o for _, o in outcomes)
+
+
+def test_the_quick_proof_sees_charts_inside_charts_fans_over_a_turn_and_stacked_copies():
+    positions, corner_vert, face_start = _grid(4)
+    uv = positions[:, :2][corner_vert]
+    assert _certified_and_exact(uv, corner_vert, face_start) == (True, False)
+    # The same grid twice: apart, on top of each other, and a small copy inside the large one.
+    two_vert = np.r_[corner_vert, corner_vert + len(positions)]
+    two_start = np.r_[face_start, face_start + len(corner_vert)]
+    for shift, scale, expected in ((1.5, 1.0, False), (0.0, 1.0, True), (0.3, 0.2, True)):
+        stacked = np.r_[uv, uv * scale + shift]
+        certified, overlapping = _certified_and_exact(stacked, two_vert, two_start)
+        assert overlapping == expected and not (certified and overlapping)
+    # A fan of 12 triangles round one vertex spanning one and a half turns: every face keeps its winding.
+    angles = np.linspace(0, 3 * np.pi, 13)
+    rim = np.stack([np.cos(angles), np.sin(angles)], axis=1) * np.linspace(1, 2, 13)[:, None]
+    fan_uv = np.concatenate([[[0.0, 0.0]], rim])
+    fan_vert = np.stack([np.zeros(12, int), np.arange(1, 13), np.arange(2, 14)], axis=1).reshape(-1)
+    certified, overlapping = _certified_and_exact(fan_uv[fan_vert], fan_vert, np.arange(0, 36, 3))
+    assert overlapping and not certified
+
+
+def test_the_quick_proof_checks_the_angles_of_fans_that_meet_at_one_point():
+    # Two triangles of different vertices that touch at one UV point, like the two sides of a split seam.
+    corner_vert, face_start = np.arange(6), np.array([0, 3])
+    apart = np.array([[0, 0], [1, 0], [0, 1], [0, 0], [-1, 0], [0, -1]], dtype=float)  # a bowtie
+    assert _certified_and_exact(apart, corner_vert, face_start) == (True, False)
+    over = np.array([[0, 0], [1, 0], [0, 1], [0, 0], [1, 0.5], [0.5, 1]], dtype=float)  # wedges overlap
+    certified, overlapping = _certified_and_exact(over, corner_vert, face_start)
+    assert overlapping and not certified
