@@ -259,6 +259,9 @@ def _try(candidate, mesh, options, seams, surface, clock, progress, index, steps
 def _check(candidate, mesh, resolution, count) -> None:
     """Search the candidate's layout for overlaps (all of them with ``count``, else up to the first)."""
     measured = candidate.measured
+    if candidate.report is not None and candidate.report.overlapping == 0:  # its own exact check found none
+        candidate.checked = candidate.counted = True
+        return
     one_way = not (measured.flipped.any() or measured.degenerate.any())
     found = overlap.layout_faces(candidate.uv, mesh.corner_vert, mesh.face_start, mesh.mesh_edges(), resolution,
                                  one_way, any_only=not count)

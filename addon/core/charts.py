@@ -56,13 +56,15 @@ _SHELF_WIDTHS = tuple(1.0 + 0.04 * k for k in range(13))
 @dataclass
 class ChartLayout:
     """``corner_uv (c, 2) float64`` in the unit square; ``chart_of_face (f,) int64``; ``charts``;
-    ``utilization``: the share of the square the charts cover; ``rounds``: layouts made (1 + splits)."""
+    ``utilization``: the share of the square the charts cover; ``rounds``: layouts made (1 + splits);
+    ``overlapping``: faces the final check still found lying over another (0 unless every round failed)."""
 
     corner_uv: np.ndarray
     chart_of_face: np.ndarray
     charts: int
     utilization: float
     rounds: int
+    overlapping: int = 0
 
 
 def _lengths(vectors) -> np.ndarray:
@@ -354,7 +356,7 @@ def layout(mesh: meshdata.MeshArrays, seams=None, resolution: int = 1024, paddin
     rounds = 1
     # Every face that lies over another of its chart becomes a chart of its own, and what is left of each
     # chart falls apart into its connected pieces: no two faces that overlapped stay together.
-    overlapping = _overlapping(corner_uv, corner_vert, face_start, sizes, mesh_edges, chart)
+    overlapping = _overlapping(corner_uv, corner_vert, face_start, mesh_edges, chart)
     while overlapping.any() and rounds <= CHECK_ROUNDS:
         rounds += 1
         kept = internal & ~overlapping[first] & ~overlapping[second]
@@ -362,35 +364,15 @@ def layout(mesh: meshdata.MeshArrays, seams=None, resolution: int = 1024, paddin
         internal = kept
         corner_uv, covered = place(chart, np.flatnonzero(~internal[mesh_edges.corner_edge]))
         report(min(0.9, 0.6 + 0.1 * rounds))
-        overlapping = _overlapping(corner_uv, corner_vert, face_start, sizes, mesh_edges, chart)
-    return ChartLayout(corner_uv, chart, int(chart.max()) + 1, covered, rounds)
+        overlapping = _overlapping(corner_uv, corner_vert, face_start, mesh_edges, chart)
+    return ChartLayout(corner_uv, chart, int(chart.max()) + 1, covered, rounds, int(np.count_nonzero(overlapping)))
 
 
-def _overlapping(corner_uv, corner_vert, face_start, sizes, mesh_edges, chart) -> np.ndarray:
+def _overlapping(corner_uv, corner_vert, face_start, mesh_edges, chart) -> np.ndarray:
     """The faces that lie over another face of their chart (the packing keeps charts apart, so no others
     can): ``returns (f,) bool``. The proof of :func:`overlap.suspects` clears most charts at once; the
     faces of the charts it cannot clear are searched pair by pair, exactly."""
-    suspect = overlap.suspects(corner_uv, corner_vert, face_start, mesh_edges)
-    if not suspect.any():
-        return suspect
-    return _overlapping_faces(corner_uv, face_start, sizes, np.isin(chart, np.unique(chart[suspect])))
-
-
-def _alone(chart, faces) -> np.ndarray:
-    """Every face in ``faces ((f,) bool)`` a chart of its own, the charts numbered without gaps."""
-    chart = chart.copy()
-    chart[faces] = chart.max() + 1 + np.arange(np.count_nonzero(faces))
-    return np.unique(chart, return_inverse=True)[1].reshape(-1).astype(np.int64)
-
-
-def _overlapping_faces(corner_uv, face_start, sizes, chosen) -> np.ndarray:
-    """Which of the ``chosen ((f,) bool)`` faces lie over one another in ``corner_uv``: ``returns (f,) bool``."""
-    faces = np.flatnonzero(chosen)
-    triangles = meshdata.fan_triangles(face_start, corner_uv.shape[0])
-    face_of_triangle = np.repeat(np.arange(face_start.shape[0]), sizes - 2)
-    picked = chosen[face_of_triangle]
-    found = overlap.faces(corner_uv[triangles[picked]], face_of_triangle[picked], face_start.shape[0])
-    return found & chosen if faces.size else found
+    return overlap.layout_faces(corner_uv, corner_vert, face_start, mesh_edges, one_way=True, within=chart)
 
 
 def _triangle_vectors(xyz, face_start, sizes, area_vectors):

@@ -161,7 +161,6 @@ def measure(positions, corner_vert, face_start, corner_uv, overlap_resolution: i
     corner_uv = np.asarray(corner_uv, dtype=np.float64)
     triangles = meshdata.fan_triangles(face_start, corner_vert.shape[0])
     sizes = meshdata.face_sizes(face_start, corner_vert.shape[0]).astype(np.int64)
-    face_of = np.repeat(np.arange(face_start.shape[0]), sizes - 2)
     points = positions[corner_vert[triangles]]
     uvs = corner_uv[triangles]
     big, small, signed, surface = triangle_jacobians(points, uvs)
@@ -175,27 +174,29 @@ def measure(positions, corner_vert, face_start, corner_uv, overlap_resolution: i
     big_n = np.where(degenerate_tri, np.inf, big * scale)
     small_n = np.where(degenerate_tri, 0.0, small * scale)
 
-    face_surface = np.bincount(face_of, weights=surface, minlength=n_faces)
-    face_uv = np.bincount(face_of, weights=signed, minlength=n_faces)
-    stretch_max = np.zeros(n_faces)
-    np.maximum.at(stretch_max, face_of, np.where(surface > 0, big_n, 0.0))
-    stretch_min = np.full(n_faces, np.inf)
-    np.minimum.at(stretch_min, face_of, np.where(surface > 0, small_n, np.inf))
+    # Per face from its fan triangles, which are consecutive: reduceat over each face's first triangle
+    # (every face has one), or the triangles themselves when every face is a triangle.
+    first_triangle = np.cumsum(sizes - 2) - (sizes - 2)
+
+    def per_face(reduce, values):
+        return values if values.shape[0] == n_faces else reduce.reduceat(values, first_triangle)
+
+    face_surface = per_face(np.add, surface)
+    face_uv = per_face(np.add, signed)
+    stretch_max = per_face(np.maximum, np.where(surface > 0, big_n, 0.0))
+    stretch_min = per_face(np.minimum, np.where(surface > 0, small_n, np.inf))
     finite = np.isfinite(big_n) & np.isfinite(small_n)
     l2_tri = np.sqrt(np.where(finite, (big_n ** 2 + small_n ** 2) / 2, 0.0))
-    l2_sum = np.bincount(face_of, weights=surface * l2_tri ** 2, minlength=n_faces)
+    l2_sum = per_face(np.add, surface * l2_tri ** 2)
     l2 = np.sqrt(np.divide(l2_sum, face_surface, out=np.zeros(n_faces), where=face_surface > 0))
-    angle = np.ones(n_faces)
     ratio = np.ones_like(big_n)
     np.divide(big_n, small_n, out=ratio, where=finite & (small_n > 0))
-    np.maximum.at(angle, face_of, ratio)
+    angle = np.maximum(per_face(np.maximum, ratio), 1.0)
     area_ratio = np.divide(face_surface, np.abs(face_uv) * scale ** -2, out=np.ones(n_faces),
                            where=np.abs(face_uv) > 0)
-    degenerate = np.zeros(n_faces, dtype=bool)
-    np.logical_or.at(degenerate, face_of, degenerate_tri)
+    degenerate = per_face(np.logical_or, degenerate_tri)
     flipped_tri = (signed < -tiny) & (surface > 0)
-    flipped = np.zeros(n_faces, dtype=bool)
-    np.logical_or.at(flipped, face_of, flipped_tri)
+    flipped = per_face(np.logical_or, flipped_tri)
     shown = face_surface > 0
     stretch_min[~np.isfinite(stretch_min)] = 0.0
     overlapping = np.zeros(n_faces, dtype=bool)

@@ -433,6 +433,7 @@ class MappingReport:
     pole_corners: int = 0
     cap_faces: int = 0
     notes: list = field(default_factory=list)
+    overlapping: int | None = None  # faces found lying over another when the mapping checked (None: not)
 
     def summary(self) -> str:
         parts = [f"{self.faces} faces"]
@@ -623,10 +624,17 @@ def _map_layout(mesh: MeshArrays, used, options: MappingOptions, report: Mapping
     defaults = unwrap.UnwrapOptions()  # the same atlas resolution and padding as xatlas's
     charted = charts.layout(mesh, seams, defaults.resolution, defaults.padding, progress)
     work[:] = charted.corner_uv
-    wrong = _layout_problems(mesh, work) if verify else None
-    if wrong:
-        raise MeshError(f"The atlas of '{mesh.name}' would leave {wrong}; nothing was written")
-    report.notes.append(f"projection charts: {charted.charts} charts, {100 * _coverage(mesh, work):.0f}% of the "
+    report.overlapping = charted.overlapping
+    # The charts' own check has searched for overlaps; flipped and collapsed faces are measured here.
+    measured = distortion.measure(mesh.positions, mesh.corner_vert, mesh.face_start, work, 0,
+                                  mesh_edges=mesh.mesh_edges())
+    if verify:
+        summary = measured.summary()
+        summary.overlapping = charted.overlapping
+        wrong = _describe_problems(summary)
+        if wrong:
+            raise MeshError(f"The atlas of '{mesh.name}' would leave {wrong}; nothing was written")
+    report.notes.append(f"projection charts: {charted.charts} charts, {100 * measured.usage:.0f}% of the "
                         "square used")
 
 
@@ -638,7 +646,12 @@ def _coverage(mesh: MeshArrays, corner_uv) -> float:
 def _layout_problems(mesh: MeshArrays, corner_uv) -> str | None:
     """What is wrong with a layout, as words ('3 flipped and 12 overlapping faces'), or None when no face is
     flipped, collapsed or lying over another."""
-    summary = distortion.measure(mesh.positions, mesh.corner_vert, mesh.face_start, corner_uv).summary()
+    return _describe_problems(distortion.measure(mesh.positions, mesh.corner_vert, mesh.face_start, corner_uv,
+                                                 mesh_edges=mesh.mesh_edges()).summary())
+
+
+def _describe_problems(summary) -> str | None:
+    """A summary's flipped, collapsed and overlapping faces in words, or None when it has none."""
     if summary.clean:
         return None
     parts = [f"{count} {kind}" for count, kind in ((summary.flipped, "flipped"), (summary.degenerate, "collapsed"),

@@ -31,7 +31,7 @@ PAIR_CHUNK = 1 << 18
 
 
 def faces(triangle_uvs, face_of, n_faces: int, resolution: int = 2048, cancel=None, stats=None,
-          any_only: bool = False) -> np.ndarray:
+          any_only: bool = False, shared=None) -> np.ndarray:
     """The faces whose UV triangles overlap a triangle of another face: ``returns (f,) bool``.
 
     ``triangle_uvs : (t, 3, 2)``, ``face_of : (t,) int`` the face of each triangle. Depths are measured
@@ -40,7 +40,10 @@ def faces(triangle_uvs, face_of, n_faces: int, resolution: int = 2048, cancel=No
     out (they cover nothing). ``cancel()`` is called between rounds and may return True to stop
     (:class:`InterruptedError`). ``stats``: a dict that receives ``pairs``, the triangle pairs whose
     boxes were compared (the work done). With ``any_only`` the search stops at the first overlap found
-    (the result then tells whether the layout is clean, not every face that overlaps).
+    (the result then tells whether the layout is clean, not every face that overlaps). ``shared``:
+    ``(point (t, 3) int, safe (g,) bool)``, the UV point of each triangle corner and the points where the
+    faces are known not to overlap (see :func:`layout_faces`); triangles that share such a point are not
+    compared.
     """
     result = np.zeros(n_faces, dtype=bool)
     tri = np.asarray(triangle_uvs, dtype=np.float64).reshape(-1, 3, 2)
@@ -65,6 +68,8 @@ def faces(triangle_uvs, face_of, n_faces: int, resolution: int = 2048, cancel=No
         return result
     index = np.flatnonzero(keep)
     tri, face_of = tri[index], face_of[index]
+    if shared is not None:
+        shared = (np.asarray(shared[0])[index], shared[1])
     x, y = np.ascontiguousarray(tri[:, :, 0].T), np.ascontiguousarray(tri[:, :, 1].T)  # (3, t) each
     box_low = np.stack([np.minimum(np.minimum(x[0], x[1]), x[2]), np.minimum(np.minimum(y[0], y[1]), y[2])], 1)
     box_high = np.stack([np.maximum(np.maximum(x[0], x[1]), x[2]), np.maximum(np.maximum(y[0], y[1]), y[2])], 1)
@@ -79,7 +84,7 @@ def faces(triangle_uvs, face_of, n_faces: int, resolution: int = 2048, cancel=No
     first = np.repeat(start, size)
     owned = np.repeat(np.add.reduceat(~probe, start), size)
     place = np.arange(cell.shape[0]) - first - np.where(probe, owned, 0)
-    test = _PairTest(x, y, box_low, box_high, face_of, grid, tolerance)
+    test = _PairTest(x, y, box_low, box_high, face_of, grid, tolerance, shared)
     found = np.zeros(n_faces, dtype=bool)
     # Cells with few triangles of their own: every pair at once (own with later own, looking in with own).
     few = owned <= SMALL_CELL
@@ -126,9 +131,14 @@ SMALL_CELL = 32
 class _PairTest:
     """The narrow phase over triangle pairs: coordinates ``x, y (3, t)``, boxes, faces, the grid."""
 
-    def __init__(self, x, y, box_low, box_high, face_of, grid, tolerance):
+    def __init__(self, x, y, box_low, box_high, face_of, grid, tolerance, shared=None):
         self.x, self.y, self.low, self.high = x, y, box_low, box_high
         self.face_of, self.grid, self.tolerance = face_of, grid, tolerance
+        if shared is not None:  # corners at points where the faces are in order count as no point at all
+            point, safe = shared
+            self.point = np.where(safe[point], point, -1 - np.arange(point.size).reshape(point.shape))
+        else:
+            self.point = None
         # Unit normals of the three edges (corner k to corner k + 1).
         nx, ny = -(np.roll(y, -1, axis=0) - y), np.roll(x, -1, axis=0) - x
         length = np.hypot(nx, ny)
@@ -147,6 +157,13 @@ class _PairTest:
         level = np.maximum(self.grid.level[a], self.grid.level[b])
         keep &= self.grid.cell_of(corner, level) == cell
         a, b = a[keep], b[keep]
+        if self.point is not None:  # two triangles at a point where the faces are in order are apart
+            pa, pb = self.point[a], self.point[b]
+            apart = np.zeros(a.shape[0], dtype=bool)
+            for i in range(3):
+                for j in range(3):
+                    apart |= (pa[:, i] == pb[:, j]) & (pa[:, i] >= 0)
+            a, b = a[~apart], b[~apart]
         if not a.size:
             return
         ax, ay, bx, by = self.x[:, a], self.y[:, a], self.x[:, b], self.y[:, b]
@@ -222,9 +239,14 @@ SMALL_CELL = 32
 class _PairTest:
     """The narrow phase over triangle pairs: coordinates ``x, y (3, t)``, boxes, faces, the grid."""
 
-    def __init__(self, x, y, box_low, box_high, face_of, grid, tolerance):
+    def __init__(self, x, y, box_low, box_high, face_of, grid, tolerance, shared=None):
         self.x, self.y, self.low, self.high = x, y, box_low, box_high
         self.face_of, self.grid, self.tolerance = face_of, grid, tolerance
+        if shared is not None:  # corners at points where the faces are in order count as no point at all
+            point, safe = shared
+            self.point = np.where(safe[point], point, -1 - np.arange(point.size).reshape(point.shape))
+        else:
+            self.point = None
         # Unit normals of the three edges (corner k to corner k + 1).
         nx, ny = -(np.roll(y, -1, axis=0) - y), np.roll(x, -1, axis=0) - x
         length = np.hypot(nx, ny)
@@ -243,6 +265,13 @@ class _PairTest:
         level = np.maximum(self.grid.level[a], self.grid.level[b])
         keep &= self.grid.cell_of(corner, level) == cell
         a, b = a[keep], b[keep]
+        if self.point is not None:  # two triangles at a point where the faces are in order are apart
+            pa, pb = self.point[a], self.point[b]
+            apart = np.zeros(a.shape[0], dtype=bool)
+            for i in range(3):
+                for j in range(3):
+                    apart |= (pa[:, i] == pb[:, j]) & (pa[:, i] >= 0)
+            a, b = a[~apart], b[~apart]
         if not a.size:
             return
         ax, ay, bx, by = self.x[:, a], self.y[:, a], self.x[:, b], self.y[:, b]
@@ -271,34 +300,50 @@ def _cell_of(points, cell_size) -> np.ndarray:
 
 
 def layout_faces(corner_uv, corner_vert, face_start, mesh_edges=None, resolution: int = 2048, one_way=False,
-                 any_only=False, cancel=None) -> np.ndarray:
+                 any_only=False, cancel=None, within=None) -> np.ndarray:
     """The faces of a polygon layout that lie over another face: ``returns (f,) bool``.
 
     ``one_way``: the caller knows that every triangle keeps its winding (none flipped or collapsed); then
-    :func:`certified_clean` is tried first and, when it proves the layout clean, the exact search is not
-    needed. Otherwise (or when the proof fails) :func:`faces` searches every candidate pair.
-    ``corner_uv (c, 2)``, ``corner_vert (c,)``, ``face_start (f,)``; ``mesh_edges``: the mesh's
-    :class:`meshdata.Edges` (found here when not given); the rest as for :func:`faces`.
+    the proof of :func:`suspects` is tried first: when it clears the layout nothing more is done, and the
+    exact search (:func:`faces`) then skips every pair of triangles that share a UV point the proof found
+    in order. ``within (f,) int``: charts kept apart from each other (as a packed atlas's are), so only the
+    charts the proof cannot clear are searched. ``corner_uv (c, 2)``, ``corner_vert (c,)``, ``face_start
+    (f,)``; ``mesh_edges``: the mesh's :class:`meshdata.Edges` (found here when not given); the rest as
+    for :func:`faces`.
     """
     n_faces = len(face_start)
-    if one_way:
-        if mesh_edges is None:
-            mesh_edges = meshdata.edges(corner_vert, face_start)
-        if certified_clean(corner_uv, corner_vert, face_start, mesh_edges):
-            return np.zeros(n_faces, dtype=bool)
     triangles = meshdata.fan_triangles(face_start, len(corner_vert))
     face_of = np.repeat(np.arange(n_faces), meshdata.face_sizes(face_start, len(corner_vert)) - 2)
-    return faces(np.asarray(corner_uv)[triangles], face_of, n_faces, resolution, cancel, any_only=any_only)
+    tri_uv = np.asarray(corner_uv)[triangles]
+    if not one_way:
+        return faces(tri_uv, face_of, n_faces, resolution, cancel, any_only=any_only)
+    if mesh_edges is None:
+        mesh_edges = meshdata.edges(corner_vert, face_start)
+    suspect, group, safe = _prove(corner_uv, corner_vert, face_start, mesh_edges, first_only=within is None)
+    if not suspect.any():
+        return suspect
+    shared = (group[triangles], safe)
+    if within is not None:  # only the charts the proof could not clear
+        picked = np.isin(within, np.unique(within[suspect]))[face_of]
+        return faces(tri_uv[picked], face_of[picked], n_faces, resolution, cancel, any_only=any_only,
+                     shared=(shared[0][picked], safe))
+    if any_only:  # an overlap among the suspects alone settles it, at a fraction of the cost
+        picked = suspect[face_of]
+        found = faces(tri_uv[picked], face_of[picked], n_faces, resolution, cancel, any_only=True,
+                      shared=(shared[0][picked], safe))
+        if found.any():
+            return found
+    return faces(tri_uv, face_of, n_faces, resolution, cancel, any_only=any_only, shared=shared)
 
 
 def certified_clean(corner_uv, corner_vert, face_start, mesh_edges) -> bool:
     """A quick proof that no face lies over another, for a layout whose triangles all keep their winding
     (none flipped or collapsed, which the caller has checked): True when proved, False when it could not
     be (the layout may still be clean; :func:`faces` then decides, exactly). See :func:`suspects`."""
-    return not suspects(corner_uv, corner_vert, face_start, mesh_edges).any()
+    return not suspects(corner_uv, corner_vert, face_start, mesh_edges, first_only=True).any()
 
 
-def suspects(corner_uv, corner_vert, face_start, mesh_edges) -> np.ndarray:
+def suspects(corner_uv, corner_vert, face_start, mesh_edges, first_only=False) -> np.ndarray:
     """The faces near which a layout might cover the plane twice: ``returns (f,) bool``, none when the
     layout is proved clean. The triangles must all keep their winding (none flipped or collapsed).
 
@@ -313,7 +358,16 @@ def suspects(corner_uv, corner_vert, face_start, mesh_edges) -> np.ndarray:
     overlap of a whole chart that lies inside another marks only the inner one.
 
     ``corner_uv (c, 2)``, ``corner_vert (c,)``, ``face_start (f,)``, ``mesh_edges``: :class:`meshdata.Edges`.
+    With ``first_only`` it returns as soon as it has marked anything (when only a proof is wanted).
     """
+    return _prove(corner_uv, corner_vert, face_start, mesh_edges, first_only)[0]
+
+
+def _prove(corner_uv, corner_vert, face_start, mesh_edges, first_only=False):
+    """:func:`suspects`, and what the exact search can use: ``returns (marked (f,) bool, group (c,) int64,
+    safe (g,) bool)``: each corner's UV point and, per point, whether the faces meeting there were found
+    not to overlap there (then two triangles that share the point cannot overlap at all: each lies in its
+    own angle at the point)."""
     uv = np.asarray(corner_uv, dtype=np.float32).astype(np.float64)  # as a UV map stores it
     corner_vert = np.asarray(corner_vert, dtype=np.int64)
     n = corner_vert.shape[0]
@@ -348,6 +402,7 @@ def suspects(corner_uv, corner_vert, face_start, mesh_edges) -> np.ndarray:
     marked[face_of_corner[angle <= 0]] = True  # a reflex or flat polygon corner: left to the exact search
     slack = 1e-9
     bad_group = np.bincount(group, weights=angle, minlength=n_group) > 2 * np.pi * (1 + slack)
+    bad_group[group[angle <= 0]] = True
     pinched = np.flatnonzero(np.isin(group, np.flatnonzero(np.bincount(group[boundary], minlength=n_group) > 1)))
     if pinched.size:
         heading = np.mod(np.arctan2(to_next[pinched, 1], to_next[pinched, 0]), 2 * np.pi)
@@ -361,13 +416,18 @@ def suspects(corner_uv, corner_vert, face_start, mesh_edges) -> np.ndarray:
         clash[new] |= begin[new] + 2 * np.pi < reach[ends] - slack  # the first and the last round the point
         bad_group[where[clash]] = True
     marked[face_of_corner[bad_group[group]]] = True
+    proof = (marked, group, ~bad_group)
+    if first_only and marked.any():
+        return proof
     if not boundary.size:  # a closed surface laid out without a cut: it cannot lie flat without folding
         marked[:] = True
-        return marked
+        return proof
     start, end = group[boundary], group[following[boundary]]
     a, b = uv[boundary], uv[following[boundary]]
     # (2) Boundary segments that meet anywhere but at the UV point they share.
     marked[face_of_corner[boundary[_segments_meet(a, b, start, end)]]] = True
+    if first_only and marked.any():
+        return proof
     # (3) One point inside each connected boundary, next to it: covered exactly once.
     loop = meshdata.pair_components(start, end, n_group)[start]
     _, pick = np.unique(loop, return_index=True)
@@ -375,7 +435,7 @@ def suspects(corner_uv, corner_vert, face_start, mesh_edges) -> np.ndarray:
     probe = (uv[corner] + uv[following[corner]] + uv[previous[corner]]) / 3  # inside the corner's own face
     wrong = np.flatnonzero(_winding(a, b, np.unique(loop, return_inverse=True)[1].reshape(-1), probe) != 1)
     marked[face_of_corner[boundary[np.isin(loop, wrong)]]] = True
-    return marked
+    return proof
 
 
 def _segments_meet(a, b, start, end) -> np.ndarray:
@@ -387,7 +447,7 @@ def _segments_meet(a, b, start, end) -> np.ndarray:
     low, high = np.minimum(a, b), np.maximum(a, b)
     origin = low.min(axis=0)
     side = float((high.max(axis=0) - origin).max()) or 1.0
-    cells = int(np.clip(side / max(float(np.median((high - low).max(axis=1))), side / 4096), 1, 4096))
+    cells = int(np.clip(side / max(float(np.quantile((high - low).max(axis=1), 0.9)), side / 4096), 1, 4096))
     first = np.clip(((low - origin) / side * cells).astype(np.int64), 0, cells - 1)
     last = np.clip(((high - origin) / side * cells).astype(np.int64), 0, cells - 1)
     span = last - first + 1

@@ -141,7 +141,8 @@ def _apart(positions, original, vertex_of_corner, corner_vert, face_start) -> np
 
 def prepare(positions, corner_vert, face_start, seams=None, respect_seams=True):
     """What xatlas is given: ``returns (vertices (m, 3) float32, triangles (t, 3) uint32, triangle corners
-    (t, 3) int64)`` or raises :class:`MeshError` for input xatlas must not see."""
+    (t, 3) int64)`` or raises :class:`MeshError` for input xatlas must not see. The vertices are centred
+    and scaled to a unit size (the layout does not depend on the mesh's units)."""
     positions = np.asarray(positions, dtype=np.float64)
     corner_vert = np.asarray(corner_vert, dtype=np.int64)
     face_start = np.asarray(face_start, dtype=np.int64)
@@ -157,6 +158,12 @@ def prepare(positions, corner_vert, face_start, seams=None, respect_seams=True):
         vertices = _apart(positions, original, vertex_of_corner, corner_vert, face_start)
     else:
         vertex_of_corner, vertices = corner_vert, positions
+    # xatlas works in single precision with tolerances in absolute units: it sees the mesh moved to the
+    # origin and scaled to a unit size, so millimetres and kilometres give the same layout.
+    used = positions[corner_vert]
+    low, high = used.min(axis=0), used.max(axis=0)
+    size = float((high - low).max()) or 1.0
+    vertices = (np.asarray(vertices, dtype=np.float64) - (low + high) / 2) / size
     triangles = vertex_of_corner[triangle_corners]
     corners = positions[corner_vert[triangle_corners]]
     doubled = np.linalg.norm(np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]), axis=1)
