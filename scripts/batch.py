@@ -11,7 +11,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from addon.core import mapping, procedural
+from addon.core import bake, files, mapping, procedural
 from addon.core.errors import TexturyError
 
 MESH_SUFFIXES = (".obj", ".glb", ".gltf")
@@ -29,8 +29,10 @@ def collect_inputs(inputs) -> list[Path]:
 
 
 def add_mapping_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--mapping", default="CYLINDRICAL", choices=(*mapping.MAPPINGS, "AUTO"),
-                        help="AUTO tries every mapping that fits and keeps the least distorted")
+    parser.add_argument("--mapping", default="CYLINDRICAL", type=str.upper,
+                        choices=(*mapping.MAPPINGS, "AUTO", *mapping.OLD_NAMES),
+                        help="AUTO tries every mapping that fits and keeps the best clean one (XATLAS is the "
+                             "old name of ATLAS)")
     parser.add_argument("--atlas-preset", default="FAST", choices=mapping.ATLAS_PRESETS,
                         help="the Atlas mapping's preset: FAST (projection charts), BALANCED or QUALITY (xatlas)")
     parser.add_argument("--ignore-seams", action="store_true", help="unfold and xatlas may cross marked seams")
@@ -48,6 +50,9 @@ def add_mapping_arguments(parser: argparse.ArgumentParser) -> None:
 
 def options_from(args, mapping_name=None) -> mapping.MappingOptions:
     chosen = mapping_name or args.mapping
+    if chosen in mapping.OLD_NAMES:
+        print(f"note: --mapping {chosen} is now called {mapping.OLD_NAMES[chosen]}")
+        chosen = mapping.OLD_NAMES[chosen]
     options = mapping.MappingOptions(
         mapping="PLANAR" if chosen == "AUTO" else chosen, auto=chosen == "AUTO", axis=args.axis,
         origin=args.origin,
@@ -60,23 +65,30 @@ def options_from(args, mapping_name=None) -> mapping.MappingOptions:
     return options
 
 
-def run_jobs(jobs, out_dir: Path, uv_layer: str, grid, preview: int, resolution: int = 512) -> int:
+def run_jobs(jobs, out_dir: Path, uv_layer: str, grid, preview: int, resolution: int = 512,
+             texture_params=None, scale_mode: str = "FIT") -> int:
     """Run ``jobs`` (source path, MappingOptions, texture name or None); print one line per file;
-    ``returns`` the number of failures."""
+    ``returns`` the number of failures. Ctrl-C stops after cleaning up the file at hand
+    (:class:`KeyboardInterrupt` goes on to the caller, with ``done`` and ``failures`` on it)."""
     import bpy
 
     from addon.blender import pipeline
 
     bpy.ops.wm.read_factory_settings(use_empty=True)
-    failures = 0
-    for source, options, texture in jobs:
-        result = pipeline.map_file(source, out_dir, options, uv_layer, grid, preview, texture,
-                                   resolution=resolution)
-        status = "ok  " if result.ok else "FAIL"
-        print(f"{status} {source}: {result.message}")
-        for output in result.outputs:
-            print(f"       -> {output}")
-        failures += not result.ok
+    failures = done = 0
+    try:
+        for source, options, texture in jobs:
+            result = pipeline.map_file(source, out_dir, options, uv_layer, grid, preview, texture,
+                                       texture_params, resolution=resolution, scale_mode=scale_mode)
+            status = "ok  " if result.ok else "FAIL"
+            print(f"{status} {source}: {result.message}", flush=True)
+            for output in result.outputs:
+                print(f"       -> {output}")
+            failures += not result.ok
+            done += 1
+    except KeyboardInterrupt as interrupt:
+        interrupt.done, interrupt.failures = done, failures
+        raise
     return failures
 
 
@@ -87,24 +99,42 @@ def main(argv=None) -> int:
     parser.add_argument("--uv-layer", default="Textury", help="UV map to write (default: Textury)")
     parser.add_argument("--grid", type=Path, help="image to preview the mapping with (e.g. samples/uv_grid.png)")
     parser.add_argument("--preview", type=int, default=128, help="preview size in pixels, 0 for none")
-    parser.add_argument("--bake", choices=sorted(procedural.TEXTURES), help="bake this solid texture too")
+    parser.add_argument("--bake", type=str.upper, choices=sorted(procedural.TEXTURES),
+                        help="bake this solid texture too")
     parser.add_argument("--resolution", type=int, default=512, help="baked image size in texels (default 512)")
+    parser.add_argument("--texture-scale", type=float,
+                        help="the baked texture's Scale: features per unit, or along the object with --scale-mode FIT")
+    parser.add_argument("--scale-mode", default="FIT", type=str.upper, choices=bake.SCALE_MODES,
+                        help="FIT (default): the texture's features across each object's bounding box, so a "
+                             "millimetre part and a museum scan look alike; OBJECT: per unit of object space")
     add_mapping_arguments(parser)
     args = parser.parse_args(argv)
     if not 0 <= args.preview <= 4096:
         parser.error("--preview must be between 0 and 4096 pixels")
-    if not 1 <= args.resolution <= 16384:
-        parser.error("--resolution must be between 1 and 16384 texels")
+    if not 1 <= args.resolution <= bake.MAX_SIDE:
+        parser.error(f"--resolution must be between 1 and {bake.MAX_SIDE} texels")
     try:
         options = options_from(args)
+        params = None
+        if args.texture_scale is not None:
+            if args.bake is None:
+                parser.error("--texture-scale needs --bake")
+            params = procedural.TEXTURES[args.bake].resolve({"scale": args.texture_scale})
+        out = files.ensure_folder(files.output_folder(str(args.out), None))
     except TexturyError as error:
         parser.error(str(error))
     sources = collect_inputs(args.inputs)
     if not sources:
         parser.error("no OBJ or glTF files found in the inputs")
-    failures = run_jobs([(source, options, args.bake) for source in sources], args.out, args.uv_layer,
-                        args.grid, args.preview, args.resolution)
-    print(f"{len(sources) - failures} of {len(sources)} files mapped into {args.out}")
+    try:
+        failures = run_jobs([(source, options, args.bake) for source in sources], out, args.uv_layer,
+                            args.grid, args.preview, args.resolution, params, args.scale_mode)
+    except KeyboardInterrupt as interrupt:
+        done, failures = getattr(interrupt, "done", 0), getattr(interrupt, "failures", 0)
+        print(f"\ninterrupted: {done - failures} of {len(sources)} files mapped into {out} before Ctrl-C; "
+              "nothing of the file at hand was kept", flush=True)
+        return 130
+    print(f"{len(sources) - failures} of {len(sources)} files mapped into {out}")
     return 1 if failures else 0
 
 

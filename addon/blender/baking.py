@@ -85,8 +85,9 @@ def write_channels(image: np.ndarray, paths: dict, image_format: str) -> dict:
 
 
 def bake_frames(source: BakeInput, texture: str, params, resolution, supersample, margin, times, folder,
-                image_format, channels, progress=None, seed=None, threads=None):
-    """Bake ``source`` at each time in ``times`` (a list of (frame or None, t)) and write the files.
+                image_format, channels, progress=None, seed=None, threads=None, name=None, scale_mode="OBJECT"):
+    """Bake ``source`` at each time in ``times`` (a list of (frame or None, t)) and write the files, named
+    after ``name`` (default: the object). ``scale_mode``: see :data:`bake.SCALE_MODES`.
 
     ``returns [(frame, {channel: path})]``. ``progress(fraction)`` may return False to cancel.
     """
@@ -99,18 +100,27 @@ def bake_frames(source: BakeInput, texture: str, params, resolution, supersample
 
         image, _ = bake.bake_texture(source.positions, source.triangles, source.triangle_uvs, texture, params,
                                      resolution, supersample, margin, t, seed=seed, threads=threads,
-                                     progress=chunk_progress)
-        paths = output_paths(folder, source.name, texture, image_format, channels, frame)
+                                     progress=chunk_progress, scale_mode=scale_mode)
+        paths = output_paths(folder, name or source.name, texture, image_format, channels, frame)
         results.append((frame, write_channels(image, paths, image_format)))
     return results
 
 
-def wire_material(obj, files: dict, uv_layer: str, extension: str = "REPEAT"):
+def wire_material(obj, files: dict, uv_layer: str, extension: str = "REPEAT", every_material: bool = False):
     """Load the written files as Blender images with the right colour space and wire them into the
-    object's Principled BSDF (Base Color, Specular, Alpha) through the UV map ``uv_layer``."""
-    material = materials.ensure_material(obj)
+    object's Principled BSDF (Base Color, Specular, Alpha) through the UV map ``uv_layer``: its active
+    material's, or with ``every_material`` every one's (emission too: the batch's previews show the new
+    texture on the whole object). ``returns (material, {channel: image})``, the active one."""
+    chosen = materials.ensure_material(obj)
+    loaded = {}
+    for material in materials.object_materials(obj) if every_material else [chosen]:
+        loaded = _wire_one(obj, material, files, uv_layer, extension, every_material)
+    return chosen, loaded
+
+
+def _wire_one(obj, material, files: dict, uv_layer: str, extension: str, emission: bool) -> dict:
     tree = material.node_tree
-    bsdf = next(node for node in tree.nodes if node.type == "BSDF_PRINCIPLED")
+    bsdf = materials.principled(material)
     specular_socket = "Specular IOR Level" if "Specular IOR Level" in bsdf.inputs else "Specular"
     sockets = {"COLOR": ("Base Color", "sRGB"), "SPECULAR": (specular_socket, "Non-Color"),
                "ALPHA": ("Alpha", "Non-Color")}
@@ -132,8 +142,10 @@ def wire_material(obj, files: dict, uv_layer: str, extension: str = "REPEAT"):
         node.location = (bsdf.location.x - 320, bsdf.location.y - 280 * row)
         tree.links.new(uv_node.outputs["UV"], node.inputs["Vector"])
         tree.links.new(node.outputs["Color"], bsdf.inputs[socket])
+        if emission and channel == "COLOR":
+            materials.show_in_emission(bsdf, node)
         loaded[channel] = image
-    return material, loaded
+    return loaded
 
 
 def frame_times(animate: bool, frame_start: int, frame_end: int, time_per_frame: float, still_time: float):

@@ -26,7 +26,8 @@ def load_image(path: str, colorspace: str = "sRGB"):
     return image
 
 
-def _principled(material):
+def principled(material):
+    """The material's Principled BSDF node, or None."""
     for node in material.node_tree.nodes:
         if node.type == "BSDF_PRINCIPLED":
             return node
@@ -42,10 +43,15 @@ def ensure_material(obj):
             obj.material_slots[obj.active_material_index].material = material
         else:
             obj.data.materials.append(material)
+    return ensure_principled(material)
+
+
+def ensure_principled(material):
+    """``material`` with nodes and a Principled BSDF wired to its output (one is added when it has none)."""
     if material.node_tree is None:
         material.use_nodes = True
     tree = material.node_tree
-    if _principled(material) is None:
+    if principled(material) is None:
         output = next((n for n in tree.nodes if n.type == "OUTPUT_MATERIAL"), None)
         if output is None:
             output = tree.nodes.new("ShaderNodeOutputMaterial")
@@ -55,27 +61,59 @@ def ensure_material(obj):
     return material
 
 
-def show_image(obj, image, uv_layer: str, extension: str, socket: str = "Base Color"):
-    """Wire ``image`` through the UV map ``uv_layer`` into the Principled BSDF's ``socket``.
+def object_materials(obj) -> list:
+    """Every material of the object (each once, each with a Principled BSDF), the active one made if none."""
+    ensure_material(obj)
+    found = []
+    for slot in obj.material_slots:
+        if slot.material is not None and slot.material not in found:
+            found.append(ensure_principled(slot.material))
+    return found
+
+
+EMISSION_SOCKETS = ("Emission Color", "Emission")  # 4.0 and newer; before
+
+
+def show_in_emission(bsdf, texture_node) -> bool:
+    """Where the Principled BSDF glows (an emissive glTF material: Emission Strength above 0 with a colour
+    that is not black, or a linked colour), let it glow with ``texture_node``'s colour, so the new texture
+    shows there too: ``returns`` whether it did."""
+    socket = next((bsdf.inputs[name] for name in EMISSION_SOCKETS if name in bsdf.inputs), None)
+    strength = bsdf.inputs.get("Emission Strength")
+    if socket is None or strength is None or strength.default_value <= 0:
+        return False
+    if not socket.is_linked and max(socket.default_value[:3]) <= 0:
+        return False
+    bsdf.id_data.links.new(texture_node.outputs["Color"], socket)
+    return True
+
+
+def show_image(obj, image, uv_layer: str, extension: str, socket: str = "Base Color", every_material=False):
+    """Wire ``image`` through the UV map ``uv_layer`` into the Principled BSDF's ``socket``: the active
+    material's, or with ``every_material`` every material's (and into the emission where it glows, see
+    :func:`show_in_emission`).
 
     Reuses Textury's own nodes on a second call; never removes the user's nodes. ``extension`` is the
-    Image Texture node's mode: 'REPEAT', 'EXTEND', 'CLIP' or 'MIRROR'.
+    Image Texture node's mode: 'REPEAT', 'EXTEND', 'CLIP' or 'MIRROR'. ``returns`` the active material.
     """
-    material = ensure_material(obj)
-    tree = material.node_tree
-    bsdf = _principled(material)
-    texture = tree.nodes.get(IMAGE_NODE) or tree.nodes.new("ShaderNodeTexImage")
-    texture.name = texture.label = IMAGE_NODE
-    texture.image = image
-    texture.extension = extension
-    texture.location = (bsdf.location.x - 320, bsdf.location.y)
-    uv_node = tree.nodes.get(UV_NODE) or tree.nodes.new("ShaderNodeUVMap")
-    uv_node.name = uv_node.label = UV_NODE
-    uv_node.uv_map = uv_layer
-    uv_node.location = (texture.location.x - 220, texture.location.y)
-    tree.links.new(uv_node.outputs["UV"], texture.inputs["Vector"])
-    tree.links.new(texture.outputs["Color"], bsdf.inputs[socket])
-    return material
+    chosen = ensure_material(obj)
+    for material in object_materials(obj) if every_material else [chosen]:
+        tree = material.node_tree
+        bsdf = principled(material)
+        texture = tree.nodes.get(IMAGE_NODE) or tree.nodes.new("ShaderNodeTexImage")
+        texture.name = texture.label = IMAGE_NODE
+        texture.image = image
+        texture.extension = extension
+        texture.location = (bsdf.location.x - 320, bsdf.location.y)
+        uv_node = tree.nodes.get(UV_NODE) or tree.nodes.new("ShaderNodeUVMap")
+        uv_node.name = uv_node.label = UV_NODE
+        uv_node.uv_map = uv_layer
+        uv_node.location = (texture.location.x - 220, texture.location.y)
+        tree.links.new(uv_node.outputs["UV"], texture.inputs["Vector"])
+        tree.links.new(texture.outputs["Color"], bsdf.inputs[socket])
+        if every_material:
+            show_in_emission(bsdf, texture)
+    return chosen
 
 
 def show_in_image_editors(context, image) -> int:

@@ -210,7 +210,7 @@ class TEXTURY_OT_bake_solid(BakeProperties, ModalJob, bpy.types.Operator):
             results.append(baking.bake_frames(
                 source, self.texture, params, tuple(self.resolution), self.supersample, self.margin, times,
                 folder, self.image_format, [c for c in baking.CHANNEL_FILES if c in self.channels],
-                object_progress, seed, self._threads))
+                object_progress, seed, self._threads, scale_mode=self.scale_mode))
         return results
 
     def _finish(self, context, sources, results):

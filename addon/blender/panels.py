@@ -61,6 +61,7 @@ def draw_bake_options(layout, props, context, output=True):
     layout.use_property_split = True
     layout.use_property_decorate = False
     layout.prop(props, "texture")
+    layout.prop(props, "scale_mode")
     group = getattr(props.params, props.texture.lower())
     column = layout.column(align=True)
     for param in procedural.TEXTURES[props.texture].params:

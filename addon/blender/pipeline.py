@@ -3,6 +3,7 @@
 functions (nothing here is a second implementation of what the operators do)."""
 
 import math
+import traceback
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -52,6 +53,13 @@ def import_mesh_file(path: Path) -> list:
     for obj in bpy.context.view_layer.objects:
         obj.select_set(obj in objects)
     bpy.context.view_layer.objects.active = objects[0]
+    # glTF files share one mesh between several objects (instances) and hang objects under parents that
+    # carry the Y-up turn: every object gets a mesh of its own and its whole transform but the location.
+    for obj in objects:
+        if obj.data.users > 1:
+            obj.data = obj.data.copy()
+    if any(obj.parent is not None for obj in objects):
+        bpy.ops.object.parent_clear(type="CLEAR_KEEP_TRANSFORM")
     bpy.ops.object.transform_apply(location=False, rotation=True, scale=True)
     return sorted(objects, key=lambda obj: obj.name)
 
@@ -68,20 +76,25 @@ def export_obj(objects, path: Path, uv_layer: str) -> Path:
         filepath=temporary, export_selected_objects=True, export_materials=False, export_uv=True))
 
 
-def render_preview(objects, path: Path, size: int = 128, samples: int = 16) -> Path:
-    """A small Cycles (CPU) preview of ``objects`` seen from the front right under a plain grey world
-    light, written to ``path`` as PNG (atomically)."""
+def render_preview(objects, path: Path, size: int = 512, samples: int = 32) -> Path:
+    """A Cycles (CPU) preview of ``objects`` seen from the front right under a plain grey world light,
+    written to ``path`` as PNG (atomically). The camera stands off by the objects' size and clips just
+    before and behind them, so millimetre parts and kilometre scans alike fill the frame."""
     scene = bpy.context.scene
     corners = [obj.matrix_world @ Vector(corner) for obj in objects for corner in obj.bound_box]
     low = Vector((min(c.x for c in corners), min(c.y for c in corners), min(c.z for c in corners)))
     high = Vector((max(c.x for c in corners), max(c.y for c in corners), max(c.z for c in corners)))
-    centre, radius = (low + high) / 2, max((high - low).length / 2, 1e-3)
+    centre = (low + high) / 2
+    radius = max((high - low).length / 2, 1e-9)
     camera = bpy.data.objects.new("Textury Preview", bpy.data.cameras.new("Textury Preview"))
     scene.collection.objects.link(camera)
     direction = Vector((math.cos(math.radians(-60)), math.sin(math.radians(-60)), 0.45)).normalized()
-    camera.location = centre + direction * radius * 3.2
+    distance = radius * PREVIEW_DISTANCE
+    camera.location = centre + direction * distance
     camera.rotation_euler = (-direction).to_track_quat("-Z", "Y").to_euler()
     camera.data.lens = 50
+    camera.data.clip_start = max(distance - 1.5 * radius, distance * 1e-3)
+    camera.data.clip_end = distance + 1.5 * radius
     world = scene.world or bpy.data.worlds.new("Textury Preview")
     scene.world = world
     world.color = (0.8, 0.8, 0.8)
@@ -118,35 +131,50 @@ def _atomic(path: Path, write) -> Path:
     return Path(path)
 
 
-def map_file(source: Path, out_dir: Path, options: mapping.MappingOptions, uv_layer: str = "Textury",
-             grid_image: Path | None = None, preview_size: int = 128, texture: str | None = None,
-             texture_params=None, resolution: int = 512) -> JobResult:
-    """The batch job for one file: import, map into ``uv_layer``, export the OBJ, optionally bake the
-    procedural ``texture`` through the new UVs (PNG colour and specular maps wired into the material),
-    and render a preview (of the bake, else of ``grid_image``).
+def output_stem(source: Path, obj, objects) -> str:
+    """How the files made for ``obj`` from ``source`` are named: the file's name, and the object's too when
+    the file holds several objects (never a path: object names from files are cleaned)."""
+    stem = bpy.path.clean_name(source.stem)
+    return stem if len(objects) == 1 else f"{stem}_{bpy.path.clean_name(obj.name)}"
 
-    Works in the current scene and clears it afterwards. Errors are returned, not raised, so one bad
-    file does not stop a folder.
+
+def map_file(source: Path, out_dir: Path, options: mapping.MappingOptions, uv_layer: str = "Textury",
+             grid_image: Path | None = None, preview_size: int = 512, texture: str | None = None,
+             texture_params=None, resolution: int = 512, scale_mode: str = "FIT") -> JobResult:
+    """The batch job for one file: import, map into ``uv_layer``, export the OBJ, optionally bake the
+    procedural ``texture`` through the new UVs (PNG colour and specular maps wired into the material;
+    its features per object unit or across the object's box, ``scale_mode``), and render a preview (of
+    the bake, else of ``grid_image``).
+
+    Works in the current scene and clears it afterwards. The files are made in a private folder inside
+    ``out_dir`` and moved into place only when all of them are done, so a file that fails leaves nothing
+    behind. Errors are returned, not raised, so one bad file does not stop a folder; an error that is not
+    Textury's own becomes a message too (with its details on the console when ``debug``).
     """
     source = Path(source)
+    out_dir = Path(out_dir)
     try:
-        objects = import_mesh_file(source)
-        reports = uvmap.map_objects(objects, options, uv_layer)
-        outputs = [export_obj(objects, Path(out_dir) / f"{source.stem}.obj", uv_layer)]
-        if texture is not None:
-            for obj in objects:
-                baked = baking.bake_frames(baking.read_bake_input(obj, uv_layer), texture, texture_params,
-                                           (resolution, resolution), 1, 16, [(None, 0.0)], out_dir, "PNG8",
-                                           ("COLOR", "SPECULAR"))
-                files = baked[0][1]
-                baking.wire_material(obj, files, uv_layer)
-                outputs += list(files.values())
-        elif grid_image is not None:
-            image = materials.load_image(str(grid_image))
-            for obj in objects:
-                materials.show_image(obj, image, uv_layer, "REPEAT")
-        if preview_size and (texture is not None or grid_image is not None):
-            outputs.append(render_preview(objects, Path(out_dir) / f"{source.stem}.png", preview_size))
+        with files.staging(out_dir, source.stem) as stage:
+            objects = import_mesh_file(source)
+            reports = uvmap.map_objects(objects, options, uv_layer)
+            outputs = [export_obj(objects, stage / f"{bpy.path.clean_name(source.stem)}.obj", uv_layer)]
+            if texture is not None:
+                for obj in objects:
+                    baked = baking.bake_frames(
+                        baking.read_bake_input(obj, uv_layer), texture, texture_params, (resolution, resolution),
+                        1, 16, [(None, 0.0)], stage, "PNG8", ("COLOR", "SPECULAR"),
+                        name=output_stem(source, obj, objects), scale_mode=scale_mode)
+                    made = baked[0][1]
+                    baking.wire_material(obj, made, uv_layer, every_material=True)
+                    outputs += list(made.values())
+            elif grid_image is not None:
+                image = materials.load_image(str(grid_image))
+                for obj in objects:
+                    materials.show_image(obj, image, uv_layer, "REPEAT", every_material=True)
+            if preview_size and (texture is not None or grid_image is not None):
+                outputs.append(render_preview(objects, stage / f"{bpy.path.clean_name(source.stem)}.png",
+                                              preview_size))
+            outputs = files.publish(stage, outputs, out_dir)
         summary = "; ".join(f"{name}: {report.summary()}" for name, _, report in reports)
         baked = f", {texture.lower()} baked" if texture else ""
         kind = "auto" if options.auto else {"ATLAS": f"atlas ({options.unwrap_preset.lower()})"}.get(
@@ -154,8 +182,17 @@ def map_file(source: Path, out_dir: Path, options: mapping.MappingOptions, uv_la
         return JobResult(source, True, f"{kind} mapping{baked}, {summary}", outputs)
     except TexturyError as error:
         return JobResult(source, False, str(error))
+    except (KeyboardInterrupt, SystemExit):
+        raise
+    except Exception as error:  # a defect, or a Blender error we did not foresee: this file fails alone
+        traceback.print_exc()
+        return JobResult(source, False, f"Textury hit an internal error ({type(error).__name__}: {error}); "
+                                        "the details are above on the console")
     finally:
         clear_scene()
+
+
+PREVIEW_DISTANCE = 3.2
 
 
 def clear_scene() -> None:

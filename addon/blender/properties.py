@@ -212,11 +212,21 @@ CHANNEL_ITEMS = (
 )
 
 
+SCALE_MODE_ITEMS = (
+    ("OBJECT", "Object Units", "The texture's Scale counts features per unit of object space: parts of one size "
+                               "look alike"),
+    ("FIT", "Fit to Object", "The texture's Scale counts features along the object's longest side: a millimetre "
+                             "part and a museum scan look alike"),
+)
+
+
 class BakeProperties:
     """The options of ``textury.bake_solid``."""
 
     texture: EnumProperty(name="Texture", items=TEXTURE_ITEMS, default="MARBLE",
                           description="The procedural solid texture to bake")
+    scale_mode: EnumProperty(name="Scale", items=SCALE_MODE_ITEMS, default="OBJECT",
+                             description="What the texture's Scale counts features across")
     params: PointerProperty(type=TexturyTextureParams, name="Parameters",
                             description="The parameters of every texture (the chosen one's are used)")
     uv_layer: StringProperty(name="UV Map", default="", description="UV map to bake through. Empty: the active one")

@@ -27,6 +27,27 @@ BYTES_PER_WORKER = 56 << 20
 SAMPLES_PER_CHUNK = 1 << 17
 # A bake may take at most this share of the memory the machine has free when it starts.
 MEMORY_SHARE = 0.9
+# Where a texture's features are counted: OBJECT, per unit of object space (a texture's ``scale`` is
+# features per unit, so the same settings look alike on parts of one size); FIT, across the object's
+# bounding box (``scale`` features along its longest side, so the same settings look alike on a millimetre
+# part and a museum scan).
+SCALE_MODES = ("OBJECT", "FIT")
+
+
+def texture_points(points, scale_mode: str = "OBJECT") -> np.ndarray:
+    """The points at which a solid texture is evaluated: ``points (..., 3)`` as they are (OBJECT), or moved
+    and scaled so that their box starts at the origin and its longest side is 1 (FIT)."""
+    points = np.asarray(points, dtype=np.float64)
+    if scale_mode == "OBJECT":
+        return points
+    if scale_mode != "FIT":
+        raise OptionError(f"The scale mode must be one of {SCALE_MODES}, not {scale_mode!r}")
+    flat = points.reshape(-1, 3)
+    if not flat.size:
+        return points
+    low = flat.min(axis=0)
+    size = float((flat.max(axis=0) - low).max())
+    return (points - low) / (size if size > 0 else 1.0)
 # Noise is interpolated in single precision for baking: within 1e-5 of float64, far below an 8- or 16-bit
 # file's step or a half float's, and about twice as fast.
 NOISE_PRECISION = np.float32
@@ -97,7 +118,7 @@ def _default_threads() -> int:
 
 def bake_texture(positions, triangles, triangle_uvs, texture, params=None, resolution=(1024, 1024),
                  supersample=1, margin=16, t=0.0, seed=None, threads=None, progress=None,
-                 memory_limit=None, repeat=True):
+                 memory_limit=None, repeat=True, scale_mode="OBJECT"):
     """Bake the procedural ``texture`` over the mesh's UV layout.
 
     ``positions : (n, 3)`` object-space vertices, ``triangles : (m, 3) int`` vertex indices,
@@ -106,8 +127,8 @@ def bake_texture(positions, triangles, triangle_uvs, texture, params=None, resol
     ``supersample``: samples per texel along each axis (s x s per texel, averaged); ``margin``: texels of
     padding around each island; ``t``: time; ``repeat``: the image will be read with the REPEAT
     extension, so triangles outside the unit square (seam-repaired or tiled UVs) are baked where they
-    wrap to. ``progress(done, total)`` is called between chunks and may
-    return False to cancel (then :class:`InterruptedError` is raised).
+    wrap to; ``scale_mode``: see :data:`SCALE_MODES`. ``progress(done, total)`` is called between chunks
+    and may return False to cancel (then :class:`InterruptedError` is raised).
 
     ``returns (image (H, W, 5) float32, coverage (H, W) bool)``: channels :data:`CHANNELS` (linear colour,
     specular, alpha); ``coverage`` marks texels with at least one sample inside a triangle.
@@ -125,6 +146,7 @@ def bake_texture(positions, triangles, triangle_uvs, texture, params=None, resol
     corner_positions = positions[triangles]  # (m, 3, 3)
     if not np.isfinite(corner_positions).all():
         raise OptionError("the mesh has vertices with NaN or infinite coordinates")
+    corner_positions = texture_points(corner_positions, scale_mode)
 
     n_texels = width * height
     sums = np.zeros((n_texels, len(CHANNELS)), dtype=np.float32)

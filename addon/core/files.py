@@ -10,6 +10,7 @@ becomes a :class:`TexturyError` that names the path and says what is wrong (:fun
 
 import errno
 import os
+import shutil
 import tempfile
 from contextlib import contextmanager
 from pathlib import Path
@@ -104,3 +105,35 @@ def atomic_write(path):
     finally:
         if os.path.exists(temporary):
             os.remove(temporary)
+
+
+@contextmanager
+def staging(folder, name: str):
+    """``with staging(out, name) as stage:`` a private folder inside ``out`` (created) where one job's files
+    are made; it is removed on the way out, with whatever :func:`publish` did not move out of it."""
+    folder = ensure_folder(folder)
+    try:
+        stage = Path(tempfile.mkdtemp(prefix=f".textury-{name[:40]}-", dir=folder))
+    except OSError as error:
+        raise explain(error, folder) from None
+    try:
+        yield stage
+    finally:
+        shutil.rmtree(stage, ignore_errors=True)
+
+
+def publish(stage, made, folder) -> list:
+    """Move the files ``made`` (paths inside ``stage``) into ``folder``, each replacing any file of its
+    name: ``returns`` their new paths. Called once every file of a job is done."""
+    targets = [Path(folder) / Path(path).relative_to(stage) for path in made]
+    for target in targets:  # everything checked before anything moves
+        if target.is_dir():
+            raise TexturyError(f"Could not write '{target}': a folder of that name is in the way")
+    moved = []
+    for path, target in zip(made, targets, strict=True):
+        try:
+            os.replace(path, target)
+        except OSError as error:
+            raise explain(error, target) from None
+        moved.append(target)
+    return moved
