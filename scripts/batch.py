@@ -121,6 +121,9 @@ def main(argv=None) -> int:
                 parser.error("--texture-scale needs --bake")
             params = procedural.TEXTURES[args.bake].resolve({"scale": args.texture_scale})
         out = files.ensure_folder(files.output_folder(str(args.out), None))
+        from addon.blender import mesh_io  # noqa: PLC0415  (imports bpy: after the quick checks)
+
+        mesh_io.check_name(args.uv_layer)
     except TexturyError as error:
         parser.error(str(error))
     sources = collect_inputs(args.inputs)

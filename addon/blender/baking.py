@@ -12,7 +12,7 @@ from pathlib import Path
 import bpy
 import numpy as np
 
-from ..core import bake, files, images
+from ..core import bake, files, images, meshdata
 from ..core.errors import MeshError, TexturyError
 from . import materials, mesh_io
 
@@ -48,8 +48,8 @@ def read_bake_input(obj, uv_layer: str) -> BakeInput:
     corners = np.empty(len(mesh.loop_triangles) * 3, dtype=np.int32)
     mesh.loop_triangles.foreach_get("loops", corners)
     corners = corners.reshape(-1, 3)
-    if not np.isfinite(arrays.positions).all():
-        raise MeshError(f"'{obj.name}' has vertices with NaN or infinite coordinates; fix or delete them first")
+    arrays.name = obj.name
+    meshdata.validate(arrays)  # NaN on a vertex a face uses is an error; on a loose one it is ignored
     if not np.isfinite(uv).all():
         raise MeshError(f"The UV map '{name}' of '{obj.name}' holds NaN or infinite values")
     return BakeInput(obj.name, arrays.positions, arrays.corner_vert[corners], uv[corners])

@@ -12,15 +12,19 @@ UV_NODE = "Textury UV"
 
 
 def load_image(path: str, colorspace: str = "sRGB"):
-    """The Blender image for ``path`` (reused when already loaded); a clear error when it cannot be read."""
+    """The Blender image for ``path`` (reused when already loaded); a clear error when it cannot be read, and
+    then no image is left behind."""
     absolute = bpy.path.abspath(path)
     if not os.path.isfile(absolute):
         raise TexturyError(f"The image '{path}' does not exist")
+    before = set(bpy.data.images)
     try:
         image = bpy.data.images.load(absolute, check_existing=True)
     except RuntimeError as error:
-        raise TexturyError(f"The image '{path}' could not be read: {error}") from None
-    if image.size[0] == 0 or image.size[1] == 0:
+        raise TexturyError(f"The image '{path}' could not be read: {str(error).strip()}") from None
+    if image.size[0] == 0 or image.size[1] == 0:  # loaded lazily: a file Blender cannot decode has no pixels
+        if image not in before:
+            bpy.data.images.remove(image)
         raise TexturyError(f"The image '{path}' could not be read (it has no pixels)")
     image.colorspace_settings.name = colorspace
     return image

@@ -5,6 +5,8 @@ Reads fill preallocated contiguous arrays of the exact dtype with ``foreach_get`
 ``foreach_set`` on the one attribute the user named.
 """
 
+import functools
+
 import bpy
 import numpy as np
 
@@ -13,8 +15,16 @@ from ..core.errors import MeshError
 from ..core.meshdata import MeshArrays
 
 # Attributes that belong to Blender; a UV layer or coordinate attribute of ours may never take their names.
+# Names starting with a dot are Blender's internal ones in every version; the others are found by asking
+# the running Blender (:func:`blender_owned_names`), and these are owned by other supported versions: a
+# UV map of that name made here would break the file there (5.0 keeps seams in 'uv_seam', 4.1 and newer
+# custom normals in 'custom_normal').
 _RESERVED_PREFIX = "."
-_BUILTIN = {"position", "sharp_face", "sharp_edge", "material_index", "crease_vert", "crease_edge"}
+_OWNED_BY_OTHER_VERSIONS = frozenset({"position", "sharp_face", "sharp_edge", "material_index", "crease_vert",
+                                      "crease_edge", "uv_seam", "custom_normal", "bevel_weight_vert",
+                                      "bevel_weight_edge"})
+# Longest names tried when asking Blender for its own limit (5.x has none this side of it).
+_NAME_PROBE = 1024
 
 
 def read_mesh(mesh, normals: bool = False, edges: bool = False) -> MeshArrays:
@@ -74,18 +84,79 @@ def selected_faces(mesh) -> np.ndarray:
     return selection
 
 
+@functools.cache
+def blender_owned_names() -> frozenset:
+    """The attribute names the running Blender keeps its own data in: found by making it use its seams,
+    sharp edges and faces, creases, materials, selection, hiding, custom normals and UV pins on a scratch
+    mesh (removed again) and reading the attributes it made, with the names other supported versions own."""
+    mesh = bpy.data.meshes.new(".textury-probe")
+    try:
+        mesh.from_pydata([(0, 0, 0), (1, 0, 0), (0, 1, 0)], [], [(0, 1, 2)])
+        mesh.update()
+        mesh.edges[0].use_seam = mesh.edges[0].use_edge_sharp = True
+        mesh.polygons[0].use_smooth = True
+        mesh.polygons[0].material_index = 1
+        for ensure in ("edge_creases_ensure", "vertex_creases_ensure"):
+            if hasattr(mesh, ensure):
+                getattr(mesh, ensure)()
+        for elements in (mesh.vertices, mesh.edges, mesh.polygons):
+            elements[0].select = elements[0].hide = True
+        mesh.normals_split_custom_set([(0.0, 0.0, 1.0)] * 3)
+        probe_uv = mesh.uv_layers.new(name=".textury-probe-uv")
+        probe_uv.data[0].pin_uv = True
+        found = {name for name in mesh.attributes.keys() if ".textury-probe-uv" not in name}
+    finally:
+        bpy.data.meshes.remove(mesh)
+    return frozenset(found | _OWNED_BY_OTHER_VERSIONS)
+
+
+@functools.cache
+def name_limit() -> int:
+    """The longest UV map name (in UTF-8 bytes) the running Blender keeps whole, found by trying on a scratch
+    mesh (removed again): 67 in 4.2; none below :data:`_NAME_PROBE` in 5.x, which is then the limit."""
+    mesh = bpy.data.meshes.new(".textury-probe")
+    try:
+        def kept(length):
+            name = "n" * length
+            layer = mesh.uv_layers.new(name=name, do_init=False)
+            whole = layer is not None and layer.name == name
+            if layer is not None:
+                mesh.uv_layers.remove(layer)
+            return whole
+
+        if kept(_NAME_PROBE):
+            return _NAME_PROBE
+        low, high = 1, _NAME_PROBE  # kept(low), not kept(high)
+        while high - low > 1:
+            middle = (low + high) // 2
+            low, high = (middle, high) if kept(middle) else (low, middle)
+        return low
+    finally:
+        bpy.data.meshes.remove(mesh)
+
+
 def check_layer_name(mesh, name: str, data_type: str, domain: str = "CORNER") -> None:
-    """Raise :class:`MeshError` when ``name`` cannot hold our data (a built-in or differently typed attribute)."""
-    if not name:
-        raise MeshError("The layer needs a name")
-    if name.startswith(_RESERVED_PREFIX) or name in _BUILTIN:
-        raise MeshError(f"'{name}' is one of Blender's own attributes; choose another layer name")
+    """Raise :class:`MeshError` when ``name`` cannot hold our data (one of Blender's own attributes, too long
+    for this Blender, or an attribute of another kind)."""
+    check_name(name)
     attribute = mesh.attributes.get(name)
     if attribute is not None and (attribute.domain != domain or attribute.data_type != data_type):
         raise MeshError(
             f"'{mesh.name}' already has an attribute '{name}' of another kind "
             f"({attribute.domain.lower()} {attribute.data_type.lower()}); choose another name"
         )
+
+
+def check_name(name: str) -> None:
+    """Raise :class:`MeshError` when no mesh may have a layer called ``name`` (see :func:`check_layer_name`)."""
+    if not name:
+        raise MeshError("The layer needs a name")
+    if name.startswith(_RESERVED_PREFIX) or name in blender_owned_names():
+        raise MeshError(f"'{name}' is one of Blender's own attribute names; choose another layer name")
+    limit = name_limit()
+    if len(name.encode("utf-8")) > limit:
+        raise MeshError(f"'{name[:24]}...' is {len(name.encode('utf-8'))} bytes long; this Blender keeps names of "
+                        f"up to {limit} bytes: choose a shorter layer name")
 
 
 def read_uv(mesh, name: str) -> np.ndarray | None:

@@ -63,23 +63,30 @@ class TEXTURY_OT_map_uv(MappingProperties, ModalJob, bpy.types.Operator):
         draw_mapping_options(self.layout, self, context)
 
     def _plan(self, context):
+        """Everything read from Blender before the work starts (main thread only): ``returns (skipped
+        objects, jobs, options, the image to show or None)``. The image is loaded and checked first, so a
+        missing or broken one changes nothing."""
         objects = _target_objects(context)
         in_edit_mode = context.mode == "EDIT_MESH"
         # Names, not objects: a modal job finishes later, when an object may be gone.
         _, skipped = uvmap.mesh_objects(objects)
+        options = mapping_options(self)
+        image = materials.load_image(self.image) if self.image else None
         with modes.object_mode_data(context):
-            return skipped, uvmap.plan_mapping(objects, mapping_options(self), self.uv_layer, in_edit_mode)
+            jobs = uvmap.plan_mapping(objects, options, self.uv_layer, in_edit_mode)
+        # AUTO judges overlaps at the finer of 2048 texels and the resolution the sidebar bakes at.
+        sidebar = getattr(context.scene, "textury", None)
+        bake_side = max(sidebar.resolution) if sidebar is not None else 0
+        settings = uvmap.Compute(options, self.time_budget, max(distortion.OVERLAP_RESOLUTION, int(bake_side)))
+        return skipped, jobs, settings, image.name if image is not None else None
 
-    def _compute(self, jobs, progress=None):
-        return uvmap.compute_mapping(jobs, mapping_options(self), self.time_budget, progress)
-
-    def _finish(self, context, skipped, jobs, computed):
+    def _finish(self, context, skipped, jobs, computed, image_name):
         with modes.object_mode_data(context):
             results = uvmap.write_mapping(jobs, computed)
             present = [(bpy.data.objects.get(name), layer) for name, layer, _ in results]
             present = [(obj, layer) for obj, layer in present if obj is not None]
-            if self.image:
-                image = materials.load_image(self.image)
+            image = bpy.data.images.get(image_name) if image_name else None
+            if image is not None:
                 for obj, layer in present:
                     materials.show_image(obj, image, layer, NODE_EXTENSION[self.wrap])
             if self.show_distortion:  # measured on the arrays and UVs just written, not read back
@@ -87,7 +94,8 @@ class TEXTURY_OT_map_uv(MappingProperties, ModalJob, bpy.types.Operator):
                     obj = bpy.data.objects.get(job.object_name)
                     if obj is not None:
                         arrays = job.arrays
-                        measured = distortion.measure(arrays.positions, arrays.corner_vert, arrays.face_start, uv)
+                        measured = distortion.measure(arrays.positions, arrays.corner_vert, arrays.face_start, uv,
+                                                      mesh_edges=arrays.mesh_edges())
                         analysis.write_colours(obj, measured, "STRETCH")
         label = dict((key, name) for key, name, _ in MAPPING_ITEMS)[self.mapping]
         for name, layer, report in results:
@@ -98,13 +106,14 @@ class TEXTURY_OT_map_uv(MappingProperties, ModalJob, bpy.types.Operator):
     def execute(self, context):
         window_manager = context.window_manager
         try:
-            skipped, jobs = self._plan(context)
+            skipped, jobs, settings, image = self._plan(context)
             window_manager.progress_begin(0, 1000)
             try:
-                computed = self._compute(jobs, lambda f: window_manager.progress_update(int(1000 * f)) or True)
+                computed = uvmap.compute_mapping(jobs, settings,
+                                                 lambda f: window_manager.progress_update(int(1000 * f)) or True)
             finally:
                 window_manager.progress_end()
-            self._finish(context, skipped, jobs, computed)
+            self._finish(context, skipped, jobs, computed, image)
         except TexturyError as error:
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}
@@ -115,12 +124,12 @@ class TEXTURY_OT_map_uv(MappingProperties, ModalJob, bpy.types.Operator):
         if context.window is None or self.mapping not in ("ATLAS", "AUTO"):
             return self.execute(context)
         try:
-            skipped, jobs = self._plan(context)
+            skipped, jobs, settings, image = self._plan(context)
         except TexturyError as error:
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}
-        return self.start_job(context, lambda progress: self._compute(jobs, progress),
-                              lambda context, computed: self._finish(context, skipped, jobs, computed),
+        return self.start_job(context, lambda progress: uvmap.compute_mapping(jobs, settings, progress),
+                              lambda context, computed: self._finish(context, skipped, jobs, computed, image),
                               "Unwrapping" if self.mapping == "ATLAS" else "Trying mappings")
 
 
@@ -303,16 +312,18 @@ class TEXTURY_OT_analyze(AnalyseProperties, ModalJob, bpy.types.Operator):
         return {"FINISHED"}
 
     def invoke(self, context, event):
-        """Trying every mapping can take seconds: in a window it runs on a worker thread, Esc cancels."""
-        if context.window is None or not self.candidates:
+        """Measuring a large layout and trying every mapping can take seconds: in a window it runs on a
+        worker thread, Esc cancels."""
+        if context.window is None:
             return self.execute(context)
         try:
             arrays, layer, uv, seams = self._read(context)
         except TexturyError as error:
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}
-        return self.start_job(context, lambda progress: analysis.analyse(arrays, layer, uv, seams, True,
-                                                                         self.time_budget, progress),
+        candidates, budget = self.candidates, self.time_budget  # read here: the work runs on another thread
+        return self.start_job(context, lambda progress: analysis.analyse(arrays, layer, uv, seams, candidates,
+                                                                         budget, progress),
                               self._finish, "Analysing")
 
 

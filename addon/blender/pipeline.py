@@ -156,7 +156,9 @@ def map_file(source: Path, out_dir: Path, options: mapping.MappingOptions, uv_la
     try:
         with files.staging(out_dir, source.stem) as stage:
             objects = import_mesh_file(source)
-            reports = uvmap.map_objects(objects, options, uv_layer)
+            # AUTO judges overlaps at the finer of 2048 texels and the bake's resolution.
+            reports = uvmap.map_objects(objects, options, uv_layer,
+                                        resolution=max(2048, resolution if texture else 0))
             outputs = [export_obj(objects, stage / f"{bpy.path.clean_name(source.stem)}.obj", uv_layer)]
             if texture is not None:
                 for obj in objects:

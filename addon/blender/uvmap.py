@@ -5,7 +5,7 @@ from dataclasses import dataclass
 
 import bpy
 
-from ..core import auto, mapping
+from ..core import auto, distortion, mapping
 from ..core.errors import MeshError
 from . import mesh_io
 
@@ -74,17 +74,29 @@ def plan_mapping(objects, options: mapping.MappingOptions, uv_layer: str = "", s
     return jobs
 
 
-def compute_mapping(jobs, options: mapping.MappingOptions, budget: float = auto.DEFAULT_BUDGET, progress=None):
+@dataclass(frozen=True)
+class Compute:
+    """How to compute a mapping: the options, AUTO's time budget (seconds per mesh) and the resolution its
+    overlap check judges at (see :mod:`addon.core.auto`)."""
+
+    options: mapping.MappingOptions
+    budget: float = auto.DEFAULT_BUDGET
+    resolution: int = distortion.OVERLAP_RESOLUTION
+
+
+def compute_mapping(jobs, settings: Compute, progress=None):
     """The UVs of every job, touching no Blender data (safe on a worker thread): ``returns [(uv, report)]``.
 
     ``progress(fraction)`` may return False to cancel (:class:`InterruptedError`).
     """
+    options = settings.options
     results = []
     for index, job in enumerate(jobs):
         def job_progress(fraction, index=index):
             return True if progress is None else progress((index + fraction) / len(jobs))
         if options.auto:
-            results.append(_auto(job.arrays, options, job.face_mask, job.current, job.seams, budget, job_progress))
+            results.append(_auto(job.arrays, options, job.face_mask, job.current, job.seams, settings.budget,
+                                 job_progress, settings.resolution))
         else:
             results.append(mapping.map_mesh(job.arrays, options, job.face_mask, job.current, job.seams,
                                             job_progress))
@@ -103,7 +115,7 @@ def write_mapping(jobs, results):
 
 
 def map_objects(objects, options: mapping.MappingOptions, uv_layer: str = "", selected_only: bool = False,
-                budget: float = auto.DEFAULT_BUDGET, progress=None):
+                budget: float = auto.DEFAULT_BUDGET, progress=None, resolution: int = distortion.OVERLAP_RESOLUTION):
     """Compute and write the mapping for every mesh among ``objects`` (Object Mode data).
 
     Everything is computed first and written only when every mesh succeeded, so a bad mesh changes
@@ -113,17 +125,17 @@ def map_objects(objects, options: mapping.MappingOptions, uv_layer: str = "", se
     MappingReport)]``; raises :class:`~addon.core.errors.TexturyError` with a message for people.
     """
     jobs = plan_mapping(objects, options, uv_layer, selected_only)
-    return write_mapping(jobs, compute_mapping(jobs, options, budget, progress))
+    return write_mapping(jobs, compute_mapping(jobs, Compute(options, budget, resolution), progress))
 
 
-def _auto(arrays, options, face_mask, current, seams, budget, progress):
+def _auto(arrays, options, face_mask, current, seams, budget, progress, resolution):
     """AUTO on the mesh, or on Edit Mode's selected faces alone (the other corners keep ``current``)."""
     target, corner_index = arrays, None
     if face_mask is not None and not face_mask.all():
         if not face_mask.any():
             return current, mapping.MappingReport(notes=["no faces selected"])
         target, corner_index = mapping.select_faces(arrays, face_mask)
-    choice = auto.choose(target, options, seams, budget, progress)
+    choice = auto.choose(target, options, seams, budget, progress, resolution=resolution)
     report = choice.report
     report.notes.append(f"AUTO chose {choice.reason}")
     if corner_index is None:

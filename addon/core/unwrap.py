@@ -19,7 +19,6 @@ with smaller charts (:data:`ATTEMPTS`).
 
 import json
 import os
-import subprocess
 import sys
 import tempfile
 import time
@@ -28,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import distortion, meshdata, unfold
+from . import child, distortion, meshdata, unfold
 from .errors import DependencyError, MeshError, OptionError
 
 # xatlas's presets (the Atlas mapping's Fast preset is :mod:`.charts`, not xatlas).
@@ -37,7 +36,9 @@ PRESETS = ("BALANCED", "QUALITY")
 _PRESET_CHART_TRIANGLES = {"BALANCED": 400, "QUALITY": 0}
 _PRESET_ITERATIONS = {"BALANCED": 1, "QUALITY": 2}
 _PRESET_BRUTE_FORCE = {"BALANCED": False, "QUALITY": True}
-POLL_SECONDS = 0.05
+# The time xatlas may take when the caller sets no limit (see :func:`time_limit`).
+TIME_LIMIT_SECONDS = 60.0
+TIME_LIMIT_PER_TRIANGLE = 1e-3
 # What changes from one try to the next when xatlas lays charts over each other (see :func:`unwrap`):
 # smaller charts (a multiple of the preset's size), or fewer chart-growing iterations. Every retry is
 # cheaper than the try before it; none starts once the tries so far took RETRY_SECONDS.
@@ -233,42 +234,44 @@ os.replace(job + "/partial.npz", job + "/out.npz")
 
 
 def run_isolated(vertices, triangles, options: UnwrapOptions, progress=None, timeout=None, change=None) -> dict:
-    """Run xatlas in a child process. ``progress(fraction)`` is polled (an estimate: xatlas reports none)
-    and may return False to cancel (:class:`InterruptedError`); ``timeout`` seconds ends it too
-    (:class:`TimeoutError`). A crash in xatlas becomes :class:`MeshError`."""
+    """Run xatlas in a supervised child process (:mod:`.child`: it dies with Blender, and its folder goes
+    with it). ``progress(fraction)`` is polled (an estimate: xatlas reports none) and may return False to
+    cancel (:class:`InterruptedError`); ``timeout`` seconds end it too (:class:`TimeoutError`; by default
+    :func:`time_limit` of the triangles). A crash in xatlas becomes :class:`MeshError`."""
     folder = str(Path(__file__).resolve().parent)
-    with tempfile.TemporaryDirectory(prefix="textury-xatlas-") as job:
-        np.savez(os.path.join(job, "in.npz"), vertices=vertices, triangles=triangles)
-        Path(job, "options.json").write_text(json.dumps(dict(asdict(options), **(change or {}))))
-        environment = dict(os.environ, PYTHONPATH=os.pathsep.join(p for p in sys.path if p))
-        child = subprocess.Popen([sys.executable, "-c", _CHILD, folder, job], env=environment,
-                                 stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-        start = time.monotonic()
-        expected = 2.0 + 2e-5 * triangles.shape[0]  # seconds, for the progress estimate only
+    job = tempfile.mkdtemp(prefix="textury-xatlas-")
+    np.savez(os.path.join(job, "in.npz"), vertices=vertices, triangles=triangles)
+    Path(job, "options.json").write_text(json.dumps(dict(asdict(options), **(change or {}))))
+    environment = dict(os.environ, PYTHONPATH=os.pathsep.join(p for p in sys.path if p))
+    limit = time_limit(triangles.shape[0]) if timeout is None else timeout
+    expected = 2.0 + 2e-5 * triangles.shape[0]  # seconds, for the progress estimate only
+
+    def poll(elapsed):
+        return progress is None or progress(min(0.95, elapsed / expected)) is not False
+
+    with child.Supervised([sys.executable, "-c", _CHILD, folder, job], job, environment) as worker:
         try:
-            while child.poll() is None:
-                elapsed = time.monotonic() - start
-                if timeout is not None and elapsed > timeout:
-                    raise TimeoutError(f"xatlas took longer than {timeout:.0f} s")
-                if progress is not None and progress(min(0.95, elapsed / expected)) is False:
-                    raise InterruptedError("The unwrap was cancelled")
-                time.sleep(POLL_SECONDS)
-        finally:
-            if child.poll() is None:
-                child.kill()
-                child.wait()
-        stderr = child.stderr.read().decode(errors="replace") if child.stderr else ""
-        child.stderr.close()
+            status = worker.wait(limit, poll)
+        except TimeoutError:
+            raise TimeoutError(f"xatlas took longer than {limit:.0f} s") from None
+        except InterruptedError:
+            raise InterruptedError("The unwrap was cancelled") from None
         error_file = Path(job, "error.txt")
         if error_file.is_file():
             raise DependencyError(error_file.read_text())
-        if child.returncode != 0 or not Path(job, "out.npz").is_file():
-            how = f"signal {-child.returncode}" if child.returncode < 0 else f"exit status {child.returncode}"
-            last = stderr.strip().splitlines()[-1:] or [""]
+        if status != 0 or not Path(job, "out.npz").is_file():
+            how = f"signal {-status}" if status < 0 else f"exit status {status}"
+            last = worker.stderr().strip().splitlines()[-1:] or [""]
             raise MeshError(f"xatlas stopped on this mesh ({how}) {last[0]}".strip()
                             + "; try Unfold, or clean the mesh (Merge by Distance, Delete Loose)")
         with np.load(os.path.join(job, "out.npz")) as data:
             return {key: data[key] for key in data.files}
+
+
+def time_limit(triangles: int) -> float:
+    """How long xatlas may take on a mesh of ``triangles`` when no limit is given: far beyond what it needs
+    on any mesh it can lay out (about 1e-4 s a triangle here), so only a hang reaches it."""
+    return TIME_LIMIT_SECONDS + TIME_LIMIT_PER_TRIANGLE * triangles
 
 
 def _close_split_faces(corner_uv, triangle_uv, triangle_corners, chart_of_triangle, first_of_face,

@@ -103,7 +103,7 @@ def test_bad_input_is_reported_and_changes_nothing(scene, kind):
     with pytest.raises(RuntimeError, match="NaN"):
         bpy.ops.textury.analyze()
 
-    with pytest.raises(RuntimeError, match="Blender's own attributes"):
+    with pytest.raises(RuntimeError, match="Blender's own attribute names"):
         bpy.ops.textury.map_uv(uv_layer="position")
 
     with pytest.raises(RuntimeError, match="does not exist"):
@@ -194,7 +194,7 @@ def test_a_mesh_deleted_while_a_job_computes_is_an_error_not_a_crash(scene):
     obj = load_sample("can")
     options = mapping.MappingOptions(mapping="CYLINDRICAL")
     jobs = uvmap.plan_mapping([obj], options, "Late")
-    computed = uvmap.compute_mapping(jobs, options)  # what a worker thread does
+    computed = uvmap.compute_mapping(jobs, uvmap.Compute(options))  # what a worker thread does
     mesh = obj.data
     bpy.data.objects.remove(obj)
     bpy.data.meshes.remove(mesh)
