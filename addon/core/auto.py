@@ -1,10 +1,10 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """AUTO: try every mapping that fits the shape, measure each, keep the best clean one, and say why.
 
-Candidates: the Fast atlas first (Textury's projection charts: a clean layout in a fraction of a second,
-so there is always one to fall back on), then the analytic mappings (planar along the thinnest axis,
-cylindrical, spherical, cube), the isometric unfolding where the mesh unrolls (flat, or flat but for cone
-points), and xatlas when the Atlas preset is Balanced or Quality and the time budget leaves room.
+Candidates: the analytic mappings (planar along the thinnest axis, cylindrical, spherical, cube), the
+isometric unfolding where the mesh unrolls (flat, or flat but for cone points), the Fast atlas
+(Textury's projection charts: a clean layout in a fraction of a second, so there is always one to fall
+back on), and xatlas when the Atlas preset is Balanced or Quality and the time budget leaves room.
 
 A layout is **clean** when no face is flipped, collapsed or lying over another (judged exactly, deeper
 than a thousandth of a texel at the check resolution: the bake's, or 2048 texels if that is finer). A
@@ -16,8 +16,9 @@ wins: distortion first, then a preference for one continuous chart (a globe keep
 than six cube cells of slightly lower stretch). Layouts are checked for overlaps in the order of their
 scores, so a layout that cannot win is never searched through. Only when no layout is clean does the
 least bad one win, by the same score times ``1 + OVERLAP_WEIGHT * share of faces overlapping or collapsed``
-(flipped layouts never). The budget bounds the time spent on the optional candidates; the Fast atlas and
-its check always run, so time running out can never turn a clean answer into an overlapping one.
+(flipped layouts never). The budget bounds the time spent: a candidate that would start past it is not
+tried, but the Fast atlas always runs unless a clean layout is already in hand, so time running out can
+never turn a clean answer into an overlapping one.
 """
 
 import time
@@ -32,13 +33,15 @@ from .meshdata import MeshArrays, validate
 SEAM_WEIGHT = 0.05
 OVERLAP_WEIGHT = 10.0
 # The candidates in the order they are tried; FAST and XATLAS are the Atlas mapping with its presets.
-CANDIDATES = ("FAST", "PLANAR", "CYLINDRICAL", "SPHERICAL", "CUBE", "UNFOLD", "XATLAS")
+CANDIDATES = ("PLANAR", "CYLINDRICAL", "SPHERICAL", "CUBE", "UNFOLD", "FAST", "XATLAS")
 # Equal scores go to the documented formulas first, then the unfolding, then the atlases.
 PREFERENCE = ("PLANAR", "CYLINDRICAL", "SPHERICAL", "CUBE", "UNFOLD", "FAST", "XATLAS")
 LABELS = {"FAST": "atlas (fast)", "XATLAS": "atlas (xatlas)"}
 DEFAULT_BUDGET = 20.0
-# xatlas is not started when the budget left is below this estimate of its time (seconds per triangle).
+# xatlas is not started when the budget left is below this estimate of its time (seconds per triangle);
+# nor is the Fast atlas (seconds per face, about twice what it takes here) when a clean layout is in hand.
 XATLAS_SECONDS_PER_TRIANGLE = 4e-5
+FAST_SECONDS_PER_FACE = 1e-5
 
 
 def label(name: str, preset: str = "BALANCED") -> str:
@@ -181,29 +184,52 @@ def evaluate(mesh: MeshArrays, options: mapping.MappingOptions, seams=None, budg
             raise InterruptedError("AUTO was cancelled")
 
     candidates = []
+
+    def search(upto=None):
+        """Overlaps in score order, until a clean layout is found: nothing after it can win."""
+        for candidate in sorted((c for c in candidates if c.eligible), key=_rank):
+            if not candidate.checked:
+                if any(c.clean and _rank(c) < _rank(candidate) for c in candidates) and not count_overlaps:
+                    continue
+                _check(candidate, mesh, resolution, count_overlaps)
+            if candidate.clean and not count_overlaps:
+                return
+
+    spent = []  # seconds each candidate took, mapped and measured: what the next one will take, about
     for index, name in enumerate(names):
         report(index)
         candidate = Candidate(name, name=label(name, options.unwrap_preset))
         candidates.append(candidate)
+        if spent and name not in ("FAST", "XATLAS"):
+            # One more candidate, and the overlap check at the end (about half a candidate), must fit.
+            needed = 1.5 * float(np.median(spent))
+            if needed > clock.left():
+                candidate.note = f"not tried: it would need about {needed:.1f} s, past the time budget"
+                continue
+        began = time.monotonic()
+        if name == "FAST":
+            # The fallback: it runs unless a clean layout is in hand and it would not fit in the budget.
+            estimate = FAST_SECONDS_PER_FACE * mesh.n_faces
+            if estimate > clock.left():
+                search()
+                if any(c.clean for c in candidates):
+                    candidate.note = (f"not tried: it would need about {estimate:.0f} s and a clean layout was "
+                                      "found already")
+                    continue
         if not _try(candidate, mesh, options, seams, surface, clock, progress, index, steps):
             continue
         candidate.measured = distortion.measure(mesh.positions, mesh.corner_vert, mesh.face_start, candidate.uv,
-                                                overlap_resolution=0)
+                                                overlap_resolution=0, mesh_edges=mesh_edges)
         candidate.summary = candidate.measured.summary()
         candidate.seam_ratio = seam_ratio(mesh, candidate.uv, candidate.measured, mesh_edges)
         if not candidate.summary.flipped:
             candidate.score = _score(candidate, False)
-        if name == "FAST":  # the fallback is checked at once: whatever the budget, a clean answer stays
+        if name == "FAST":  # checked at once (its own check): whatever the budget, a clean answer stays
             _check(candidate, mesh, resolution, count_overlaps)
+        elif name != "XATLAS":
+            spent.append(time.monotonic() - began)
     report(len(names))
-    # Overlaps in score order, until a clean layout is found: nothing after it can win.
-    for candidate in sorted((c for c in candidates if c.eligible), key=_rank):
-        if not candidate.checked:
-            if any(c.clean and _rank(c) < _rank(candidate) for c in candidates) and not count_overlaps:
-                continue
-            _check(candidate, mesh, resolution, count_overlaps)
-        if candidate.clean and not count_overlaps:
-            break
+    search()
     if not any(c.clean for c in candidates):  # nothing clean: the least bad one needs its overlaps counted
         for candidate in candidates:
             if candidate.eligible and not candidate.counted:

@@ -23,6 +23,9 @@ from . import meshdata
 
 # Angle defects below this (radians) are flat: 1e-4 rad is 0.006 degrees, far above float rounding.
 DEFAULT_TOLERANCE = 1e-4
+# An island whose interior defects add up to more than this (radians; a sphere's add up to 4 pi) is curved
+# even when every vertex is below the tolerance: rounding noise of either sign cancels far below it.
+SPREAD_CURVATURE = 0.5
 WORST_LISTED = 10
 
 
@@ -35,12 +38,23 @@ def corner_angles(positions, corner_vert, face_start) -> np.ndarray:
     following = meshdata.next_corners(face_start, n)
     previous = np.empty_like(following)
     previous[following] = np.arange(n)
-    here = positions[corner_vert]
-    to_next = positions[corner_vert[following]] - here
-    to_previous = positions[corner_vert[previous]] - here
-    cross = np.linalg.norm(np.cross(to_next, to_previous), axis=1)
-    dot = np.einsum("ij,ij->i", to_next, to_previous)
-    return np.arctan2(cross, dot)  # in [0, pi]; exact for 90 and 180 degrees, unlike arccos
+    angles = np.empty(n)
+    columns = [np.ascontiguousarray(positions[:, k]) for k in range(3)]
+    for first in range(0, n, CORNER_CHUNK):  # component by component, in cache-sized chunks
+        part = slice(first, first + CORNER_CHUNK)
+        here, after, before = corner_vert[part], corner_vert[following[part]], corner_vert[previous[part]]
+        to_next = [c[after] - c[here] for c in columns]
+        to_previous = [c[before] - c[here] for c in columns]
+        cx = to_next[1] * to_previous[2] - to_next[2] * to_previous[1]
+        cy = to_next[2] * to_previous[0] - to_next[0] * to_previous[2]
+        cz = to_next[0] * to_previous[1] - to_next[1] * to_previous[0]
+        dot = to_next[0] * to_previous[0] + to_next[1] * to_previous[1] + to_next[2] * to_previous[2]
+        angles[part] = np.arctan2(np.sqrt(cx * cx + cy * cy + cz * cz), dot)  # in [0, pi]; exact at 90, 180
+    return angles
+
+
+# Corners whose angles are found at a time.
+CORNER_CHUNK = 1 << 16
 
 
 @dataclass
@@ -176,7 +190,13 @@ def analyse(positions, corner_vert, face_start, seams=None, tolerance: float = D
         inner = members[interior_pair[members]]
         values = pair_defect[inner]
         bent = inner[curved_pair[inner]]
-        if bent.size == 0:
+        if bent.size == 0 and abs(float(values.sum())) > SPREAD_CURVATURE:
+            # Curvature spread too thin for any one vertex to show it (a sphere of millions of faces): the
+            # defects add up (Gauss-Bonnet) where rounding noise, of either sign, cancels.
+            bent = inner[np.sign(pair_defect[inner]) == np.sign(values.sum())]
+            curved[pair_vertex[bent]] = True
+            kind = "CURVED"
+        elif bent.size == 0:
             kind = "FLAT"
         elif isolated[pair_vertex[bent]].all():
             kind = "CONE_POINTS"

@@ -29,6 +29,8 @@ DEGENERATE_SHARE = 1e-6
 # Overlaps are found exactly (see :mod:`.overlap`); this resolution sets their depth tolerance (a thousandth
 # of one of its texels). 2048 is the finest resolution most bakes use; a bake at a finer one passes its own.
 OVERLAP_RESOLUTION = 2048
+# Triangles measured at a time (their temporaries stay in cache).
+TRIANGLE_CHUNK = 1 << 15
 
 
 def triangle_jacobians(points, uvs) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -40,18 +42,25 @@ def triangle_jacobians(points, uvs) -> tuple[np.ndarray, np.ndarray, np.ndarray,
     """
     points = np.asarray(points, dtype=np.float64)
     uvs = np.asarray(uvs, dtype=np.float64)
-    e1, e2 = points[:, 1] - points[:, 0], points[:, 2] - points[:, 0]
-    d1, d2 = uvs[:, 1] - uvs[:, 0], uvs[:, 2] - uvs[:, 0]
-    det = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]
-    surface = 0.5 * np.linalg.norm(np.cross(e1, e2), axis=1)
+    # Component by component: cross products and dot products of (t, 3) arrays along their short axis are
+    # several times slower.
+    e1 = [points[:, 1, k] - points[:, 0, k] for k in range(3)]
+    e2 = [points[:, 2, k] - points[:, 0, k] for k in range(3)]
+    d1u, d1v = uvs[:, 1, 0] - uvs[:, 0, 0], uvs[:, 1, 1] - uvs[:, 0, 1]
+    d2u, d2v = uvs[:, 2, 0] - uvs[:, 0, 0], uvs[:, 2, 1] - uvs[:, 0, 1]
+    det = d1u * d2v - d1v * d2u
+    cx = e1[1] * e2[2] - e1[2] * e2[1]
+    cy = e1[2] * e2[0] - e1[0] * e2[2]
+    cz = e1[0] * e2[1] - e1[1] * e2[0]
+    surface = 0.5 * np.sqrt(cx * cx + cy * cy + cz * cz)
     inverse = np.zeros_like(det)
     usable = det != 0
     np.divide(1.0, det, out=inverse, where=usable)
-    su = (e1 * d2[:, 1:2] - e2 * d1[:, 1:2]) * inverse[:, None]  # dS/du
-    sv = (e2 * d1[:, 0:1] - e1 * d2[:, 0:1]) * inverse[:, None]  # dS/dv
-    a = np.einsum("ij,ij->i", su, su)
-    b = np.einsum("ij,ij->i", su, sv)
-    c = np.einsum("ij,ij->i", sv, sv)
+    su = [(e1[k] * d2v - e2[k] * d1v) * inverse for k in range(3)]  # dS/du
+    sv = [(e2[k] * d1u - e1[k] * d2u) * inverse for k in range(3)]  # dS/dv
+    a = su[0] * su[0] + su[1] * su[1] + su[2] * su[2]
+    b = su[0] * sv[0] + su[1] * sv[1] + su[2] * sv[2]
+    c = sv[0] * sv[0] + sv[1] * sv[1] + sv[2] * sv[2]
     root = np.sqrt((a - c) ** 2 + 4 * b * b)
     big = np.sqrt(np.maximum((a + c + root) / 2, 0))
     small = np.sqrt(np.maximum((a + c - root) / 2, 0))
@@ -161,9 +170,12 @@ def measure(positions, corner_vert, face_start, corner_uv, overlap_resolution: i
     corner_uv = np.asarray(corner_uv, dtype=np.float64)
     triangles = meshdata.fan_triangles(face_start, corner_vert.shape[0])
     sizes = meshdata.face_sizes(face_start, corner_vert.shape[0]).astype(np.int64)
-    points = positions[corner_vert[triangles]]
-    uvs = corner_uv[triangles]
-    big, small, signed, surface = triangle_jacobians(points, uvs)
+    big, small, signed, surface = (np.empty(triangles.shape[0]) for _ in range(4))
+    for first in range(0, triangles.shape[0], TRIANGLE_CHUNK):  # in cache-sized chunks
+        part = slice(first, first + TRIANGLE_CHUNK)
+        chosen = triangles[part]
+        big[part], small[part], signed[part], surface[part] = triangle_jacobians(positions[corner_vert[chosen]],
+                                                                                 corner_uv[chosen])
     n_faces = face_start.shape[0]
     uv_total = np.abs(signed).sum()
     surface_total = surface.sum()
@@ -211,12 +223,11 @@ def measure(positions, corner_vert, face_start, corner_uv, overlap_resolution: i
 
 def _usage(corner_uv, uv_total) -> float:
     """The share of the layout's bounding square that its faces cover (overlaps counted twice)."""
+    columns = [corner_uv[:, k] for k in range(2)]
     with np.errstate(invalid="ignore"):
-        finite = corner_uv[np.isfinite(corner_uv).all(axis=1)]
-    if not finite.size:
-        return 0.0
-    side = float(np.ptp(finite, axis=0).max())
-    return float(uv_total / side ** 2) if side > 0 else 0.0
+        spans = [float(np.nanmax(c) - np.nanmin(c)) if np.isfinite(c).any() else 0.0 for c in columns]
+    side = max(spans)
+    return float(uv_total / side ** 2) if side > 0 and np.isfinite(side) else 0.0
 
 
 def seam_edges(corner_vert, face_start, corner_uv, tolerance: float = 1e-6,

@@ -196,18 +196,25 @@ class Edges:
     vertices: np.ndarray
     faces: np.ndarray
     next_corner: np.ndarray
+    _sides: tuple | None = field(default=None, init=False, repr=False, compare=False)
 
     def side_corners(self) -> tuple[np.ndarray, np.ndarray]:
         """The first and the last corner along every edge: ``returns (first, last)``, each ``(e,) int64``;
         an edge's two sides when it is manifold, the same corner twice on a boundary edge (-1 for both
-        on a loose edge)."""
-        corners = np.arange(self.corner_edge.shape[0], dtype=np.int64)
-        first = np.full(self.faces.shape[0], corners.shape[0], dtype=np.int64)
-        last = np.full(self.faces.shape[0], -1, dtype=np.int64)
-        np.minimum.at(first, self.corner_edge, corners)
-        np.maximum.at(last, self.corner_edge, corners)
-        first[last < 0] = -1
-        return first, last
+        on a loose edge). Found once per edge table (the arrays are shared: do not change them)."""
+        if self._sides is None:
+            count = self.corner_edge.shape[0]
+            first = np.full(self.faces.shape[0], -1, dtype=np.int64)
+            last = np.full(self.faces.shape[0], -1, dtype=np.int64)
+            if count:
+                order = np.argsort(self.corner_edge, kind="stable")  # corners by edge, in corner order
+                edge = self.corner_edge[order]
+                starts = np.flatnonzero(np.r_[True, edge[1:] != edge[:-1]])
+                ends = np.r_[starts[1:], count] - 1
+                first[edge[starts]] = order[starts]
+                last[edge[starts]] = order[ends]
+            self._sides = (first, last)
+        return self._sides
 
     def lookup(self, pairs) -> np.ndarray:
         """Edge index of each vertex pair ``(k, 2)`` in either order, -1 where the mesh has no such edge."""

@@ -95,3 +95,16 @@ def test_non_manifold_edges_and_loose_vertices_are_counted():
     assert report.non_manifold_edges == 1 and report.loose_vertices == 1
     assert np.isnan(report.defect[5]) and len(report.islands) == 3
     assert "non-manifold" in report.describe()
+
+
+def test_curvature_spread_over_half_a_million_faces_is_still_curvature():
+    # Each vertex of a fine sphere bends less than the tolerance, yet the sphere does not unroll.
+    from addon.core import shapes  # noqa: PLC0415
+
+    sphere = shapes.uv_sphere(700, 700)
+    report = developability.analyse(sphere.positions, sphere.corner_vert, sphere.face_start)
+    assert np.nanmax(np.abs(report.defect[~report.boundary])) < developability.DEFAULT_TOLERANCE
+    assert report.kind == "CURVED" and not report.unrolls
+    # A fine tube (flat, but for rounding) still unrolls.
+    tube = meshes.tube(700, 300)
+    assert developability.analyse(tube.positions, tube.corner_vert, tube.face_start).unrolls
