@@ -1,0 +1,173 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Real meshes nobody here made (../shared/corpus: scans, sculpts, CAD parts, engine glTF files) through
+Auto, the Fast and Balanced atlases and the batch pipeline, each layout checked by an independent test
+of its own: faces rasterised at 2048 x 2048 texel centres, not the exact search the product uses."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import bpy
+import numpy as np
+import pytest
+
+from addon.blender import pipeline
+from addon.core import raster
+from tests.blender.helpers import select_only, slow_arrays, uv_of
+
+ROOT = Path(__file__).resolve().parents[2]
+CORPUS = ROOT.parent / "shared" / "corpus"
+MESHES = sorted(p.name for p in CORPUS.glob("*") if p.suffix in (".obj", ".glb")) if CORPUS.is_dir() else []
+CHECK = 2048
+
+pytestmark = pytest.mark.skipif(not MESHES, reason="the corpus of real meshes is not beside the project")
+
+
+def independent_problems(mesh, layer: str) -> dict:
+    """Flipped, collapsed and overlapping faces of a UV map, found without the product's own measures:
+    signed areas by the shoelace formula per fan triangle, and overlaps as texel centres of a 2048 x 2048
+    grid over the layout's square covered by two faces (the bake's rasteriser)."""
+    arrays = slow_arrays(mesh)
+    uv = uv_of(mesh, layer).astype(np.float64)
+    sizes = np.diff(np.r_[arrays.face_start, len(arrays.corner_vert)])
+    face_of = np.repeat(np.arange(len(sizes)), sizes - 2)
+    start = np.repeat(arrays.face_start, sizes - 2)
+    step = np.arange(len(face_of)) - np.repeat(np.cumsum(sizes - 2) - (sizes - 2), sizes - 2)
+    corners = np.stack([start, start + step + 1, start + step + 2], axis=1)
+    tri_uv = uv[corners]
+    points = arrays.positions[arrays.corner_vert[corners]].astype(np.float64)
+    surface = 0.5 * np.linalg.norm(np.cross(points[:, 1] - points[:, 0], points[:, 2] - points[:, 0]), axis=1)
+    d1, d2 = tri_uv[:, 1] - tri_uv[:, 0], tri_uv[:, 2] - tri_uv[:, 0]
+    area = 0.5 * (d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0])
+    share = np.abs(area).sum() / surface.sum()
+    shown = surface > 0
+    collapsed = shown & (np.abs(area) < 1e-6 * surface * share)
+    flipped = shown & (area < 0) & ~collapsed
+    low = tri_uv.reshape(-1, 2).min(axis=0)
+    side = np.ptp(tri_uv.reshape(-1, 2), axis=0).max()
+    owner = np.full(CHECK * CHECK, -1)
+    overlapping = np.zeros(len(sizes), dtype=bool)
+    for fragments in raster.iter_fragments((tri_uv - low) / side * (1 - 1e-9), (CHECK, CHECK)):
+        face = face_of[fragments.triangle]
+        seen = owner[fragments.texel]
+        clash = (seen >= 0) & (seen != face)
+        overlapping[face[clash]] = overlapping[seen[clash]] = True
+        owner[fragments.texel] = face
+        # Two faces on one texel within this chunk.
+        order = np.argsort(fragments.texel, kind="stable")
+        texel, chunk_face = fragments.texel[order], face[order]
+        same = (texel[1:] == texel[:-1]) & (chunk_face[1:] != chunk_face[:-1])
+        overlapping[chunk_face[1:][same]] = overlapping[chunk_face[:-1][same]] = True
+    return {"flipped": int(np.count_nonzero(np.bincount(face_of, flipped, len(sizes)))),
+            "collapsed": int(np.count_nonzero(np.bincount(face_of, collapsed, len(sizes)))),
+            "overlapping": int(np.count_nonzero(overlapping)), "inside": bool((uv >= 0).all() and (uv <= 1).all())}
+
+
+def _largest(path):
+    objects = pipeline.import_mesh_file(path)
+    obj = max(objects, key=lambda o: len(o.data.polygons))
+    select_only(obj)
+    return obj
+
+
+@pytest.mark.parametrize("name", MESHES)
+@pytest.mark.parametrize("kind", ["AUTO", "FAST", "BALANCED"])
+def test_every_layout_of_every_real_mesh_is_clean(scene, name, kind):
+    obj = _largest(CORPUS / name)
+    options = {"mapping": "AUTO"} if kind == "AUTO" else {"mapping": "ATLAS", "unwrap_preset": kind}
+    assert bpy.ops.textury.map_uv(uv_layer="Checked", **options) == {"FINISHED"}
+    found = independent_problems(obj.data, "Checked")
+    assert (found["flipped"], found["collapsed"], found["overlapping"]) == (0, 0, 0), found
+    if kind != "AUTO":
+        assert found["inside"]
+
+
+def _scaled_layouts(name, scales):
+    layouts = {}
+    for scale in scales:
+        bpy.ops.wm.read_factory_settings(use_empty=True)
+        obj = _largest(CORPUS / name)
+        obj.data.transform(np.diag([scale, scale, scale, 1.0]).tolist())
+        for preset in ("FAST", "BALANCED"):
+            assert bpy.ops.textury.map_uv(mapping="ATLAS", unwrap_preset=preset, uv_layer=preset) == {"FINISHED"}
+            found = independent_problems(obj.data, preset)
+            assert (found["flipped"], found["collapsed"], found["overlapping"]) == (0, 0, 0), (scale, preset, found)
+            layouts[scale, preset] = uv_of(obj.data, preset).copy()
+    return layouts
+
+
+@pytest.mark.parametrize("name", ["fandisk.obj", "adis16480.obj"])
+def test_millimetres_and_kilometres_give_the_same_layout(scene, name):
+    # Scales by powers of two change no bit of a single-precision mesh but its size: the layouts must agree.
+    layouts = _scaled_layouts(name, (2.0 ** -10, 1.0, 2.0 ** 10))
+    for preset in ("FAST", "BALANCED"):
+        for scale in (2.0 ** -10, 2.0 ** 10):
+            np.testing.assert_allclose(layouts[scale, preset], layouts[1.0, preset], atol=1e-5)
+    # A thousandth and a thousand times, rounded to single precision, stay clean (checked in the helper).
+    _scaled_layouts(name, (0.001, 1000.0))
+
+
+@pytest.mark.parametrize(("facing", "planar"), [((0, 0, 1), True), ((0, -1, 0), True), ((1, 0, 0), True),
+                                                ((0, 0, -1), False), ((0, 1, 0), False), ((-1, 0, 0), False)])
+def test_a_sheet_facing_each_way_gets_a_clean_layout_planar_where_it_reads_right(scene, facing, planar, capsys):
+    from mathutils import Vector  # noqa: PLC0415
+
+    bpy.ops.mesh.primitive_grid_add(x_subdivisions=6, y_subdivisions=4, size=2.0)
+    obj = bpy.context.active_object
+    obj.rotation_mode = "QUATERNION"
+    obj.rotation_quaternion = Vector((0, 0, 1)).rotation_difference(Vector(facing))
+    bpy.ops.object.transform_apply(rotation=True)
+    assert bpy.ops.textury.map_uv(mapping="AUTO", uv_layer="Sheet") == {"FINISHED"}
+    found = independent_problems(obj.data, "Sheet")
+    assert (found["flipped"], found["collapsed"], found["overlapping"]) == (0, 0, 0)
+    assert ("AUTO chose planar" in capsys.readouterr().out) == planar
+
+
+@pytest.mark.parametrize("budget", [1e-6, 0.05, 20.0])
+def test_auto_never_takes_an_overlapping_layout_whatever_its_budget(scene, budget):
+    obj = _largest(CORPUS / "teapot.obj")
+    assert bpy.ops.textury.map_uv(mapping="AUTO", uv_layer="Budget", time_budget=budget) == {"FINISHED"}
+    found = independent_problems(obj.data, "Budget")
+    assert (found["flipped"], found["collapsed"], found["overlapping"]) == (0, 0, 0)
+
+
+def test_instanced_and_emissive_gltf_meshes_are_mapped_and_show_the_new_texture(scene, tmp_path):
+    # Two objects sharing one mesh, with an emissive material, exported as an engine would get them.
+    bpy.ops.mesh.primitive_uv_sphere_add(radius=0.5)
+    first = bpy.context.active_object
+    second = bpy.data.objects.new("Twin", first.data)
+    second.location = (2.0, 0.0, 0.0)
+    bpy.context.scene.collection.objects.link(second)
+    material = bpy.data.materials.new("Glow")
+    material.use_nodes = True
+    bsdf = material.node_tree.nodes["Principled BSDF"]
+    bsdf.inputs["Emission Strength"].default_value = 1.0
+    emission = "Emission Color" if "Emission Color" in bsdf.inputs else "Emission"
+    bsdf.inputs[emission].default_value = (1.0, 1.0, 1.0, 1.0)
+    first.data.materials.append(material)
+    path = tmp_path / "twins.glb"
+    bpy.ops.export_scene.gltf(filepath=str(path), export_format="GLB")
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    objects = pipeline.import_mesh_file(path)
+    assert len(objects) == 2 and all(obj.data.users == 1 for obj in objects)
+    from addon.blender import materials, uvmap  # noqa: PLC0415
+
+    uvmap.map_objects(objects, pipeline.mapping.MappingOptions(mapping="SPHERICAL"), "Textury")
+    image = bpy.data.images.new("grid", 8, 8)
+    for obj in objects:
+        materials.show_image(obj, image, "Textury", "REPEAT", every_material=True)
+        bsdf = materials.principled(obj.active_material)
+        shown = {link.to_socket.name for link in obj.active_material.node_tree.links
+                 if link.from_node.name == materials.IMAGE_NODE}
+        assert "Base Color" in shown and emission in shown
+
+
+def test_the_batch_maps_every_file_of_the_corpus(tmp_path):
+    done = subprocess.run([sys.executable, str(ROOT / "scripts" / "batch.py"), str(CORPUS), "--mapping", "AUTO",
+                           "--out", str(tmp_path), "--preview", "0"], cwd=ROOT, capture_output=True, text=True,
+                          timeout=900)
+    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
+    assert f"{len(MESHES)} of {len(MESHES)} files mapped" in done.stdout
+    for name in MESHES:
+        assert (tmp_path / f"{Path(name).stem}.obj").is_file()
+    assert "Traceback" not in done.stdout + done.stderr
