@@ -222,6 +222,7 @@ def _layout(points, corner_vert, xyz, face_start, face_of_corner, area_vectors, 
     and only the corners of vertices on a border between charts are projected corner by corner."""
     n_chart = int(chart.max()) + 1
     area_sum = _group_sums(chart, area_vectors, n_chart)
+    areas = np.linalg.norm(area_sum, axis=1) / 2  # each chart's area as projected (along its mean normal)
     alone = np.flatnonzero(np.bincount(chart, minlength=n_chart)[chart] == 1)
     if alone.size:
         area_sum[chart[alone]] = _balanced(*triangles, alone)
@@ -258,7 +259,7 @@ def _layout(points, corner_vert, xyz, face_start, face_of_corner, area_vectors, 
         at_vertex /= side
         corner_uv[:, k] = at_vertex[corner_vert]
         corner_uv[border, k] = (at_border + shift[border_chart]) / side
-    covered = float(np.linalg.norm(area_sum, axis=1).sum()) / 2 / side ** 2
+    covered = float(areas.sum()) / side ** 2
     return corner_uv, covered
 
 
