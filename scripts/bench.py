@@ -17,6 +17,11 @@ Suites:
   bake     ``bake_texture(..., 'FBM', octaves 6)`` on the globe sample at 2048 x 2048 (rasterising and
            padding included) against Cycles baking the equivalent Noise Texture into Emission, at 1 sample
            and, with 2 x 2 supersampling, against 16 samples; plus peak memory at 4096 x 4096.
+  corpus   every real mesh of ``--corpus DIR`` (default ../shared/corpus): the Fast atlas and Auto against
+           Smart UV Project, in turns, with each one's usage of the square, L2 stretch and cleanliness.
+  memory   a whole bake's peak resident memory at 2048, 4096 and 8192 texels a side against the estimate
+           the memory check uses.
+  budget   Auto's time against its 20 s budget on a UV sphere of 2 M faces.
 """
 
 import argparse
@@ -65,7 +70,7 @@ def print_table(suite: str, rows: list[dict]) -> None:
         print(f"{entry['case']:<34} {spread_ours:>22} {spread_theirs:>22} {entry['ratio']:>11.2f}  "
               f"{entry['alternative']}")
         for key, value in entry.items():
-            if key.startswith(("memory", "l2")):
+            if key.startswith(("memory", "l2", "usage", "clean", "ratio_auto")):
                 print(f"{'':<34} {key}: {value}")
 
 
@@ -336,7 +341,140 @@ def suite_unwrap(repeat: int, faces: int) -> list[dict]:
         addon.unregister()
 
 
-SUITES = {"meshio": suite_meshio, "mapping": suite_mapping, "bake": suite_bake, "unwrap": suite_unwrap}
+def _import_largest(path):
+    """The largest mesh object of a corpus file, imported as the batch pipeline imports it, selected."""
+    import bpy  # noqa: PLC0415
+
+    from addon.blender import pipeline  # noqa: PLC0415
+
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    obj = max(pipeline.import_mesh_file(path), key=lambda o: len(o.data.polygons))
+    _make_active(obj)
+    return obj
+
+
+def _layout_facts(obj, layer) -> dict:
+    """L2 stretch, the square's usage and whether the layout is clean (the product's exact check)."""
+    from addon.blender import mesh_io  # noqa: PLC0415
+    from addon.core import distortion  # noqa: PLC0415
+
+    arrays = mesh_io.read_mesh(obj.data, edges=True)
+    summary = distortion.measure(arrays.positions, arrays.corner_vert, arrays.face_start,
+                                 mesh_io.read_uv(obj.data, layer), mesh_edges=arrays.mesh_edges()).summary()
+    return {"l2": round(summary.l2, 4), "usage": round(summary.usage, 3), "clean": summary.clean,
+            "overlapping": summary.overlapping, "flipped": summary.flipped, "collapsed": summary.degenerate}
+
+
+def suite_corpus(repeat: int, faces: int, corpus: Path | None = None) -> list[dict]:
+    """Every mesh of the corpus (``--corpus DIR``, default ../shared/corpus): the Atlas mapping's Fast preset
+    and Auto, whole operator, against Smart UV Project, taking turns run after run; each row gives the ratio,
+    the square's usage and L2 stretch of both, and whether each layout is clean. A last row sums up the
+    median and the worst ratios."""
+    import bpy  # noqa: PLC0415
+
+    import addon  # noqa: PLC0415
+
+    folder = Path(corpus) if corpus else ROOT.parent / "shared" / "corpus"
+    paths = sorted(p for p in folder.iterdir() if p.suffix.lower() in (".obj", ".glb", ".gltf"))
+    addon.register()
+    rows = []
+    try:
+        for path in paths:
+            obj = _import_largest(path)
+            layers = obj.data.uv_layers
+            for name in ("Smart", "Fast", "Auto"):
+                layers.new(name=name)
+            fast, smart, automatic = [], [], []
+            for _ in range(repeat):
+                _make_active(obj)
+                fast.append(measure(lambda: bpy.ops.textury.map_uv(mapping="ATLAS", unwrap_preset="FAST",
+                                                                   uv_layer="Fast"), 1)["median"])
+                automatic.append(measure(lambda: bpy.ops.textury.map_uv(mapping="AUTO", uv_layer="Auto"), 1)["median"])
+                layers.active = layers["Smart"]
+                smart.append(_in_edit_mode(obj, bpy.ops.uv.smart_project, 1)["median"])
+            theirs = _summary_of(smart)
+            facts = {f"{key}_fast": value for key, value in _layout_facts(obj, "Fast").items()}
+            facts.update({f"{key}_smart": value for key, value in _layout_facts(obj, "Smart").items()})
+            facts.update({f"{key}_auto": value for key, value in _layout_facts(obj, "Auto").items()})
+            entry = row(f"atlas fast, {path.stem} {len(obj.data.polygons)} faces", _summary_of(fast), theirs,
+                        "uv.smart_project", **facts)
+            entry["auto"] = _summary_of(automatic)
+            entry["ratio_auto"] = entry["auto"]["median"] / theirs["median"]
+            rows.append(entry)
+    finally:
+        addon.unregister()
+    ratios = [r["ratio"] for r in rows]
+    autos = [r["ratio_auto"] for r in rows]
+    print(f"\ncorpus: Fast / Smart UV Project median {statistics.median(ratios):.2f}, worst {max(ratios):.2f}; "
+          f"Auto / Smart UV Project median {statistics.median(autos):.2f}, worst {max(autos):.2f}")
+    return rows
+
+
+def _peak_in_child(code: str) -> int:
+    """The peak resident memory a fresh Python process reaches running ``code`` above where it started."""
+    import subprocess  # noqa: PLC0415
+
+    script = ("import resource, sys\n"
+              "def rss():\n"
+              "    for line in open('/proc/self/status'):\n"
+              "        if line.startswith('VmRSS'): return int(line.split()[1]) * 1024\n"
+              f"{code}\n")
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, cwd=ROOT, check=True)
+    return int(done.stdout.strip().splitlines()[-1])
+
+
+def suite_memory(repeat: int, faces: int) -> list[dict]:
+    """The peak memory of a whole bake (the kernel and the PNG files it writes), measured as the process's
+    peak resident memory above where it started, at 2048, 4096 and 8192 texels a side, against the
+    estimate the memory check uses before any bake starts. Linux (reads /proc)."""
+    from addon.core import bake  # noqa: PLC0415
+
+    rows = []
+    for side in (2048, 4096, 8192):
+        code = (
+            "import numpy as np\n"
+            "from pathlib import Path\n"
+            "import tempfile\n"
+            "from addon.core import shapes, mapping, meshdata\n"
+            "from addon.blender import baking\n"
+            "m = shapes.uv_sphere(64, 32)\n"
+            "uv, _ = mapping.map_mesh(m, mapping.MappingOptions(mapping='SPHERICAL'))\n"
+            "tri = meshdata.fan_triangles(m.face_start, m.n_corners)\n"
+            "source = baking.BakeInput('s', m.positions, m.corner_vert[tri], uv[tri])\n"
+            "base = rss()\n"
+            "with tempfile.TemporaryDirectory() as out:\n"
+            f"    baking.bake_frames(source, 'FBM', None, ({side}, {side}), 1, 16, [(None, 0.0)], Path(out), 'PNG8',"
+            " ('COLOR', 'SPECULAR', 'ALPHA'))\n"
+            "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024 - base)\n")
+        peak = _peak_in_child(code)
+        estimate = bake.memory_needed(side, side)
+        rows.append({"case": f"bake {side}^2 peak memory", "ours": _summary_of([peak / 2**30]),
+                     "theirs": _summary_of([estimate / 2**30]), "alternative": "the memory check's estimate (GiB)",
+                     "ratio": peak / estimate, "memory_peak_gib": round(peak / 2**30, 2),
+                     "memory_estimate_gib": round(estimate / 2**30, 2)})
+    return rows
+
+
+def suite_budget(repeat: int, faces: int) -> list[dict]:
+    """Auto's time against its budget (20 s) on a UV sphere of ``--faces`` faces (2 M by default), the whole
+    operator: the budget should hold within 10 %."""
+    import bpy  # noqa: PLC0415
+
+    import addon  # noqa: PLC0415
+
+    addon.register()
+    try:
+        obj = big_sphere(max(faces, 2_000_000))
+        budget = 20.0
+        taken = measure(lambda: bpy.ops.textury.map_uv(mapping="AUTO", uv_layer="Budget", time_budget=budget), 1)
+        return [row(f"auto on {len(obj.data.polygons)} faces, budget {budget:.0f} s", taken,
+                    _summary_of([budget]), "its time budget")]
+    finally:
+        addon.unregister()
+
+
+SUITES = {"meshio": suite_meshio, "mapping": suite_mapping, "bake": suite_bake, "unwrap": suite_unwrap,
+          "corpus": suite_corpus, "memory": suite_memory, "budget": suite_budget}
 
 
 def save(results: dict) -> None:
@@ -357,6 +495,8 @@ def main(argv=None) -> int:
     parser.add_argument("suite", nargs="?", default="all", choices=[*SUITES, "all"])
     parser.add_argument("--repeat", type=int, default=5, help="repetitions per measurement (default 5)")
     parser.add_argument("--faces", type=int, default=1_000_000, help="faces of the benchmark mesh")
+    parser.add_argument("--corpus", type=Path, help="folder of real meshes for the corpus suite "
+                                                     "(default: ../shared/corpus)")
     args = parser.parse_args(argv)
     import bpy  # noqa: PLC0415
 
@@ -364,7 +504,10 @@ def main(argv=None) -> int:
     results = {}
     for name in names:
         bpy.ops.wm.read_factory_settings(use_empty=True)
-        results[name] = SUITES[name](args.repeat, args.faces)
+        if name == "corpus":
+            results[name] = suite_corpus(args.repeat, args.faces, args.corpus)
+        else:
+            results[name] = SUITES[name](args.repeat, args.faces)
         print_table(name, results[name])
     save(results)
     print(f"\nwritten: {RESULTS}")
