@@ -12,7 +12,8 @@ ROOT = Path(__file__).resolve().parents[1]
 SAMPLES = ROOT / "samples"
 
 # The shape decides the mapping (the course material's rule); where no analytic mapping fits, Auto finds
-# the best (the unfolding for the developable lamp shade, xatlas for the ring and the monkey) and says why.
+# the best clean layout (the unfolding for the developable lamp shade, the Fast atlas for the ring and the
+# monkey) and says why.
 # Some samples also get a solid texture.
 CHOICES = {
     "can": ("CYLINDRICAL", None),

@@ -7,12 +7,18 @@ by more than ``tolerance`` (so triangles that merely touch along an edge or at a
 in a chart do, never count, and an overlap a thousandth of a texel deep does). The answer does not depend
 on any raster resolution, so it is at least as fine as a check at any resolution a texture is baked at.
 
-Candidate pairs come from a grid over the layout whose cells are about as wide and as tall as most
-triangles' boxes (each axis on its own, so thin slivers stay in few cells); a pair is tested only in the
-one cell that holds the lower left corner of the two boxes' intersection, so never twice. In each cell,
-every triangle whose face is not yet known to overlap is compared with the cell's other triangles in
-rounds (the next one along, then the one after...) until it finds one it overlaps: a layout where every
-face lies over the others (Blender's UV Reset) is settled in the first rounds, not in n² tests.
+Candidate pairs come from grids at several levels, each twice as coarse as the one before (level 0's
+cells as wide and as tall as the median triangle's box, each axis on its own): a triangle belongs to the
+finest level whose cells hold its box in 2 x 2 of them, and looks into the coarser levels' occupied cells
+for larger triangles, so a layout of tiny and huge triangles alike costs near-linear work. A pair is
+tested only in the one cell that holds the lower left corner of the two boxes' intersection, so never
+twice. In a crowded cell every triangle whose face is not yet known to overlap is compared with the
+cell's own triangles in rounds (the next one along, then the one after...) until it finds one it
+overlaps: a layout where every face lies over the others (Blender's UV Reset) is settled in the first
+rounds, not in n² tests.
+
+Most layouts never get that far: :func:`layout_faces` first tries :func:`suspects`, a proof from the
+vertices and boundaries alone that a layout whose faces all keep their winding covers nothing twice.
 """
 
 import numpy as np
@@ -28,6 +34,8 @@ MAX_CELLS = 1 << 15
 MAX_LEVEL = 16
 # Pairs tested at once (memory stays bounded on any layout).
 PAIR_CHUNK = 1 << 18
+# A face whose UVs hold less than this share of the mean face's area covers nothing (see :func:`suspects`).
+EMPTY_SHARE = 1e-12
 
 
 def faces(triangle_uvs, face_of, n_faces: int, resolution: int = 2048, cancel=None, stats=None,
@@ -232,102 +240,36 @@ class _Grid:
         return tuple(np.concatenate(column) for column in zip(*parts, strict=True))
 
 
-# Cells with up to this many triangles have all their pairs tested at once; fuller ones go in rounds.
-SMALL_CELL = 32
-
-
-class _PairTest:
-    """The narrow phase over triangle pairs: coordinates ``x, y (3, t)``, boxes, faces, the grid."""
-
-    def __init__(self, x, y, box_low, box_high, face_of, grid, tolerance, shared=None):
-        self.x, self.y, self.low, self.high = x, y, box_low, box_high
-        self.face_of, self.grid, self.tolerance = face_of, grid, tolerance
-        if shared is not None:  # corners at points where the faces are in order count as no point at all
-            point, safe = shared
-            self.point = np.where(safe[point], point, -1 - np.arange(point.size).reshape(point.shape))
-        else:
-            self.point = None
-        # Unit normals of the three edges (corner k to corner k + 1).
-        nx, ny = -(np.roll(y, -1, axis=0) - y), np.roll(x, -1, axis=0) - x
-        length = np.hypot(nx, ny)
-        length[length == 0] = 1.0
-        self.nx, self.ny = nx / length, ny / length
-        self.pairs = 0
-
-    def run(self, a, b, cell, found) -> None:
-        """Test the pairs ``a, b`` (triangle indices) met in ``cell``; mark the faces that overlap."""
-        face_of = self.face_of
-        self.pairs += a.shape[0]
-        keep = face_of[a] != face_of[b]
-        corner = np.maximum(self.low[a], self.low[b])
-        keep &= (np.minimum(self.high[a], self.high[b]) - corner > self.tolerance).all(axis=1)
-        # Each pair in one cell only: at the level of the larger triangle, where the boxes' intersection starts.
-        level = np.maximum(self.grid.level[a], self.grid.level[b])
-        keep &= self.grid.cell_of(corner, level) == cell
-        a, b = a[keep], b[keep]
-        if self.point is not None:  # two triangles at a point where the faces are in order are apart
-            pa, pb = self.point[a], self.point[b]
-            apart = np.zeros(a.shape[0], dtype=bool)
-            for i in range(3):
-                for j in range(3):
-                    apart |= (pa[:, i] == pb[:, j]) & (pa[:, i] >= 0)
-            a, b = a[~apart], b[~apart]
-        if not a.size:
-            return
-        ax, ay, bx, by = self.x[:, a], self.y[:, a], self.x[:, b], self.y[:, b]
-        inside = np.ones(a.shape[0], dtype=bool)
-        for owner in (a, b):
-            for edge in range(3):
-                nx, ny = self.nx[edge, owner], self.ny[edge, owner]
-                pa = ax * nx + ay * ny
-                pb = bx * nx + by * ny
-                top = np.minimum(np.maximum(np.maximum(pa[0], pa[1]), pa[2]),
-                                 np.maximum(np.maximum(pb[0], pb[1]), pb[2]))
-                bottom = np.maximum(np.minimum(np.minimum(pa[0], pa[1]), pa[2]),
-                                    np.minimum(np.minimum(pb[0], pb[1]), pb[2]))
-                inside &= top - bottom > self.tolerance
-        found[face_of[a[inside]]] = True
-        found[face_of[b[inside]]] = True
-
-
-def _cell_of(points, cell_size) -> np.ndarray:
-    """The grid cell of points ``(k, 2)`` in the unit square, as one integer each: ``returns (k,) int64``."""
-    column = np.minimum((points[:, 0] / cell_size[0]).astype(np.int64), MAX_CELLS - 1)
-    row = np.minimum((points[:, 1] / cell_size[1]).astype(np.int64), MAX_CELLS - 1)
-    return row * MAX_CELLS + column
-
-
-
-
 def layout_faces(corner_uv, corner_vert, face_start, mesh_edges=None, resolution: int = 2048, one_way=False,
                  any_only=False, cancel=None, within=None) -> np.ndarray:
     """The faces of a polygon layout that lie over another face: ``returns (f,) bool``.
 
     ``one_way``: the caller knows that every triangle keeps its winding (none flipped or collapsed); then
-    the proof of :func:`suspects` is tried first: when it clears the layout nothing more is done, and the
-    exact search (:func:`faces`) then skips every pair of triangles that share a UV point the proof found
-    in order. ``within (f,) int``: charts kept apart from each other (as a packed atlas's are), so only the
-    charts the proof cannot clear are searched. ``corner_uv (c, 2)``, ``corner_vert (c,)``, ``face_start
-    (f,)``; ``mesh_edges``: the mesh's :class:`meshdata.Edges` (found here when not given); the rest as
-    for :func:`faces`.
+    the proof of :func:`suspects` is tried first, and when it clears the layout nothing more is done. The
+    exact search (:func:`faces`) skips every pair of triangles that share a UV point where the faces were
+    found in order (that part of the proof holds for any layout). ``within (f,) int``: charts kept apart
+    from each other (as a packed atlas's are), so only the charts the proof cannot clear are searched.
+    ``corner_uv (c, 2)``, ``corner_vert (c,)``, ``face_start (f,)``; ``mesh_edges``: the mesh's
+    :class:`meshdata.Edges` (found here when not given); the rest as for :func:`faces`.
     """
     n_faces = len(face_start)
     triangles = meshdata.fan_triangles(face_start, len(corner_vert))
     face_of = np.repeat(np.arange(n_faces), meshdata.face_sizes(face_start, len(corner_vert)) - 2)
     tri_uv = np.asarray(corner_uv)[triangles]
-    if not one_way:
-        return faces(tri_uv, face_of, n_faces, resolution, cancel, any_only=any_only)
     if mesh_edges is None:
         mesh_edges = meshdata.edges(corner_vert, face_start)
-    suspect, group, safe = _prove(corner_uv, corner_vert, face_start, mesh_edges, first_only=within is None)
-    if not suspect.any():
+    # The proof's first part (the faces round each UV point) holds whatever the winding; the rest of it
+    # only when every face keeps its winding.
+    suspect, group, safe = _prove(corner_uv, corner_vert, face_start, mesh_edges, first_only=within is None,
+                                  points_only=not one_way, resolution=resolution)
+    if one_way and not suspect.any():
         return suspect
     shared = (group[triangles], safe)
-    if within is not None:  # only the charts the proof could not clear
+    if one_way and within is not None:  # only the charts the proof could not clear
         picked = np.isin(within, np.unique(within[suspect]))[face_of]
         return faces(tri_uv[picked], face_of[picked], n_faces, resolution, cancel, any_only=any_only,
                      shared=(shared[0][picked], safe))
-    if any_only:  # an overlap among the suspects alone settles it, at a fraction of the cost
+    if one_way and any_only:  # an overlap among the suspects alone settles it, at a fraction of the cost
         picked = suspect[face_of]
         found = faces(tri_uv[picked], face_of[picked], n_faces, resolution, cancel, any_only=True,
                       shared=(shared[0][picked], safe))
@@ -363,11 +305,11 @@ def suspects(corner_uv, corner_vert, face_start, mesh_edges, first_only=False) -
     return _prove(corner_uv, corner_vert, face_start, mesh_edges, first_only)[0]
 
 
-def _prove(corner_uv, corner_vert, face_start, mesh_edges, first_only=False):
+def _prove(corner_uv, corner_vert, face_start, mesh_edges, first_only=False, points_only=False, resolution=2048):
     """:func:`suspects`, and what the exact search can use: ``returns (marked (f,) bool, group (c,) int64,
     safe (g,) bool)``: each corner's UV point and, per point, whether the faces meeting there were found
     not to overlap there (then two triangles that share the point cannot overlap at all: each lies in its
-    own angle at the point)."""
+    own angle at the point). With ``points_only`` only that first part is done."""
     uv = np.asarray(corner_uv, dtype=np.float32).astype(np.float64)  # as a UV map stores it
     corner_vert = np.asarray(corner_vert, dtype=np.int64)
     n = corner_vert.shape[0]
@@ -399,11 +341,24 @@ def _prove(corner_uv, corner_vert, face_start, mesh_edges, first_only=False):
     to_next, to_previous = uv[following] - uv, uv[previous] - uv
     angle = np.arctan2(to_next[:, 0] * to_previous[:, 1] - to_next[:, 1] * to_previous[:, 0],
                        (to_next * to_previous).sum(axis=1))
-    marked[face_of_corner[angle <= 0]] = True  # a reflex or flat polygon corner: left to the exact search
-    slack = 1e-9
-    bad_group = np.bincount(group, weights=angle, minlength=n_group) > 2 * np.pi * (1 + slack)
-    bad_group[group[angle <= 0]] = True
-    pinched = np.flatnonzero(np.isin(group, np.flatnonzero(np.bincount(group[boundary], minlength=n_group) > 1)))
+    # Faces with no area in UV cover nothing: their corners take no angle at any point.
+    twice_area = np.add.reduceat(uv[:, 0] * uv[following, 1] - uv[following, 0] * uv[:, 1], face_start)
+    empty = np.abs(twice_area) <= EMPTY_SHARE * np.abs(twice_area).sum() / max(n_face, 1)
+    present = ~empty[face_of_corner]
+    angle = np.where(present, angle, 0.0)
+    folded = present & (angle <= 0)
+    marked[face_of_corner[folded]] = True  # a reflex or flat polygon corner: left to the exact search
+    # Angles a hair past a turn (rounding: the map holds single precision) are let through where they could
+    # only make an overlap shallower than the tolerance: its depth is the excess angle times the edge's
+    # length, so each point allows the tolerance over its longest edge.
+    side = float(np.ptp(uv, axis=0).max()) or 1.0
+    longest = np.zeros(n_group)
+    np.maximum.at(longest, group, np.sqrt((to_next ** 2).sum(axis=1)))
+    slack = TEXEL_SHARE / resolution * side / np.maximum(longest, 1e-300)
+    bad_group = np.bincount(group, weights=angle, minlength=n_group) > 2 * np.pi + slack
+    bad_group[group[folded]] = True
+    pinched = np.flatnonzero(np.isin(group, np.flatnonzero(np.bincount(group[boundary], minlength=n_group) > 1))
+                             & present)
     if pinched.size:
         heading = np.mod(np.arctan2(to_next[pinched, 1], to_next[pinched, 0]), 2 * np.pi)
         order = np.lexsort((heading, group[pinched]))
@@ -411,13 +366,14 @@ def _prove(corner_uv, corner_vert, face_start, mesh_edges, first_only=False):
         reach = begin + angle[pinched][order]
         new = np.r_[True, where[1:] != where[:-1]]
         clash = np.zeros(order.shape[0], dtype=bool)
-        clash[1:] = ~new[1:] & (begin[1:] < reach[:-1] - slack)
+        allowed = slack[where]
+        clash[1:] = ~new[1:] & (begin[1:] < reach[:-1] - allowed[1:])
         ends = np.r_[np.flatnonzero(new)[1:] - 1, order.shape[0] - 1]
-        clash[new] |= begin[new] + 2 * np.pi < reach[ends] - slack  # the first and the last round the point
+        clash[new] |= begin[new] + 2 * np.pi < reach[ends] - allowed[new]  # the first and the last round it
         bad_group[where[clash]] = True
     marked[face_of_corner[bad_group[group]]] = True
     proof = (marked, group, ~bad_group)
-    if first_only and marked.any():
+    if points_only or (first_only and marked.any()):
         return proof
     if not boundary.size:  # a closed surface laid out without a cut: it cannot lie flat without folding
         marked[:] = True

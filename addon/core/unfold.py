@@ -23,8 +23,9 @@ from . import distortion, meshdata
 from .errors import MeshError
 
 # Corners of the same vertex whose unfolded positions differ by less than this share of the layout's
-# size are one UV point (flat cuts close up exactly).
-WELD_SHARE = 1e-9
+# size are one UV point (flat cuts close up exactly; a single-precision mesh unfolds with rounding of about
+# a ten-millionth of its size, which faces laid from different sides do not share).
+WELD_SHARE = 1e-6
 # Space between islands, as a share of the largest island's size.
 ISLAND_GAP = 0.02
 
@@ -308,17 +309,21 @@ def _arrange_islands(uv, island, face_of, n_islands):
 
 
 def _weld(uv, corner_vert, face_start) -> int:
-    """Snap the corners of each vertex that landed on the same point to one value; ``returns`` the number
-    of edges the walk did not cross whose two sides still differ (the layout's seams)."""
+    """Snap the corners of each vertex that landed on the same point (up to rounding: :data:`WELD_SHARE`
+    of the layout's size) to one value, exactly, so that the layout's faces share their UV points;
+    ``returns`` the number of edges the walk did not cross whose two sides still differ (the layout's
+    seams)."""
     size = float(np.ptp(uv, axis=0).max()) if uv.size else 0.0
     step = max(size * WELD_SHARE, np.finfo(np.float64).tiny)
-    cell = np.floor(uv / step).astype(np.int64)
-    _, group, counts = np.unique(np.column_stack([corner_vert, cell]), axis=0, return_inverse=True,
-                                 return_counts=True)
-    group = group.reshape(-1)
-    if (counts > 1).any():
-        first = np.full(counts.shape[0], -1, dtype=np.int64)
-        order = np.arange(uv.shape[0])[::-1]
-        first[group[order]] = order  # the lowest corner index of each group
+    # The corners of each vertex in order of u, then v: those that landed together end up next to each
+    # other, and runs of them that lie within a step are one point.
+    order = np.lexsort((uv[:, 1], uv[:, 0], corner_vert))
+    a, b = order[:-1], order[1:]
+    close = (corner_vert[a] == corner_vert[b]) & (np.abs(uv[a] - uv[b]) <= step).all(axis=1)
+    if close.any():
+        group = meshdata.pair_components(a[close], b[close], uv.shape[0])
+        first = np.full(int(group.max()) + 1, uv.shape[0], dtype=np.int64)
+        reverse = np.arange(uv.shape[0])[::-1]
+        first[group[reverse]] = reverse  # the lowest corner index of each point
         uv[:] = uv[first[group]]
     return int(np.count_nonzero(distortion.seam_edges(corner_vert, face_start, uv)[1]))

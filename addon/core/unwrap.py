@@ -81,7 +81,8 @@ class UnwrapResult:
     """``corner_uv (c, 2) float64`` in the unit square; ``chart_of_face (f,) int64``; ``charts``;
     ``split_faces``: polygons whose triangles xatlas put in different charts; ``utilization``: the share
     of the atlas the charts cover; ``seconds``: the child's time inside xatlas; ``tries``: xatlas runs;
-    ``problems``: faces still flipped or overlapping in the layout kept (0 unless every try had some)."""
+    ``problems``: faces still flipped, overlapping or collapsed in the layout kept (0 unless every try had
+    some)."""
 
     corner_uv: np.ndarray
     chart_of_face: np.ndarray
@@ -426,6 +427,6 @@ def _attempt(positions, corner_vert, face_start, vertices, triangles, triangle_c
             island_of_face[stuck] = island_of_face.max() + 1 + np.arange(np.count_nonzero(stuck))
             _move_islands(corner_uv, triangle_corners, island_of_face[face_of_triangle], stuck, face_of_triangle, gap)
             measured = distortion.measure(positions, corner_vert, face_start, corner_uv)
-    problems = int(np.count_nonzero(measured.flipped | measured.overlapping))
+    problems = int(np.count_nonzero(measured.flipped | measured.overlapping | measured.degenerate))
     return (problems, corner_uv, chart_of_triangle[first_of_face], int(result["charts"]), closed,
             float(result["utilization"]), float(result["seconds"]))
