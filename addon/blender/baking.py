@@ -89,8 +89,13 @@ def bake_frames(source: BakeInput, texture: str, params, resolution, supersample
     """Bake ``source`` at each time in ``times`` (a list of (frame or None, t)) and write the files, named
     after ``name`` (default: the object). ``scale_mode``: see :data:`bake.SCALE_MODES`.
 
-    ``returns [(frame, {channel: path})]``. ``progress(fraction)`` may return False to cancel.
+    ``returns [(frame, {channel: path})]``. ``progress(fraction)`` may return False to cancel. Every file's
+    place is checked before the first is written (a name taken by a folder stops the bake before it
+    starts, not halfway through a sequence).
     """
+    planned = [output_paths(folder, name or source.name, texture, image_format, channels, frame)
+               for frame, _ in times]
+    files.check_targets([path for paths in planned for path in paths.values()])
     results = []
     for index, (frame, t) in enumerate(times):
         def chunk_progress(done, total, index=index):
@@ -101,8 +106,7 @@ def bake_frames(source: BakeInput, texture: str, params, resolution, supersample
         image, _ = bake.bake_texture(source.positions, source.triangles, source.triangle_uvs, texture, params,
                                      resolution, supersample, margin, t, seed=seed, threads=threads,
                                      progress=chunk_progress, scale_mode=scale_mode)
-        paths = output_paths(folder, name or source.name, texture, image_format, channels, frame)
-        results.append((frame, write_channels(image, paths, image_format)))
+        results.append((frame, write_channels(image, planned[index], image_format)))
     return results
 
 

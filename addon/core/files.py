@@ -80,6 +80,16 @@ def ensure_folder(folder) -> Path:
     return folder
 
 
+def check_targets(paths) -> None:
+    """Raise :class:`TexturyError` before anything is written when a file of ``paths`` cannot be made: its
+    folder cannot be used, or a folder of its name is in the way."""
+    for folder in sorted({Path(path).parent for path in paths}):
+        ensure_folder(folder)
+    for path in paths:
+        if Path(path).is_dir():
+            raise TexturyError(f"Could not write '{path}': a folder of that name is in the way")
+
+
 @contextmanager
 def atomic_write(path):
     """``with atomic_write(path) as temporary: ...write temporary...``: on success the temporary file
@@ -126,9 +136,7 @@ def publish(stage, made, folder) -> list:
     """Move the files ``made`` (paths inside ``stage``) into ``folder``, each replacing any file of its
     name: ``returns`` their new paths. Called once every file of a job is done."""
     targets = [Path(folder) / Path(path).relative_to(stage) for path in made]
-    for target in targets:  # everything checked before anything moves
-        if target.is_dir():
-            raise TexturyError(f"Could not write '{target}': a folder of that name is in the way")
+    check_targets(targets)  # everything checked before anything moves
     moved = []
     for path, target in zip(made, targets, strict=True):
         try:

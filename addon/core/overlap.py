@@ -319,9 +319,12 @@ def _prove(corner_uv, corner_vert, face_start, mesh_edges, first_only=False, poi
     following = mesh_edges.next_corner
     # Corner groups: the corners at one UV point (of one vertex, or of copies of it, as split meshes have).
     bits = np.ascontiguousarray(np.asarray(corner_uv, dtype=np.float32)).view(np.int64).reshape(-1)
-    _, group = np.unique(bits, return_inverse=True)
-    group = group.reshape(-1)
-    n_group = int(group.max()) + 1 if n else 0
+    by_point = np.argsort(bits)
+    new_point = np.r_[True, bits[by_point][1:] != bits[by_point][:-1]] if n else np.zeros(0, dtype=bool)
+    group = np.empty(n, dtype=np.int64)
+    group[by_point] = np.cumsum(new_point) - 1
+    point_start = np.flatnonzero(new_point)
+    n_group = point_start.shape[0]
     # Boundary sides: every side of a boundary or non-manifold edge, and both sides of a manifold edge
     # whose faces disagree on its UVs (a seam).
     side_first, side_last = mesh_edges.side_corners()
@@ -352,8 +355,8 @@ def _prove(corner_uv, corner_vert, face_start, mesh_edges, first_only=False, poi
     # only make an overlap shallower than the tolerance: its depth is the excess angle times the edge's
     # length, so each point allows the tolerance over its longest edge.
     side = float(np.ptp(uv, axis=0).max()) or 1.0
-    longest = np.zeros(n_group)
-    np.maximum.at(longest, group, np.sqrt((to_next ** 2).sum(axis=1)))
+    edge_length = np.sqrt(to_next[:, 0] ** 2 + to_next[:, 1] ** 2)
+    longest = np.maximum.reduceat(edge_length[by_point], point_start) if n else np.zeros(0)
     slack = TEXEL_SHARE / resolution * side / np.maximum(longest, 1e-300)
     bad_group = np.bincount(group, weights=angle, minlength=n_group) > 2 * np.pi + slack
     bad_group[group[folded]] = True

@@ -72,6 +72,14 @@ def test_folders_that_cannot_hold_the_files_are_messages(scene, tmp_path, case):
     assert not [p for p in tmp_path.rglob("*") if p.name.startswith(".")]  # no temporary file left
 
 
+def test_a_frame_whose_name_is_taken_stops_the_sequence_before_any_file(scene, tmp_path):
+    load_sample("can")
+    (tmp_path / "can_marble_color_0003.png").mkdir()
+    with pytest.raises(RuntimeError, match="can_marble_color_0003.png': a folder of that name is in the way"):
+        _bake(output_folder=str(tmp_path), animate=True, frame_start=1, frame_end=4)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["can_marble_color_0003.png"]
+
+
 @pytest.mark.skipif(hasattr(os, "geteuid") and os.geteuid() == 0, reason="the superuser may write anywhere")
 def test_a_read_only_folder_is_a_message(scene, tmp_path):
     load_sample("can")
