@@ -17,7 +17,7 @@ Suites:
   bake     ``bake_texture(..., 'FBM', octaves 6)`` on the globe sample at 2048 x 2048 (rasterising and
            padding included) against Cycles baking the equivalent Noise Texture into Emission, at 1 sample
            and, with 2 x 2 supersampling, against 16 samples; plus peak memory at 4096 x 4096.
-  corpus   every real mesh of ``--corpus DIR`` (default ../shared/corpus): the Fast atlas and Auto against
+  corpus   every real mesh of ``--corpus DIR`` (default tests/corpus): the Fast atlas and Auto against
            Smart UV Project, in turns, with each one's usage of the square, L2 stretch and cleanliness.
   memory   a whole bake's peak resident memory at 2048, 4096 and 8192 texels a side against the estimate
            the memory check uses.
@@ -366,7 +366,7 @@ def _layout_facts(obj, layer) -> dict:
 
 
 def suite_corpus(repeat: int, faces: int, corpus: Path | None = None) -> list[dict]:
-    """Every mesh of the corpus (``--corpus DIR``, default ../shared/corpus): the Atlas mapping's Fast preset
+    """Every mesh of the corpus (``--corpus DIR``, default tests/corpus): the Atlas mapping's Fast preset
     and Auto, whole operator, against Smart UV Project, taking turns run after run; each row gives the ratio,
     the square's usage and L2 stretch of both, and whether each layout is clean. A last row sums up the
     median and the worst ratios."""
@@ -374,7 +374,7 @@ def suite_corpus(repeat: int, faces: int, corpus: Path | None = None) -> list[di
 
     import addon  # noqa: PLC0415
 
-    folder = Path(corpus) if corpus else ROOT.parent / "shared" / "corpus"
+    folder = Path(corpus) if corpus else ROOT / "tests" / "corpus"
     paths = sorted(p for p in folder.iterdir() if p.suffix.lower() in (".obj", ".glb", ".gltf"))
     addon.register()
     rows = []
@@ -496,7 +496,7 @@ def main(argv=None) -> int:
     parser.add_argument("--repeat", type=int, default=5, help="repetitions per measurement (default 5)")
     parser.add_argument("--faces", type=int, default=1_000_000, help="faces of the benchmark mesh")
     parser.add_argument("--corpus", type=Path, help="folder of real meshes for the corpus suite "
-                                                     "(default: ../shared/corpus)")
+                                                     "(default: tests/corpus)")
     args = parser.parse_args(argv)
     import bpy  # noqa: PLC0415
 

@@ -19,7 +19,7 @@ from addon.core import bake, files
 from tests.blender.helpers import SAMPLES, load_sample, select_only, uv_of
 
 ROOT = Path(__file__).resolve().parents[2]
-CORPUS = ROOT.parent / "shared" / "corpus"
+CORPUS = ROOT / "tests" / "corpus"
 
 
 def _bake(**options):

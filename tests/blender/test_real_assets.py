@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Real meshes nobody here made (../shared/corpus: scans, sculpts, CAD parts, engine glTF files) through
+"""Real meshes nobody here made (tests/corpus: scans, sculpts, CAD parts, engine glTF files) through
 Auto, the Fast and Balanced atlases and the batch pipeline, each layout checked by an independent test
 of its own: faces rasterised at 2048 x 2048 texel centres, not the exact search the product uses."""
 
@@ -16,11 +16,10 @@ from addon.core import raster
 from tests.blender.helpers import select_only, slow_arrays, uv_of
 
 ROOT = Path(__file__).resolve().parents[2]
-CORPUS = ROOT.parent / "shared" / "corpus"
-MESHES = sorted(p.name for p in CORPUS.glob("*") if p.suffix in (".obj", ".glb")) if CORPUS.is_dir() else []
+CORPUS = ROOT / "tests" / "corpus"
+MESHES = sorted(p.name for p in CORPUS.glob("*") if p.suffix in (".obj", ".glb"))
 CHECK = 2048
 
-pytestmark = pytest.mark.skipif(not MESHES, reason="the corpus of real meshes is not beside the project")
 
 
 def independent_problems(mesh, layer: str) -> dict:
