@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import charts, distortion, unfold, unwrap
-from .errors import MeshError, OptionError
+from .errors import DependencyError, MeshError, OptionError
 from .meshdata import MeshArrays, face_sizes, validate
 from .meshdata import problems as meshdata_problems
 
@@ -606,21 +606,9 @@ def _map_layout(mesh: MeshArrays, used, options: MappingOptions, report: Mapping
         report.notes.append(f"unrolled into {result.islands} island{'s' if result.islands != 1 else ''} "
                             f"with {result.cut_edges} seam edge{'s' if result.cut_edges != 1 else ''}")
         return
-    if options.unwrap_preset != "FAST":
-        result = unwrap.unwrap(mesh.positions, mesh.corner_vert, mesh.face_start, seams,
-                               unwrap.UnwrapOptions(preset=options.unwrap_preset), progress, timeout)
-        work[:] = result.corner_uv
-        wrong = _layout_problems(mesh, work) if verify else None
-        if not wrong:
-            report.notes.append(f"xatlas: {result.charts} charts, "
-                                f"{100 * _coverage(mesh, work):.0f}% of the square used")
-            if result.split_faces:
-                report.notes.append(f"{result.split_faces} polygons kept whole across chart borders")
-            if result.tries > 1:
-                report.notes.append(f"{result.tries} tries")
-            return
-        report.notes.append(f"xatlas left {wrong} after {result.tries} "
-                            f"tr{'ies' if result.tries > 1 else 'y'}, so the Fast atlas was used instead")
+    if options.unwrap_preset != "FAST" and _xatlas_layout(mesh, options, report, work, seams, progress, timeout,
+                                                          verify):
+        return
     defaults = unwrap.UnwrapOptions()  # the same atlas resolution and padding as xatlas's
     charted = charts.layout(mesh, seams, defaults.resolution, defaults.padding, progress)
     work[:] = charted.corner_uv
@@ -636,6 +624,32 @@ def _map_layout(mesh: MeshArrays, used, options: MappingOptions, report: Mapping
             raise MeshError(f"The atlas of '{mesh.name}' would leave {wrong}; nothing was written")
     report.notes.append(f"projection charts: {charted.charts} charts, {100 * measured.usage:.0f}% of the "
                         "square used")
+
+
+def _xatlas_layout(mesh, options, report, work, seams, progress, timeout, verify) -> bool:
+    """xatlas's layout into ``work``: ``returns`` whether it stands. With ``verify``, one that fails or leaves
+    flipped, collapsed or overlapping faces does not (the note says why, and the Fast atlas takes over);
+    without (AUTO, which checks its candidates itself) a failure is raised."""
+    try:
+        result = unwrap.unwrap(mesh.positions, mesh.corner_vert, mesh.face_start, seams,
+                               unwrap.UnwrapOptions(preset=options.unwrap_preset), progress, timeout)
+    except (MeshError, DependencyError) as error:
+        if not verify:
+            raise
+        report.notes.append(f"xatlas failed ({error}), so the Fast atlas was used instead")
+        return False
+    work[:] = result.corner_uv
+    wrong = _layout_problems(mesh, work) if verify else None
+    if wrong:
+        report.notes.append(f"xatlas left {wrong} after {result.tries} tr{'ies' if result.tries > 1 else 'y'}, "
+                            "so the Fast atlas was used instead")
+        return False
+    report.notes.append(f"xatlas: {result.charts} charts, {100 * _coverage(mesh, work):.0f}% of the square used")
+    if result.split_faces:
+        report.notes.append(f"{result.split_faces} polygons kept whole across chart borders")
+    if result.tries > 1:
+        report.notes.append(f"{result.tries} tries")
+    return True
 
 
 def _coverage(mesh: MeshArrays, corner_uv) -> float:

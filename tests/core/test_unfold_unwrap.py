@@ -162,3 +162,48 @@ def test_auto_stops_xatlas_at_the_end_of_its_budget(monkeypatch):
     candidates, _ = auto.evaluate(meshes.torus(12, 6), mapping.MappingOptions(unwrap_preset="BALANCED"), budget=1.5)
     xatlas = next(c for c in candidates if c.mapping == "XATLAS")
     assert xatlas.note.startswith("stopped:") and "time budget" in xatlas.note and xatlas.summary is None
+
+
+@pytest.mark.parametrize("scale", [1e12, 1e-9])
+def test_xatlas_gives_the_same_clean_layout_at_any_size(scale):
+    torus = meshes.torus(16, 8)
+    big = meshes.MeshArrays(torus.positions * scale, torus.corner_vert, torus.face_start)
+    uv, report = mapping.map_mesh(big, mapping.MappingOptions(mapping="ATLAS", unwrap_preset="BALANCED"))
+    reference, _ = mapping.map_mesh(torus, mapping.MappingOptions(mapping="ATLAS", unwrap_preset="BALANCED"))
+    assert "xatlas:" in report.summary() and _measure(torus, uv).summary().clean
+    np.testing.assert_allclose(uv, reference, atol=1e-5)
+
+
+def test_a_stray_face_far_away_still_gets_a_clean_atlas_within_the_time_limit(monkeypatch):
+    # One face a billion units from the rest: xatlas sees the rest shrunk to a point and gives up (or
+    # collapses it), and the Fast atlas, which packs charts by their own sizes, takes over.
+    torus = meshes.torus(16, 8)
+    positions = np.concatenate([torus.positions, [[1e9, 0, 0], [1e9, 1, 0], [1e9, 0, 1]]])
+    corner_vert = np.concatenate([torus.corner_vert, len(torus.positions) + np.arange(3)])
+    face_start = np.append(torus.face_start, len(torus.corner_vert))
+    stray = meshes.MeshArrays(positions, corner_vert, face_start)
+    monkeypatch.setattr(unwrap, "TIME_LIMIT_SECONDS", 20.0)
+    monkeypatch.setattr(unwrap, "TIME_LIMIT_PER_TRIANGLE", 0.0)
+    uv, report = mapping.map_mesh(stray, mapping.MappingOptions(mapping="ATLAS", unwrap_preset="BALANCED"))
+    assert "so the Fast atlas was used instead" in report.summary() and "projection charts" in report.summary()
+    assert np.isfinite(uv).all() and _measure(stray, uv).summary().clean
+
+
+def test_an_ngon_of_two_thousand_corners_maps_cleanly_in_every_atlas():
+    angle = np.linspace(0, 2 * np.pi, 2000, endpoint=False)
+    disc = meshes.MeshArrays(np.stack([np.cos(angle), np.sin(angle), np.zeros(2000)], axis=1), np.arange(2000),
+                             np.array([0]))
+    for preset in ("FAST", "BALANCED"):
+        uv, report = mapping.map_mesh(disc, mapping.MappingOptions(mapping="ATLAS", unwrap_preset=preset))
+        summary = _measure(disc, uv).summary()
+        assert summary.clean and summary.l2 == pytest.approx(1.0, abs=1e-3), (preset, report.summary())
+        assert 0.5 < summary.usage <= 1.0
+
+
+def test_an_unfolding_that_would_lie_over_itself_is_an_error_not_a_layout():
+    # A flat strip wound one and a half times round: developable, yet unrolled it covers itself.
+    from tests.core.test_charts import _ramp  # noqa: PLC0415
+
+    ramp = _ramp(turns=1.5, rise=0.0)
+    with pytest.raises(MeshError, match="overlapping faces.*does not unroll into the plane without folding"):
+        mapping.map_mesh(ramp, mapping.MappingOptions(mapping="UNFOLD"))
