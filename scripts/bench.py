@@ -13,7 +13,8 @@ Suites:
            plus the peak memory of Textury's mapping against the mesh's corner data.
   unwrap   ``textury.map_uv`` Atlas (Fast: projection charts; Balanced: xatlas) against
            ``uv.smart_project`` on the monkey subdivided to 126 k faces, and Unfold on a finely divided
-           cone against ``uv.unwrap``; with the L2 stretch each achieves.
+           cone against ``uv.unwrap``; with the L2 stretch each achieves; with ``--corpus DIR`` the
+           corpus suite's real meshes too.
   bake     ``bake_texture(..., 'FBM', octaves 6)`` on the globe sample at 2048 x 2048 (rasterising and
            padding included) against Cycles baking the equivalent Noise Texture into Emission, at 1 sample
            and, with 2 x 2 supersampling, against 16 samples; plus peak memory at 4096 x 4096.
@@ -508,6 +509,8 @@ def main(argv=None) -> int:
             results[name] = suite_corpus(args.repeat, args.faces, args.corpus)
         else:
             results[name] = SUITES[name](args.repeat, args.faces)
+        if name == "unwrap" and args.corpus:  # the real meshes too, in the same run
+            results[name] += suite_corpus(args.repeat, args.faces, args.corpus)
         print_table(name, results[name])
     save(results)
     print(f"\nwritten: {RESULTS}")
