@@ -137,9 +137,10 @@ def test_instanced_and_emissive_gltf_meshes_are_mapped_and_show_the_new_texture(
     second = bpy.data.objects.new("Twin", first.data)
     second.location = (2.0, 0.0, 0.0)
     bpy.context.scene.collection.objects.link(second)
-    material = bpy.data.materials.new("Glow")
-    material.use_nodes = True
-    bsdf = material.node_tree.nodes["Principled BSDF"]
+    from addon.blender import materials  # noqa: PLC0415
+
+    material = materials.ensure_principled(bpy.data.materials.new("Glow"))
+    bsdf = materials.principled(material)
     bsdf.inputs["Emission Strength"].default_value = 1.0
     emission = "Emission Color" if "Emission Color" in bsdf.inputs else "Emission"
     bsdf.inputs[emission].default_value = (1.0, 1.0, 1.0, 1.0)
@@ -149,13 +150,15 @@ def test_instanced_and_emissive_gltf_meshes_are_mapped_and_show_the_new_texture(
     bpy.ops.wm.read_factory_settings(use_empty=True)
     objects = pipeline.import_mesh_file(path)
     assert len(objects) == 2 and all(obj.data.users == 1 for obj in objects)
-    from addon.blender import materials, uvmap  # noqa: PLC0415
+    from addon.blender import uvmap  # noqa: PLC0415
 
-    uvmap.map_objects(objects, pipeline.mapping.MappingOptions(mapping="SPHERICAL"), "Textury")
+    from addon.core import mapping  # noqa: PLC0415
+
+    uvmap.map_objects(objects, mapping.MappingOptions(mapping="SPHERICAL"), "Textury")
     image = bpy.data.images.new("grid", 8, 8)
     for obj in objects:
         materials.show_image(obj, image, "Textury", "REPEAT", every_material=True)
-        bsdf = materials.principled(obj.active_material)
+        assert obj.active_material.name.startswith("Glow")  # the file's own material, not a new one
         shown = {link.to_socket.name for link in obj.active_material.node_tree.links
                  if link.from_node.name == materials.IMAGE_NODE}
         assert "Base Color" in shown and emission in shown
