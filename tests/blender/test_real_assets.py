@@ -151,7 +151,6 @@ def test_instanced_and_emissive_gltf_meshes_are_mapped_and_show_the_new_texture(
     objects = pipeline.import_mesh_file(path)
     assert len(objects) == 2 and all(obj.data.users == 1 for obj in objects)
     from addon.blender import uvmap  # noqa: PLC0415
-
     from addon.core import mapping  # noqa: PLC0415
 
     uvmap.map_objects(objects, mapping.MappingOptions(mapping="SPHERICAL"), "Textury")
