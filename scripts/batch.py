@@ -133,6 +133,7 @@ def main(argv=None) -> int:
         failures = run_jobs([(source, options, args.bake) for source in sources], out, args.uv_layer,
                             args.grid, args.preview, args.resolution, params, args.scale_mode)
     except KeyboardInterrupt as interrupt:
+        files.discard_staging()
         done, failures = getattr(interrupt, "done", 0), getattr(interrupt, "failures", 0)
         print(f"\ninterrupted: {done - failures} of {len(sources)} files mapped into {out} before Ctrl-C; "
               "nothing of the file at hand was kept", flush=True)

@@ -117,19 +117,37 @@ def atomic_write(path):
             os.remove(temporary)
 
 
+# The folders where this process makes its jobs' private folders (see :func:`staging`,
+# :func:`discard_staging`); the private folders carry the process's id in their names.
+_STAGING_PARENTS = set()
+
+
 @contextmanager
 def staging(folder, name: str):
     """``with staging(out, name) as stage:`` a private folder inside ``out`` (created) where one job's files
     are made; it is removed on the way out, with whatever :func:`publish` did not move out of it."""
     folder = ensure_folder(folder)
+    _STAGING_PARENTS.add(folder)
     try:
-        stage = Path(tempfile.mkdtemp(prefix=f".textury-{name[:40]}-", dir=folder))
+        stage = Path(tempfile.mkdtemp(prefix=f"{_staging_prefix()}{name[:40]}-", dir=folder))
     except OSError as error:
         raise explain(error, folder) from None
     try:
         yield stage
     finally:
         shutil.rmtree(stage, ignore_errors=True)
+
+
+def _staging_prefix() -> str:
+    return f".textury-{os.getpid()}-"
+
+
+def discard_staging() -> None:
+    """Remove every private folder this process left behind: Ctrl-C can land while one is being made or
+    removed."""
+    for parent in _STAGING_PARENTS:
+        for stage in Path(parent).glob(f"{_staging_prefix()}*"):
+            shutil.rmtree(stage, ignore_errors=True)
 
 
 def publish(stage, made, folder) -> list:

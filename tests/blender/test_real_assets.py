@@ -130,27 +130,34 @@ def test_auto_never_takes_an_overlapping_layout_whatever_its_budget(scene, budge
     assert (found["flipped"], found["collapsed"], found["overlapping"]) == (0, 0, 0)
 
 
-def test_instanced_and_emissive_gltf_meshes_are_mapped_and_show_the_new_texture(scene, tmp_path):
-    # Two objects sharing one mesh, with an emissive material, exported as an engine would get them.
-    bpy.ops.mesh.primitive_uv_sphere_add(radius=0.5)
-    first = bpy.context.active_object
-    second = bpy.data.objects.new("Twin", first.data)
-    second.location = (2.0, 0.0, 0.0)
-    bpy.context.scene.collection.objects.link(second)
-    from addon.blender import materials  # noqa: PLC0415
+# Two objects sharing one mesh, with an emissive material, exported as an engine would get them (in a
+# process of its own: Blender 4.2's glTF exporter leaves the process to crash when it exits).
+_TWINS = """
+import sys, bpy
+bpy.ops.wm.read_factory_settings(use_empty=True)
+bpy.ops.mesh.primitive_uv_sphere_add(radius=0.5)
+first = bpy.context.active_object
+second = bpy.data.objects.new("Twin", first.data)
+second.location = (2.0, 0.0, 0.0)
+bpy.context.scene.collection.objects.link(second)
+material = bpy.data.materials.new("Glow")
+if material.node_tree is None:
+    material.use_nodes = True
+bsdf = next(node for node in material.node_tree.nodes if node.type == "BSDF_PRINCIPLED")
+bsdf.inputs["Emission Strength"].default_value = 1.0
+bsdf.inputs["Emission Color" if "Emission Color" in bsdf.inputs else "Emission"].default_value = (1, 1, 1, 1)
+first.data.materials.append(material)
+bpy.ops.export_scene.gltf(filepath=sys.argv[1], export_format="GLB")
+"""
 
-    material = materials.ensure_principled(bpy.data.materials.new("Glow"))
-    bsdf = materials.principled(material)
-    bsdf.inputs["Emission Strength"].default_value = 1.0
-    emission = "Emission Color" if "Emission Color" in bsdf.inputs else "Emission"
-    bsdf.inputs[emission].default_value = (1.0, 1.0, 1.0, 1.0)
-    first.data.materials.append(material)
+
+def test_instanced_and_emissive_gltf_meshes_are_mapped_and_show_the_new_texture(scene, tmp_path):
     path = tmp_path / "twins.glb"
-    bpy.ops.export_scene.gltf(filepath=str(path), export_format="GLB")
-    bpy.ops.wm.read_factory_settings(use_empty=True)
+    subprocess.run([sys.executable, "-c", _TWINS, str(path)], capture_output=True, timeout=300, check=False)
+    assert path.is_file()
     objects = pipeline.import_mesh_file(path)
     assert len(objects) == 2 and all(obj.data.users == 1 for obj in objects)
-    from addon.blender import uvmap  # noqa: PLC0415
+    from addon.blender import materials, uvmap  # noqa: PLC0415
     from addon.core import mapping  # noqa: PLC0415
 
     uvmap.map_objects(objects, mapping.MappingOptions(mapping="SPHERICAL"), "Textury")
@@ -158,6 +165,8 @@ def test_instanced_and_emissive_gltf_meshes_are_mapped_and_show_the_new_texture(
     for obj in objects:
         materials.show_image(obj, image, "Textury", "REPEAT", every_material=True)
         assert obj.active_material.name.startswith("Glow")  # the file's own material, not a new one
+        bsdf = materials.principled(obj.active_material)
+        emission = next(name for name in materials.EMISSION_SOCKETS if name in bsdf.inputs)
         shown = {link.to_socket.name for link in obj.active_material.node_tree.links
                  if link.from_node.name == materials.IMAGE_NODE}
         assert "Base Color" in shown and emission in shown
