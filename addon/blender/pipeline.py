@@ -10,11 +10,13 @@ from pathlib import Path
 import bpy
 from mathutils import Vector
 
-from ..core import files, mapping
+from ..core import distortion, files, mapping
 from ..core.errors import TexturyError
 from . import baking, materials, uvmap
 
 IMPORTERS = {".obj": "obj", ".glb": "gltf", ".gltf": "gltf"}
+# The preview camera stands this many times the objects' radius away (a 50 mm lens frames them).
+PREVIEW_DISTANCE = 3.2
 
 
 @dataclass
@@ -149,16 +151,16 @@ def map_file(source: Path, out_dir: Path, options: mapping.MappingOptions, uv_la
     Works in the current scene and clears it afterwards. The files are made in a private folder inside
     ``out_dir`` and moved into place only when all of them are done, so a file that fails leaves nothing
     behind. Errors are returned, not raised, so one bad file does not stop a folder; an error that is not
-    Textury's own becomes a message too (with its details on the console when ``debug``).
+    Textury's own becomes a message too (its details go to the console).
     """
     source = Path(source)
     out_dir = Path(out_dir)
     try:
         with files.staging(out_dir, source.stem) as stage:
             objects = import_mesh_file(source)
-            # AUTO judges overlaps at the finer of 2048 texels and the bake's resolution.
+            # AUTO judges overlaps at the finer of its usual resolution and the bake's.
             reports = uvmap.map_objects(objects, options, uv_layer,
-                                        resolution=max(2048, resolution if texture else 0))
+                                        resolution=max(distortion.OVERLAP_RESOLUTION, resolution if texture else 0))
             outputs = [export_obj(objects, stage / f"{bpy.path.clean_name(source.stem)}.obj", uv_layer)]
             if texture is not None:
                 for obj in objects:
@@ -192,9 +194,6 @@ def map_file(source: Path, out_dir: Path, options: mapping.MappingOptions, uv_la
                                         "the details are above on the console")
     finally:
         clear_scene()
-
-
-PREVIEW_DISTANCE = 3.2
 
 
 def clear_scene() -> None:

@@ -185,7 +185,7 @@ def evaluate(mesh: MeshArrays, options: mapping.MappingOptions, seams=None, budg
 
     candidates = []
 
-    def search(upto=None):
+    def search():
         """Overlaps in score order, until a clean layout is found: nothing after it can win."""
         for candidate in sorted((c for c in candidates if c.eligible), key=_rank):
             if not candidate.checked:

@@ -14,9 +14,9 @@ whole texels.
 Faces with a triangle tilted more than :data:`MAX_TILT_DEGREES` from their chart's plane are drawn in
 their own plane as charts of their own, so no face turns over. A chart can still fold over itself where
 the surface winds round (a spiral ramp, an ear): every layout is checked (:func:`overlap.suspects` proves
-most charts clean from their vertices and boundaries; the faces of the others are searched exactly), a
-chart with faces that lie over each other is cut in two across its longest side and the layout made
-again, and after :data:`SPLIT_ROUNDS` every face that still lies over another becomes a chart of its own.
+most charts clean from their vertices and boundaries; the faces of the others are searched exactly);
+every face that lies over another of its chart becomes a chart of its own, what is left of the chart
+falls apart into its connected pieces, and the charts are packed again.
 """
 
 import functools
@@ -40,7 +40,6 @@ MERGE_DEGREES = 60.0
 CREASE_DEGREES = 60.0
 MERGE_ROUNDS = 8
 MERGE_PASSES = 2
-SPLIT_ROUNDS = 6
 # Rounds of the check (proof, exact search of what it cannot clear, overlapping faces set apart); one
 # clears every overlap, the others are a safeguard.
 CHECK_ROUNDS = 3
@@ -292,29 +291,6 @@ def _smallest_box(axis_u, axis_v, xyz, corners, corner_chart, n_chart):
     return cos * axis_u - sin * axis_v, sin * axis_u + cos * axis_v
 
 
-def _split(chart, folded, face_centre, n_chart):
-    """Cut every chart that holds a ``folded`` face in two across its longest extent (at the median
-    of its faces): ``returns`` a label per face that tells the halves apart."""
-    bad = np.unique(chart[folded])
-    label = np.zeros(chart.shape[0], dtype=np.int64)
-    in_bad = np.isin(chart, bad)
-    faces = np.flatnonzero(in_bad)
-    centres = face_centre[faces]
-    low = np.full((n_chart, 3), np.inf)
-    high = np.full((n_chart, 3), -np.inf)
-    np.minimum.at(low, chart[faces], centres)
-    np.maximum.at(high, chart[faces], centres)
-    axis = np.argmax(high - low, axis=1)[chart[faces]]
-    along = centres[np.arange(faces.shape[0]), axis]
-    order = np.lexsort((along, chart[faces]))
-    sorted_chart = chart[faces][order]
-    start = np.searchsorted(sorted_chart, sorted_chart, side="left")
-    end = np.searchsorted(sorted_chart, sorted_chart, side="right")
-    rank = np.arange(order.shape[0]) - start
-    label[faces[order]] = (rank >= (end - start) // 2).astype(np.int64)
-    return label
-
-
 def layout(mesh: meshdata.MeshArrays, seams=None, resolution: int = 1024, padding: int = 2,
            progress=None) -> ChartLayout:
     """Projection charts for a polygon mesh (see :mod:`.meshdata`; validated); ``seams (k, 2)`` vertex
@@ -349,7 +325,7 @@ def layout(mesh: meshdata.MeshArrays, seams=None, resolution: int = 1024, paddin
     points = np.asarray(mesh.positions, dtype=np.float64)
     place = functools.partial(_layout, points, corner_vert, xyz, face_start, face_of_corner, area_vectors,
                               (triangle_vectors, face_of_triangle), padding / resolution)
-    label, chart, joined = _connect(direction, first, second, crossable, area_vectors, merge=True)
+    _, chart, joined = _connect(direction, first, second, crossable, area_vectors, merge=True)
     chart = _detach_tilted(chart, area_vectors, triangle_vectors, face_of_triangle)
     internal = joined & (chart[first] == chart[second])
     corner_uv, covered = place(chart, np.flatnonzero(~internal[mesh_edges.corner_edge]))
