@@ -95,7 +95,8 @@ class Summary:
     def describe(self) -> str:
         text = (f"L2 stretch {self.l2:.3f}, max {self.linf:.3f}, angle {self.angle_mean:.3f}, "
                 f"area {self.area_mean:.3f}, {100 * self.share_distorted:.1f}% of faces beyond {self.threshold:g}, "
-                f"{100 * self.usage:.0f}% of its square used")
+                + (f"{100 * self.usage:.0f}% of its square used" if self.usage <= 1 + 1e-9 else
+                   f"its faces cover their square {self.usage:.1f} times over"))
         problems = [f"{n} {label}" for n, label in ((self.flipped, "flipped"), (self.degenerate, "collapsed"),
                                                      (self.overlapping, "overlapping")) if n]
         if not problems:
