@@ -66,10 +66,11 @@ def options_from(args, mapping_name=None) -> mapping.MappingOptions:
 
 
 def run_jobs(jobs, out_dir: Path, uv_layer: str, grid, preview: int, resolution: int = 512,
-             texture_params=None, scale_mode: str = "FIT") -> int:
-    """Run ``jobs`` (source path, MappingOptions, texture name or None); print one line per file;
-    ``returns`` the number of failures. Ctrl-C stops after cleaning up the file at hand
-    (:class:`KeyboardInterrupt` goes on to the caller, with ``done`` and ``failures`` on it)."""
+             texture_params=None, scale_mode: str = "FIT", layout_size: int = 0, results=None) -> int:
+    """Run ``jobs`` (source path, MappingOptions, texture name or None[, the name of its outputs]); print one
+    line per file; ``returns`` the number of failures (each result is appended to ``results`` when given).
+    Ctrl-C stops after cleaning up the file at hand (:class:`KeyboardInterrupt` goes on to the caller, with
+    ``done`` and ``failures`` on it)."""
     import bpy
 
     from addon.blender import pipeline
@@ -77,9 +78,12 @@ def run_jobs(jobs, out_dir: Path, uv_layer: str, grid, preview: int, resolution:
     bpy.ops.wm.read_factory_settings(use_empty=True)
     failures = done = 0
     try:
-        for source, options, texture in jobs:
+        for source, options, texture, *named in jobs:
             result = pipeline.map_file(source, out_dir, options, uv_layer, grid, preview, texture,
-                                       texture_params, resolution=resolution, scale_mode=scale_mode)
+                                       texture_params, resolution=resolution, scale_mode=scale_mode,
+                                       name=named[0] if named else None, layout_size=layout_size)
+            if results is not None:
+                results.append(result)
             status = "ok  " if result.ok else "FAIL"
             print(f"{status} {source}: {result.message}", flush=True)
             for output in result.outputs:

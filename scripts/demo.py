@@ -1,9 +1,11 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""The demo: map every bundled sample with the mapping that fits its shape, export it with the new UVs
-and preview it with the UV test grid: ``python scripts/demo.py --out out/demo`` (``make demo``)."""
+"""The demo: map every bundled sample with the mapping that fits its shape, export it with the new UVs,
+preview it with the UV test grid, and put every preview, UV layout and baked map on one contact sheet:
+``python scripts/demo.py --out out/demo`` (``make demo``)."""
 
 import argparse
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 from scripts import batch
@@ -13,32 +15,58 @@ SAMPLES = ROOT / "samples"
 
 # The shape decides the mapping (the course material's rule); where no analytic mapping fits, Auto finds
 # the best clean layout (the unfolding for the developable lamp shade, the Fast atlas for the ring and the
-# monkey) and says why.
-# Some samples also get a solid texture.
-CHOICES = {
-    "can": ("CYLINDRICAL", None),
-    "lamp_shade": ("UNFOLD", None),
-    "globe": ("SPHERICAL", None),
-    "globe_ico": ("SPHERICAL", "GRANITE"),
-    "crate": ("CUBE", "WOOD"),
-    "monkey": ("AUTO", "MARBLE"),
-    "ring": ("AUTO", "MARBLE"),
-    "sign": ("PLANAR", None),
-}
+# monkey) and says why. Labels are meant to be read from outside, so the can and the globe run u with the
+# angle (Mirror U); the can is shown once more with the documented u = 1 - angle / 2 pi, which reads
+# mirrored from outside. The sign is twice as wide as it is tall, so it takes the grid's lower half and its
+# cells stay square. Some samples also get a solid texture.
+DEMO = (  # (outputs' name, sample, mapping, options, texture, what the sheet says)
+    ("can", "can", "CYLINDRICAL", {"mirror_u": True}, None, "cylindrical, Mirror U: the label reads from outside"),
+    ("can_documented_u", "can", "CYLINDRICAL", {}, None,
+     "cylindrical as documented, u = 1 - angle/2pi: reads mirrored from outside"),
+    ("lamp_shade", "lamp_shade", "UNFOLD", {}, None, "unfolded: every length kept"),
+    ("globe", "globe", "SPHERICAL", {"mirror_u": True}, None, "spherical, Mirror U"),
+    ("globe_ico", "globe_ico", "SPHERICAL", {"mirror_u": True}, "GRANITE", "spherical, Mirror U; granite"),
+    ("crate", "crate", "CUBE", {}, "WOOD", "cube atlas: 3 x 2 cells of a third, the top third empty; wood"),
+    ("monkey", "monkey", "AUTO", {}, "MARBLE", "Auto (picks the Fast atlas); marble"),
+    ("ring", "ring", "AUTO", {}, "MARBLE", "Auto (picks the Fast atlas); marble"),
+    ("sign", "sign", "PLANAR", {"uv_max": (1.0, 0.5)}, None, "planar in the grid's lower half: square cells"),
+)
 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=ROOT / "out" / "demo")
-    parser.add_argument("--preview", type=int, default=128)
+    parser.add_argument("--preview", type=int, default=512, help="preview size in pixels (default 512)")
     batch.add_mapping_arguments(parser)
     args = parser.parse_args(argv)
-    jobs = [(SAMPLES / f"{name}.obj", batch.options_from(args, kind), texture)
-            for name, (kind, texture) in CHOICES.items()]
-    failures = batch.run_jobs(jobs, args.out, "Textury", SAMPLES / "uv_grid.png", args.preview)
-    print(f"\nDemo outputs (OBJ with the new UVs, baked marble, wood and granite maps, PNG previews) are in "
-          f"{args.out.resolve()}")
+    jobs = [(SAMPLES / f"{sample}.obj", replace(batch.options_from(args, kind), **options), texture, name)
+            for name, sample, kind, options, texture, _ in DEMO]
+    results = []
+    failures = batch.run_jobs(jobs, args.out, "Textury", SAMPLES / "uv_grid.png", args.preview,
+                              layout_size=args.preview, results=results)
+    sheet = write_sheet(args.out, results)
+    print(f"\nDemo outputs (OBJ with the new UVs, baked marble, wood and granite maps, previews, UV layouts) are "
+          f"in {args.out.resolve()}\nContact sheet (each sample's preview, UV layout and baked colour map): "
+          f"{sheet.resolve()}")
     return 1 if failures else 0
+
+
+def write_sheet(out: Path, results) -> Path:
+    """The contact sheet of the demo's results: a row per sample, its preview, layout and colour map."""
+    from addon.core import images, sheet  # noqa: PLC0415  (after bpy has set up the process)
+
+    says = {name: text for name, _, _, _, _, text in DEMO}
+    rows = []
+    for result in results:
+        name = next((n for n in says if result.outputs and Path(result.outputs[0]).stem == n), None)
+        if name is None:
+            continue
+        made = {Path(path).name: Path(path) for path in result.outputs}
+        pictures = [made.get(f"{name}.png"), made.get(f"{name}_layout.png"),
+                    next((p for n, p in made.items() if n.endswith("_color.png")), None)]
+        rows.append((f"{name}: {says[name]}",
+                     [images.read_image(p) if p is not None else None for p in pictures]))
+    return images.write_image(out / "contact_sheet.png", sheet.contact_sheet(rows), kind="color")
 
 
 if __name__ == "__main__":

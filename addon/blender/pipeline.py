@@ -8,11 +8,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import bpy
+import numpy as np
 from mathutils import Vector
 
-from ..core import distortion, files, mapping
+from ..core import distortion, files, images, mapping, sheet
 from ..core.errors import TexturyError
-from . import baking, materials, uvmap
+from . import baking, materials, mesh_io, uvmap
 
 IMPORTERS = {".obj": "obj", ".glb": "gltf", ".gltf": "gltf"}
 # The preview camera stands this many times the objects' radius away (a 50 mm lens frames them).
@@ -79,9 +80,10 @@ def export_obj(objects, path: Path, uv_layer: str) -> Path:
 
 
 def render_preview(objects, path: Path, size: int = 512, samples: int = 32) -> Path:
-    """A Cycles (CPU) preview of ``objects`` seen from the front right under a plain grey world light,
-    written to ``path`` as PNG (atomically). The camera stands off by the objects' size and clips just
-    before and behind them, so millimetre parts and kilometre scans alike fill the frame."""
+    """A Cycles (CPU) preview of ``objects`` seen from the front right, lit by a sun from the upper left
+    and a soft grey world (so the shape reads), denoised, written to ``path`` as PNG (atomically). The
+    camera stands off by the objects' size and clips just before and behind them, so millimetre parts and
+    kilometre scans alike fill the frame."""
     scene = bpy.context.scene
     corners = [obj.matrix_world @ Vector(corner) for obj in objects for corner in obj.bound_box]
     low = Vector((min(c.x for c in corners), min(c.y for c in corners), min(c.z for c in corners)))
@@ -97,19 +99,23 @@ def render_preview(objects, path: Path, size: int = 512, samples: int = 32) -> P
     camera.data.lens = 50
     camera.data.clip_start = max(distance - 1.5 * radius, distance * 1e-3)
     camera.data.clip_end = distance + 1.5 * radius
+    sun = bpy.data.objects.new("Textury Preview Sun", bpy.data.lights.new("Textury Preview Sun", "SUN"))
+    sun.data.energy = 2.5
+    sun.rotation_euler = (math.radians(40), math.radians(-25), math.radians(-20))
+    scene.collection.objects.link(sun)
     world = scene.world or bpy.data.worlds.new("Textury Preview")
     scene.world = world
-    world.color = (0.8, 0.8, 0.8)
+    world.color = (0.5, 0.5, 0.5)
     if world.node_tree is not None:
         background = next((n for n in world.node_tree.nodes if n.type == "BACKGROUND"), None)
         if background is not None:
-            background.inputs["Color"].default_value = (0.8, 0.8, 0.8, 1.0)
+            background.inputs["Color"].default_value = (0.5, 0.5, 0.5, 1.0)
     previous_camera = scene.camera
     scene.camera = camera
     scene.render.engine = "CYCLES"
     scene.cycles.device = "CPU"
     scene.cycles.samples = samples
-    scene.cycles.use_denoising = False
+    scene.cycles.use_denoising = True  # OpenImageDenoise on the CPU: clean at a few samples
     scene.render.resolution_x = scene.render.resolution_y = size
     scene.render.resolution_percentage = 100
     scene.render.image_settings.file_format = "PNG"
@@ -119,6 +125,9 @@ def render_preview(objects, path: Path, size: int = 512, samples: int = 32) -> P
     finally:
         scene.camera = previous_camera
         bpy.data.objects.remove(camera)
+        light = sun.data
+        bpy.data.objects.remove(sun)
+        bpy.data.lights.remove(light)
 
 
 def _render_to(scene, temporary: str) -> None:
@@ -133,20 +142,33 @@ def _atomic(path: Path, write) -> Path:
     return Path(path)
 
 
-def output_stem(source: Path, obj, objects) -> str:
-    """How the files made for ``obj`` from ``source`` are named: the file's name, and the object's too when
-    the file holds several objects (never a path: object names from files are cleaned)."""
-    stem = bpy.path.clean_name(source.stem)
+def output_stem(stem: str, obj, objects) -> str:
+    """How the files made for ``obj`` are named: ``stem`` (the file's name), and the object's too when the
+    file holds several objects (never a path: object names from files are cleaned)."""
     return stem if len(objects) == 1 else f"{stem}_{bpy.path.clean_name(obj.name)}"
+
+
+def write_layout(objects, uv_layer: str, path: Path, size: int) -> Path:
+    """The UV map ``uv_layer`` of ``objects`` drawn into one picture (:func:`sheet.layout_image`), as PNG."""
+    picture = np.zeros((size, size, 3), dtype=np.float32)
+    for obj in objects:
+        arrays = mesh_io.read_mesh(obj.data)
+        drawn = sheet.layout_image(mesh_io.read_uv(obj.data, uv_layer), arrays.face_start, size)
+        shown = (drawn != np.asarray(sheet.BACKGROUND, dtype=np.float32)).any(axis=2)
+        picture[shown] = drawn[shown]
+    picture[~(picture > 0).any(axis=2)] = sheet.BACKGROUND
+    return images.write_image(path, picture, kind="color")
 
 
 def map_file(source: Path, out_dir: Path, options: mapping.MappingOptions, uv_layer: str = "Textury",
              grid_image: Path | None = None, preview_size: int = 512, texture: str | None = None,
-             texture_params=None, resolution: int = 512, scale_mode: str = "FIT") -> JobResult:
+             texture_params=None, resolution: int = 512, scale_mode: str = "FIT", name: str | None = None,
+             layout_size: int = 0) -> JobResult:
     """The batch job for one file: import, map into ``uv_layer``, export the OBJ, optionally bake the
     procedural ``texture`` through the new UVs (PNG colour and specular maps wired into the material;
     its features per object unit or across the object's box, ``scale_mode``), and render a preview (of
-    the bake, else of ``grid_image``).
+    the bake, else of ``grid_image``). The files are named after ``name`` (default: the file's name); with
+    ``layout_size`` the UV layout is drawn too (``<name>_layout.png``, that many texels a side).
 
     Works in the current scene and clears it afterwards. The files are made in a private folder inside
     ``out_dir`` and moved into place only when all of them are done, so a file that fails leaves nothing
@@ -155,19 +177,22 @@ def map_file(source: Path, out_dir: Path, options: mapping.MappingOptions, uv_la
     """
     source = Path(source)
     out_dir = Path(out_dir)
+    stem = bpy.path.clean_name(name or source.stem)
     try:
-        with files.staging(out_dir, source.stem) as stage:
+        with files.staging(out_dir, stem) as stage:
             objects = import_mesh_file(source)
             # AUTO judges overlaps at the finer of its usual resolution and the bake's.
             reports = uvmap.map_objects(objects, options, uv_layer,
                                         resolution=max(distortion.OVERLAP_RESOLUTION, resolution if texture else 0))
-            outputs = [export_obj(objects, stage / f"{bpy.path.clean_name(source.stem)}.obj", uv_layer)]
+            outputs = [export_obj(objects, stage / f"{stem}.obj", uv_layer)]
+            if layout_size:
+                outputs.append(write_layout(objects, uv_layer, stage / f"{stem}_layout.png", layout_size))
             if texture is not None:
                 for obj in objects:
                     baked = baking.bake_frames(
                         baking.read_bake_input(obj, uv_layer), texture, texture_params, (resolution, resolution),
                         1, 16, [(None, 0.0)], stage, "PNG8", ("COLOR", "SPECULAR"),
-                        name=output_stem(source, obj, objects), scale_mode=scale_mode)
+                        name=output_stem(stem, obj, objects), scale_mode=scale_mode)
                     made = baked[0][1]
                     baking.wire_material(obj, made, uv_layer, every_material=True)
                     outputs += list(made.values())
@@ -176,8 +201,7 @@ def map_file(source: Path, out_dir: Path, options: mapping.MappingOptions, uv_la
                 for obj in objects:
                     materials.show_image(obj, image, uv_layer, "REPEAT", every_material=True)
             if preview_size and (texture is not None or grid_image is not None):
-                outputs.append(render_preview(objects, stage / f"{bpy.path.clean_name(source.stem)}.png",
-                                              preview_size))
+                outputs.append(render_preview(objects, stage / f"{stem}.png", preview_size))
             outputs = files.publish(stage, outputs, out_dir)
         summary = "; ".join(f"{name}: {report.summary()}" for name, _, report in reports)
         baked = f", {texture.lower()} baked" if texture else ""

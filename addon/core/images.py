@@ -122,3 +122,27 @@ def read_image(path, kind="color") -> np.ndarray:
         colour_channels = min(spec.nchannels, 3)
         pixels[:, :, :colour_channels] = srgb_to_linear(pixels[:, :, :colour_channels])
     return pixels
+
+
+def resized(pixels, width: int, height: int) -> np.ndarray:
+    """``pixels (H, W, C) float32`` scaled to ``width`` x ``height`` with OpenImageIO's filtered resize:
+    ``returns (height, width, C) float32``, rows as given (the layout is kept, bottom row first or not)."""
+    oiio = _oiio()
+    pixels = np.ascontiguousarray(pixels, dtype=np.float32)
+    source = oiio.ImageBuf(oiio.ImageSpec(pixels.shape[1], pixels.shape[0], pixels.shape[2], oiio.FLOAT))
+    source.set_pixels(oiio.ROI(), pixels)
+    target = oiio.ImageBufAlgo.resize(source, roi=oiio.ROI(0, int(width), 0, int(height), 0, 1, 0,
+                                                             pixels.shape[2]))
+    return np.asarray(target.get_pixels(oiio.FLOAT), dtype=np.float32).reshape(int(height), int(width), -1)
+
+
+def with_text(pixels, x: int, y: int, text: str, size: int = 16, colour=(1.0, 1.0, 1.0)) -> np.ndarray:
+    """``pixels (H, W, 3)`` with ``text`` written in OpenImageIO's own font, its baseline ``y`` texels from
+    the top row of the picture as it is shown (memory's last row): ``returns`` a new array."""
+    oiio = _oiio()
+    top_first = np.ascontiguousarray(np.asarray(pixels, dtype=np.float32)[::-1])
+    buffer = oiio.ImageBuf(oiio.ImageSpec(top_first.shape[1], top_first.shape[0], top_first.shape[2], oiio.FLOAT))
+    buffer.set_pixels(oiio.ROI(), top_first)
+    oiio.ImageBufAlgo.render_text(buffer, int(x), int(y), text, int(size), "", tuple(colour))
+    written = np.asarray(buffer.get_pixels(oiio.FLOAT), dtype=np.float32).reshape(top_first.shape)
+    return written[::-1].copy()

@@ -504,6 +504,9 @@ def map_mesh(
                     timeout, verify)
     else:
         _map_unit(target, used, options, report, work)
+        if options.mapping == "CUBE" and options.cube_atlas:
+            report.notes.append("six sides in cells a third of the square wide, three across and two up: the "
+                                "top third of the square stays empty")
     # Window, then tiles: uv = tiles * (uv_min + (uv_max - uv_min) * unit), in place.
     tiles = np.asarray(options.tiles, dtype=np.float64)
     uv_min = np.asarray(options.uv_min, dtype=np.float64)

@@ -52,3 +52,23 @@ def test_the_fast_atlas_maps_the_ring_and_names_its_preset(tmp_path):
     assert done.returncode == 0, done.stdout + done.stderr
     assert "atlas (fast) mapping" in done.stdout and "projection charts" in done.stdout
     assert _uv_count(tmp_path / "ring.obj") > 0
+
+
+def test_the_demo_writes_every_sample_and_one_contact_sheet(tmp_path):
+    from addon.core import images  # noqa: PLC0415
+    from scripts.demo import DEMO  # noqa: PLC0415
+
+    done = subprocess.run([sys.executable, str(ROOT / "scripts" / "demo.py"), "--out", str(tmp_path), "--preview",
+                           "48"], cwd=ROOT, capture_output=True, text=True, timeout=900)
+    assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
+    sheet = tmp_path / "contact_sheet.png"
+    assert f"Contact sheet (each sample's preview, UV layout and baked colour map): {sheet}" in done.stdout
+    for name, _, _, _, texture, _ in DEMO:
+        assert (tmp_path / f"{name}.obj").is_file() and (tmp_path / f"{name}_layout.png").is_file()
+        assert (tmp_path / f"{name}.png").is_file()
+        if texture:
+            assert (tmp_path / f"{name}_{texture.lower()}_color.png").is_file()
+    page = images.read_image(tmp_path / "contact_sheet.png")
+    assert page.shape[0] == len(DEMO) * (24 + 256 + 8) + 8  # one row a sample
+    # The cube atlas's empty third is said where its line is printed.
+    assert "the top third of the square stays empty" in done.stdout

@@ -71,3 +71,30 @@ def test_rendered_can_shows_the_expected_grid_cell(scene, tmp_path, mirror_u, co
     pixels = _render_spot(scene, alpha, z, tmp_path / "spot.png")
     expected = grid_cell_colour(column, row)
     np.testing.assert_allclose(pixels[:, :, :3].reshape(-1, 3), np.tile(expected, (64, 1)), atol=3 / 255)
+
+
+@pytest.mark.render
+@pytest.mark.parametrize(("demo_name", "reads"), [("can", "left to right"), ("can_documented_u", "right to left")])
+def test_the_demos_can_label_reads_left_to_right_from_outside(scene, tmp_path, demo_name, reads):
+    from dataclasses import replace  # noqa: PLC0415
+
+    from addon.core import mapping  # noqa: PLC0415
+    from scripts.demo import DEMO  # noqa: PLC0415
+
+    _, _, kind, options, _, _ = next(entry for entry in DEMO if entry[0] == demo_name)
+    chosen = replace(mapping.MappingOptions(mapping=kind), **options)
+    obj = load_sample("can")
+    assert bpy.ops.textury.map_uv(mapping=kind, uv_layer="Label", image=str(SAMPLES / "uv_grid.png"),
+                                  mirror_u=chosen.mirror_u) == {"FINISHED"}
+    _emit_texture(obj.active_material)
+    # Walk round the front half of the can from a viewer's left to their right (the angle rises: seen from
+    # outside, the surface to the right of a point lies anticlockwise from it, seen from above), looking at
+    # the middle of a grid cell each time; the cell's column is its red (CONVENTIONS: A at u = 0).
+    z = BOTTOM + HEIGHT * (1.5 / GRID_CELLS) / 0.5  # the middle of row 2, on the side under the caps
+    columns = []
+    for k in (4, 5, 6, 7):
+        alpha = 2 * math.pi * (k + 0.5) / GRID_CELLS
+        pixels = _render_spot(scene, alpha, z, tmp_path / f"spot{k}.png")
+        columns.append(int(np.rint(pixels[:, :, 0].mean() * (GRID_CELLS - 1))))
+    expected = [4, 5, 6, 7] if reads == "left to right" else [3, 2, 1, 0]
+    assert columns == expected
