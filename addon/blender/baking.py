@@ -115,29 +115,28 @@ def wire_material(obj, files: dict, uv_layer: str, extension: str = "REPEAT", ev
     object's Principled BSDF (Base Color, Specular, Alpha) through the UV map ``uv_layer``: its active
     material's, or with ``every_material`` every one's (emission too: the batch's previews show the new
     texture on the whole object). ``returns (material, {channel: image})``, the active one."""
-    chosen = materials.ensure_material(obj)
+    chosen, targets = materials.target_materials(obj, every_material)
     loaded = {}
-    for material in materials.object_materials(obj) if every_material else [chosen]:
-        loaded = _wire_one(obj, material, files, uv_layer, extension, every_material)
+    for channel, path in files.items():
+        image = bpy.data.images.load(str(path), check_existing=True)
+        image.reload()
+        image.colorspace_settings.name = "sRGB" if channel == "COLOR" else "Non-Color"
+        loaded[channel] = image
+    for material in targets:
+        _wire_one(obj, material, loaded, uv_layer, extension, every_material)
     return chosen, loaded
 
 
-def _wire_one(obj, material, files: dict, uv_layer: str, extension: str, emission: bool) -> dict:
+def _wire_one(obj, material, images: dict, uv_layer: str, extension: str, emission: bool) -> None:
     tree = material.node_tree
     bsdf = materials.principled(material)
     specular_socket = "Specular IOR Level" if "Specular IOR Level" in bsdf.inputs else "Specular"
-    sockets = {"COLOR": ("Base Color", "sRGB"), "SPECULAR": (specular_socket, "Non-Color"),
-               "ALPHA": ("Alpha", "Non-Color")}
+    sockets = {"COLOR": "Base Color", "SPECULAR": specular_socket, "ALPHA": "Alpha"}
     uv_node = tree.nodes.get(materials.UV_NODE) or tree.nodes.new("ShaderNodeUVMap")
     uv_node.name = uv_node.label = materials.UV_NODE
     uv_node.uv_map = uv_layer or (obj.data.uv_layers.active.name if obj.data.uv_layers.active else "")
     uv_node.location = (bsdf.location.x - 600, bsdf.location.y)
-    loaded = {}
-    for row, (channel, path) in enumerate(files.items()):
-        socket, colorspace = sockets[channel]
-        image = bpy.data.images.load(str(path), check_existing=True)
-        image.reload()
-        image.colorspace_settings.name = colorspace
+    for row, (channel, image) in enumerate(images.items()):
         node_name = f"Textury {channel.title()}"
         node = tree.nodes.get(node_name) or tree.nodes.new("ShaderNodeTexImage")
         node.name = node.label = node_name
@@ -145,11 +144,9 @@ def _wire_one(obj, material, files: dict, uv_layer: str, extension: str, emissio
         node.extension = extension
         node.location = (bsdf.location.x - 320, bsdf.location.y - 280 * row)
         tree.links.new(uv_node.outputs["UV"], node.inputs["Vector"])
-        tree.links.new(node.outputs["Color"], bsdf.inputs[socket])
+        tree.links.new(node.outputs["Color"], bsdf.inputs[sockets[channel]])
         if emission and channel == "COLOR":
             materials.show_in_emission(bsdf, node)
-        loaded[channel] = image
-    return loaded
 
 
 def frame_times(animate: bool, frame_start: int, frame_end: int, time_per_frame: float, still_time: float):

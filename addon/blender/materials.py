@@ -75,6 +75,13 @@ def object_materials(obj) -> list:
     return found
 
 
+def target_materials(obj, every_material: bool):
+    """``(active, targets)``: the object's active material (made if none) and the materials a change goes
+    to, the active one alone or with ``every_material`` every one (see :func:`object_materials`)."""
+    chosen = ensure_material(obj)
+    return chosen, (object_materials(obj) if every_material else [chosen])
+
+
 EMISSION_SOCKETS = ("Emission Color", "Emission")  # 4.0 and newer; before
 
 
@@ -100,8 +107,8 @@ def show_image(obj, image, uv_layer: str, extension: str, socket: str = "Base Co
     Reuses Textury's own nodes on a second call; never removes the user's nodes. ``extension`` is the
     Image Texture node's mode: 'REPEAT', 'EXTEND', 'CLIP' or 'MIRROR'. ``returns`` the active material.
     """
-    chosen = ensure_material(obj)
-    for material in object_materials(obj) if every_material else [chosen]:
+    chosen, targets = target_materials(obj, every_material)
+    for material in targets:
         tree = material.node_tree
         bsdf = principled(material)
         texture = tree.nodes.get(IMAGE_NODE) or tree.nodes.new("ShaderNodeTexImage")

@@ -96,9 +96,7 @@ def atomic_write(path):
     replaces ``path`` (with :data:`NEW_FILE_MODE`); on any error it is removed and ``path`` is untouched.
     An empty result is an error too. OS errors become :class:`TexturyError`."""
     path = Path(path)
-    ensure_folder(path.parent)
-    if path.is_dir():
-        raise TexturyError(f"Could not write '{path}': a folder of that name is in the way")
+    check_targets([path])
     try:
         handle, temporary = tempfile.mkstemp(prefix=f".{path.stem}-", suffix=path.suffix, dir=path.parent)
         os.close(handle)
