@@ -642,22 +642,20 @@ def _xatlas_layout(mesh, options, report, work, seams, progress, timeout, verify
         report.notes.append(f"xatlas failed ({error}), so the Fast atlas was used instead")
         return False
     work[:] = result.corner_uv
-    wrong = _layout_problems(mesh, work) if verify else None
+    # Measured once: its overlaps searched when verifying, its coverage for the note either way.
+    measured = distortion.measure(mesh.positions, mesh.corner_vert, mesh.face_start, work,
+                                  distortion.OVERLAP_RESOLUTION if verify else 0, mesh_edges=mesh.mesh_edges())
+    wrong = _describe_problems(measured.summary()) if verify else None
     if wrong:
         report.notes.append(f"xatlas left {wrong} after {result.tries} tr{'ies' if result.tries > 1 else 'y'}, "
                             "so the Fast atlas was used instead")
         return False
-    report.notes.append(f"xatlas: {result.charts} charts, {100 * _coverage(mesh, work):.0f}% of the square used")
+    report.notes.append(f"xatlas: {result.charts} charts, {100 * measured.usage:.0f}% of the square used")
     if result.split_faces:
         report.notes.append(f"{result.split_faces} polygons kept whole across chart borders")
     if result.tries > 1:
         report.notes.append(f"{result.tries} tries")
     return True
-
-
-def _coverage(mesh: MeshArrays, corner_uv) -> float:
-    """The share of the unit square that the faces' UVs cover."""
-    return distortion.measure(mesh.positions, mesh.corner_vert, mesh.face_start, corner_uv, 0).usage
 
 
 def _layout_problems(mesh: MeshArrays, corner_uv) -> str | None:
