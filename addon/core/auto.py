@@ -26,7 +26,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from . import developability, distortion, mapping, overlap
+from . import developability, distortion, mapping
 from .errors import OptionError, TexturyError
 from .meshdata import MeshArrays, validate
 
@@ -34,8 +34,8 @@ SEAM_WEIGHT = 0.05
 OVERLAP_WEIGHT = 10.0
 # The candidates in the order they are tried; FAST and XATLAS are the Atlas mapping with its presets.
 CANDIDATES = ("PLANAR", "CYLINDRICAL", "SPHERICAL", "CUBE", "UNFOLD", "FAST", "XATLAS")
-# Equal scores go to the documented formulas first, then the unfolding, then the atlases.
-PREFERENCE = ("PLANAR", "CYLINDRICAL", "SPHERICAL", "CUBE", "UNFOLD", "FAST", "XATLAS")
+# Equal scores go to the earlier candidate: the documented formulas first, then the unfolding, then the atlases.
+PREFERENCE = CANDIDATES
 LABELS = {"FAST": "atlas (fast)", "XATLAS": "atlas (xatlas)"}
 DEFAULT_BUDGET = 20.0
 # xatlas is not started when the budget left is below this estimate of its time (seconds per triangle);
@@ -288,11 +288,9 @@ def _check(candidate, mesh, resolution, count) -> None:
     if candidate.report is not None and candidate.report.overlapping == 0:  # its own exact check found none
         candidate.checked = candidate.counted = True
         return
-    one_way = not (measured.flipped.any() or measured.degenerate.any())
-    found = overlap.layout_faces(candidate.uv, mesh.corner_vert, mesh.face_start, mesh.mesh_edges(), resolution,
-                                 one_way, any_only=not count)
-    found &= measured.surface_area > 0
-    candidate.measured.overlapping = found
+    found = distortion.overlapping_faces(measured, candidate.uv, mesh.corner_vert, mesh.face_start,
+                                         mesh.mesh_edges(), resolution, any_only=not count)
+    measured.overlapping = found
     candidate.summary = candidate.measured.summary()
     candidate.checked, candidate.counted = True, count or not found.any()
 

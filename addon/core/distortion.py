@@ -212,14 +212,24 @@ def measure(positions, corner_vert, face_start, corner_uv, overlap_resolution: i
     flipped = per_face(np.logical_or, flipped_tri)
     shown = face_surface > 0
     stretch_min[~np.isfinite(stretch_min)] = 0.0
-    overlapping = np.zeros(n_faces, dtype=bool)
+    measured = Distortion(face_surface, face_uv, stretch_max, stretch_min, l2, angle, area_ratio,
+                          flipped & shown & ~degenerate, degenerate & shown, np.zeros(n_faces, dtype=bool), scale,
+                          _usage(corner_uv, uv_total))
     if overlap_resolution:
-        one_way = not (flipped_tri.any() or degenerate_tri.any())
-        overlapping = overlap.layout_faces(corner_uv, corner_vert, face_start, mesh_edges, overlap_resolution,
-                                           one_way, cancel=cancel) & shown
-    return Distortion(face_surface, face_uv, stretch_max, stretch_min, l2, angle, area_ratio,
-                      flipped & shown & ~degenerate, degenerate & shown, overlapping, scale,
-                      _usage(corner_uv, uv_total))
+        measured.overlapping = overlapping_faces(measured, corner_uv, corner_vert, face_start, mesh_edges,
+                                                 overlap_resolution, cancel=cancel)
+    return measured
+
+
+def overlapping_faces(measured: Distortion, corner_uv, corner_vert, face_start, mesh_edges=None,
+                      resolution: int = OVERLAP_RESOLUTION, any_only=False, cancel=None) -> np.ndarray:
+    """The shown faces of the measured layout ``corner_uv`` that lie over another (:func:`overlap.layout_faces`;
+    with ``any_only`` the search may stop at the first): ``returns (f,) bool``. The proof that needs every
+    face to keep its winding is used when none is flipped or collapsed."""
+    one_way = not (measured.flipped.any() or measured.degenerate.any())
+    found = overlap.layout_faces(corner_uv, corner_vert, face_start, mesh_edges, resolution, one_way,
+                                 any_only=any_only, cancel=cancel)
+    return found & (measured.surface_area > 0)
 
 
 def _usage(corner_uv, uv_total) -> float:
