@@ -150,13 +150,14 @@ def output_stem(stem: str, obj, objects) -> str:
 
 def write_layout(objects, uv_layer: str, path: Path, size: int) -> Path:
     """The UV map ``uv_layer`` of ``objects`` drawn into one picture (:func:`sheet.layout_image`), as PNG."""
-    picture = np.zeros((size, size, 3), dtype=np.float32)
+    background = np.asarray(sheet.BACKGROUND, dtype=np.float32)
+    picture = np.empty((size, size, 3), dtype=np.float32)
+    picture[:] = background
     for obj in objects:
         arrays = mesh_io.read_mesh(obj.data)
         drawn = sheet.layout_image(mesh_io.read_uv(obj.data, uv_layer), arrays.face_start, size)
-        shown = (drawn != np.asarray(sheet.BACKGROUND, dtype=np.float32)).any(axis=2)
+        shown = (drawn != background).any(axis=2)
         picture[shown] = drawn[shown]
-    picture[~(picture > 0).any(axis=2)] = sheet.BACKGROUND
     return images.write_image(path, picture, kind="color")
 
 
