@@ -282,7 +282,8 @@ def _l2(obj) -> float:
 
     arrays = mesh_io.read_mesh(obj.data)
     uv = mesh_io.read_uv(obj.data, obj.data.uv_layers.active.name)
-    return distortion.measure(arrays.positions, arrays.corner_vert, arrays.face_start, uv).summary().l2
+    # L2 stretch alone: the overlap search (0: not looked for) would only add time.
+    return distortion.measure(arrays.positions, arrays.corner_vert, arrays.face_start, uv, 0).summary().l2
 
 
 def suite_unwrap(repeat: int, faces: int) -> list[dict]:
