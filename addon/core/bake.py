@@ -13,16 +13,19 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
-from . import procedural, raster
+from . import bump, procedural, raster
 from .errors import OptionError
 
-CHANNELS = ("R", "G", "B", "specular", "alpha")
+CHANNELS = ("R", "G", "B", "specular", "alpha", "height")
+# With a normal map, its colour follows the other channels.
+NORMAL_CHANNELS = ("normal_r", "normal_g", "normal_b")
 MAX_SIDE = 16384
-# What a bake holds, measured as the process's peak (``bench.py bake``, 2048 to 8192 texels a side, every
+# What a bake holds, measured as the process's peak (``bench.py memory``, 2048 to 8192 texels a side, every
 # channel set, format and supersampling alike; the files are encoded strip by strip): per texel, the sums of
-# five channels (20 bytes), the sample count, the island (4 each) and the padding's masks, about 34 bytes
-# in all; per worker thread, the chunks of samples it evaluates and the ones waiting to be added.
-BYTES_PER_TEXEL = 36
+# the channels (4 bytes each), the sample count, the island (4 each) and the padding's masks, about 16 bytes
+# besides the sums; per worker thread, the chunks of samples it evaluates and the ones waiting to be added.
+BYTES_PER_TEXEL_BESIDES_SUMS = 16
+BYTES_PER_TEXEL = 4 * len(CHANNELS) + BYTES_PER_TEXEL_BESIDES_SUMS
 BYTES_PER_WORKER = 56 << 20
 SAMPLES_PER_CHUNK = 1 << 17
 # A bake may take at most this share of the memory the machine has free when it starts.
@@ -34,28 +37,16 @@ MEMORY_SHARE = 0.9
 SCALE_MODES = ("OBJECT", "FIT")
 
 
-def texture_points(points, scale_mode: str = "OBJECT") -> np.ndarray:
-    """The points at which a solid texture is evaluated: ``points (..., 3)`` as they are (OBJECT), or moved
-    and scaled so that their box starts at the origin and its longest side is 1 (FIT)."""
-    points = np.asarray(points, dtype=np.float64)
-    if scale_mode == "OBJECT":
-        return points
-    if scale_mode != "FIT":
-        raise OptionError(f"The scale mode must be one of {SCALE_MODES}, not {scale_mode!r}")
-    flat = points.reshape(-1, 3)
-    if not flat.size:
-        return points
-    low = flat.min(axis=0)
-    size = float((flat.max(axis=0) - low).max())
-    return (points - low) / (size if size > 0 else 1.0)
 # Noise is interpolated in single precision for baking: within 1e-5 of float64, far below an 8- or 16-bit
 # file's step or a half float's, and about twice as fast.
 NOISE_PRECISION = np.float32
 
 
-def memory_needed(width: int, height: int, threads=None) -> int:
-    """The bytes a ``width`` x ``height`` bake needs at its peak (see :data:`BYTES_PER_TEXEL`)."""
-    return int(width) * int(height) * BYTES_PER_TEXEL + (threads or _default_threads()) * BYTES_PER_WORKER
+def memory_needed(width: int, height: int, threads=None, channels: int = len(CHANNELS)) -> int:
+    """The bytes a ``width`` x ``height`` bake of ``channels`` channels needs at its peak (see
+    :data:`BYTES_PER_TEXEL`)."""
+    per_texel = 4 * int(channels) + BYTES_PER_TEXEL_BESIDES_SUMS
+    return int(width) * int(height) * per_texel + (threads or _default_threads()) * BYTES_PER_WORKER
 
 
 def available_memory() -> int | None:
@@ -86,7 +77,8 @@ def available_memory() -> int | None:
         return None
 
 
-def check_request(resolution, supersample=1, margin=16, memory_limit=None, threads=None) -> tuple[int, int]:
+def check_request(resolution, supersample=1, margin=16, memory_limit=None, threads=None,
+                  channels: int = len(CHANNELS)) -> tuple[int, int]:
     """Reject absurd requests before any work: ``returns (width, height)`` or raises :class:`OptionError`.
 
     ``memory_limit``: bytes the bake may use (default: :data:`MEMORY_SHARE` of the memory free now)."""
@@ -100,7 +92,7 @@ def check_request(resolution, supersample=1, margin=16, memory_limit=None, threa
         raise OptionError(f"Supersampling must be a whole number from 1 to 8, not {supersample}")
     if int(margin) != margin or not 0 <= margin <= 1024:
         raise OptionError(f"The margin must be a whole number of texels from 0 to 1024, not {margin}")
-    needed = memory_needed(width, height, threads)
+    needed = memory_needed(width, height, threads, channels)
     if memory_limit is None:
         free = available_memory()
         memory_limit = None if free is None else int(free * MEMORY_SHARE)
@@ -118,7 +110,7 @@ def _default_threads() -> int:
 
 def bake_texture(positions, triangles, triangle_uvs, texture, params=None, resolution=(1024, 1024),
                  supersample=1, margin=16, t=0.0, seed=None, threads=None, progress=None,
-                 memory_limit=None, repeat=True, scale_mode="OBJECT"):
+                 memory_limit=None, repeat=True, scale_mode="OBJECT", normals=None):
     """Bake the procedural ``texture`` over the mesh's UV layout.
 
     ``positions : (n, 3)`` object-space vertices, ``triangles : (m, 3) int`` vertex indices,
@@ -127,62 +119,167 @@ def bake_texture(positions, triangles, triangle_uvs, texture, params=None, resol
     ``supersample``: samples per texel along each axis (s x s per texel, averaged); ``margin``: texels of
     padding around each island; ``t``: time; ``repeat``: the image will be read with the REPEAT
     extension, so triangles outside the unit square (seam-repaired or tiled UVs) are baked where they
-    wrap to; ``scale_mode``: see :data:`SCALE_MODES`. ``progress(done, total)`` is called between chunks
-    and may return False to cancel (then :class:`InterruptedError` is raised).
+    wrap to; ``scale_mode``: see :data:`SCALE_MODES`; ``normals``: a :class:`bump.NormalBake` to bake the
+    texture's height as a bump into a normal map in the same pass. ``progress(done, total)`` is called
+    between chunks and may return False to cancel (then :class:`InterruptedError` is raised).
 
-    ``returns (image (H, W, 5) float32, coverage (H, W) bool)``: channels :data:`CHANNELS` (linear colour,
-    specular, alpha); ``coverage`` marks texels with at least one sample inside a triangle.
+    ``returns (image (H, W, C) float32, coverage (H, W) bool)``: channels :data:`CHANNELS` (linear colour,
+    specular, alpha, height), then with ``normals`` :data:`NORMAL_CHANNELS` (the normal map's colour);
+    ``coverage`` marks texels with at least one sample inside a triangle.
     """
-    width, height = check_request(resolution, supersample, margin, memory_limit, threads)
     spec = procedural.texture_spec(texture)
     values = spec.resolve(params)
-    positions = np.asarray(positions, dtype=np.float64)
-    triangles = np.asarray(triangles, dtype=np.int64)
-    triangle_uvs = np.asarray(triangle_uvs, dtype=np.float64)
-    if triangles.ndim != 2 or triangles.shape[1] != 3 or triangle_uvs.shape != (triangles.shape[0], 3, 2):
-        raise OptionError("triangles must be (m, 3) and triangle UVs (m, 3, 2) for the same m")
-    if triangles.size and (triangles.min() < 0 or triangles.max() >= positions.shape[0]):
-        raise OptionError("a triangle points at a vertex that does not exist")
-    corner_positions = positions[triangles]  # (m, 3, 3)
-    if not np.isfinite(corner_positions).all():
-        raise OptionError("the mesh has vertices with NaN or infinite coordinates")
-    corner_positions = texture_points(corner_positions, scale_mode)
+    channels = len(CHANNELS) + (len(NORMAL_CHANNELS) if normals is not None else 0)
+    job = _Job.make(positions, triangles, triangle_uvs, resolution, supersample, margin, memory_limit, threads,
+                    channels, repeat, normals)
+    frame = texture_frame(job.corner_positions, scale_mode)
+    corner_points = (job.corner_positions - frame[0]) * frame[1]
 
-    n_texels = width * height
-    sums = np.zeros((n_texels, len(CHANNELS)), dtype=np.float32)
-    counts = np.zeros(n_texels, dtype=np.int32)
-    island_of_triangle = raster.uv_islands(triangle_uvs)
-    island = np.full(n_texels, -1, dtype=np.int32)
-    if repeat:
-        source, triangle_uvs = repeat_copies(triangle_uvs)
-        corner_positions, island_of_triangle = corner_positions[source], island_of_triangle[source]
+    def evaluate(fragments):
+        points = np.einsum("fc,fck->fk", fragments.bary, corner_points[fragments.triangle])
+        shade = spec.shade(points, values, t, seed, NOISE_PRECISION, gradient=normals is not None)
+        columns = [shade.color, shade.specular, shade.alpha, shade.height]
+        if normals is not None:
+            su, sv = job.su[fragments.triangle], job.sv[fragments.triangle]
+            if shade.gradient is not None:
+                # d h / d u = g . dP/du, with g per unit of texture space and P in object space.
+                gradient = shade.gradient.astype(np.float64) * frame[1]
+                slope_u, slope_v = np.einsum("kj,kj->k", gradient, su), np.einsum("kj,kj->k", gradient, sv)
+            else:
+                slope_u, slope_v = _footprint_slopes(spec, values, t, seed, points, su * frame[1],
+                                                     sv * frame[1], job.width, job.height)
+            columns.append(bump.bumped_colours(normals, job.source[fragments.triangle], fragments.bary, su, sv,
+                                               slope_u, slope_v))
+        return np.column_stack(columns)
 
-    def evaluate(group):
-        fragments = chunks.cover(group)
-        points = np.einsum("fc,fck->fk", fragments.bary, corner_positions[fragments.triangle])
-        color, specular, alpha = spec.evaluate(points, values, t, seed, NOISE_PRECISION)
-        return fragments, np.column_stack([color, specular, alpha])
+    return job.run(evaluate, progress)
 
-    chunks = raster.FragmentPlan(triangle_uvs, (width, height), supersample, SAMPLES_PER_CHUNK)
-    total = len(chunks)
-    done = 0
-    workers = threads or _default_threads()
-    with ThreadPoolExecutor(max_workers=workers) as pool:
-        pending = []
-        for group in chunks.groups:
-            pending.append(pool.submit(evaluate, group))
-            if len(pending) >= 2 * workers:
-                done = _accumulate(pending.pop(0).result(), sums, counts, island, island_of_triangle,
-                                   supersample, done, total, progress)
-        for future in pending:
-            done = _accumulate(future.result(), sums, counts, island, island_of_triangle, supersample, done,
-                               total, progress)
-    coverage = counts > 0
-    image = sums  # averaged in place: one image-sized buffer, not two
-    np.divide(sums, counts[:, None], out=image, where=coverage[:, None])
-    if margin:
-        pad_islands(image, coverage, island, width, height, margin)
-    return image.reshape(height, width, len(CHANNELS)), coverage.reshape(height, width)
+
+def bake_height_image(positions, triangles, triangle_uvs, height, normals, resolution=(1024, 1024),
+                      supersample=1, margin=16, threads=None, progress=None, memory_limit=None, repeat=True,
+                      wrap="REPEAT"):
+    """Bake a height image laid out in the UV map into a normal map (Blender's Bump node fed by that
+    image through that UV map).
+
+    ``height : (h, w)`` float, row 0 at v = 0, read with ``wrap`` and bilinear filtering; its gradient is
+    :func:`bump.height_gradients`, read the same way. ``normals`` a :class:`bump.NormalBake`; the other
+    arguments as for :func:`bake_texture`. ``returns (image (H, W, 3) float32, coverage (H, W) bool)``,
+    the normal map's colours."""
+    slopes = np.stack(bump.height_gradients(height, wrap), axis=2).astype(np.float32)
+    job = _Job.make(positions, triangles, triangle_uvs, resolution, supersample, margin, memory_limit, threads,
+                    len(NORMAL_CHANNELS), repeat, normals)
+
+    def evaluate(fragments):
+        uv = np.einsum("fc,fck->fk", fragments.bary, job.triangle_uvs[fragments.triangle])
+        slope = bump.sample_bilinear(slopes, uv, wrap)
+        return bump.bumped_colours(normals, job.source[fragments.triangle], fragments.bary,
+                                   job.su[fragments.triangle], job.sv[fragments.triangle], slope[:, 0], slope[:, 1])
+
+    return job.run(evaluate, progress)
+
+
+def texture_frame(points, scale_mode: str = "OBJECT") -> tuple[np.ndarray, float]:
+    """Where a solid texture is evaluated: ``returns (low (3,), factor)`` with the texture's point
+    ``(p - low) * factor``: the object's own coordinates (OBJECT), or its box moved to the origin and its
+    longest side scaled to 1 (FIT). ``points (..., 3)``."""
+    if scale_mode == "OBJECT":
+        return np.zeros(3), 1.0
+    if scale_mode != "FIT":
+        raise OptionError(f"The scale mode must be one of {SCALE_MODES}, not {scale_mode!r}")
+    flat = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    if not flat.size:
+        return np.zeros(3), 1.0
+    low = flat.min(axis=0)
+    size = float((flat.max(axis=0) - low).max())
+    return low, 1.0 / (size if size > 0 else 1.0)
+
+
+def _footprint_slopes(spec, values, t, seed, points, su, sv, width, height):
+    """A step texture's height differentiated over a texel's footprint: central differences half a texel
+    along u and along v (``su, sv`` the tangents in texture space per unit of UV), as a renderer's bump
+    does over a pixel's. ``returns (slope_u, slope_v) (k,)``."""
+    slopes = []
+    for tangent, step in ((su, 0.5 / width), (sv, 0.5 / height)):
+        ahead = spec.shade(points + step * tangent, values, t, seed, NOISE_PRECISION).height
+        behind = spec.shade(points - step * tangent, values, t, seed, NOISE_PRECISION).height
+        slopes.append((ahead.astype(np.float64) - behind) / (2 * step))
+    return slopes
+
+
+class _Job:
+    """One bake's checked inputs and its rasterise, evaluate, average and pad loop."""
+
+    @classmethod
+    def make(cls, positions, triangles, triangle_uvs, resolution, supersample, margin, memory_limit, threads,
+             channels, repeat, normals):
+        job = cls()
+        job.width, job.height = check_request(resolution, supersample, margin, memory_limit, threads, channels)
+        job.supersample, job.margin, job.threads, job.channels = supersample, margin, threads, channels
+        positions = np.asarray(positions, dtype=np.float64)
+        triangles = np.asarray(triangles, dtype=np.int64)
+        triangle_uvs = np.asarray(triangle_uvs, dtype=np.float64)
+        if triangles.ndim != 2 or triangles.shape[1] != 3 or triangle_uvs.shape != (triangles.shape[0], 3, 2):
+            raise OptionError("triangles must be (m, 3) and triangle UVs (m, 3, 2) for the same m")
+        if triangles.size and (triangles.min() < 0 or triangles.max() >= positions.shape[0]):
+            raise OptionError("a triangle points at a vertex that does not exist")
+        corner_positions = positions[triangles]  # (m, 3, 3)
+        if not np.isfinite(corner_positions).all():
+            raise OptionError("the mesh has vertices with NaN or infinite coordinates")
+        if normals is not None:
+            normals.check(triangles.shape[0])
+        island_of_triangle = raster.uv_islands(triangle_uvs)
+        source = np.arange(triangles.shape[0])
+        if repeat:
+            source, triangle_uvs = repeat_copies(triangle_uvs)
+        job.source, job.triangle_uvs = source, triangle_uvs
+        job.corner_positions = corner_positions[source]
+        job.island_of_triangle = island_of_triangle[source]
+        if normals is not None:
+            job.su, job.sv = bump.triangle_tangents(job.corner_positions, triangle_uvs)
+        job.normals = normals
+        return job
+
+    def run(self, evaluate, progress):
+        width, height, supersample = self.width, self.height, self.supersample
+        n_texels = width * height
+        sums = np.zeros((n_texels, self.channels), dtype=np.float32)
+        counts = np.zeros(n_texels, dtype=np.int32)
+        island = np.full(n_texels, -1, dtype=np.int32)
+        chunks = raster.FragmentPlan(self.triangle_uvs, (width, height), supersample, SAMPLES_PER_CHUNK)
+
+        def work(group):
+            fragments = chunks.cover(group)
+            return fragments, evaluate(fragments)
+
+        total = len(chunks)
+        done = 0
+        workers = self.threads or _default_threads()
+        with ThreadPoolExecutor(max_workers=workers) as pool:
+            pending = []
+            for group in chunks.groups:
+                pending.append(pool.submit(work, group))
+                if len(pending) >= 2 * workers:
+                    done = _accumulate(pending.pop(0).result(), sums, counts, island, self.island_of_triangle,
+                                       supersample, done, total, progress)
+            for future in pending:
+                done = _accumulate(future.result(), sums, counts, island, self.island_of_triangle, supersample,
+                                   done, total, progress)
+        coverage = counts > 0
+        image = sums  # averaged in place: one image-sized buffer, not two
+        np.divide(sums, counts[:, None], out=image, where=coverage[:, None])
+        if self.normals is not None and supersample > 1:
+            _renormalize(image[:, -3:], self.normals.green)
+        if self.margin:
+            pad_islands(image, coverage, island, width, height, self.margin)
+        return image.reshape(height, width, self.channels), coverage.reshape(height, width)
+
+
+def _renormalize(colours, green) -> None:
+    """Averaged normal-map colours made unit normals again, in place, strip by strip."""
+    step = 1 << 18
+    for first in range(0, colours.shape[0], step):
+        strip = colours[first:first + step]
+        strip[:] = bump.encode(bump.decode(strip, green), green)
 
 
 def repeat_copies(triangle_uvs) -> tuple[np.ndarray, np.ndarray]:

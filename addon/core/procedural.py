@@ -140,6 +140,48 @@ def _perlin_chunk(coordinates: np.ndarray, tables: _Tables, dtype) -> np.ndarray
     return _lerp_into(w, near, far)
 
 
+def _perlin_chunk_gradient(coordinates: np.ndarray, tables: _Tables, dtype) -> tuple:
+    """The noise of :func:`_perlin_chunk` and its exact gradient on one chunk of ``coordinates : (3, n)``:
+    ``returns (value (n,), gradient (3, n))`` of ``dtype``.
+
+    The noise is ``sum_c W_c(u, v, w) (g_c . (p - c))`` over the cell's eight corners c, with trilinear
+    weights W_c of the faded coordinates; its derivative along x is the same blend of the gradients' x
+    components plus ``fade'(x)`` times the blend's derivative in u (likewise y and z)."""
+    p = tables.p
+    gx, gy, gz = tables.gradients[dtype]
+    cell = np.floor(coordinates)
+    x, y, z = (coordinates - cell).astype(dtype, copy=False)
+    xi, yi, zi = (cell.astype(np.intp) & 255)
+    u, v, w = fade(x), fade(y), fade(z)
+    du, dv, dw = (30 * t * t * (t * (t - 2) + 1) for t in (x, y, z))
+    a = p.take(xi, mode="wrap") + yi
+    b = p.take(xi + 1, mode="wrap") + yi
+    corners = [p.take(a, mode="wrap") + zi, p.take(b, mode="wrap") + zi,
+               p.take(a + 1, mode="wrap") + zi, p.take(b + 1, mode="wrap") + zi]
+    corners += [h + 1 for h in corners]  # order: 000, 100, 010, 110, 001, 101, 011, 111 (x fastest)
+    x1, y1, z1 = x - 1, y - 1, z - 1
+    offsets = [(x, y, z), (x1, y, z), (x, y1, z), (x1, y1, z), (x, y, z1), (x1, y, z1), (x, y1, z1), (x1, y1, z1)]
+    components = [[table.take(h, mode="wrap") for table in (gx, gy, gz)] for h in corners]
+    dots = [cx * ox + cy * oy + cz * oz for (cx, cy, cz), (ox, oy, oz) in zip(components, offsets, strict=True)]
+
+    def blend(values):
+        near = _lerp(v, _lerp(u, values[0], values[1]), _lerp(u, values[2], values[3]))
+        far = _lerp(v, _lerp(u, values[4], values[5]), _lerp(u, values[6], values[7]))
+        return near, far
+
+    near, far = blend(dots)
+    value = _lerp(w, near, far)
+    along_u = _lerp(w, _lerp(v, dots[1] - dots[0], dots[3] - dots[2]), _lerp(v, dots[5] - dots[4], dots[7] - dots[6]))
+    along_v = _lerp(w, _lerp(u, dots[2], dots[3]) - _lerp(u, dots[0], dots[1]),
+                    _lerp(u, dots[6], dots[7]) - _lerp(u, dots[4], dots[5]))
+    along_w = far - near
+    gradient = np.empty((3,) + value.shape, dtype=dtype)
+    for k, (fade_slope, along) in enumerate(((du, along_u), (dv, along_v), (dw, along_w))):
+        gradient[k] = _lerp(w, *blend([component[k] for component in components]))
+        gradient[k] += fade_slope * along
+    return value, gradient
+
+
 def _check_precision(dtype):
     dtype = np.dtype(dtype).type
     if dtype not in PRECISIONS:
@@ -184,6 +226,38 @@ def _layered(points, octaves, lacunarity, gain, t, seed, dtype, absolute) -> np.
             total += layer
         out[first:first + _CHUNK] = 0 if total is None else total
     return out
+
+
+def _layered_gradient(points, octaves, lacunarity, gain, t, seed, dtype, absolute) -> tuple:
+    """:func:`_layered` and its exact gradient: ``returns (value (n,), gradient (n, 3))`` of ``dtype``.
+    With ``absolute``, the gradient of |noise| is sign(noise) times the noise's (zero where it is zero)."""
+    dtype = _check_precision(dtype)
+    points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    tables = _tables(seed)
+    here, there, blend = _time_slices(t)
+    out = np.zeros(points.shape[0], dtype=dtype)
+    out_gradient = np.zeros((points.shape[0], 3), dtype=dtype)
+    for first in range(0, points.shape[0], _CHUNK):
+        chunk = np.ascontiguousarray(points[first:first + _CHUNK].T)
+        total = np.zeros(chunk.shape[1], dtype=dtype)
+        total_gradient = np.zeros((3, chunk.shape[1]), dtype=dtype)
+        for octave in range(int(octaves)):
+            frequency = lacunarity ** octave
+            scaled = chunk * frequency if octave else chunk
+            layer, slope = _perlin_chunk_gradient(scaled + here[:, None] if here is not None else scaled, tables,
+                                                  dtype)
+            if there is not None:
+                later, later_slope = _perlin_chunk_gradient(scaled + there[:, None], tables, dtype)
+                layer, slope = _lerp(dtype(blend), layer, later), _lerp(dtype(blend), slope, later_slope)
+            if absolute:
+                slope *= np.sign(layer)
+                np.abs(layer, out=layer)
+            weight = dtype(gain ** octave)
+            total += weight * layer
+            total_gradient += dtype(weight * frequency) * slope
+        out[first:first + _CHUNK] = total
+        out_gradient[first:first + _CHUNK] = total_gradient.T
+    return out, out_gradient
 
 
 def perlin(points, seed=None, dtype=np.float64) -> np.ndarray:
@@ -296,13 +370,48 @@ class TextureSpec:
     def evaluate(self, points, params=None, t=0.0, seed=None, dtype=np.float64):
         """``returns (color (n, 3), specular (n,), alpha (n,))`` float32 at ``points : (n, 3)``; ``dtype`` is
         the precision of the noise inside (float32 for baking: the result is float32 either way)."""
+        shade = self.shade(points, params, t, seed, dtype)
+        return shade.color, shade.specular, shade.alpha
+
+    def shade(self, points, params=None, t=0.0, seed=None, dtype=np.float64, gradient=False) -> "Shade":
+        """Everything the texture gives at ``points : (n, 3)`` (see :class:`Shade`); with ``gradient``, the
+        height's gradient per unit of ``points`` too, where the texture has one in closed form
+        (:attr:`analytic`; otherwise it stays None and :mod:`bump` differentiates the height)."""
         values = self.resolve(params)
         points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
-        color, specular, alpha = self.function(points * values["scale"], values, t, seed, _check_precision(dtype))
+        color, specular, alpha, height, slope = self.function(points * values["scale"], values, t, seed,
+                                                              _check_precision(dtype), bool(gradient))
         n = points.shape[0]
-        specular = np.broadcast_to(np.asarray(specular, dtype=np.float32), (n,))
-        alpha = np.broadcast_to(np.asarray(alpha, dtype=np.float32), (n,))
-        return color.astype(np.float32), np.ascontiguousarray(specular), np.ascontiguousarray(alpha)
+
+        def column(value):
+            return np.ascontiguousarray(np.broadcast_to(np.asarray(value, dtype=np.float32), (n,)))
+
+        if slope is not None:
+            slope = (np.asarray(slope, dtype=np.float64) * values["scale"]).astype(np.float32)
+        return Shade(color.astype(np.float32), column(specular), column(alpha), column(height), slope)
+
+    @property
+    def analytic(self) -> bool:
+        """Whether :meth:`shade` gives the height's gradient in closed form (the Perlin-based textures)."""
+        return self.name not in _STEP_TEXTURES
+
+
+@dataclass(frozen=True)
+class Shade:
+    """A texture's values at n points, float32: ``color (n, 3)`` linear, ``specular``, ``alpha`` and
+    ``height (n,)`` in [0, 1] (the pattern's value before the colours), ``gradient (n, 3)`` the height's
+    gradient per unit of the points given (None unless asked for and known in closed form)."""
+
+    color: np.ndarray
+    specular: np.ndarray
+    alpha: np.ndarray
+    height: np.ndarray
+    gradient: np.ndarray | None = None
+
+
+# Textures whose heights are steps (their gradients are zero or infinite): bumps from them are differentiated
+# over a texel's footprint, as a renderer's bump does.
+_STEP_TEXTURES = frozenset({"CHECKER", "STRIPES", "DASHES"})
 
 
 def _scale():
@@ -332,63 +441,126 @@ def _specular(default=0.5):
 AXIS_INDEX = {"X": 0, "Y": 1, "Z": 2}
 
 
-def _noise_texture(p, v, t, seed, dtype):
-    value = 0.5 + 0.5 * noise(p, t, seed, dtype)
-    return _two_colors(value, v["color_low"], v["color_high"]), v["specular"], 1.0
+def _noise_field(p, t, seed, dtype, gradient, octaves=1, lacunarity=1.0, gain=1.0, absolute=False):
+    """A layered noise and, when ``gradient`` is set, its exact gradient (else None)."""
+    if gradient:
+        return _layered_gradient(p, octaves, lacunarity, gain, t, seed, dtype, absolute)
+    return _layered(p, octaves, lacunarity, gain, t, seed, dtype, absolute), None
 
 
-def _fbm_texture(p, v, t, seed, dtype):
-    total = fbm(p, v["octaves"], v["lacunarity"], v["gain"], t, seed, dtype)
-    value = 0.5 + 0.5 * total / _amplitude(v["octaves"], v["gain"])
-    return _two_colors(value, v["color_low"], v["color_high"]), v["specular"], 1.0
+def _clipped(value, slope):
+    """A height clipped to [0, 1]: ``returns (height, gradient)``; the gradient is zero where it clips."""
+    height = np.clip(value, 0.0, 1.0)
+    if slope is not None:
+        slope = slope * ((value > 0) & (value < 1))[:, None]
+    return height, slope
 
 
-def _turbulence_texture(p, v, t, seed, dtype):
-    total = turbulence(p, v["octaves"], v["lacunarity"], v["gain"], t, seed, dtype)
-    value = total / _amplitude(v["octaves"], v["gain"])
-    return _two_colors(value, v["color_low"], v["color_high"]), v["specular"], 1.0
+def _smoothstep_slope(edge0, edge1, x):
+    """The derivative of :func:`smoothstep` in ``x``."""
+    t = np.clip((x - edge0) / (edge1 - edge0), 0.0, 1.0)
+    return 6 * t * (1 - t) / (edge1 - edge0)
 
 
-def _marble(p, v, t, seed, dtype):
-    turb = turbulence(p, v["octaves"], 2.0, 0.5, t, seed, dtype)
-    value = 0.5 + 0.5 * np.sin(2 * np.pi * v["frequency"] * p[:, AXIS_INDEX[v["axis"]]] + v["strength"] * turb)
-    value = value ** v["sharpness"]
-    return _two_colors(value, v["color_vein"], v["color_base"]), v["specular"], 1.0
+# Each texture function takes the scaled points ``p (n, 3)``, its resolved values ``v``, the time, seed and
+# noise precision, and whether to compute its height's gradient (in units of p), and returns
+# (colour, specular, alpha, height, gradient or None). The height is the pattern's value before colours.
 
 
-def _wood(p, v, t, seed, dtype):
+def _noise_texture(p, v, t, seed, dtype, gradient):
+    value, slope = _noise_field(p, t, seed, dtype, gradient)
+    height, slope = _clipped(0.5 + 0.5 * value, None if slope is None else 0.5 * slope)
+    return _two_colors(height, v["color_low"], v["color_high"]), v["specular"], 1.0, height, slope
+
+
+def _fbm_texture(p, v, t, seed, dtype, gradient):
+    total, slope = _noise_field(p, t, seed, dtype, gradient, v["octaves"], v["lacunarity"], v["gain"])
+    amplitude = _amplitude(v["octaves"], v["gain"])
+    height, slope = _clipped(0.5 + 0.5 * total / amplitude, None if slope is None else slope * (0.5 / amplitude))
+    return _two_colors(height, v["color_low"], v["color_high"]), v["specular"], 1.0, height, slope
+
+
+def _turbulence_texture(p, v, t, seed, dtype, gradient):
+    total, slope = _noise_field(p, t, seed, dtype, gradient, v["octaves"], v["lacunarity"], v["gain"], True)
+    amplitude = _amplitude(v["octaves"], v["gain"])
+    height, slope = _clipped(total / amplitude, None if slope is None else slope / amplitude)
+    return _two_colors(height, v["color_low"], v["color_high"]), v["specular"], 1.0, height, slope
+
+
+def _marble(p, v, t, seed, dtype, gradient):
+    turb, turb_slope = _noise_field(p, t, seed, dtype, gradient, v["octaves"], 2.0, 0.5, True)
+    axis = AXIS_INDEX[v["axis"]]
+    phase = 2 * np.pi * v["frequency"] * p[:, axis] + v["strength"] * turb
+    profile = 0.5 + 0.5 * np.sin(phase)
+    height = profile ** v["sharpness"]
+    slope = None
+    if turb_slope is not None:
+        phase_slope = v["strength"] * turb_slope.astype(np.float64)
+        phase_slope[:, axis] += 2 * np.pi * v["frequency"]
+        # d(s^k) = k s^(k-1) ds; at a vein's centre s = 0 and ds = 0 together (cos = 0): the limit is finite
+        # for k >= 1/2 and the cusp's one-sided slope is kept at 0 there.
+        factor = v["sharpness"] * np.power(np.maximum(profile, 1e-12), v["sharpness"] - 1) * 0.5 * np.cos(phase)
+        slope = phase_slope * factor[:, None]
+    return _two_colors(height, v["color_vein"], v["color_base"]), v["specular"], 1.0, height, slope
+
+
+def _wood(p, v, t, seed, dtype, gradient):
     radius = np.hypot(p[:, 0], p[:, 1])
-    ring = radius * v["rings"] + v["strength"] * noise(p * np.array([1.0, 1.0, 0.25]), t, seed, dtype)
+    stretch = np.array([1.0, 1.0, 0.25])
+    wobble, wobble_slope = _noise_field(p * stretch, t, seed, dtype, gradient)
+    ring = radius * v["rings"] + v["strength"] * wobble
     fraction = ring - np.floor(ring)
-    value = smoothstep(0.0, 0.6, fraction) * (1.0 - smoothstep(0.6, 1.0, fraction))
-    return _two_colors(value, v["color_dark"], v["color_light"]), v["specular"], 1.0
+    early, late = smoothstep(0.0, 0.6, fraction), smoothstep(0.6, 1.0, fraction)
+    height = early * (1.0 - late)
+    slope = None
+    if wobble_slope is not None:
+        ring_slope = v["strength"] * wobble_slope.astype(np.float64) * stretch
+        outward = np.zeros_like(p)
+        np.divide(p[:, :2], radius[:, None], out=outward[:, :2], where=radius[:, None] > 0)
+        ring_slope += v["rings"] * outward
+        profile_slope = _smoothstep_slope(0.0, 0.6, fraction) * (1.0 - late) - early * _smoothstep_slope(0.6, 1.0,
+                                                                                                          fraction)
+        slope = ring_slope * profile_slope[:, None]
+    return _two_colors(height, v["color_dark"], v["color_light"]), v["specular"], 1.0, height, slope
 
 
-def _granite(p, v, t, seed, dtype):
-    turb = turbulence(p * 4.0, v["octaves"], 2.0, 0.5, t, seed, dtype) / _amplitude(v["octaves"], 0.5)
-    speckle = smoothstep(v["threshold"] - 0.05, v["threshold"] + 0.05, turb)
-    base = _two_colors(0.5 + 0.5 * noise(p, t, seed, dtype), v["color_low"], v["color_high"])
-    return _lerp(speckle[:, None], base, np.asarray(v["color_speckle"])), v["specular"], 1.0
+def _granite(p, v, t, seed, dtype, gradient):
+    amplitude = _amplitude(v["octaves"], 0.5)
+    turb, turb_slope = _noise_field(p * 4.0, t, seed, dtype, gradient, v["octaves"], 2.0, 0.5, True)
+    turb = turb / amplitude
+    low, high = v["threshold"] - 0.05, v["threshold"] + 0.05
+    speckle = smoothstep(low, high, turb)
+    base_noise, base_slope = _noise_field(p, t, seed, dtype, gradient)
+    base = 0.5 + 0.5 * base_noise
+    color = _lerp(speckle[:, None], _two_colors(base, v["color_low"], v["color_high"]), np.asarray(v["color_speckle"]))
+    # The height: the mottled base, with the speckles as pits down to 0.
+    height = np.clip(base, 0.0, 1.0) * (1.0 - speckle)
+    slope = None
+    if turb_slope is not None:
+        speckle_slope = _smoothstep_slope(low, high, turb)[:, None] * (4.0 / amplitude) * turb_slope
+        slope = 0.5 * base_slope * ((base > 0) & (base < 1))[:, None] * (1.0 - speckle)[:, None]
+        slope -= np.clip(base, 0.0, 1.0)[:, None] * speckle_slope
+    return color, v["specular"], 1.0, height, slope
 
 
-def _checker(p, v, t, seed, dtype):
+def _checker(p, v, t, seed, dtype, gradient):
     parity = (np.floor(p[:, 0]) + np.floor(p[:, 1]) + np.floor(p[:, 2])) % 2
-    return _two_colors(parity, v["color_a"], v["color_b"]), v["specular"], 1.0
+    return _two_colors(parity, v["color_a"], v["color_b"]), v["specular"], 1.0, parity, None
 
 
-def _stripes(p, v, t, seed, dtype):
+def _stripes(p, v, t, seed, dtype, gradient):
     coordinate = p[:, AXIS_INDEX[v["axis"]]] * v["frequency"] + t * v["speed"]
     gap = (coordinate - np.floor(coordinate)) >= v["duty"]
     color = np.where(gap[:, None], np.asarray(v["color_gap"]), np.asarray(v["color_stripe"]))
-    return color, v["specular"], np.where(gap, v["gap_alpha"], 1.0)
+    return color, v["specular"], np.where(gap, v["gap_alpha"], 1.0), (~gap).astype(np.float64), None
 
 
-def _dashes(p, v, t, seed, dtype):
+def _dashes(p, v, t, seed, dtype, gradient):
     along = p[:, AXIS_INDEX[v["axis"]]] * v["frequency"] + t * v["speed"]
     across = p[:, AXIS_INDEX[v["across"]]]
     dash = ((along - np.floor(along)) < v["duty"]) & (np.abs(across - v["offset"]) <= v["width"] / 2)
     color = np.where(dash[:, None], np.asarray(v["color_dash"]), np.asarray(v["color_background"]))
-    return color, v["specular"], np.where(dash, 1.0, v["background_alpha"])
+    return color, v["specular"], np.where(dash, 1.0, v["background_alpha"]), dash.astype(np.float64), None
 
 
 _WHITE, _BLACK = (1.0, 1.0, 1.0), (0.0, 0.0, 0.0)

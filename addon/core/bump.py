@@ -1,0 +1,230 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Bump mapping: heights to perturbed normals, and normals to the colours of normal maps.
+
+The conventions are those of CONVENTIONS.md section 4. A bump changes the direction of the
+normal, not the colour: Blinn's perturbation ``N' = N + (Bu (N x Sv) - Bv (N x Su)) / |N|`` with the
+surface tangents ``Su = dP/du`` and ``Sv = dP/dv``. With a unit shading normal n the divisor is
+``n . (Su x Sv)``; with ``Bu = d dh/du`` and ``Bv = d dh/dv`` this is exactly Blender's Bump node at
+Strength 1 and Distance d: ``normalize(n - d grad_s h)``, the height's gradient along the surface in world
+units. The formula does not depend on which two tangents of the triangle are used, so a solid texture's
+3D gradient g enters through its derivatives along them, ``g . Su`` and ``g . Sv``.
+
+Normal maps: tangent space in Blender's MikkTSpace frame (``B = sign (N x T)``), green up (OpenGL) or
+down (DirectX), or object space; ``rgb = n / 2 + 1 / 2``, stored as Non-Color.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import OptionError
+
+WRAPS = ("REPEAT", "CLAMP", "MIRROR")
+NORMAL_SPACES = ("TANGENT", "OBJECT")
+GREENS = ("OPENGL", "DIRECTX")
+_PAD_MODE = {"REPEAT": "wrap", "CLAMP": "edge", "MIRROR": "symmetric"}
+# Below this |n . (Su x Sv)| (relative to |Su| |Sv|) a triangle has no usable tangents: its normal stays.
+_DEGENERATE = 1e-12
+
+
+def height_gradients(height, wrap: str = "REPEAT") -> tuple[np.ndarray, np.ndarray]:
+    """Central differences of a height image per unit of u and v.
+
+    ``height : (H, W)`` with row 0 at v = 0 (the project's image layout), read with ``wrap`` ('REPEAT',
+    'CLAMP' or 'MIRROR') beyond its borders. ``returns (bu (H, W), bv (H, W)) float64``:
+    ``bu = (h[i + 1] - h[i - 1]) / (2 / W)``, ``bv = (h[j + 1] - h[j - 1]) / (2 / H)``."""
+    if wrap not in _PAD_MODE:
+        raise OptionError(f"The wrap must be one of {WRAPS}, not {wrap!r}")
+    height = np.asarray(height, dtype=np.float64)
+    if height.ndim != 2 or 0 in height.shape:
+        raise OptionError(f"A height image must be (H, W), not {height.shape}")
+    rows, columns = height.shape
+    padded = np.pad(height, 1, mode=_PAD_MODE[wrap])
+    bu = (padded[1:-1, 2:] - padded[1:-1, :-2]) * (columns / 2.0)
+    bv = (padded[2:, 1:-1] - padded[:-2, 1:-1]) * (rows / 2.0)
+    return bu, bv
+
+
+def sample_bilinear(image, uv, wrap: str = "REPEAT") -> np.ndarray:
+    """``image : (H, W, C)`` (or (H, W)) read at ``uv : (n, 2)`` with bilinear filtering, texel centres at
+    ((i + 0.5) / W, (j + 0.5) / H), and ``wrap`` beyond the borders (Blender's Linear interpolation):
+    ``returns (n, C)`` (or (n,)) float64."""
+    if wrap not in _PAD_MODE:
+        raise OptionError(f"The wrap must be one of {WRAPS}, not {wrap!r}")
+    image = np.asarray(image)
+    flat = image.ndim == 2
+    if flat:
+        image = image[:, :, None]
+    rows, columns = image.shape[:2]
+    uv = np.asarray(uv, dtype=np.float64)
+    x = uv[:, 0] * columns - 0.5
+    y = uv[:, 1] * rows - 0.5
+    x0, y0 = np.floor(x), np.floor(y)
+    fx, fy = (x - x0)[:, None], (y - y0)[:, None]
+    x0, y0 = x0.astype(np.int64), y0.astype(np.int64)
+    xs = [_wrap_index(x0, columns, wrap), _wrap_index(x0 + 1, columns, wrap)]
+    ys = [_wrap_index(y0, rows, wrap), _wrap_index(y0 + 1, rows, wrap)]
+    bottom = image[ys[0], xs[0]] * (1 - fx) + image[ys[0], xs[1]] * fx
+    top = image[ys[1], xs[0]] * (1 - fx) + image[ys[1], xs[1]] * fx
+    values = bottom * (1 - fy) + top * fy
+    return values[:, 0] if flat else values
+
+
+def _wrap_index(index, size, wrap):
+    if wrap == "REPEAT":
+        return np.mod(index, size)
+    if wrap == "CLAMP":
+        return np.clip(index, 0, size - 1)
+    period = np.mod(index, 2 * size)  # MIRROR: 0 .. size-1, then size-1 .. 0
+    return np.where(period < size, period, 2 * size - 1 - period)
+
+
+def triangle_tangents(corner_positions, corner_uvs) -> tuple[np.ndarray, np.ndarray]:
+    """The surface tangents of each triangle: ``Su = dP/du``, ``Sv = dP/dv``.
+
+    ``corner_positions : (m, 3, 3)``, ``corner_uvs : (m, 3, 2)``; ``returns (su (m, 3), sv (m, 3))``
+    float64, zero for triangles whose UVs have no area."""
+    corner_positions = np.asarray(corner_positions, dtype=np.float64)
+    corner_uvs = np.asarray(corner_uvs, dtype=np.float64)
+    e1 = corner_positions[:, 1] - corner_positions[:, 0]
+    e2 = corner_positions[:, 2] - corner_positions[:, 0]
+    d1 = corner_uvs[:, 1] - corner_uvs[:, 0]
+    d2 = corner_uvs[:, 2] - corner_uvs[:, 0]
+    det = d1[:, 0] * d2[:, 1] - d2[:, 0] * d1[:, 1]
+    inverse = np.zeros_like(det)
+    np.divide(1.0, det, out=inverse, where=det != 0)
+    su = (e1 * d2[:, 1:2] - e2 * d1[:, 1:2]) * inverse[:, None]
+    sv = (e2 * d1[:, 0:1] - e1 * d2[:, 0:1]) * inverse[:, None]
+    return su, sv
+
+
+def perturb(normals, su, sv, bu, bv) -> np.ndarray:
+    """Blinn's perturbed normal, normalised.
+
+    ``normals : (n, 3)`` unit shading normals, ``su, sv : (n, 3)`` surface tangents, ``bu, bv : (n,)``
+    the bump's slopes along them (distance times the height's derivative in u and v):
+    ``N' = n + (bu (n x sv) - bv (n x su)) / (n . (su x sv))``. Where the tangents are degenerate the
+    normal is returned as it is. ``returns (n, 3) float64``."""
+    normals = np.asarray(normals, dtype=np.float64)
+    su = np.asarray(su, dtype=np.float64)
+    sv = np.asarray(sv, dtype=np.float64)
+    jacobian = np.einsum("ij,ij->i", normals, np.cross(su, sv))
+    scale = np.linalg.norm(su, axis=1) * np.linalg.norm(sv, axis=1)
+    usable = np.abs(jacobian) > _DEGENERATE * np.maximum(scale, np.finfo(float).tiny)
+    factor = np.zeros_like(jacobian)
+    np.divide(1.0, jacobian, out=factor, where=usable)
+    offset = (np.asarray(bu, dtype=np.float64)[:, None] * np.cross(normals, sv)
+              - np.asarray(bv, dtype=np.float64)[:, None] * np.cross(normals, su))
+    return normalized(normals + offset * factor[:, None])
+
+
+def normalized(vectors, fallback=(0.0, 0.0, 1.0)) -> np.ndarray:
+    """``vectors : (n, 3)`` scaled to unit length; zero or non-finite ones become ``fallback``."""
+    vectors = np.asarray(vectors, dtype=np.float64)
+    length = np.linalg.norm(vectors, axis=1)
+    good = np.isfinite(length) & (length > 0)
+    out = np.empty_like(vectors)
+    np.divide(vectors, length[:, None], out=out, where=good[:, None])
+    out[~good] = fallback
+    return out
+
+
+def to_tangent_space(normals, tangents, signs, shading_normals) -> np.ndarray:
+    """Object-space ``normals : (n, 3)`` in the frame Blender's Normal Map node decodes with: T the
+    interpolated MikkTSpace tangent, N the interpolated shading normal (neither renormalised),
+    ``B = sign (N x T)``; ``returns (n, 3)`` unit coordinates ``c`` with ``c . (T, B, N)`` along ``normals``
+    (flat (0, 0, 1) where the frame is degenerate)."""
+    tangents = np.asarray(tangents, dtype=np.float64)
+    frame_n = np.asarray(shading_normals, dtype=np.float64)
+    bitangents = np.where(np.asarray(signs) < 0, -1.0, 1.0)[:, None] * np.cross(frame_n, tangents)
+    # The inverse of the matrix with columns T, B, N has rows (B x N, N x T, T x B) / det.
+    rows = (np.cross(bitangents, frame_n), np.cross(frame_n, tangents), np.cross(tangents, bitangents))
+    det = np.einsum("ij,ij->i", tangents, rows[0])
+    coordinates = np.stack([np.einsum("ij,ij->i", row, normals) for row in rows], axis=1)
+    sign = np.where(det < 0, -1.0, 1.0)[:, None]
+    coordinates = np.where(np.abs(det)[:, None] > 1e-20, coordinates * sign, [0.0, 0.0, 1.0])
+    return normalized(coordinates)
+
+
+def encode(vectors, green: str = "OPENGL") -> np.ndarray:
+    """Unit ``vectors : (n, 3)`` as normal-map colours ``rgb = v / 2 + 1 / 2``; with 'DIRECTX' the green
+    channel is flipped (y down). ``returns (n, 3) float32``."""
+    if green not in GREENS:
+        raise OptionError(f"The green channel must be one of {GREENS}, not {green!r}")
+    colours = np.asarray(vectors, dtype=np.float64) * 0.5 + 0.5
+    if green == "DIRECTX":
+        colours[:, 1] = 1.0 - colours[:, 1]
+    return colours.astype(np.float32)
+
+
+def decode(colours, green: str = "OPENGL") -> np.ndarray:
+    """The inverse of :func:`encode`: ``colours : (n, 3)`` to unit vectors ``(n, 3) float64``."""
+    if green not in GREENS:
+        raise OptionError(f"The green channel must be one of {GREENS}, not {green!r}")
+    vectors = np.asarray(colours, dtype=np.float64) * 2.0 - 1.0
+    if green == "DIRECTX":
+        vectors[:, 1] = -vectors[:, 1]
+    return normalized(vectors)
+
+
+@dataclass(frozen=True)
+class NormalBake:
+    """What a normal map needs from one object, besides its triangles and UVs.
+
+    ``corner_normals : (m, 3, 3)`` object-space shading normals per triangle corner (Blender's corner
+    normals: smooth, flat, sharp edges and custom normals alike); ``corner_tangents : (m, 3, 3)`` and
+    ``corner_signs : (m, 3)`` the MikkTSpace tangents and bitangent signs of the UV map (tangent space
+    only); ``matrix : (3, 3)`` the object's linear transform to world space (the bump's distance is in
+    world units); ``distance`` the Bump node's Distance; ``space`` one of :data:`NORMAL_SPACES`;
+    ``green`` one of :data:`GREENS`."""
+
+    corner_normals: np.ndarray
+    corner_tangents: np.ndarray | None = None
+    corner_signs: np.ndarray | None = None
+    matrix: np.ndarray | None = None
+    distance: float = 0.1
+    space: str = "TANGENT"
+    green: str = "OPENGL"
+
+    def check(self, triangles: int) -> "NormalBake":
+        """Raise :class:`OptionError` for inconsistent inputs; ``returns`` self."""
+        if self.space not in NORMAL_SPACES:
+            raise OptionError(f"The normal space must be one of {NORMAL_SPACES}, not {self.space!r}")
+        if self.green not in GREENS:
+            raise OptionError(f"The green channel must be one of {GREENS}, not {self.green!r}")
+        if not (np.isfinite(self.distance) and 0 <= self.distance <= 1e6):
+            raise OptionError(f"The bump distance must be from 0 to 1e6 world units, not {self.distance}")
+        if np.shape(self.corner_normals) != (triangles, 3, 3):
+            raise OptionError("corner normals must be (m, 3, 3), one per triangle corner")
+        if self.space == "TANGENT" and (np.shape(self.corner_tangents) != (triangles, 3, 3)
+                                        or np.shape(self.corner_signs) != (triangles, 3)):
+            raise OptionError("a tangent-space normal map needs (m, 3, 3) tangents and (m, 3) signs")
+        if self.matrix is not None and (np.shape(self.matrix) != (3, 3) or not np.isfinite(self.matrix).all()
+                                        or abs(np.linalg.det(self.matrix)) < 1e-300):
+            raise OptionError("the object's matrix must be an invertible 3 x 3 matrix")
+        return self
+
+    @property
+    def linear(self) -> np.ndarray:
+        return np.eye(3) if self.matrix is None else np.asarray(self.matrix, dtype=np.float64)
+
+
+def bumped_colours(spec: NormalBake, triangle, bary, su, sv, slope_u, slope_v) -> np.ndarray:
+    """The normal map's colours at fragments.
+
+    ``triangle (k,)`` and ``bary (k, 3)``: each fragment's triangle and weights; ``su, sv : (k, 3)`` the
+    object-space surface tangents of its triangle; ``slope_u, slope_v : (k,)`` the height's derivatives in
+    u and v (per unit of UV). The shading normal, the bump (in world space, with ``spec.distance``) and
+    the frame all follow Cycles: interpolated corner values, not renormalised for the frame.
+    ``returns (k, 3) float32`` colours."""
+    linear = spec.linear
+    inverse_transpose = np.linalg.inv(linear).T
+    shading = np.einsum("kc,kcj->kj", bary, spec.corner_normals[triangle])
+    world_normal = normalized(shading @ inverse_transpose.T)
+    bumped = perturb(world_normal, su @ linear.T, sv @ linear.T, spec.distance * slope_u, spec.distance * slope_v)
+    object_normal = normalized(bumped @ linear)  # n_o ~ M^T N_w
+    if spec.space == "OBJECT":
+        return encode(object_normal, spec.green)
+    tangents = np.einsum("kc,kcj->kj", bary, spec.corner_tangents[triangle])
+    signs = np.einsum("kc,kc->k", bary, spec.corner_signs[triangle])
+    return encode(to_tangent_space(object_normal, tangents, signs, shading), spec.green)
