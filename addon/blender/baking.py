@@ -12,28 +12,42 @@ from pathlib import Path
 import bpy
 import numpy as np
 
-from ..core import bake, files, images, meshdata
+from ..core import bake, bump, files, images, meshdata
 from ..core.errors import MeshError, TexturyError
 from . import materials, mesh_io
 
 FORMATS = {
     "PNG8": (".png", 8), "PNG16": (".png", 16), "EXR_HALF": (".exr", "half"), "EXR_FLOAT": (".exr", "float"),
 }
-CHANNEL_FILES = ("COLOR", "SPECULAR", "ALPHA")
+CHANNEL_FILES = ("COLOR", "SPECULAR", "ALPHA", "HEIGHT", "NORMAL")
 
 
 @dataclass
 class BakeInput:
-    """What the bake needs from one object, read on the main thread."""
+    """What the bake needs from one object, read on the main thread; for normal maps also the corner
+    normals ``(m, 3, 3)``, the UV map's tangents ``(m, 3, 3)`` and signs ``(m, 3)`` (tangent space), and
+    the object's linear transform to world space ``(3, 3)``."""
 
     name: str
     positions: np.ndarray
     triangles: np.ndarray
     triangle_uvs: np.ndarray
+    corner_normals: np.ndarray | None = None
+    corner_tangents: np.ndarray | None = None
+    corner_signs: np.ndarray | None = None
+    matrix: np.ndarray | None = None
+
+    def normal_bake(self, settings) -> "bump.NormalBake | None":
+        """The normal map's inputs for :class:`bump.BumpSettings` ``settings`` (None: no normal map)."""
+        if settings is None:
+            return None
+        return bump.NormalBake(self.corner_normals, self.corner_tangents, self.corner_signs, self.matrix,
+                               settings.distance, settings.space, settings.green)
 
 
-def read_bake_input(obj, uv_layer: str) -> BakeInput:
-    """The object's triangles in object space and their UVs from ``uv_layer`` (or the active UV map)."""
+def read_bake_input(obj, uv_layer: str, normal_space: str | None = None) -> BakeInput:
+    """The object's triangles in object space and their UVs from ``uv_layer`` (or the active UV map); with
+    ``normal_space`` ('TANGENT' or 'OBJECT') what a normal map needs too."""
     if obj.type != "MESH":
         raise MeshError(f"'{obj.name}' is not a mesh; only meshes can be baked")
     mesh = obj.data
@@ -52,15 +66,32 @@ def read_bake_input(obj, uv_layer: str) -> BakeInput:
     meshdata.validate(arrays)  # NaN on a vertex a face uses is an error; on a loose one it is ignored
     if not np.isfinite(uv).all():
         raise MeshError(f"The UV map '{name}' of '{obj.name}' holds NaN or infinite values")
-    return BakeInput(obj.name, arrays.positions, arrays.corner_vert[corners], uv[corners])
+    source = BakeInput(obj.name, arrays.positions, arrays.corner_vert[corners], uv[corners])
+    if normal_space is not None:
+        corner_normals = mesh_io.read_corner_normals(mesh)
+        if not np.isfinite(corner_normals).all():
+            raise MeshError(f"'{obj.name}' has corner normals that are not numbers; recalculate its normals")
+        source.corner_normals = corner_normals[corners]
+        if normal_space == "TANGENT":
+            source.corner_tangents, source.corner_signs = mesh_io.read_tangents(mesh, name, corners, corner_normals)
+        source.matrix = np.array(obj.matrix_world.to_3x3(), dtype=np.float64)
+        if abs(np.linalg.det(source.matrix)) < 1e-12 or not np.isfinite(source.matrix).all():
+            raise MeshError(f"'{obj.name}' is scaled to nothing along some axis; its normals are undefined")
+    return source
 
 
-def output_paths(folder, object_name: str, texture: str, image_format: str, channels, frame=None) -> dict:
-    """File per channel: ``<folder>/<object>_<texture>_<channel>[_<frame>]<ext>``."""
+def output_paths(folder, object_name: str, texture: str, image_format: str, channels, frame=None,
+                 green: str = "OPENGL") -> dict:
+    """File per channel: ``<folder>/<object>_<texture>_<channel>[_<frame>]<ext>``; a DirectX normal map
+    says so (``..._normal_dx``)."""
     suffix = FORMATS[image_format][0]
-    stem = f"{bpy.path.clean_name(object_name)}_{texture.lower()}"
+    stem = f"{bpy.path.clean_name(object_name)}_{bpy.path.clean_name(texture).lower()}"
     frame_part = "" if frame is None else f"_{frame:04d}"
-    return {channel: Path(folder) / f"{stem}_{channel.lower()}{frame_part}{suffix}" for channel in channels}
+
+    def word(channel):
+        return "normal_dx" if channel == "NORMAL" and green == "DIRECTX" else channel.lower()
+
+    return {channel: Path(folder) / f"{stem}_{word(channel)}{frame_part}{suffix}" for channel in channels}
 
 
 def resolve_folder(folder: str) -> Path:
@@ -75,25 +106,32 @@ def write_channels(image: np.ndarray, paths: dict, image_format: str) -> dict:
     bits = FORMATS[image_format][1]
     written = {}
     for channel, path in paths.items():
-        if channel == "COLOR":
-            written[channel] = images.write_image(path, image[:, :, :3], kind="color", bits=bits)
-        elif channel == "SPECULAR":
-            written[channel] = images.write_image(path, image[:, :, 3:4], kind="data", bits=bits)
-        else:
-            written[channel] = images.write_image(path, image[:, :, 4:5], kind="data", bits=bits)
+        first, last = CHANNEL_COLUMNS[channel]
+        written[channel] = images.write_image(path, image[:, :, first:last],
+                                              kind="color" if channel == "COLOR" else "data", bits=bits)
     return written
 
 
+# Where each file's values lie in the bake's image (bake.CHANNELS, then bake.NORMAL_CHANNELS).
+CHANNEL_COLUMNS = {"COLOR": (0, 3), "SPECULAR": (3, 4), "ALPHA": (4, 5), "HEIGHT": (5, 6), "NORMAL": (6, 9)}
+
+
 def bake_frames(source: BakeInput, texture: str, params, resolution, supersample, margin, times, folder,
-                image_format, channels, progress=None, seed=None, threads=None, name=None, scale_mode="OBJECT"):
+                image_format, channels, progress=None, seed=None, threads=None, name=None, scale_mode="OBJECT",
+                bump_settings=None):
     """Bake ``source`` at each time in ``times`` (a list of (frame or None, t)) and write the files, named
-    after ``name`` (default: the object). ``scale_mode``: see :data:`bake.SCALE_MODES`.
+    after ``name`` (default: the object). ``scale_mode``: see :data:`bake.SCALE_MODES`; with 'NORMAL' in
+    ``channels``, ``bump_settings`` (:class:`bump.BumpSettings`) say how (``source`` read with its space).
 
     ``returns [(frame, {channel: path})]``. ``progress(fraction)`` may return False to cancel. Every file's
     place is checked before the first is written (a name taken by a folder stops the bake before it
     starts, not halfway through a sequence).
     """
-    planned = [output_paths(folder, name or source.name, texture, image_format, channels, frame)
+    if "NORMAL" in channels and bump_settings is None:
+        raise TexturyError("A normal map needs its bump settings (distance, space, green channel)")
+    settings = bump_settings if "NORMAL" in channels else None
+    green = settings.green if settings else "OPENGL"
+    planned = [output_paths(folder, name or source.name, texture, image_format, channels, frame, green)
                for frame, _ in times]
     files.check_targets([path for paths in planned for path in paths.values()])
     results = []
@@ -105,16 +143,20 @@ def bake_frames(source: BakeInput, texture: str, params, resolution, supersample
 
         image, _ = bake.bake_texture(source.positions, source.triangles, source.triangle_uvs, texture, params,
                                      resolution, supersample, margin, t, seed=seed, threads=threads,
-                                     progress=chunk_progress, scale_mode=scale_mode)
+                                     progress=chunk_progress, scale_mode=scale_mode,
+                                     normals=source.normal_bake(settings))
         results.append((frame, write_channels(image, planned[index], image_format)))
     return results
 
 
-def wire_material(obj, files: dict, uv_layer: str, extension: str = "REPEAT", every_material: bool = False):
+def wire_material(obj, files: dict, uv_layer: str, extension: str = "REPEAT", every_material: bool = False,
+                  bump_settings=None):
     """Load the written files as Blender images with the right colour space and wire them into the
-    object's Principled BSDF (Base Color, Specular, Alpha) through the UV map ``uv_layer``: its active
-    material's, or with ``every_material`` every one's (emission too: the batch's previews show the new
-    texture on the whole object). ``returns (material, {channel: image})``, the active one."""
+    object's Principled BSDF (Base Color, Specular, Alpha; a normal map through a Normal Map node in its
+    space, ``bump_settings``, into Normal; a height map is loaded, not wired) through the UV map
+    ``uv_layer``: its active material's, or with ``every_material`` every one's (emission too: the batch's
+    previews show the new texture on the whole object). ``returns (material, {channel: image})``, the
+    active one."""
     chosen, targets = materials.target_materials(obj, every_material)
     loaded = {}
     for channel, path in files.items():
@@ -123,11 +165,11 @@ def wire_material(obj, files: dict, uv_layer: str, extension: str = "REPEAT", ev
         image.colorspace_settings.name = "sRGB" if channel == "COLOR" else "Non-Color"
         loaded[channel] = image
     for material in targets:
-        _wire_one(obj, material, loaded, uv_layer, extension, every_material)
+        _wire_one(obj, material, loaded, uv_layer, extension, every_material, bump_settings)
     return chosen, loaded
 
 
-def _wire_one(obj, material, images: dict, uv_layer: str, extension: str, emission: bool) -> None:
+def _wire_one(obj, material, images: dict, uv_layer: str, extension: str, emission: bool, bump_settings) -> None:
     tree = material.node_tree
     bsdf = materials.principled(material)
     specular_socket = "Specular IOR Level" if "Specular IOR Level" in bsdf.inputs else "Specular"
@@ -144,9 +186,56 @@ def _wire_one(obj, material, images: dict, uv_layer: str, extension: str, emissi
         node.extension = extension
         node.location = (bsdf.location.x - 320, bsdf.location.y - 280 * row)
         tree.links.new(uv_node.outputs["UV"], node.inputs["Vector"])
-        tree.links.new(node.outputs["Color"], bsdf.inputs[sockets[channel]])
+        if channel == "NORMAL":
+            materials.wire_normal_map(tree, node, bsdf, uv_node.uv_map, bump_settings.space,
+                                      bump_settings.green == "DIRECTX")
+        elif channel in sockets:
+            tree.links.new(node.outputs["Color"], bsdf.inputs[sockets[channel]])
         if emission and channel == "COLOR":
             materials.show_in_emission(bsdf, node)
+
+
+# Blender's luminance of linear Rec.709 colour (what a colour image feeds the Bump node with).
+LUMINANCE = np.array([0.2126, 0.7152, 0.0722], dtype=np.float32)
+
+
+def read_height_image(path: str) -> np.ndarray:
+    """A height image's values as stored (Non-Color, as height maps are): ``returns (H, W) float32``, row 0
+    at v = 0; a colour image counts by its luminance. Missing, unreadable, empty or non-finite images and
+    images of other than 1 or 3 channels are refused with a message naming the file."""
+    if not path:
+        raise TexturyError("Choose the height image to turn into a normal map")
+    absolute = bpy.path.abspath(path)
+    pixels = images.read_image(absolute, kind="data")
+    channels = pixels.shape[2]
+    if channels == 1:
+        height = pixels[:, :, 0]
+    elif channels == 3:
+        height = pixels @ LUMINANCE
+    else:
+        raise TexturyError(f"The height image '{path}' has {channels} channels; a height image has 1 (grey) or "
+                           "3 (colour, taken by its luminance)")
+    if not np.isfinite(height).all():
+        raise TexturyError(f"The height image '{path}' holds NaN or infinite values")
+    return np.ascontiguousarray(height)
+
+
+def bake_height(source: BakeInput, height: np.ndarray, stem: str, bump_settings, resolution, margin, folder,
+                image_format, progress=None, threads=None) -> dict:
+    """Bake a height image (laid out in ``source``'s UV map) into the normal map
+    ``<folder>/<object>_<stem>_normal<ext>`` (``_normal_dx`` for DirectX): ``returns {'NORMAL': path}``.
+    ``progress(fraction)`` may return False to cancel."""
+    paths = output_paths(folder, source.name, stem, image_format, ["NORMAL"], None, bump_settings.green)
+    files.check_targets(list(paths.values()))
+
+    def chunk_progress(done, total):
+        return True if progress is None else progress(done / max(total, 1))
+
+    image, _ = bake.bake_height_image(source.positions, source.triangles, source.triangle_uvs, height,
+                                      source.normal_bake(bump_settings), resolution, 1, margin, threads=threads,
+                                      progress=chunk_progress)
+    bits = FORMATS[image_format][1]
+    return {"NORMAL": images.write_image(paths["NORMAL"], image, kind="data", bits=bits)}
 
 
 def frame_times(animate: bool, frame_start: int, frame_end: int, time_per_frame: float, still_time: float):

@@ -136,3 +136,38 @@ def show_in_image_editors(context, image) -> int:
             area.spaces.active.image = image
             shown += 1
     return shown
+
+
+NORMAL_MAP_NODE = "Textury Normal Map"
+GREEN_FLIP_NODES = ("Textury Split Normal", "Textury Flip Green", "Textury Join Normal")
+
+
+def wire_normal_map(tree, image_node, bsdf, uv_map: str, space: str, directx: bool) -> None:
+    """Image (Non-Color) -> Normal Map node (``space`` 'TANGENT' through ``uv_map``, or 'OBJECT') -> the
+    Principled BSDF's Normal. A DirectX map (green down) passes through ``g -> 1 - g`` first, so Blender
+    shades it as it shades an OpenGL one. Textury's own nodes are reused on a second call."""
+    normal_map = tree.nodes.get(NORMAL_MAP_NODE) or tree.nodes.new("ShaderNodeNormalMap")
+    normal_map.name = normal_map.label = NORMAL_MAP_NODE
+    normal_map.space = space
+    normal_map.uv_map = uv_map if space == "TANGENT" else ""
+    normal_map.location = (image_node.location.x + 160, image_node.location.y - 120)
+    colour = image_node.outputs["Color"]
+    if directx:
+        split, flip, join = (tree.nodes.get(name) or tree.nodes.new(kind) for name, kind in zip(
+            GREEN_FLIP_NODES, ("ShaderNodeSeparateColor", "ShaderNodeMath", "ShaderNodeCombineColor"), strict=True))
+        for node, name in zip((split, flip, join), GREEN_FLIP_NODES, strict=True):
+            node.name = node.label = name
+        flip.operation = "SUBTRACT"
+        flip.inputs[0].default_value = 1.0
+        tree.links.new(colour, split.inputs["Color"])
+        tree.links.new(split.outputs[0], join.inputs[0])
+        tree.links.new(split.outputs[1], flip.inputs[1])
+        tree.links.new(flip.outputs["Value"], join.inputs[1])
+        tree.links.new(split.outputs[2], join.inputs[2])
+        colour = join.outputs["Color"]
+    else:
+        for name in GREEN_FLIP_NODES:
+            if name in tree.nodes:
+                tree.nodes.remove(tree.nodes[name])
+    tree.links.new(colour, normal_map.inputs["Color"])
+    tree.links.new(normal_map.outputs["Normal"], bsdf.inputs["Normal"])

@@ -210,3 +210,51 @@ def new_mesh(name: str, positions: np.ndarray, corner_vert: np.ndarray, face_sta
     mesh.update(calc_edges=True)
     mesh.validate(clean_customdata=False)
     return mesh
+
+
+def read_corner_normals(mesh) -> np.ndarray:
+    """Blender's corner normals ``(c, 3) float32``: smooth, flat, sharp edges and custom normals as the
+    viewport and Cycles shade with (``Mesh.corner_normals``)."""
+    normals = np.empty(len(mesh.loops) * 3, dtype=np.float32)
+    if normals.size:
+        mesh.corner_normals.foreach_get("vector", normals)
+    return normals.reshape(-1, 3)
+
+
+def read_tangents(mesh, uv_name: str, corners: np.ndarray, corner_normals: np.ndarray):
+    """The MikkTSpace tangents and bitangent signs of the UV map ``uv_name`` at the triangle corners
+    ``corners : (m, 3)`` (loop indices): ``returns (tangents (m, 3, 3), signs (m, 3)) float32``.
+
+    ``Mesh.calc_tangents`` takes triangles and quads only; a mesh with n-gons is given to it as a scratch
+    mesh of its loop triangles with the same UVs and the corner normals as custom normals, which gives the
+    tangents Cycles bakes with. Nothing of the user's mesh changes (its tangents are freed afterwards)."""
+    sizes = np.empty(len(mesh.polygons), dtype=np.int32)
+    mesh.polygons.foreach_get("loop_total", sizes)
+    if sizes.size and sizes.max() <= 4:
+        return _loop_tangents(mesh, uv_name, corners)
+    corner_vert = np.empty(len(mesh.loops), dtype=np.int32)
+    mesh.attributes[".corner_vert"].data.foreach_get("value", corner_vert)
+    positions = np.empty(len(mesh.vertices) * 3, dtype=np.float32)
+    mesh.attributes["position"].data.foreach_get("vector", positions)
+    flat = corners.reshape(-1)
+    scratch = new_mesh("Textury Tangents", positions.reshape(-1, 3), corner_vert[flat],
+                       np.arange(0, flat.size, 3, dtype=np.int32))
+    try:
+        write_uv(scratch, uv_name, read_uv(mesh, uv_name)[flat])
+        scratch.shade_smooth()
+        scratch.normals_split_custom_set(np.ascontiguousarray(corner_normals[flat], dtype=np.float32).reshape(-1, 3))
+        return _loop_tangents(scratch, uv_name, np.arange(flat.size).reshape(-1, 3))
+    finally:
+        bpy.data.meshes.remove(scratch)
+
+
+def _loop_tangents(mesh, uv_name, corners):
+    mesh.calc_tangents(uvmap=uv_name)
+    try:
+        tangents = np.empty(len(mesh.loops) * 3, dtype=np.float32)
+        signs = np.empty(len(mesh.loops), dtype=np.float32)
+        mesh.loops.foreach_get("tangent", tangents)
+        mesh.loops.foreach_get("bitangent_sign", signs)
+    finally:
+        mesh.free_tangents()
+    return tangents.reshape(-1, 3)[corners], signs[corners]

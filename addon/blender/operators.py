@@ -14,8 +14,10 @@ from .properties import (
     NODE_EXTENSION,
     AnalyseProperties,
     BakeProperties,
+    BumpProperties,
     MappingProperties,
     SolidProperties,
+    bump_settings,
     copy_texture_values,
     mapping_options,
     texture_values,
@@ -190,7 +192,10 @@ class TEXTURY_OT_bake_solid(BakeProperties, ModalJob, bpy.types.Operator):
         self._defaults()
         self._threads = preferences.current().threads or None
         self._folder = baking.resolve_folder(self.output_folder)  # refused now, before any work
-        bake.check_request(self.resolution, self.supersample, self.margin, threads=self._threads)
+        normal = "NORMAL" in self.channels
+        bake.check_request(self.resolution, self.supersample, self.margin, threads=self._threads,
+                           channels=len(bake.CHANNELS) + (len(bake.NORMAL_CHANNELS) if normal else 0))
+        self._settings = bump_settings(self).check() if normal else None
         if self.seed < -1:
             raise TexturyError(f"The seed is -1 (Perlin's own permutation) or a number from 0 up, not {self.seed}")
         if not self.channels:
@@ -205,7 +210,8 @@ class TEXTURY_OT_bake_solid(BakeProperties, ModalJob, bpy.types.Operator):
         meshes, _ = uvmap.mesh_objects(context.selected_objects)
         if not meshes:
             raise TexturyError("Select a mesh object to bake")
-        sources = [baking.read_bake_input(obj, self.uv_layer) for obj in meshes]
+        space = self.normal_space if normal else None
+        sources = [baking.read_bake_input(obj, self.uv_layer, space) for obj in meshes]
         return params, times, sources
 
     def _bake(self, params, times, sources, progress=None):
@@ -219,7 +225,7 @@ class TEXTURY_OT_bake_solid(BakeProperties, ModalJob, bpy.types.Operator):
             results.append(baking.bake_frames(
                 source, self.texture, params, tuple(self.resolution), self.supersample, self.margin, times,
                 folder, self.image_format, [c for c in baking.CHANNEL_FILES if c in self.channels],
-                object_progress, seed, self._threads, scale_mode=self.scale_mode))
+                object_progress, seed, self._threads, scale_mode=self.scale_mode, bump_settings=self._settings))
         return results
 
     def _finish(self, context, sources, results):
@@ -229,7 +235,7 @@ class TEXTURY_OT_bake_solid(BakeProperties, ModalJob, bpy.types.Operator):
                 folder = Path(next(iter(frames[0][1].values()))).parent
                 raise TexturyError(f"'{source.name}' was deleted while it baked; its images are in {folder}")
             _, files = frames[0]
-            _, loaded = baking.wire_material(obj, files, self.uv_layer)
+            _, loaded = baking.wire_material(obj, files, self.uv_layer, bump_settings=self._settings)
             shown = loaded.get("COLOR")
             if shown is not None:
                 context.scene.textury.last_image = shown.name
@@ -264,6 +270,91 @@ class TEXTURY_OT_bake_solid(BakeProperties, ModalJob, bpy.types.Operator):
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}
         return self.start_job(context, lambda progress: self._bake(params, times, sources, progress),
+                              lambda context, results: self._finish(context, sources, results), "Baking")
+
+
+class TEXTURY_OT_bake_bump(BumpProperties, ModalJob, bpy.types.Operator):
+    """Bake a height image laid out in a UV map into a normal map (what Blender's Bump node would shade) and
+    wire it into the material"""
+
+    bl_idname = "textury.bake_bump"
+    bl_label = "Bake Height Image to Normal Map"
+    bl_options = {"REGISTER", "UNDO"}
+
+    @classmethod
+    def poll(cls, context):
+        return TEXTURY_OT_bake_solid.poll(context)
+
+    def draw(self, context):
+        from .panels import draw_bump_options
+
+        draw_bump_options(self.layout, self, context)
+
+    def _jobs(self, context):
+        """Everything read from Blender before the work starts (main thread only)."""
+        prefs = preferences.current()
+        if not self.properties.is_property_set("output_folder"):
+            self.output_folder = prefs.output_folder
+        if not self.properties.is_property_set("resolution"):
+            self.resolution = tuple(prefs.resolution)
+        self._threads = prefs.threads or None
+        self._folder = baking.resolve_folder(self.output_folder)
+        bake.check_request(self.resolution, 1, self.margin, threads=self._threads, channels=len(bake.NORMAL_CHANNELS))
+        self._settings = bump_settings(self).check()
+        height = baking.read_height_image(self.height_image)
+        meshes, _ = uvmap.mesh_objects(context.selected_objects)
+        if not meshes:
+            raise TexturyError("Select a mesh object to bake")
+        sources = [baking.read_bake_input(obj, self.uv_layer, self.normal_space) for obj in meshes]
+        return height, sources
+
+    def _bake(self, height, sources, progress=None):
+        stem = Path(bpy.path.abspath(self.height_image)).stem
+        results = []
+        for index, source in enumerate(sources):
+            def object_progress(fraction, index=index):
+                return True if progress is None else progress((index + fraction) / len(sources))
+
+            results.append(baking.bake_height(source, height, stem, self._settings, tuple(self.resolution),
+                                              self.margin, self._folder, self.image_format, object_progress,
+                                              self._threads))
+        return results
+
+    def _finish(self, context, sources, results):
+        for source, made in zip(sources, results, strict=True):
+            obj = bpy.data.objects.get(source.name)
+            if obj is None:
+                raise TexturyError(f"'{source.name}' was deleted while it baked; its normal map is {made['NORMAL']}")
+            baking.wire_material(obj, made, self.uv_layer, bump_settings=self._settings)
+            self.report({"INFO"}, f"Baked the normal map of '{obj.name}' from '{Path(self.height_image).name}': "
+                                  f"{made['NORMAL']}")
+
+    def execute(self, context):
+        window_manager = context.window_manager
+        try:
+            height, sources = self._jobs(context)
+            window_manager.progress_begin(0, 1000)
+            try:
+                results = self._bake(height, sources,
+                                     lambda fraction: window_manager.progress_update(int(1000 * fraction)) or True)
+            finally:
+                window_manager.progress_end()
+            self._finish(context, sources, results)
+        except TexturyError as error:
+            self.report({"ERROR"}, str(error))
+            return {"CANCELLED"}
+        return {"FINISHED"}
+
+    def invoke(self, context, event):
+        """In a window, bake on a worker thread and keep the interface responsive; Esc cancels."""
+        if context.window is None:
+            return self.execute(context)
+        try:
+            height, sources = self._jobs(context)
+        except TexturyError as error:
+            self.report({"ERROR"}, str(error))
+            return {"CANCELLED"}
+        return self.start_job(context, lambda progress: self._bake(height, sources, progress),
                               lambda context, results: self._finish(context, sources, results), "Baking")
 
 
@@ -327,4 +418,5 @@ class TEXTURY_OT_analyze(AnalyseProperties, ModalJob, bpy.types.Operator):
                               self._finish, "Analysing")
 
 
-classes = (TEXTURY_OT_map_uv, TEXTURY_OT_solid_coords, TEXTURY_OT_analyze, TEXTURY_OT_bake_solid)
+classes = (TEXTURY_OT_map_uv, TEXTURY_OT_solid_coords, TEXTURY_OT_analyze, TEXTURY_OT_bake_solid,
+           TEXTURY_OT_bake_bump)

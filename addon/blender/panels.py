@@ -7,7 +7,7 @@ import bpy
 from bl_operators.presets import AddPresetBase
 
 from ..core import procedural
-from .properties import BAKE_KEYS, MAPPING_KEYS
+from .properties import BAKE_KEYS, BUMP_KEYS, MAPPING_KEYS
 
 # The presets that ship with the extension, and where the ones an artist adds are kept.
 PRESET_SUBDIR = "textury"
@@ -75,6 +75,8 @@ def draw_bake_options(layout, props, context, output=True):
     layout.prop(props, "supersample")
     layout.prop(props, "margin")
     layout.prop(props, "channels")
+    if "NORMAL" in props.channels:
+        draw_normal_options(layout, props)
     layout.prop(props, "seed")
     layout.prop(props, "animate")
     if props.animate:
@@ -84,6 +86,31 @@ def draw_bake_options(layout, props, context, output=True):
         layout.prop(props, "time_per_frame")
     else:
         layout.prop(props, "time")
+    if output:
+        draw_output_options(layout, props)
+
+
+def draw_normal_options(layout, props):
+    """How a normal map is made: the bump's distance, its space and its green channel."""
+    column = layout.column(align=True)
+    column.prop(props, "bump_distance")
+    column.prop(props, "normal_space")
+    column.prop(props, "normal_green")
+
+
+def draw_bump_options(layout, props, context, output=True):
+    """The height-image bake's options: the image, the UV map it is laid out in, size and normal map."""
+    layout.use_property_split = True
+    layout.use_property_decorate = False
+    layout.prop(props, "height_image")
+    obj = context.object
+    if obj is not None and obj.type == "MESH":
+        layout.prop_search(props, "uv_layer", obj.data, "uv_layers")
+    else:
+        layout.prop(props, "uv_layer")
+    layout.prop(props, "resolution")
+    layout.prop(props, "margin")
+    draw_normal_options(layout, props)
     if output:
         draw_output_options(layout, props)
 
@@ -190,6 +217,17 @@ class TEXTURY_PT_solid(TexturyPresetPanel, bpy.types.Panel):
         operator.params_from_scene = True
 
 
+class TEXTURY_PT_bump(TexturyPanel, bpy.types.Panel):
+    bl_label = "Height Image to Normal Map"
+    bl_parent_id = "TEXTURY_PT_solid"
+    bl_options = {"DEFAULT_CLOSED"}
+
+    def draw(self, context):
+        settings = context.scene.textury
+        draw_bump_options(self.layout, settings, context, output=False)
+        _pass(self.layout.operator("textury.bake_bump", icon="RENDER_STILL"), settings, BUMP_KEYS)
+
+
 class TEXTURY_PT_output(TexturyPanel, bpy.types.Panel):
     bl_label = "Output"
     bl_order = 3
@@ -220,6 +258,7 @@ class TEXTURY_MT_object(bpy.types.Menu):
         layout.operator("textury.analyze", icon="VIEWZOOM")
         layout.operator("textury.solid_coords")
         layout.operator("textury.bake_solid", icon="RENDER_STILL")
+        layout.operator("textury.bake_bump")
 
 
 def draw_uv_menu(self, context):
@@ -235,4 +274,4 @@ def draw_object_menu(self, context):
 MENUS = ((bpy.types.VIEW3D_MT_uv_map, draw_uv_menu), (bpy.types.VIEW3D_MT_object, draw_object_menu))
 
 classes = (TEXTURY_MT_presets, TEXTURY_OT_preset_add, TEXTURY_MT_object, TEXTURY_PT_mapping, TEXTURY_PT_analyse,
-           TEXTURY_PT_solid, TEXTURY_PT_output)
+           TEXTURY_PT_solid, TEXTURY_PT_bump, TEXTURY_PT_output)

@@ -17,7 +17,7 @@ from bpy.props import (
     StringProperty,
 )
 
-from ..core import mapping, procedural
+from ..core import bump, mapping, procedural
 
 # Blender 4.5 and newer want paths that may start with "//" (the .blend's folder) to say so; 4.2 has no
 # such option and accepts them anyway.
@@ -209,7 +209,28 @@ CHANNEL_ITEMS = (
     ("COLOR", "Color", "Diffuse colour, wired into Base Color"),
     ("SPECULAR", "Specular", "Specular level, wired into Specular"),
     ("ALPHA", "Alpha", "Transparency, wired into Alpha"),
+    ("HEIGHT", "Height", "The texture's height in [0, 1] (its pattern before the colours), as a data map"),
+    ("NORMAL", "Normal", "The height as a bump in a normal map, wired through a Normal Map node into Normal"),
 )
+NORMAL_SPACE_ITEMS = (
+    ("TANGENT", "Tangent Space", "Relative to the surface, in the UV map's MikkTSpace frame (for engines and "
+                                 "deforming meshes)"),
+    ("OBJECT", "Object Space", "In the object's own axes (rigid objects only)"),
+)
+GREEN_ITEMS = (
+    ("OPENGL", "OpenGL (Y+)", "Green points along +V: Blender, glTF, Unity"),
+    ("DIRECTX", "DirectX (Y-)", "Green points along -V: Unreal, DirectX engines; the file name ends in _normal_dx"),
+)
+# The normal map's options, shared by the solid bake and the height-image bake.
+NORMAL_OPTIONS = {
+    "bump_distance": FloatProperty(name="Bump Distance", default=0.1, soft_min=0.0, soft_max=10.0, unit="LENGTH",
+                                   description="What the Bump node's Distance means at Strength 1: how far, in "
+                                   "world units, a height of 1 stands out"),
+    "normal_space": EnumProperty(name="Normal Space", items=NORMAL_SPACE_ITEMS, default="TANGENT",
+                                 description="The frame the normal map's colours are in"),
+    "normal_green": EnumProperty(name="Green Channel", items=GREEN_ITEMS, default="OPENGL",
+                                 description="Which way the normal map's green channel points"),
+}
 
 
 SCALE_MODE_ITEMS = (
@@ -254,7 +275,30 @@ class BakeProperties:
                                     description="Take the texture's parameters from the sidebar settings")
 
 
+BakeProperties.__annotations__.update(NORMAL_OPTIONS)
 BAKE_KEYS = tuple(key for key in BakeProperties.__annotations__ if key not in ("params", "params_from_scene"))
+
+
+def bump_settings(props):
+    """The core's :class:`bump.BumpSettings` from anything holding :data:`NORMAL_OPTIONS`."""
+    return bump.BumpSettings(props.bump_distance, props.normal_space, props.normal_green)
+
+
+class BumpProperties:
+    """The options of ``textury.bake_bump``: a height image through a UV map to a normal map."""
+
+    height_image: StringProperty(name="Height Image", default="", subtype="FILE_PATH", options=BLEND_RELATIVE,
+                                 description="A height image laid out in the UV map (any format OpenImageIO "
+                                 "reads; a colour image counts by its luminance), read with Repeat and Linear")
+    uv_layer: StringProperty(name="UV Map", default="", description="UV map the height image is laid out in. "
+                             "Empty: the active one")
+
+
+# The same resolution, margin and output as the solid bake, then the normal map's options.
+BumpProperties.__annotations__.update({key: BakeProperties.__annotations__[key]
+                                       for key in ("resolution", "margin", "output_folder", "image_format")})
+BumpProperties.__annotations__.update(NORMAL_OPTIONS)
+BUMP_KEYS = tuple(BumpProperties.__annotations__)
 
 
 def copy_texture_values(source_group, target_group, texture: str) -> None:
@@ -287,6 +331,7 @@ class TexturySettings(bpy.types.PropertyGroup):
                                         description="The last analysis, line by line (shown in the panel)"),
         "analysis_object": StringProperty(name="Analysed Object", default="",
                                           description="The object the last analysis was of"),
+        "height_image": BumpProperties.__annotations__["height_image"],
         "last_image": StringProperty(name="Last Bake", default="",
                                      description="The colour image the last bake wrote (previewed in Output)"),
     })

@@ -168,6 +168,26 @@ def decode(colours, green: str = "OPENGL") -> np.ndarray:
 
 
 @dataclass(frozen=True)
+class BumpSettings:
+    """How a normal map is made: the Bump node's ``distance`` (world units), ``space`` (one of
+    :data:`NORMAL_SPACES`) and ``green`` (one of :data:`GREENS`)."""
+
+    distance: float = 0.1
+    space: str = "TANGENT"
+    green: str = "OPENGL"
+
+    def check(self) -> "BumpSettings":
+        """Raise :class:`OptionError` for a setting out of range; ``returns`` self."""
+        if self.space not in NORMAL_SPACES:
+            raise OptionError(f"The normal space must be one of {NORMAL_SPACES}, not {self.space!r}")
+        if self.green not in GREENS:
+            raise OptionError(f"The green channel must be one of {GREENS}, not {self.green!r}")
+        if not (np.isfinite(self.distance) and 0 <= self.distance <= 1e6):
+            raise OptionError(f"The bump distance must be from 0 to 1e6 world units, not {self.distance}")
+        return self
+
+
+@dataclass(frozen=True)
 class NormalBake:
     """What a normal map needs from one object, besides its triangles and UVs.
 
@@ -188,12 +208,7 @@ class NormalBake:
 
     def check(self, triangles: int) -> "NormalBake":
         """Raise :class:`OptionError` for inconsistent inputs; ``returns`` self."""
-        if self.space not in NORMAL_SPACES:
-            raise OptionError(f"The normal space must be one of {NORMAL_SPACES}, not {self.space!r}")
-        if self.green not in GREENS:
-            raise OptionError(f"The green channel must be one of {GREENS}, not {self.green!r}")
-        if not (np.isfinite(self.distance) and 0 <= self.distance <= 1e6):
-            raise OptionError(f"The bump distance must be from 0 to 1e6 world units, not {self.distance}")
+        BumpSettings(self.distance, self.space, self.green).check()
         if np.shape(self.corner_normals) != (triangles, 3, 3):
             raise OptionError("corner normals must be (m, 3, 3), one per triangle corner")
         if self.space == "TANGENT" and (np.shape(self.corner_tangents) != (triangles, 3, 3)

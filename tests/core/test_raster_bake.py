@@ -128,7 +128,7 @@ def test_bake_matches_the_texture_at_texel_positions():
     np.testing.assert_array_equal(coverage.reshape(-1)[fragments.texel], True)
     assert coverage.sum() == fragments.texel.size
     np.testing.assert_allclose(image.reshape(-1, len(bake.CHANNELS))[fragments.texel, :3], color)
-    np.testing.assert_allclose(image.reshape(-1, 5)[~coverage.reshape(-1)], 0.0)
+    np.testing.assert_allclose(image.reshape(-1, len(bake.CHANNELS))[~coverage.reshape(-1)], 0.0)
 
 
 def test_padding_fills_the_margin_and_never_crosses_islands():
