@@ -48,6 +48,13 @@ def _poll_meshes(cls, context) -> bool:
     return True
 
 
+def _poll_bake(cls, context) -> bool:
+    if context.mode != "OBJECT":
+        cls.poll_message_set("Bake in Object Mode")
+        return False
+    return _poll_meshes(cls, context)
+
+
 class TEXTURY_OT_map_uv(MappingProperties, ModalJob, bpy.types.Operator):
     """Compute a texture mapping into a UV map: exact formulas, unfolding, xatlas, or the best of them"""
 
@@ -168,10 +175,7 @@ class TEXTURY_OT_bake_solid(BakeProperties, ModalJob, bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        if context.mode != "OBJECT":
-            cls.poll_message_set("Bake in Object Mode")
-            return False
-        return _poll_meshes(cls, context)
+        return _poll_bake(cls, context)
 
     def draw(self, context):
         from .panels import draw_bake_options
@@ -283,7 +287,7 @@ class TEXTURY_OT_bake_bump(BumpProperties, ModalJob, bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        return TEXTURY_OT_bake_solid.poll(context)
+        return _poll_bake(cls, context)
 
     def draw(self, context):
         from .panels import draw_bump_options

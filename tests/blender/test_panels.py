@@ -106,10 +106,35 @@ PANELS = [cls for cls in panels.classes if issubclass(cls, bpy.types.Panel)]
 
 
 def test_the_sidebar_has_the_panels_in_the_order_of_the_work():
-    assert [(cls.bl_label, cls.bl_category, cls.bl_space_type, cls.bl_region_type) for cls in PANELS] == [
+    top = [cls for cls in PANELS if not getattr(cls, "bl_parent_id", "")]
+    assert [(cls.bl_label, cls.bl_category, cls.bl_space_type, cls.bl_region_type) for cls in top] == [
         (label, "Textury", "VIEW_3D", "UI") for label in ("Mapping", "Analyse", "Solid Textures", "Output")]
-    assert [cls.bl_order for cls in PANELS] == sorted(cls.bl_order for cls in PANELS)
+    assert [cls.bl_order for cls in top] == sorted(cls.bl_order for cls in top)
     assert all(issubclass(cls, panels.TexturyPanel) for cls in PANELS)
+    # Height images to normal maps: a closed sub-panel of Solid Textures.
+    assert panels.TEXTURY_PT_bump.bl_parent_id == "TEXTURY_PT_solid"
+    assert PANELS.index(panels.TEXTURY_PT_bump) > PANELS.index(panels.TEXTURY_PT_solid)
+
+
+def test_the_normal_maps_options_show_when_normal_is_ticked(scene):
+    select_only(load_sample("can"))
+    settings = bpy.context.scene.textury
+    normal_options = {"bump_distance", "normal_space", "normal_green"}
+    for channels in ({"COLOR"}, {"COLOR", "NORMAL"}):
+        settings.channels = channels
+        record = _check_record(_draw(panels.TEXTURY_PT_solid))
+        drawn = {name for _, name in _props(record)}
+        assert (normal_options <= drawn) == ("NORMAL" in channels)
+        assert not normal_options & drawn or "NORMAL" in channels
+        (button,) = _buttons(record)
+        assert {key: button.values[key] for key in normal_options} == {key: getattr(settings, key)
+                                                                       for key in normal_options}
+    settings.height_image, settings.bump_distance = "//bricks_height.png", 0.25
+    record = _check_record(_draw(panels.TEXTURY_PT_bump))
+    assert {"height_image", "uv_layer", "resolution", "margin", *normal_options} <= {n for _, n in _props(record)}
+    (button,) = _buttons(record)
+    assert button.idname == "textury.bake_bump"
+    assert button.values["height_image"] == "//bricks_height.png" and button.values["bump_distance"] == 0.25
 
 
 def test_the_menus_offer_exactly_what_the_core_maps():
@@ -165,7 +190,7 @@ def test_output_analyse_and_menus_draw(scene):
     assert labels and labels[0][0].startswith("Surface:")
     menu = _check_record(_draw(panels.TEXTURY_MT_object))
     assert {button.idname for button in _buttons(menu)} == {
-        "textury.map_uv", "textury.analyze", "textury.solid_coords", "textury.bake_solid"}
+        "textury.map_uv", "textury.analyze", "textury.solid_coords", "textury.bake_solid", "textury.bake_bump"}
     for _, draw in panels.MENUS:
         record = Layout()
         draw(SimpleNamespace(layout=record), bpy.context)
@@ -242,7 +267,7 @@ def test_operators_refuse_contexts_they_cannot_work_in_and_say_why(scene, cls):
         assert cls.poll.__func__(PollRecorder, context) is False
         assert PollRecorder.message and wanted.lower() in PollRecorder.message.lower()
     assert cls.poll.__func__(PollRecorder, _context("OBJECT", [mesh], mesh)) is True
-    if cls.bl_idname == "textury.bake_solid":
+    if cls.bl_idname in ("textury.bake_solid", "textury.bake_bump"):
         PollRecorder.message = None
         assert cls.poll.__func__(PollRecorder, _context("EDIT_MESH", [mesh], mesh)) is False
         assert "Object Mode" in PollRecorder.message
