@@ -14,6 +14,7 @@ down (DirectX), or object space; ``rgb = n / 2 + 1 / 2``, stored as Non-Color.
 """
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -105,28 +106,18 @@ def perturb(normals, su, sv, bu, bv) -> np.ndarray:
     the bump's slopes along them (distance times the height's derivative in u and v):
     ``N' = n + (bu (n x sv) - bv (n x su)) / (n . (su x sv))``. Where the tangents are degenerate the
     normal is returned as it is. ``returns (n, 3) float64``."""
-    normals = np.asarray(normals, dtype=np.float64)
-    su = np.asarray(su, dtype=np.float64)
-    sv = np.asarray(sv, dtype=np.float64)
-    jacobian = np.einsum("ij,ij->i", normals, np.cross(su, sv))
-    scale = np.linalg.norm(su, axis=1) * np.linalg.norm(sv, axis=1)
-    usable = np.abs(jacobian) > _DEGENERATE * np.maximum(scale, np.finfo(float).tiny)
-    factor = np.zeros_like(jacobian)
-    np.divide(1.0, jacobian, out=factor, where=usable)
-    offset = (np.asarray(bu, dtype=np.float64)[:, None] * np.cross(normals, sv)
-              - np.asarray(bv, dtype=np.float64)[:, None] * np.cross(normals, su))
-    return normalized(normals + offset * factor[:, None])
+    def columns(vectors):
+        return _columns(np.asarray(vectors, dtype=np.float64))
+
+    bumped = _perturb(columns(normals), columns(su), columns(sv), np.asarray(bu, dtype=np.float64),
+                      np.asarray(bv, dtype=np.float64))
+    return np.stack(_unit(bumped), axis=1)
 
 
 def normalized(vectors, fallback=(0.0, 0.0, 1.0)) -> np.ndarray:
-    """``vectors : (n, 3)`` scaled to unit length; zero or non-finite ones become ``fallback``."""
-    vectors = np.asarray(vectors, dtype=np.float64)
-    length = np.linalg.norm(vectors, axis=1)
-    good = np.isfinite(length) & (length > 0)
-    out = np.empty_like(vectors)
-    np.divide(vectors, length[:, None], out=out, where=good[:, None])
-    out[~good] = fallback
-    return out
+    """``vectors : (n, 3)`` scaled to unit length; zero or non-finite ones become ``fallback``.
+    ``returns (n, 3) float64``."""
+    return np.stack(_unit(_columns(np.asarray(vectors, dtype=np.float64)), fallback), axis=1)
 
 
 def to_tangent_space(normals, tangents, signs, shading_normals) -> np.ndarray:
@@ -134,16 +125,74 @@ def to_tangent_space(normals, tangents, signs, shading_normals) -> np.ndarray:
     interpolated MikkTSpace tangent, N the interpolated shading normal (neither renormalised),
     ``B = sign (N x T)``; ``returns (n, 3)`` unit coordinates ``c`` with ``c . (T, B, N)`` along ``normals``
     (flat (0, 0, 1) where the frame is degenerate)."""
-    tangents = np.asarray(tangents, dtype=np.float64)
-    frame_n = np.asarray(shading_normals, dtype=np.float64)
-    bitangents = np.where(np.asarray(signs) < 0, -1.0, 1.0)[:, None] * np.cross(frame_n, tangents)
-    # The inverse of the matrix with columns T, B, N has rows (B x N, N x T, T x B) / det.
-    rows = (np.cross(bitangents, frame_n), np.cross(frame_n, tangents), np.cross(tangents, bitangents))
-    det = np.einsum("ij,ij->i", tangents, rows[0])
-    coordinates = np.stack([np.einsum("ij,ij->i", row, normals) for row in rows], axis=1)
-    sign = np.where(det < 0, -1.0, 1.0)[:, None]
-    coordinates = np.where(np.abs(det)[:, None] > 1e-20, coordinates * sign, [0.0, 0.0, 1.0])
-    return normalized(coordinates)
+    def columns(vectors):
+        return _columns(np.asarray(vectors, dtype=np.float64))
+
+    coordinates = _tangent_coordinates(columns(normals), columns(tangents), np.asarray(signs, dtype=np.float64),
+                                       columns(shading_normals))
+    return np.stack(coordinates, axis=1)
+
+
+# Vectors as three columns (x, y, z) of 1-D arrays: the per-texel algebra without (n, 3) reductions, which
+# NumPy runs several times slower than plain elementwise arithmetic.
+
+def _columns(vectors):
+    return vectors[:, 0], vectors[:, 1], vectors[:, 2]
+
+
+def _dot(a, b):
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+def _cross(a, b):
+    return a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]
+
+
+def _unit(vector, fallback=(0.0, 0.0, 1.0)):
+    length = np.sqrt(_dot(vector, vector))
+    good = np.isfinite(length) & (length > 0)
+    inverse = np.divide(1.0, length, out=np.zeros_like(length), where=good)
+    return tuple(np.where(good, component * inverse, default) for component, default in zip(vector, fallback,
+                                                                                               strict=True))
+
+
+def _transform(matrix, vector):
+    """``matrix (3, 3) @ vector`` for a vector in columns."""
+    return tuple(matrix[row, 0] * vector[0] + matrix[row, 1] * vector[1] + matrix[row, 2] * vector[2]
+                 for row in range(3))
+
+
+def _perturb(normal, su, sv, bu, bv):
+    """Blinn's formula on columns (not normalised); degenerate tangents leave the normal as it is."""
+    jacobian = _dot(normal, _cross(su, sv))
+    scale = np.sqrt(_dot(su, su) * _dot(sv, sv))
+    usable = np.abs(jacobian) > _DEGENERATE * np.maximum(scale, np.finfo(np.float32).tiny)
+    factor = np.divide(1.0, jacobian, out=np.zeros_like(jacobian), where=usable)
+    along_v, along_u = _cross(normal, sv), _cross(normal, su)
+    weight_v, weight_u = bu * factor, bv * factor
+    return tuple(n + weight_v * v - weight_u * u for n, v, u in zip(normal, along_v, along_u, strict=True))
+
+
+def _tangent_coordinates(target, tangent, sign, frame_normal):
+    """``target`` in the frame (T, B = sign (N x T), N): unit coordinates, flat where degenerate."""
+    flip = np.where(sign < 0, -1.0, 1.0).astype(tangent[0].dtype)
+    bitangent = tuple(flip * component for component in _cross(frame_normal, tangent))
+    # The inverse of the matrix with columns T, B, N has rows (B x N, N x T, T x B) / det; the unit
+    # result only needs det's sign.
+    rows = (_cross(bitangent, frame_normal), _cross(frame_normal, tangent), _cross(tangent, bitangent))
+    det = _dot(tangent, rows[0])
+    orientation = np.where(det < 0, -1.0, 1.0).astype(det.dtype)
+    usable = np.abs(det) > 1e-20
+    coordinates = tuple(np.where(usable, _dot(row, target) * orientation, flat)
+                        for row, flat in zip(rows, (0.0, 0.0, 1.0), strict=True))
+    return _unit(coordinates)
+
+
+def _interpolate(bary, corners):
+    """``corners (k, 3, 3)`` (each fragment's triangle's corner vectors) blended by ``bary (k, 3)``."""
+    weights = bary[:, 0], bary[:, 1], bary[:, 2]
+    return tuple(weights[0] * corners[:, 0, j] + weights[1] * corners[:, 1, j] + weights[2] * corners[:, 2, j]
+                 for j in range(3))
 
 
 def encode(vectors, green: str = "OPENGL") -> np.ndarray:
@@ -223,6 +272,18 @@ class NormalBake:
     def linear(self) -> np.ndarray:
         return np.eye(3) if self.matrix is None else np.asarray(self.matrix, dtype=np.float64)
 
+    @cached_property
+    def single_normals(self) -> np.ndarray:
+        return np.ascontiguousarray(self.corner_normals, dtype=np.float32)
+
+    @cached_property
+    def single_tangents(self) -> np.ndarray:
+        return np.ascontiguousarray(self.corner_tangents, dtype=np.float32)
+
+    @cached_property
+    def single_signs(self) -> np.ndarray:
+        return np.ascontiguousarray(self.corner_signs, dtype=np.float32)
+
 
 def bumped_colours(spec: NormalBake, triangle, bary, su, sv, slope_u, slope_v) -> np.ndarray:
     """The normal map's colours at fragments.
@@ -230,16 +291,32 @@ def bumped_colours(spec: NormalBake, triangle, bary, su, sv, slope_u, slope_v) -
     ``triangle (k,)`` and ``bary (k, 3)``: each fragment's triangle and weights; ``su, sv : (k, 3)`` the
     object-space surface tangents of its triangle; ``slope_u, slope_v : (k,)`` the height's derivatives in
     u and v (per unit of UV). The shading normal, the bump (in world space, with ``spec.distance``) and
-    the frame all follow Cycles: interpolated corner values, not renormalised for the frame.
-    ``returns (k, 3) float32`` colours."""
-    linear = spec.linear
-    inverse_transpose = np.linalg.inv(linear).T
-    shading = np.einsum("kc,kcj->kj", bary, spec.corner_normals[triangle])
-    world_normal = normalized(shading @ inverse_transpose.T)
-    bumped = perturb(world_normal, su @ linear.T, sv @ linear.T, spec.distance * slope_u, spec.distance * slope_v)
-    object_normal = normalized(bumped @ linear)  # n_o ~ M^T N_w
+    the frame all follow Cycles: interpolated corner values, not renormalised for the frame. Computed in
+    single precision (a normal map's 8 or 16 bits are far coarser). ``returns (k, 3) float32`` colours."""
+    single = np.float32
+    bary = bary.astype(single)
+    shading = _interpolate(bary, spec.single_normals[triangle])
+    su, sv = _columns(su.astype(single)), _columns(sv.astype(single))
+    slope_u = (spec.distance * slope_u).astype(single)
+    slope_v = (spec.distance * slope_v).astype(single)
+    if spec.matrix is None:
+        bumped = _perturb(_unit(shading), su, sv, slope_u, slope_v)
+    else:
+        linear = spec.linear
+        inverse_transpose = np.linalg.inv(linear).T.astype(single)
+        world_normal = _unit(_transform(inverse_transpose, shading))
+        world = _perturb(world_normal, _transform(linear.astype(single), su), _transform(linear.astype(single), sv),
+                         slope_u, slope_v)
+        bumped = _transform(linear.T.astype(single), world)  # n_o ~ M^T N_w
     if spec.space == "OBJECT":
-        return encode(object_normal, spec.green)
-    tangents = np.einsum("kc,kcj->kj", bary, spec.corner_tangents[triangle])
-    signs = np.einsum("kc,kc->k", bary, spec.corner_signs[triangle])
-    return encode(to_tangent_space(object_normal, tangents, signs, shading), spec.green)
+        vector = _unit(bumped)
+    else:
+        tangents = _interpolate(bary, spec.single_tangents[triangle])
+        signs = np.einsum("kc,kc->k", bary, spec.single_signs[triangle])
+        vector = _tangent_coordinates(bumped, tangents, signs, shading)
+    colours = np.empty((bary.shape[0], 3), dtype=single)
+    for j, component in enumerate(vector):
+        colours[:, j] = component * 0.5 + 0.5
+    if spec.green == "DIRECTX":
+        colours[:, 1] = 1.0 - colours[:, 1]
+    return colours
