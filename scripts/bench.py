@@ -23,6 +23,9 @@ Suites:
   memory   a whole bake's peak resident memory at 2048, 4096 and 8192 texels a side against the estimate
            the memory check uses.
   budget   Auto's time against its 20 s budget on a UV sphere of 2 M faces.
+  bump     normal maps on the globe at 2048 x 2048: marble (with its colour, one pass) and a height image
+           against Cycles' NORMAL bakes of the Bump node; one pass against Cycles' colour and normal bakes
+           in a row; peak memory at 4096 x 4096 with every channel.
 """
 
 import argparse
@@ -475,8 +478,136 @@ def suite_budget(repeat: int, faces: int) -> list[dict]:
         addon.unregister()
 
 
+def _cycles_material(obj, name, height_of=None, colour_of=None):
+    """A Cycles material on ``obj``: ``height_of(tree)`` into a Bump node (Distance 0.05) into the Principled
+    BSDF's Normal, ``colour_of(tree)`` into an Emission; with the bake target node active."""
+    import bpy  # noqa: PLC0415
+
+    material = bpy.data.materials.new(name)
+    if material.node_tree is None:
+        material.use_nodes = True
+    tree = material.node_tree
+    tree.nodes.clear()
+    output = tree.nodes.new("ShaderNodeOutputMaterial")
+    if height_of is not None:
+        bump = tree.nodes.new("ShaderNodeBump")
+        bump.inputs["Distance"].default_value = 0.05
+        bsdf = tree.nodes.new("ShaderNodeBsdfPrincipled")
+        tree.links.new(height_of(tree), bump.inputs["Height"])
+        tree.links.new(bump.outputs["Normal"], bsdf.inputs["Normal"])
+        tree.links.new(bsdf.outputs["BSDF"], output.inputs["Surface"])
+    else:
+        emission = tree.nodes.new("ShaderNodeEmission")
+        tree.links.new(colour_of(tree), emission.inputs["Color"])
+        tree.links.new(emission.outputs["Emission"], output.inputs["Surface"])
+    target = tree.nodes.new("ShaderNodeTexImage")
+    target.image = bpy.data.images.get("Bench Bake") or bpy.data.images.new("Bench Bake", 2048, 2048,
+                                                                           float_buffer=True)
+    tree.nodes.active = target
+    obj.data.materials.clear()
+    obj.data.materials.append(material)
+    return material
+
+
+def _noise_of(tree):
+    """Object coordinates -> Noise Texture (Detail 4: five octaves, as marble's default turbulence)."""
+    coordinates = tree.nodes.new("ShaderNodeTexCoord")
+    noise = tree.nodes.new("ShaderNodeTexNoise")
+    noise.inputs["Scale"].default_value = 5.0
+    noise.inputs["Detail"].default_value = 4.0
+    tree.links.new(coordinates.outputs["Object"], noise.inputs["Vector"])
+    return noise.outputs["Fac"]
+
+
+def _cycles_bake(obj, material, kind):
+    import bpy  # noqa: PLC0415
+
+    scene = bpy.context.scene
+    scene.render.engine = "CYCLES"
+    scene.cycles.device = "CPU"
+    scene.cycles.samples = 1
+    obj.data.materials.clear()
+    obj.data.materials.append(material)
+    for other in bpy.context.view_layer.objects:
+        other.select_set(other == obj)
+    bpy.context.view_layer.objects.active = obj
+    bpy.ops.object.bake(type=kind, margin=16, normal_space="TANGENT")
+
+
+def suite_bump(repeat: int, faces: int) -> list[dict]:
+    """Normal maps on the globe at 2048 x 2048 (rasterising and padding included, margin 16): marble
+    (octaves 5) with its colour in one pass against Cycles' NORMAL bake of Noise Texture (Detail 4) through
+    the Bump node, 1 sample; the same one pass against Cycles' colour bake and normal bake one after the
+    other; a height image to a normal map against Cycles' NORMAL bake of that image through the Bump node;
+    and the peak memory at 4096 x 4096 with every channel against the memory check's estimate."""
+    import bpy  # noqa: PLC0415
+
+    from addon.blender import baking  # noqa: PLC0415
+    from addon.core import bake, bump, images  # noqa: PLC0415
+
+    obj, _ = _globe_arrays()
+    source = baking.read_bake_input(obj, "", "TANGENT")
+    normals = source.normal_bake(bump.BumpSettings(0.05, "TANGENT", "OPENGL"))
+    size = 2048
+    marble = {"octaves": 5}
+    ours = measure(lambda: bake.bake_texture(source.positions, source.triangles, source.triangle_uvs, "MARBLE",
+                                             marble, (size, size), margin=16, normals=normals), repeat)
+    normal_material = _cycles_material(obj, "Bench Bump", height_of=_noise_of)
+    colour_material = _cycles_material(obj, "Bench Colour", colour_of=_noise_of)
+    cycles_normal = measure(lambda: _cycles_bake(obj, normal_material, "NORMAL"), repeat)
+    both = measure(lambda: (_cycles_bake(obj, colour_material, "EMIT"), _cycles_bake(obj, normal_material, "NORMAL")),
+                   max(1, repeat // 2))
+    rows = [row("marble normal map (and colour) 2048^2", ours, cycles_normal,
+                "Cycles NORMAL bake of Noise (Detail 4) through Bump, 1 sample"),
+            row("marble colour + normal, one pass", ours, both, "Cycles EMIT bake then NORMAL bake")]
+    import tempfile  # noqa: PLC0415
+
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "height.exr"
+        rows_, columns = np.mgrid[0:1024, 0:1024]
+        height = 0.5 + 0.25 * np.sin(2 * np.pi * 8 * columns / 1024) * np.sin(2 * np.pi * 6 * rows_ / 1024)
+        images.write_image(path, height[:, :, None].astype(np.float32), kind="data", bits="float")
+        ours_image = measure(lambda: bake.bake_height_image(source.positions, source.triangles, source.triangle_uvs,
+                                                            height, normals, (size, size), margin=16), repeat)
+
+        def image_of(tree):
+            texture = tree.nodes.new("ShaderNodeTexImage")
+            texture.image = bpy.data.images.load(str(path), check_existing=True)
+            texture.image.colorspace_settings.name = "Non-Color"
+            return texture.outputs["Color"]
+
+        image_material = _cycles_material(obj, "Bench Height", height_of=image_of)
+        cycles_image = measure(lambda: _cycles_bake(obj, image_material, "NORMAL"), repeat)
+    rows.append(row("height image to normal map 2048^2", ours_image, cycles_image,
+                    "Cycles NORMAL bake of the image through Bump, 1 sample"))
+    code = (
+        "import numpy as np\n"
+        "from pathlib import Path\n"
+        "import tempfile\n"
+        "from addon.core import shapes, mapping, meshdata, bump\n"
+        "from addon.blender import baking\n"
+        "m = shapes.uv_sphere(64, 32)\n"
+        "uv, _ = mapping.map_mesh(m, mapping.MappingOptions(mapping='SPHERICAL'))\n"
+        "tri = meshdata.fan_triangles(m.face_start, m.n_corners)\n"
+        "n = len(tri)\n"
+        "source = baking.BakeInput('s', m.positions, m.corner_vert[tri], uv[tri], np.tile([0, 0, 1.0], (n, 3, 1)),"
+        " np.tile([1.0, 0, 0], (n, 3, 1)), np.ones((n, 3)))\n"
+        "base = rss()\n"
+        "with tempfile.TemporaryDirectory() as out:\n"
+        "    baking.bake_frames(source, 'MARBLE', None, (4096, 4096), 1, 16, [(None, 0.0)], Path(out), 'PNG8',"
+        " ('COLOR', 'SPECULAR', 'ALPHA', 'HEIGHT', 'NORMAL'), bump_settings=bump.BumpSettings())\n"
+        "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024 - base)\n")
+    peak = _peak_in_child(code)
+    estimate = bake.memory_needed(4096, 4096, channels=len(bake.CHANNELS) + len(bake.NORMAL_CHANNELS))
+    rows.append({"case": "every channel 4096^2 peak memory", "ours": _summary_of([peak / 2**30]),
+                 "theirs": _summary_of([estimate / 2**30]), "alternative": "the memory check's estimate (GiB)",
+                 "ratio": peak / estimate, "memory_peak_gib": round(peak / 2**30, 2),
+                 "memory_estimate_gib": round(estimate / 2**30, 2)})
+    return rows
+
+
 SUITES = {"meshio": suite_meshio, "mapping": suite_mapping, "bake": suite_bake, "unwrap": suite_unwrap,
-          "corpus": suite_corpus, "memory": suite_memory, "budget": suite_budget}
+          "corpus": suite_corpus, "memory": suite_memory, "budget": suite_budget, "bump": suite_bump}
 
 
 def save(results: dict) -> None:

@@ -27,6 +27,8 @@ MAX_SIDE = 16384
 BYTES_PER_TEXEL_BESIDES_SUMS = 16
 BYTES_PER_TEXEL = 4 * len(CHANNELS) + BYTES_PER_TEXEL_BESIDES_SUMS
 BYTES_PER_WORKER = 56 << 20
+# A normal map's chunks also hold the height's gradient, the interpolated frames and the bumped normals.
+BYTES_PER_NORMAL_WORKER = 128 << 20
 SAMPLES_PER_CHUNK = 1 << 17
 # A bake may take at most this share of the memory the machine has free when it starts.
 MEMORY_SHARE = 0.9
@@ -46,7 +48,9 @@ def memory_needed(width: int, height: int, threads=None, channels: int = len(CHA
     """The bytes a ``width`` x ``height`` bake of ``channels`` channels needs at its peak (see
     :data:`BYTES_PER_TEXEL`)."""
     per_texel = 4 * int(channels) + BYTES_PER_TEXEL_BESIDES_SUMS
-    return int(width) * int(height) * per_texel + (threads or _default_threads()) * BYTES_PER_WORKER
+    # Any other channel count than the plain bake's is a normal map's (with the colour, or from a height image).
+    per_worker = BYTES_PER_WORKER if channels == len(CHANNELS) else BYTES_PER_NORMAL_WORKER
+    return int(width) * int(height) * per_texel + (threads or _default_threads()) * per_worker
 
 
 def available_memory() -> int | None:
