@@ -11,10 +11,11 @@ import argparse
 import sys
 from pathlib import Path
 
-from addon.core import bake, files, mapping, procedural
+from addon.core import bake, bump, files, mapping, procedural
 from addon.core.errors import TexturyError
 
 MESH_SUFFIXES = (".obj", ".glb", ".gltf")
+DEFAULT_CHANNELS = ("COLOR", "SPECULAR")
 
 
 def collect_inputs(inputs) -> list[Path]:
@@ -26,6 +27,18 @@ def collect_inputs(inputs) -> list[Path]:
         else:
             found.append(item)
     return found
+
+
+CHANNEL_NAMES = ("COLOR", "SPECULAR", "ALPHA", "HEIGHT", "NORMAL")
+
+
+def _channels(text: str) -> tuple:
+    """``--channels``: comma-separated channel names, in the order the bake writes them."""
+    chosen = {item.strip().upper() for item in text.split(",") if item.strip()}
+    unknown = sorted(chosen - set(CHANNEL_NAMES))
+    if unknown or not chosen:
+        raise argparse.ArgumentTypeError(f"choose channels from {', '.join(CHANNEL_NAMES)}, not {text!r}")
+    return tuple(name for name in CHANNEL_NAMES if name in chosen)
 
 
 def add_mapping_arguments(parser: argparse.ArgumentParser) -> None:
@@ -66,9 +79,12 @@ def options_from(args, mapping_name=None) -> mapping.MappingOptions:
 
 
 def run_jobs(jobs, out_dir: Path, uv_layer: str, grid, preview: int, resolution: int = 512,
-             texture_params=None, scale_mode: str = "FIT", layout_size: int = 0, results=None) -> int:
+             texture_params=None, scale_mode: str = "FIT", layout_size: int = 0, results=None,
+             channels=DEFAULT_CHANNELS, bump_settings=None) -> int:
     """Run ``jobs`` (source path, MappingOptions, texture name or None[, the name of its outputs]); print one
     line per file; ``returns`` the number of failures (each result is appended to ``results`` when given).
+    ``channels``: the maps each bake writes; with 'NORMAL', ``bump_settings`` (a :class:`bump.BumpSettings`
+    whose distance may be None: see :func:`pipeline.bump_for`).
     Ctrl-C stops after cleaning up the file at hand (:class:`KeyboardInterrupt` goes on to the caller, with
     ``done`` and ``failures`` on it)."""
     import bpy
@@ -81,7 +97,8 @@ def run_jobs(jobs, out_dir: Path, uv_layer: str, grid, preview: int, resolution:
         for source, options, texture, *named in jobs:
             result = pipeline.map_file(source, out_dir, options, uv_layer, grid, preview, texture,
                                        texture_params, resolution=resolution, scale_mode=scale_mode,
-                                       name=named[0] if named else None, layout_size=layout_size)
+                                       name=named[0] if named else None, layout_size=layout_size,
+                                       channels=channels, bump_settings=bump_settings)
             if results is not None:
                 results.append(result)
             status = "ok  " if result.ok else "FAIL"
@@ -111,6 +128,15 @@ def main(argv=None) -> int:
     parser.add_argument("--scale-mode", default="FIT", type=str.upper, choices=bake.SCALE_MODES,
                         help="FIT (default): the texture's features across each object's bounding box, so a "
                              "millimetre part and a museum scan look alike; OBJECT: per unit of object space")
+    parser.add_argument("--channels", default=",".join(DEFAULT_CHANNELS), type=_channels,
+                        help="the maps to bake, comma-separated, from " + ", ".join(CHANNEL_NAMES)
+                             + " (default: COLOR,SPECULAR)")
+    parser.add_argument("--bump-distance", type=float,
+                        help="with NORMAL: the Bump node's Distance in world units (default: with --scale-mode "
+                             "FIT 2 %% of each object's size, so any size looks alike; with OBJECT 0.1)")
+    parser.add_argument("--normal-space", default="TANGENT", type=str.upper, choices=("TANGENT", "OBJECT"))
+    parser.add_argument("--normal-green", default="OPENGL", type=str.upper, choices=("OPENGL", "DIRECTX"),
+                        help="OPENGL (Blender, glTF) or DIRECTX (green down; files named _normal_dx)")
     add_mapping_arguments(parser)
     args = parser.parse_args(argv)
     if not 0 <= args.preview <= 4096:
@@ -124,6 +150,13 @@ def main(argv=None) -> int:
             if args.bake is None:
                 parser.error("--texture-scale needs --bake")
             params = procedural.TEXTURES[args.bake].resolve({"scale": args.texture_scale})
+        bump_settings = None
+        if "NORMAL" in args.channels:
+            bump_settings = bump.BumpSettings(args.bump_distance, args.normal_space, args.normal_green)
+            if args.bump_distance is not None:
+                bump_settings.check()
+        elif args.bump_distance is not None:
+            parser.error("--bump-distance needs NORMAL in --channels")
         out = files.ensure_folder(files.output_folder(str(args.out), None))
         from addon.blender import mesh_io  # noqa: PLC0415  (imports bpy: after the quick checks)
 
@@ -135,7 +168,8 @@ def main(argv=None) -> int:
         parser.error("no OBJ or glTF files found in the inputs")
     try:
         failures = run_jobs([(source, options, args.bake) for source in sources], out, args.uv_layer,
-                            args.grid, args.preview, args.resolution, params, args.scale_mode)
+                            args.grid, args.preview, args.resolution, params, args.scale_mode,
+                            channels=args.channels, bump_settings=bump_settings)
     except KeyboardInterrupt as interrupt:
         files.discard_staging()
         done, failures = getattr(interrupt, "done", 0), getattr(interrupt, "failures", 0)

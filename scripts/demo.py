@@ -1,6 +1,7 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """The demo: map every bundled sample with the mapping that fits its shape, export it with the new UVs,
-preview it with the UV test grid, and put every preview, UV layout and baked map on one contact sheet:
+preview it with the UV test grid (or its baked solid texture, colour and bump), and put every preview, UV
+layout, baked colour and normal map on one contact sheet:
 ``python scripts/demo.py --out out/demo`` (``make demo``)."""
 
 import argparse
@@ -33,6 +34,10 @@ DEMO = (  # (outputs' name, sample, mapping, options, texture, what the sheet sa
 )
 
 
+# Every texture is baked with its bump too: the previews show it lit from the sun's side (upper left).
+CHANNELS = ("COLOR", "SPECULAR", "NORMAL")
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=ROOT / "out" / "demo")
@@ -43,11 +48,11 @@ def main(argv=None) -> int:
             for name, sample, kind, options, texture, _ in DEMO]
     results = []
     failures = batch.run_jobs(jobs, args.out, "Textury", SAMPLES / "uv_grid.png", args.preview,
-                              layout_size=args.preview, results=results)
+                              layout_size=args.preview, results=results, channels=CHANNELS)
     sheet = write_sheet(args.out, results)
-    print(f"\nDemo outputs (OBJ with the new UVs, baked marble, wood and granite maps, previews, UV layouts) are "
-          f"in {args.out.resolve()}\nContact sheet (each sample's preview, UV layout and baked colour map): "
-          f"{sheet.resolve()}")
+    print(f"\nDemo outputs (OBJ with the new UVs, baked marble, wood and granite colour and normal maps, previews, "
+          f"UV layouts) are in {args.out.resolve()}\nContact sheet (each sample's preview, UV layout, baked colour "
+          f"and normal map): {sheet.resolve()}")
     return 1 if failures else 0
 
 
@@ -63,10 +68,22 @@ def write_sheet(out: Path, results) -> Path:
             continue
         made = {Path(path).name: Path(path) for path in result.outputs}
         pictures = [made.get(f"{name}.png"), made.get(f"{name}_layout.png"),
-                    next((p for n, p in made.items() if n.endswith("_color.png")), None)]
-        rows.append((f"{name}: {says[name]}",
-                     [images.read_image(p) if p is not None else None for p in pictures]))
+                    next((p for n, p in made.items() if n.endswith("_color.png")), None),
+                    next((p for n, p in made.items() if n.endswith("_normal.png")), None)]
+        rows.append((f"{name}: {says[name]}", [_shown(p) for p in pictures]))
     return images.write_image(out / "contact_sheet.png", sheet.contact_sheet(rows), kind="color")
+
+
+def _shown(path):
+    """A picture for the sheet, as an image viewer shows the file: a normal map's stored values are its
+    colours (the sheet is sRGB-encoded, so they are decoded first to come back unchanged)."""
+    from addon.core import colour, images  # noqa: PLC0415
+
+    if path is None:
+        return None
+    if path.name.endswith("_normal.png"):
+        return colour.srgb_to_linear(images.read_image(path, kind="data"))
+    return images.read_image(path)
 
 
 if __name__ == "__main__":

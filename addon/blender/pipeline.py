@@ -11,7 +11,7 @@ import bpy
 import numpy as np
 from mathutils import Vector
 
-from ..core import distortion, files, images, mapping, sheet
+from ..core import bump, distortion, files, images, mapping, sheet
 from ..core.errors import TexturyError
 from . import baking, materials, mesh_io, uvmap
 
@@ -164,10 +164,11 @@ def write_layout(objects, uv_layer: str, path: Path, size: int) -> Path:
 def map_file(source: Path, out_dir: Path, options: mapping.MappingOptions, uv_layer: str = "Textury",
              grid_image: Path | None = None, preview_size: int = 512, texture: str | None = None,
              texture_params=None, resolution: int = 512, scale_mode: str = "FIT", name: str | None = None,
-             layout_size: int = 0) -> JobResult:
+             layout_size: int = 0, channels=("COLOR", "SPECULAR"), bump_settings=None) -> JobResult:
     """The batch job for one file: import, map into ``uv_layer``, export the OBJ, optionally bake the
-    procedural ``texture`` through the new UVs (PNG colour and specular maps wired into the material;
-    its features per object unit or across the object's box, ``scale_mode``), and render a preview (of
+    procedural ``texture`` through the new UVs (PNG maps of ``channels`` wired into the material, a normal
+    map made as ``bump_settings`` say, see :func:`bump_for`; the texture's features per object unit or
+    across the object's box, ``scale_mode``), and render a preview (of
     the bake, else of ``grid_image``). The files are named after ``name`` (default: the file's name); with
     ``layout_size`` the UV layout is drawn too (``<name>_layout.png``, that many texels a side).
 
@@ -190,12 +191,14 @@ def map_file(source: Path, out_dir: Path, options: mapping.MappingOptions, uv_la
                 outputs.append(write_layout(objects, uv_layer, stage / f"{stem}_layout.png", layout_size))
             if texture is not None:
                 for obj in objects:
+                    settings = bump_for(obj, bump_settings, scale_mode) if "NORMAL" in channels else None
+                    source = baking.read_bake_input(obj, uv_layer, settings.space if settings else None)
                     baked = baking.bake_frames(
-                        baking.read_bake_input(obj, uv_layer), texture, texture_params, (resolution, resolution),
-                        1, 16, [(None, 0.0)], stage, "PNG8", ("COLOR", "SPECULAR"),
-                        name=output_stem(stem, obj, objects), scale_mode=scale_mode)
+                        source, texture, texture_params, (resolution, resolution), 1, 16, [(None, 0.0)], stage,
+                        "PNG8", channels, name=output_stem(stem, obj, objects), scale_mode=scale_mode,
+                        bump_settings=settings)
                     made = baked[0][1]
-                    baking.wire_material(obj, made, uv_layer, every_material=True)
+                    baking.wire_material(obj, made, uv_layer, every_material=True, bump_settings=settings)
                     outputs += list(made.values())
             elif grid_image is not None:
                 image = materials.load_image(str(grid_image))
@@ -219,6 +222,26 @@ def map_file(source: Path, out_dir: Path, options: mapping.MappingOptions, uv_la
                                         "the details are above on the console")
     finally:
         clear_scene()
+
+
+# With the texture fitted to the object (scale mode FIT) and no distance given, bumps stand out by this
+# share of the object's longest side, so the same job looks alike on a millimetre part and a museum scan.
+FIT_BUMP_SHARE = 0.02
+
+
+def bump_for(obj, settings, scale_mode: str):
+    """``settings`` (a :class:`bump.BumpSettings`, or None for the defaults) with its distance filled in
+    when it is None: :data:`FIT_BUMP_SHARE` of the object's longest world-space side in FIT mode, the
+    operator's 0.1 world units in OBJECT mode. ``returns`` checked settings."""
+    settings = settings or bump.BumpSettings(None)
+    if settings.distance is None:
+        distance = 0.1
+        if scale_mode == "FIT":
+            corners = [obj.matrix_world @ Vector(corner) for corner in obj.bound_box]
+            size = max(max(c[k] for c in corners) - min(c[k] for c in corners) for k in range(3))
+            distance = FIT_BUMP_SHARE * size if size > 0 else 0.1
+        settings = bump.BumpSettings(distance, settings.space, settings.green)
+    return settings.check()
 
 
 def clear_scene() -> None:

@@ -288,3 +288,69 @@ def test_bad_bump_settings_are_refused(scene, tmp_path):
         bpy.ops.textury.bake_solid(texture="MARBLE", uv_layer="UVMap", resolution=(16, 16), channels={"NORMAL"},
                                    output_folder=str(tmp_path), bump_distance=-1.0)
     assert not list(tmp_path.iterdir())
+
+
+def _render_plane(obj, size=32):
+    """A top view of the plane lit by a sun from +X at 45 degrees: ``returns (size, size)`` brightness."""
+    scene = bpy.context.scene
+    camera = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
+    camera.data.type = "ORTHO"
+    camera.data.ortho_scale = 2.0
+    camera.location = (0.0, 0.0, 5.0)
+    scene.collection.objects.link(camera)
+    scene.camera = camera
+    sun = bpy.data.objects.new("Sun", bpy.data.lights.new("Sun", "SUN"))
+    sun.rotation_euler = (0.0, math.radians(45), 0.0)  # light arrives from +X, 45 degrees up
+    sun.data.energy = 3.0
+    scene.collection.objects.link(sun)
+    scene.world = bpy.data.worlds.new("Black")
+    scene.world.color = (0.0, 0.0, 0.0)
+    scene.render.engine = "CYCLES"
+    scene.cycles.device = "CPU"
+    scene.cycles.samples = 4
+    scene.cycles.use_denoising = False
+    scene.render.resolution_x = scene.render.resolution_y = size
+    scene.render.resolution_percentage = 100
+    scene.view_settings.view_transform = "Standard"
+    bpy.ops.render.render()
+    pixels = _render_pixels(scene)
+    bpy.data.objects.remove(camera)
+    bpy.data.objects.remove(sun)
+    return pixels
+
+
+def _render_pixels(scene):
+    """The last render's pixels, through a file (the Render Result has no pixel access headless)."""
+    import tempfile  # noqa: PLC0415
+
+    with tempfile.TemporaryDirectory() as folder:
+        path = f"{folder}/render.exr"
+        scene.render.image_settings.file_format = "OPEN_EXR"
+        bpy.data.images["Render Result"].save_render(path)
+        return images.read_image(path, kind="data")[:, :, :3].mean(axis=2)
+
+
+def test_the_wired_normal_map_renders_like_the_bump_node_and_lights_the_sunny_side(scene, tmp_path):
+    """Cycles renders of the plane: through Textury's normal map (as the bake wired it) and through the
+    Bump node on the same height image agree; slopes facing the sun are the bright ones."""
+    obj = _plane()
+    side = 256
+    columns = (np.arange(side) + 0.5) / side
+    height = np.tile(0.5 + 0.5 * np.sin(2 * np.pi * 2 * columns), (side, 1))  # two ridges along x
+    path = tmp_path / "ridges.exr"
+    images.write_image(path, height[:, :, None].astype(np.float32), kind="data", bits="float")
+    assert bpy.ops.textury.bake_bump(height_image=str(path), uv_layer="UVMap", resolution=(128, 128), margin=4,
+                                     output_folder=str(tmp_path), image_format="PNG16",
+                                     bump_distance=0.2) == {"FINISHED"}
+    ours = _render_plane(obj)
+    _material_with_height(obj, "Reference", _image_height_nodes(path, "UVMap"), distance=0.2)
+    reference = _render_plane(obj)
+    inner = (slice(4, -4), slice(4, -4))
+    assert np.abs(ours[inner] - reference[inner]).mean() < 0.02 * reference[inner].mean()
+    # Along x the slope of h is cos(2 pi 2 x'): where it falls (the surface leans towards +X) the normal
+    # tilts to the sun and the plane is brighter than where it rises.
+    x = (np.arange(32) + 0.5) / 32
+    falling = np.cos(2 * np.pi * 2 * x) < -0.5
+    rising = np.cos(2 * np.pi * 2 * x) > 0.5
+    profile = ours[4:-4].mean(axis=0)
+    assert profile[falling].mean() > 1.3 * profile[rising].mean()
