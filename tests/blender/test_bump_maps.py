@@ -342,15 +342,17 @@ def test_the_wired_normal_map_renders_like_the_bump_node_and_lights_the_sunny_si
     assert bpy.ops.textury.bake_bump(height_image=str(path), uv_layer="UVMap", resolution=(128, 128), margin=4,
                                      output_folder=str(tmp_path), image_format="PNG16",
                                      bump_distance=0.2) == {"FINISHED"}
-    ours = _render_plane(obj)
+    # 128 pixels: Blender 4.2's Bump node differentiates over a whole pixel's footprint (later versions
+    # over a tenth of it), so a coarse render would bias the reference, not Textury's map.
+    ours = _render_plane(obj, 128)
     _material_with_height(obj, "Reference", _image_height_nodes(path, "UVMap"), distance=0.2)
-    reference = _render_plane(obj)
-    inner = (slice(4, -4), slice(4, -4))
+    reference = _render_plane(obj, 128)
+    inner = (slice(8, -8), slice(8, -8))
     assert np.abs(ours[inner] - reference[inner]).mean() < 0.02 * reference[inner].mean()
     # Along x the slope of h is cos(2 pi 2 x'): where it falls (the surface leans towards +X) the normal
     # tilts to the sun and the plane is brighter than where it rises.
-    x = (np.arange(32) + 0.5) / 32
+    x = (np.arange(128) + 0.5) / 128
     falling = np.cos(2 * np.pi * 2 * x) < -0.5
     rising = np.cos(2 * np.pi * 2 * x) > 0.5
-    profile = ours[4:-4].mean(axis=0)
+    profile = ours[8:-8].mean(axis=0)
     assert profile[falling].mean() > 1.3 * profile[rising].mean()
