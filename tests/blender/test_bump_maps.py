@@ -11,7 +11,7 @@ import pytest
 from addon.core import bump, images
 from tests.blender.helpers import load_sample, select_only
 
-SIZE = 96
+SIZE = 128
 DISTANCE = 0.05
 
 
@@ -180,11 +180,11 @@ def test_normal_maps_agree_with_cycles_bakes_of_the_bump_node(scene, tmp_path, m
     common = {"uv_layer": layer, "resolution": (SIZE, SIZE), "margin": 0, "output_folder": str(tmp_path),
               "image_format": "EXR_FLOAT", "bump_distance": DISTANCE, "normal_space": space}
     if source == "solid":
-        _set_marble(1.5)
+        _set_marble(1.0)
         assert bpy.ops.textury.bake_solid(texture="MARBLE", channels={"NORMAL"}, params_from_scene=True,
                                           **common) == {"FINISHED"}
         ours = tmp_path / f"{obj.name}_marble_normal.exr"
-        _material_with_height(obj, "Reference", _marble_height_nodes(1.5))
+        _material_with_height(obj, "Reference", _marble_height_nodes(1.0))
     else:
         height = _height_image(tmp_path / "height.exr")
         assert bpy.ops.textury.bake_bump(height_image=str(height), **common) == {"FINISHED"}
