@@ -5,6 +5,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
+
 ROOT = Path(__file__).resolve().parents[2]
 
 
@@ -62,13 +64,67 @@ def test_the_demo_writes_every_sample_and_one_contact_sheet(tmp_path):
                            "48"], cwd=ROOT, capture_output=True, text=True, timeout=900)
     assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
     sheet = tmp_path / "contact_sheet.png"
-    assert f"Contact sheet (each sample's preview, UV layout and baked colour map): {sheet}" in done.stdout
+    assert f"Contact sheet (each sample's preview, UV layout, baked colour and normal map): {sheet}" in done.stdout
     for name, _, _, _, texture, _ in DEMO:
         assert (tmp_path / f"{name}.obj").is_file() and (tmp_path / f"{name}_layout.png").is_file()
         assert (tmp_path / f"{name}.png").is_file()
         if texture:
             assert (tmp_path / f"{name}_{texture.lower()}_color.png").is_file()
+            assert (tmp_path / f"{name}_{texture.lower()}_normal.png").is_file()
     page = images.read_image(tmp_path / "contact_sheet.png")
     assert page.shape[0] == len(DEMO) * (24 + 256 + 8) + 8  # one row a sample
     # The cube atlas's empty third is said where its line is printed.
     assert "the top third of the square stays empty" in done.stdout
+
+
+def _scaled_obj(source: Path, target: Path, factor: float) -> Path:
+    """``source`` with every vertex scaled by ``factor`` (the same asset in other units)."""
+    lines = []
+    for line in source.read_text().splitlines():
+        if line.startswith("v "):
+            line = "v " + " ".join(repr(float(value) * factor) for value in line.split()[1:4])
+        lines.append(line)
+    target.write_text("\n".join(lines) + "\n")
+    return target
+
+
+def test_bumps_bake_alike_at_any_size_and_directx_flips_green(tmp_path):
+    """--channels with HEIGHT and NORMAL: the crate in metres and in millimetres gives the same maps (the
+    texture and its bump fitted to each object's size), and a DirectX map is the OpenGL one with green
+    flipped."""
+    from addon.core import bump, images  # noqa: PLC0415
+
+    small = _scaled_obj(ROOT / "samples" / "crate.obj", tmp_path / "crate.obj", 0.001)
+    runs = {}
+    for label, source, green in (("metres", ROOT / "samples" / "crate.obj", "OPENGL"), ("millimetres", small, "OPENGL"),
+                                 ("directx", ROOT / "samples" / "crate.obj", "DIRECTX")):
+        out = tmp_path / label
+        done = _batch(source, "--mapping", "CUBE", "--bake", "MARBLE", "--channels", "color,height,normal",
+                      "--normal-green", green, "--resolution", "64", "--out", out, "--preview", "0")
+        assert done.returncode == 0, done.stdout + done.stderr
+        suffix = "normal_dx" if green == "DIRECTX" else "normal"
+        runs[label] = {kind: images.read_image(out / f"crate_marble_{kind}.png", kind="data")
+                       for kind in ("color", "height", suffix)}
+        runs[label]["normal"] = runs[label].pop(suffix)
+        assert not (out / "crate_marble_specular.png").exists()  # only the channels asked for
+    metres, millimetres, directx = runs["metres"], runs["millimetres"], runs["directx"]
+    for kind in ("color", "height", "normal"):
+        np.testing.assert_allclose(millimetres[kind], metres[kind], atol=2 / 255)
+    covered = metres["normal"][:, :, 2] > 0  # texels the bake reached (padding included): blue is above 1/2
+    assert covered.mean() > 0.5
+    flipped = directx["normal"][covered, :3]
+    flipped[:, 1] = 1.0 - flipped[:, 1]
+    np.testing.assert_allclose(flipped, metres["normal"][covered, :3], atol=1.5 / 255)
+    # The bump is there: normals lean away from flat across the veins.
+    decoded = bump.decode(metres["normal"][covered, :3])
+    assert np.degrees(np.arccos(np.clip(decoded[:, 2], -1, 1))).max() > 5.0
+
+
+def test_bad_channel_and_bump_flags_are_refused_before_any_work(tmp_path):
+    for flags, message in ((["--channels", "COLOR,SHINE"], "choose channels"),
+                           (["--bump-distance", "0.1"], "--bump-distance needs NORMAL"),
+                           (["--channels", "NORMAL", "--bump-distance", "-2"], "bump distance")):
+        done = _batch(ROOT / "samples" / "crate.obj", "--bake", "WOOD", *flags, "--out", tmp_path / "out")
+        assert done.returncode == 2 and message in done.stderr, done.stderr
+        assert "Traceback" not in done.stderr
+    assert not (tmp_path / "out").exists()
