@@ -206,7 +206,7 @@ def read_height_image(path: str) -> np.ndarray:
     if not path:
         raise TexturyError("Choose the height image to turn into a normal map")
     absolute = bpy.path.abspath(path)
-    pixels = images.read_image(absolute, kind="data")
+    pixels = images.read_image(absolute, kind="data", max_texels=bake.MAX_SIDE * bake.MAX_SIDE)
     channels = pixels.shape[2]
     if channels == 1:
         height = pixels[:, :, 0]

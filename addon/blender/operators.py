@@ -240,7 +240,8 @@ class TEXTURY_OT_bake_solid(BakeProperties, ModalJob, bpy.types.Operator):
                 raise TexturyError(f"'{source.name}' was deleted while it baked; its images are in {folder}")
             _, files = frames[0]
             _, loaded = baking.wire_material(obj, files, self.uv_layer, bump_settings=self._settings)
-            shown = loaded.get("COLOR")
+            shown = next((loaded[channel] for channel in ("COLOR", "NORMAL", "HEIGHT", "SPECULAR", "ALPHA")
+                          if channel in loaded), None)
             if shown is not None:
                 context.scene.textury.last_image = shown.name
                 materials.show_in_image_editors(context, shown)
@@ -329,7 +330,9 @@ class TEXTURY_OT_bake_bump(BumpProperties, ModalJob, bpy.types.Operator):
             obj = bpy.data.objects.get(source.name)
             if obj is None:
                 raise TexturyError(f"'{source.name}' was deleted while it baked; its normal map is {made['NORMAL']}")
-            baking.wire_material(obj, made, self.uv_layer, bump_settings=self._settings)
+            _, loaded = baking.wire_material(obj, made, self.uv_layer, bump_settings=self._settings)
+            context.scene.textury.last_image = loaded["NORMAL"].name
+            materials.show_in_image_editors(context, loaded["NORMAL"])
             self.report({"INFO"}, f"Baked the normal map of '{obj.name}' from '{Path(self.height_image).name}': "
                                   f"{made['NORMAL']}")
 

@@ -95,11 +95,13 @@ def _encode(strip, suffix, kind) -> np.ndarray:
     return encoded
 
 
-def read_image(path, kind="color") -> np.ndarray:
+def read_image(path, kind="color", max_texels=None) -> np.ndarray:
     """Read any image OpenImageIO reads into ``(H, W, C) float32``, row 0 at the bottom.
 
     With ``kind`` 'color', 8- and 16-bit files tagged sRGB (or untagged) are decoded to linear; EXR and
-    other float files are taken as linear. With 'data' the values are returned as stored.
+    other float files are taken as linear. With 'data' the values are returned as stored. With
+    ``max_texels``, a file that says it holds more texels is refused before its pixels are read (a hostile
+    header cannot make Textury allocate what the machine does not have).
     """
     oiio = _oiio()
     path = Path(path)
@@ -110,6 +112,9 @@ def read_image(path, kind="color") -> np.ndarray:
         raise TexturyError(f"'{path}' is not an image OpenImageIO can read: {oiio.geterror()}")
     try:
         spec = image.spec()
+        if max_texels is not None and spec.width * spec.height > max_texels:
+            raise TexturyError(f"'{path}' is {spec.width} x {spec.height} texels; at most {max_texels} texels "
+                               "are read")
         pixels = image.read_image(oiio.FLOAT)
     finally:
         image.close()

@@ -282,6 +282,29 @@ def test_bad_height_images_are_refused_by_name(scene, tmp_path, capsys, make, me
     assert "Textury Normal" not in (obj.active_material.node_tree.nodes if obj.active_material else ())
 
 
+def test_a_height_image_with_an_absurd_size_is_refused_before_it_is_read(scene, tmp_path, monkeypatch):
+    from addon.core import bake  # noqa: PLC0415
+
+    _plane()
+    path = images.write_image(tmp_path / "big.png", np.zeros((64, 64, 1), np.float32), kind="data")
+    monkeypatch.setattr(bake, "MAX_SIDE", 32)  # a 64 x 64 file stands for one larger than any bake
+    with pytest.raises(RuntimeError, match="64 x 64 texels"):
+        bpy.ops.textury.bake_bump(height_image=str(path), uv_layer="UVMap", resolution=(16, 16),
+                                  output_folder=str(tmp_path / "out"))
+
+
+def test_the_normal_map_is_the_last_bake_previewed(scene, tmp_path):
+    _plane()
+    path = images.write_image(tmp_path / "flat.png", np.full((8, 8, 1), 0.5, np.float32), kind="data")
+    assert bpy.ops.textury.bake_bump(height_image=str(path), uv_layer="UVMap", resolution=(16, 16),
+                                     output_folder=str(tmp_path)) == {"FINISHED"}
+    shown = bpy.data.images[bpy.context.scene.textury.last_image]
+    assert shown.filepath.endswith("Plane_flat_normal.png") and shown.colorspace_settings.name == "Non-Color"
+    pixels = np.empty(16 * 16 * 4, dtype=np.float32)
+    shown.pixels.foreach_get(pixels)
+    np.testing.assert_allclose(pixels.reshape(-1, 4)[:, :3], np.tile([0.5, 0.5, 1.0], (256, 1)), atol=1 / 255)
+
+
 def test_bad_bump_settings_are_refused(scene, tmp_path):
     _plane()
     with pytest.raises(RuntimeError, match="bump distance"):
