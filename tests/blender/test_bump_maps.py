@@ -151,7 +151,33 @@ def _cylinder():
     return obj
 
 
-MESHES = {"plane": _plane, "globe": lambda: load_sample("globe"), "can": lambda: load_sample("can"),
+def _custom_normals():
+    """The globe shaded smooth with custom normals leaning off the surface (as a baked-down asset's are)
+    and, on a smooth cylinder, edges marked sharp round the caps: Blender's corner normals, not the
+    faces', are what both bakers shade with."""
+    obj = load_sample("globe")
+    mesh = obj.data
+    mesh.shade_smooth()
+    leaning = [tuple(np.array(v.co) / np.linalg.norm(v.co) * 0.8 + np.array([0.3, 0.1, 0.0])) for v in mesh.vertices]
+    mesh.normals_split_custom_set_from_vertices([tuple(n / np.linalg.norm(n)) for n in map(np.array, leaning)])
+    corner = np.array([tuple(c.vector) for c in mesh.corner_normals])
+    face = np.repeat(np.array([tuple(p.normal) for p in mesh.polygons]), [p.loop_total for p in mesh.polygons], 0)
+    assert np.degrees(np.arccos(np.clip((corner * face).sum(1), -1, 1))).mean() > 10  # the custom normals count
+    return obj
+
+
+def _sharp_cylinder():
+    obj = _cylinder()
+    mesh = obj.data
+    mesh.shade_smooth()
+    for edge in mesh.edges:
+        z = [mesh.vertices[index].co.z for index in edge.vertices]
+        edge.use_edge_sharp = abs(z[0] - z[1]) < 1e-6  # the rims: the side stays smooth, the caps flat
+    return obj
+
+
+MESHES = {"plane": _plane, "custom": _custom_normals, "sharp": _sharp_cylinder,
+          "globe": lambda: load_sample("globe"), "can": lambda: load_sample("can"),
           "mirrored": _mirrored_plane, "cylinder": _cylinder}
 
 
@@ -171,6 +197,7 @@ def _height_image(path, side=256):
 @pytest.mark.parametrize(("mesh", "scale", "space"), [
     ("plane", 1.0, "TANGENT"), ("globe", 1.0, "TANGENT"), ("can", 1.0, "TANGENT"), ("can", -1.0, "TANGENT"),
     ("can", -1.0, "OBJECT"), ("mirrored", 1.0, "TANGENT"), ("cylinder", 1.0, "TANGENT"), ("globe", 1.0, "OBJECT"),
+    ("custom", 1.0, "TANGENT"), ("sharp", 1.0, "TANGENT"),
 ])
 @pytest.mark.parametrize("source", ["solid", "image"])
 def test_normal_maps_agree_with_cycles_bakes_of_the_bump_node(scene, tmp_path, mesh, scale, space, source):
