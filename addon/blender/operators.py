@@ -166,7 +166,66 @@ class TEXTURY_OT_solid_coords(SolidProperties, bpy.types.Operator):
         return {"FINISHED"}
 
 
-class TEXTURY_OT_bake_solid(BakeProperties, ModalJob, bpy.types.Operator):
+class BakeJob(ModalJob):
+    """What the bake operators share: the preferences' defaults, one bake per selected object with its
+    share of the progress, and execute (headless: in place) or invoke (in a window: on a worker thread,
+    Esc cancels) around the operator's ``_jobs(context) -> (sources, work)`` and ``_finish``."""
+
+    def _defaults(self):
+        """A bake started from a menu (not from the panel, which passes its settings) takes the folder and
+        resolution from the preferences, and its threads from them in any case; the folder is checked now,
+        before any work."""
+        prefs = preferences.current()
+        if not self.properties.is_property_set("output_folder"):
+            self.output_folder = prefs.output_folder
+        if not self.properties.is_property_set("resolution"):
+            self.resolution = tuple(prefs.resolution)
+        self._threads = prefs.threads or None
+        self._folder = baking.resolve_folder(self.output_folder)
+
+    @staticmethod
+    def _work(sources, bake_one):
+        """``returns work(progress)``: ``bake_one(source, progress)`` for each source in turn, each with its
+        share of the progress."""
+        def work(progress=None):
+            results = []
+            for index, source in enumerate(sources):
+                def object_progress(fraction, index=index):
+                    return True if progress is None else progress((index + fraction) / len(sources))
+
+                results.append(bake_one(source, object_progress))
+            return results
+        return work
+
+    def execute(self, context):
+        window_manager = context.window_manager
+        try:
+            sources, work = self._jobs(context)
+            window_manager.progress_begin(0, 1000)
+            try:
+                results = work(lambda fraction: window_manager.progress_update(int(1000 * fraction)) or True)
+            finally:
+                window_manager.progress_end()
+            self._finish(context, sources, results)
+        except TexturyError as error:
+            self.report({"ERROR"}, str(error))
+            return {"CANCELLED"}
+        return {"FINISHED"}
+
+    def invoke(self, context, event):
+        """In a window, bake on a worker thread and keep the interface responsive; Esc cancels."""
+        if context.window is None:
+            return self.execute(context)
+        try:
+            sources, work = self._jobs(context)
+        except TexturyError as error:
+            self.report({"ERROR"}, str(error))
+            return {"CANCELLED"}
+        return self.start_job(context, work, lambda context, results: self._finish(context, sources, results),
+                              "Baking")
+
+
+class TEXTURY_OT_bake_solid(BakeProperties, BakeJob, bpy.types.Operator):
     """Bake a procedural solid texture into images through a UV map and wire them into the material"""
 
     bl_idname = "textury.bake_solid"
@@ -182,20 +241,9 @@ class TEXTURY_OT_bake_solid(BakeProperties, ModalJob, bpy.types.Operator):
 
         draw_bake_options(self.layout, self, context)
 
-    def _defaults(self):
-        """A bake started from a menu (not from the panel, which passes its settings) takes the folder and
-        resolution from the preferences."""
-        prefs = preferences.current()
-        if not self.properties.is_property_set("output_folder"):
-            self.output_folder = prefs.output_folder
-        if not self.properties.is_property_set("resolution"):
-            self.resolution = tuple(prefs.resolution)
-
     def _jobs(self, context):
         """Everything read from Blender before the work starts (main thread only)."""
         self._defaults()
-        self._threads = preferences.current().threads or None
-        self._folder = baking.resolve_folder(self.output_folder)  # refused now, before any work
         normal = "NORMAL" in self.channels
         bake.check_request(self.resolution, self.supersample, self.margin, threads=self._threads,
                            channels=len(bake.CHANNELS) + (len(bake.NORMAL_CHANNELS) if normal else 0))
@@ -216,21 +264,16 @@ class TEXTURY_OT_bake_solid(BakeProperties, ModalJob, bpy.types.Operator):
             raise TexturyError("Select a mesh object to bake")
         space = self.normal_space if normal else None
         sources = [baking.read_bake_input(obj, self.uv_layer, space) for obj in meshes]
-        return params, times, sources
-
-    def _bake(self, params, times, sources, progress=None):
-        folder = self._folder
         seed = None if self.seed < 0 else self.seed
-        results = []
-        for index, source in enumerate(sources):
-            def object_progress(fraction, index=index):
-                return True if progress is None else progress((index + fraction) / len(sources))
+        channels = [c for c in baking.CHANNEL_FILES if c in self.channels]
 
-            results.append(baking.bake_frames(
+        def bake_one(source, progress):
+            return baking.bake_frames(
                 source, self.texture, params, tuple(self.resolution), self.supersample, self.margin, times,
-                folder, self.image_format, [c for c in baking.CHANNEL_FILES if c in self.channels],
-                object_progress, seed, self._threads, scale_mode=self.scale_mode, bump_settings=self._settings))
-        return results
+                self._folder, self.image_format, channels, progress, seed, self._threads,
+                scale_mode=self.scale_mode, bump_settings=self._settings)
+
+        return sources, self._work(sources, bake_one)
 
     def _finish(self, context, sources, results):
         for source, frames in zip(sources, results, strict=True):
@@ -249,36 +292,8 @@ class TEXTURY_OT_bake_solid(BakeProperties, ModalJob, bpy.types.Operator):
             self.report({"INFO"}, f"Baked {self.texture.lower()} for '{obj.name}': {count} files in "
                                   f"{Path(files[next(iter(files))]).parent}")
 
-    def execute(self, context):
-        window_manager = context.window_manager
-        try:
-            params, times, sources = self._jobs(context)
-            window_manager.progress_begin(0, 1000)
-            try:
-                results = self._bake(params, times, sources,
-                                     lambda fraction: window_manager.progress_update(int(1000 * fraction)) or True)
-            finally:
-                window_manager.progress_end()
-            self._finish(context, sources, results)
-        except TexturyError as error:
-            self.report({"ERROR"}, str(error))
-            return {"CANCELLED"}
-        return {"FINISHED"}
 
-    def invoke(self, context, event):
-        """In a window, bake on a worker thread and keep the interface responsive; Esc cancels."""
-        if context.window is None:
-            return self.execute(context)
-        try:
-            params, times, sources = self._jobs(context)
-        except TexturyError as error:
-            self.report({"ERROR"}, str(error))
-            return {"CANCELLED"}
-        return self.start_job(context, lambda progress: self._bake(params, times, sources, progress),
-                              lambda context, results: self._finish(context, sources, results), "Baking")
-
-
-class TEXTURY_OT_bake_bump(BumpProperties, ModalJob, bpy.types.Operator):
+class TEXTURY_OT_bake_bump(BumpProperties, BakeJob, bpy.types.Operator):
     """Bake a height image laid out in a UV map into a normal map (what Blender's Bump node would shade) and
     wire it into the material"""
 
@@ -297,13 +312,7 @@ class TEXTURY_OT_bake_bump(BumpProperties, ModalJob, bpy.types.Operator):
 
     def _jobs(self, context):
         """Everything read from Blender before the work starts (main thread only)."""
-        prefs = preferences.current()
-        if not self.properties.is_property_set("output_folder"):
-            self.output_folder = prefs.output_folder
-        if not self.properties.is_property_set("resolution"):
-            self.resolution = tuple(prefs.resolution)
-        self._threads = prefs.threads or None
-        self._folder = baking.resolve_folder(self.output_folder)
+        self._defaults()
         bake.check_request(self.resolution, 1, self.margin, threads=self._threads, channels=len(bake.NORMAL_CHANNELS))
         self._settings = bump_settings(self).check()
         height = baking.read_height_image(self.height_image)
@@ -311,19 +320,13 @@ class TEXTURY_OT_bake_bump(BumpProperties, ModalJob, bpy.types.Operator):
         if not meshes:
             raise TexturyError("Select a mesh object to bake")
         sources = [baking.read_bake_input(obj, self.uv_layer, self.normal_space) for obj in meshes]
-        return height, sources
-
-    def _bake(self, height, sources, progress=None):
         stem = Path(bpy.path.abspath(self.height_image)).stem
-        results = []
-        for index, source in enumerate(sources):
-            def object_progress(fraction, index=index):
-                return True if progress is None else progress((index + fraction) / len(sources))
 
-            results.append(baking.bake_height(source, height, stem, self._settings, tuple(self.resolution),
-                                              self.margin, self._folder, self.image_format, object_progress,
-                                              self._threads))
-        return results
+        def bake_one(source, progress):
+            return baking.bake_height(source, height, stem, self._settings, tuple(self.resolution), self.margin,
+                                      self._folder, self.image_format, progress, self._threads)
+
+        return sources, self._work(sources, bake_one)
 
     def _finish(self, context, sources, results):
         for source, made in zip(sources, results, strict=True):
@@ -335,35 +338,6 @@ class TEXTURY_OT_bake_bump(BumpProperties, ModalJob, bpy.types.Operator):
             materials.show_in_image_editors(context, loaded["NORMAL"])
             self.report({"INFO"}, f"Baked the normal map of '{obj.name}' from '{Path(self.height_image).name}': "
                                   f"{made['NORMAL']}")
-
-    def execute(self, context):
-        window_manager = context.window_manager
-        try:
-            height, sources = self._jobs(context)
-            window_manager.progress_begin(0, 1000)
-            try:
-                results = self._bake(height, sources,
-                                     lambda fraction: window_manager.progress_update(int(1000 * fraction)) or True)
-            finally:
-                window_manager.progress_end()
-            self._finish(context, sources, results)
-        except TexturyError as error:
-            self.report({"ERROR"}, str(error))
-            return {"CANCELLED"}
-        return {"FINISHED"}
-
-    def invoke(self, context, event):
-        """In a window, bake on a worker thread and keep the interface responsive; Esc cancels."""
-        if context.window is None:
-            return self.execute(context)
-        try:
-            height, sources = self._jobs(context)
-        except TexturyError as error:
-            self.report({"ERROR"}, str(error))
-            return {"CANCELLED"}
-        return self.start_job(context, lambda progress: self._bake(height, sources, progress),
-                              lambda context, results: self._finish(context, sources, results), "Baking")
-
 
 class TEXTURY_OT_analyze(AnalyseProperties, ModalJob, bpy.types.Operator):
     """Measure the active object's UV map (distortion, flips, overlaps, seams) and every mapping Auto would try"""

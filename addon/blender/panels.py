@@ -14,16 +14,21 @@ PRESET_SUBDIR = "textury"
 BUNDLED_PRESETS = Path(__file__).resolve().parents[1] / "presets" / PRESET_SUBDIR
 
 
-def draw_mapping_options(layout, props, context):
-    """The mapping options that apply to ``props.mapping``; shared by the sidebar and the redo panel."""
-    layout.use_property_split = True
-    layout.use_property_decorate = False
-    layout.prop(props, "mapping")
+def draw_uv_layer(layout, props, context):
+    """The UV map field: a search among the active mesh's UV maps, or plain text without one."""
     obj = context.object
     if obj is not None and obj.type == "MESH":
         layout.prop_search(props, "uv_layer", obj.data, "uv_layers")
     else:
         layout.prop(props, "uv_layer")
+
+
+def draw_mapping_options(layout, props, context):
+    """The mapping options that apply to ``props.mapping``; shared by the sidebar and the redo panel."""
+    layout.use_property_split = True
+    layout.use_property_decorate = False
+    layout.prop(props, "mapping")
+    draw_uv_layer(layout, props, context)
     kind = props.mapping
     if kind in ("PLANAR", "CYLINDRICAL", "SPHERICAL"):
         layout.prop(props, "axis")
@@ -66,11 +71,7 @@ def draw_bake_options(layout, props, context, output=True):
     column = layout.column(align=True)
     for param in procedural.TEXTURES[props.texture].params:
         column.prop(group, param.name)
-    obj = context.object
-    if obj is not None and obj.type == "MESH":
-        layout.prop_search(props, "uv_layer", obj.data, "uv_layers")
-    else:
-        layout.prop(props, "uv_layer")
+    draw_uv_layer(layout, props, context)
     layout.prop(props, "resolution")
     layout.prop(props, "supersample")
     layout.prop(props, "margin")
@@ -103,11 +104,7 @@ def draw_bump_options(layout, props, context, output=True):
     layout.use_property_split = True
     layout.use_property_decorate = False
     layout.prop(props, "height_image")
-    obj = context.object
-    if obj is not None and obj.type == "MESH":
-        layout.prop_search(props, "uv_layer", obj.data, "uv_layers")
-    else:
-        layout.prop(props, "uv_layer")
+    draw_uv_layer(layout, props, context)
     layout.prop(props, "resolution")
     layout.prop(props, "margin")
     draw_normal_options(layout, props)
