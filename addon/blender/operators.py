@@ -7,7 +7,7 @@ import bpy
 
 from ..core import bake, distortion, procedural
 from ..core.errors import TexturyError
-from . import analysis, baking, materials, modes, preferences, uvmap
+from . import analysis, baking, cubemap, materials, modes, preferences, uvmap
 from .jobs import ModalJob
 from .properties import (
     MAPPING_ITEMS,
@@ -15,6 +15,7 @@ from .properties import (
     AnalyseProperties,
     BakeProperties,
     BumpProperties,
+    EnvironmentProperties,
     MappingProperties,
     SolidProperties,
     bump_settings,
@@ -339,6 +340,117 @@ class TEXTURY_OT_bake_bump(BumpProperties, BakeJob, bpy.types.Operator):
             self.report({"INFO"}, f"Baked the normal map of '{obj.name}' from '{Path(self.height_image).name}': "
                                   f"{made['NORMAL']}")
 
+class TEXTURY_OT_build_cubemap(EnvironmentProperties, bpy.types.Operator):
+    """Render the surroundings into a cube map from six 90-degree views, write the faces and an
+    equirectangular map, and optionally light the World with it and make the active object a mirror"""
+
+    bl_idname = "textury.build_cubemap"
+    bl_label = "Build Cube Map"
+    bl_options = {"REGISTER", "UNDO"}
+
+    @classmethod
+    def poll(cls, context):
+        if context.mode != "OBJECT":
+            cls.poll_message_set("Build cube maps in Object Mode")
+            return False
+        return True
+
+    def draw(self, context):
+        from .panels import draw_environment_options
+
+        draw_environment_options(self.layout, self)
+
+    def _start(self, context):
+        self._request = cubemap.request_for(context, self, None)  # checked before any folder is made
+        self._request.folder = baking.resolve_folder(self.output_folder)
+        self._source = self._request.hidden if self.center == "ACTIVE" else None
+        self._steps = cubemap.build_steps(context, self._request)
+
+    def _finish(self, context, faces, written):
+        settings = context.scene.textury
+        equirect = written.get("equirect")
+        active = context.active_object
+        if self.set_world:
+            if equirect is None:
+                raise TexturyError("Lighting the World needs the equirectangular map: give it a width")
+            cubemap.set_world(context.scene, equirect)
+        if self.set_material:
+            if equirect is None or active is None or active.type != "MESH":
+                raise TexturyError("The mirror material needs the equirectangular map and an active mesh")
+            cubemap.set_material(active, equirect)
+        exclude = active if self.center == "ACTIVE" else None
+        settings.env_fingerprint = cubemap.fingerprint(context.scene, self._request.centre, exclude)
+        settings.env_equirect = str(equirect or "")
+        settings.env_source = self._request.name
+        folder = Path(next(iter(written.values()))).parent
+        self.report({"INFO"}, f"Cube map of the surroundings of '{self._request.name}': {len(written)} files in "
+                              f"{folder}")
+
+    def execute(self, context):
+        try:
+            self._start(context)
+            while True:
+                try:
+                    next(self._steps)
+                except StopIteration as done:
+                    faces, written = done.value
+                    break
+            self._finish(context, faces, written)
+        except TexturyError as error:
+            self.report({"ERROR"}, str(error))
+            return {"CANCELLED"}
+        return {"FINISHED"}
+
+    def invoke(self, context, event):
+        """In a window, one face per timer tick on the main thread (Blender renders there), with the
+        progress in the status bar; Esc stops between faces and the scene is given back as it was."""
+        if context.window is None:
+            return self.execute(context)
+        try:
+            self._start(context)
+        except TexturyError as error:
+            self.report({"ERROR"}, str(error))
+            return {"CANCELLED"}
+        window_manager = context.window_manager
+        self._timer = window_manager.event_timer_add(0.05, window=context.window)
+        window_manager.progress_begin(0, 6)
+        window_manager.modal_handler_add(self)
+        return {"RUNNING_MODAL"}
+
+    def _end_modal(self, context):
+        context.window_manager.event_timer_remove(self._timer)
+        context.window_manager.progress_end()
+        if getattr(context, "workspace", None) is not None:
+            context.workspace.status_text_set(None)
+
+    def modal(self, context, event):
+        if event.type == "ESC":
+            self._steps.close()  # gives the scene back
+            self._end_modal(context)
+            self.report({"WARNING"}, "The cube map was cancelled; nothing was written")
+            return {"CANCELLED"}
+        if event.type != "TIMER":
+            return {"PASS_THROUGH"}
+        try:
+            fraction = next(self._steps)
+            context.window_manager.progress_update(int(round(6 * fraction)))
+            if getattr(context, "workspace", None) is not None:
+                context.workspace.status_text_set(f"Cube map: {round(6 * fraction)} of 6 faces   (Esc to cancel)")
+            return {"RUNNING_MODAL"}
+        except StopIteration as done:
+            self._end_modal(context)
+            try:
+                self._finish(context, *done.value)
+            except TexturyError as error:
+                self.report({"ERROR"}, str(error))
+                return {"CANCELLED"}
+            return {"FINISHED"}
+        except TexturyError as error:
+            self._end_modal(context)
+            self.report({"ERROR"}, str(error))
+            return {"CANCELLED"}
+
+
 class TEXTURY_OT_analyze(AnalyseProperties, ModalJob, bpy.types.Operator):
     """Measure the active object's UV map (distortion, flips, overlaps, seams) and every mapping Auto would try"""
 
@@ -400,4 +512,4 @@ class TEXTURY_OT_analyze(AnalyseProperties, ModalJob, bpy.types.Operator):
 
 
 classes = (TEXTURY_OT_map_uv, TEXTURY_OT_solid_coords, TEXTURY_OT_analyze, TEXTURY_OT_bake_solid,
-           TEXTURY_OT_bake_bump)
+           TEXTURY_OT_bake_bump, TEXTURY_OT_build_cubemap)

@@ -5,9 +5,10 @@ from pathlib import Path
 
 import bpy
 from bl_operators.presets import AddPresetBase
+from mathutils import Vector
 
 from ..core import procedural
-from .properties import BAKE_KEYS, BUMP_KEYS, MAPPING_KEYS
+from .properties import BAKE_KEYS, BUMP_KEYS, ENVIRONMENT_SETTINGS, MAPPING_KEYS
 
 # The presets that ship with the extension, and where the ones an artist adds are kept.
 PRESET_SUBDIR = "textury"
@@ -225,9 +226,61 @@ class TEXTURY_PT_bump(TexturyPanel, bpy.types.Panel):
         _pass(self.layout.operator("textury.bake_bump", icon="RENDER_STILL"), settings, BUMP_KEYS)
 
 
+def draw_environment_options(layout, props, prefix=""):
+    """The cube map's options (``prefix`` 'env_' for the sidebar's copies of them)."""
+    layout.use_property_split = True
+    layout.use_property_decorate = False
+    layout.prop(props, f"{prefix}center")
+    if getattr(props, f"{prefix}center") == "ACTIVE":
+        layout.prop(props, f"{prefix}hide_active")
+    for key in ("resolution", "samples", "layout", "equirect_width"):
+        layout.prop(props, f"{prefix}{key}")
+    if not prefix:
+        layout.prop(props, "output_folder")
+    layout.prop(props, f"{prefix}image_format")
+    layout.prop(props, f"{prefix}set_world")
+    layout.prop(props, f"{prefix}set_material")
+
+
+def environment_status(context) -> str:
+    """What the Environment panel says about the last cube map: none, up to date, or stale."""
+    from . import cubemap  # noqa: PLC0415
+
+    settings = context.scene.textury
+    if not settings.env_fingerprint:
+        return "No cube map built yet"
+    source = bpy.data.objects.get(settings.env_source)
+    if settings.env_source == "cursor":
+        centre, exclude = context.scene.cursor.location, None
+    elif source is not None:
+        corners = [source.matrix_world @ Vector(corner) for corner in source.bound_box]
+        centre, exclude = sum(corners, Vector()) / len(corners), source
+    else:
+        return f"Stale: '{settings.env_source}' is gone"
+    if cubemap.fingerprint(context.scene, centre, exclude) == settings.env_fingerprint:
+        return f"Up to date (around '{settings.env_source}')"
+    return f"Stale: the scene around '{settings.env_source}' changed since it was built"
+
+
+class TEXTURY_PT_environment(TexturyPanel, bpy.types.Panel):
+    bl_label = "Environment"
+    bl_order = 3
+
+    def draw(self, context):
+        settings = context.scene.textury
+        draw_environment_options(self.layout, settings, prefix="env_")
+        status = environment_status(context)
+        self.layout.label(text=status, icon="ERROR" if status.startswith("Stale") else "WORLD")
+        text = "Rebuild Cube Map" if status.startswith("Stale") else "Build Cube Map"
+        operator = self.layout.operator("textury.build_cubemap", text=text, icon="WORLD")
+        for key, setting in ENVIRONMENT_SETTINGS.items():
+            setattr(operator, key, getattr(settings, setting))
+        operator.output_folder = settings.output_folder
+
+
 class TEXTURY_PT_output(TexturyPanel, bpy.types.Panel):
     bl_label = "Output"
-    bl_order = 3
+    bl_order = 4
 
     def draw(self, context):
         settings = context.scene.textury
@@ -256,6 +309,7 @@ class TEXTURY_MT_object(bpy.types.Menu):
         layout.operator("textury.solid_coords")
         layout.operator("textury.bake_solid", icon="RENDER_STILL")
         layout.operator("textury.bake_bump")
+        layout.operator("textury.build_cubemap", icon="WORLD")
 
 
 def draw_uv_menu(self, context):
@@ -271,4 +325,4 @@ def draw_object_menu(self, context):
 MENUS = ((bpy.types.VIEW3D_MT_uv_map, draw_uv_menu), (bpy.types.VIEW3D_MT_object, draw_object_menu))
 
 classes = (TEXTURY_MT_presets, TEXTURY_OT_preset_add, TEXTURY_MT_object, TEXTURY_PT_mapping, TEXTURY_PT_analyse,
-           TEXTURY_PT_solid, TEXTURY_PT_bump, TEXTURY_PT_output)
+           TEXTURY_PT_solid, TEXTURY_PT_bump, TEXTURY_PT_environment, TEXTURY_PT_output)

@@ -301,6 +301,57 @@ BumpProperties.__annotations__.update(NORMAL_OPTIONS)
 BUMP_KEYS = tuple(BumpProperties.__annotations__)
 
 
+CENTER_ITEMS = (
+    ("ACTIVE", "Active Object", "The centre of the active object's bounding box (the object is hidden from the "
+                                "camera so it does not block its own view)"),
+    ("CURSOR", "3D Cursor", "The 3D cursor"),
+)
+LAYOUT_ITEMS = (
+    ("FACES", "Six Files", "One image per face: <name>_cube_+x, _-x, _+y, _-y, _+z, _-z"),
+    ("CROSS_HORIZONTAL", "Horizontal Cross", "One 4 x 3 image: -x, -z, +x, +z in a row, +y above and -y below -z"),
+    ("CROSS_VERTICAL", "Vertical Cross", "One 3 x 4 image: the horizontal cross with +z hung below -y"),
+    ("STRIP", "Strip", "One 6 x 1 image: +x, -x, +y, -y, +z, -z"),
+)
+ENV_FORMAT_ITEMS = (
+    ("EXR_HALF", "EXR Half", "Linear OpenEXR, 16-bit float (light as it is: for lighting)"),
+    ("EXR_FLOAT", "EXR Float", "Linear OpenEXR, 32-bit float"),
+    ("HDR", "Radiance HDR", "Linear Radiance RGBE"),
+    ("PNG8", "PNG 8-bit", "sRGB-encoded, clipped to 1 (for display)"),
+    ("PNG16", "PNG 16-bit", "sRGB-encoded, clipped to 1"),
+)
+
+
+class EnvironmentProperties:
+    """The options of ``textury.build_cubemap``."""
+
+    center: EnumProperty(name="Centre", items=CENTER_ITEMS, default="ACTIVE",
+                         description="Where the six views are rendered from")
+    hide_active: BoolProperty(name="Hide Active Object", default=True,
+                              description="Hide the active object from camera rays while the views render (it "
+                              "still casts shadows and reflections)")
+    resolution: IntProperty(name="Face Size", default=256, soft_min=8, soft_max=4096,
+                            description="Pixels along each side of a cube face")
+    samples: IntProperty(name="Samples", default=0, soft_min=0, soft_max=4096,
+                         description="Render samples per pixel; 0: the scene's own")
+    layout: EnumProperty(name="Layout", items=LAYOUT_ITEMS, default="FACES", description="How the faces are stored")
+    equirect_width: IntProperty(name="Equirect Width", default=1024, soft_min=0, soft_max=16384,
+                                description="Also write an equirectangular map this wide (and half as high), "
+                                "as the World's Environment Texture reads it; 0: none")
+    output_folder: StringProperty(name="Folder", default="//textures", subtype="DIR_PATH", options=BLEND_RELATIVE,
+                                  description="Where the maps are written ('//' is the .blend file's folder)")
+    image_format: EnumProperty(name="Format", items=ENV_FORMAT_ITEMS, default="EXR_HALF", description="File format")
+    set_world: BoolProperty(name="Light the World", default=False,
+                            description="Make the equirectangular map the World's Environment Texture")
+    set_material: BoolProperty(name="Mirror Material", default=False,
+                               description="Give the active object a material that shows the map by the "
+                               "reflection vector (a perfect mirror of the surroundings)")
+
+
+ENVIRONMENT_KEYS = tuple(EnvironmentProperties.__annotations__)
+# The sidebar keeps them as env_<name>; the folder is the Output panel's, shared with the bakes.
+ENVIRONMENT_SETTINGS = {key: f"env_{key}" for key in ENVIRONMENT_KEYS if key != "output_folder"}
+
+
 def copy_texture_values(source_group, target_group, texture: str) -> None:
     """Copy one texture's parameters between two :data:`TexturyTextureParams` instances."""
     source, target = getattr(source_group, texture.lower()), getattr(target_group, texture.lower())
@@ -332,9 +383,18 @@ class TexturySettings(bpy.types.PropertyGroup):
         "analysis_object": StringProperty(name="Analysed Object", default="",
                                           description="The object the last analysis was of"),
         "height_image": BumpProperties.__annotations__["height_image"],
+        **{setting: EnvironmentProperties.__annotations__[key] for key, setting in ENVIRONMENT_SETTINGS.items()},
+        "env_fingerprint": StringProperty(name="Environment Source", default="", options={"HIDDEN"},
+                                          description="What the last cube map was rendered from (a hash)"),
+        "env_equirect": StringProperty(name="Environment Map", default="", options={"HIDDEN"},
+                                       description="The last cube map's equirectangular file"),
+        "env_source": StringProperty(name="Environment Centre", default="", options={"HIDDEN"},
+                                     description="The object (or 'cursor') the last cube map was rendered from"),
         "last_image": StringProperty(name="Last Bake", default="",
                                      description="The colour image the last bake wrote (previewed in Output)"),
     })
+
+
 
 
 CLASSES = (*TEXTURE_GROUPS.values(), TexturyTextureParams, TexturySettings)

@@ -3,8 +3,8 @@
 
 Memory layout (CONVENTIONS.md section 3): ``(H, W, C) float32``, row 0 at the bottom (v = 0), values
 linear. Files store row 0 at the top: this module flips, nowhere else does. Colour maps are written as
-sRGB-encoded PNG (8 or 16 bit) or linear EXR (half or float); data maps (normals, heights, masks) are
-written without any transfer function and tagged Non-Color.
+sRGB-encoded PNG (8 or 16 bit), linear EXR (half or float) or linear Radiance HDR (environment maps);
+data maps (normals, heights, masks) are written without any transfer function and tagged Non-Color.
 """
 
 from pathlib import Path
@@ -16,7 +16,7 @@ from .errors import DependencyError, TexturyError
 from .files import atomic_write
 
 KINDS = ("color", "data")
-FORMATS = {".png": (8, 16), ".exr": ("half", "float")}
+FORMATS = {".png": (8, 16), ".exr": ("half", "float"), ".hdr": ("float",)}
 # Texels encoded and handed to OpenImageIO at a time: the writer's memory stays this small.
 STRIP_TEXELS = 1 << 18
 
@@ -44,7 +44,7 @@ def write_image(path, pixels, kind="color", bits=None) -> Path:
     path = Path(path)
     suffix = path.suffix.lower()
     if suffix not in FORMATS:
-        raise TexturyError(f"Textury writes PNG or EXR images, not '{suffix or path.name}'")
+        raise TexturyError(f"Textury writes PNG, EXR or Radiance HDR images, not '{suffix or path.name}'")
     if kind not in KINDS:
         raise TexturyError(f"kind must be one of {KINDS}, not {kind!r}")
     bits = FORMATS[suffix][0] if bits is None else bits
@@ -56,6 +56,8 @@ def write_image(path, pixels, kind="color", bits=None) -> Path:
     if pixels.ndim != 3 or pixels.shape[2] not in (1, 2, 3, 4) or 0 in pixels.shape:
         raise TexturyError(f"An image needs shape (H, W, 1 to 4), not {pixels.shape}")
     height, width, channels = pixels.shape
+    if suffix == ".hdr" and channels != 3:
+        raise TexturyError(f"A Radiance HDR image has three channels, not {channels}")
     if suffix == ".png":
         pixel_type = oiio.UINT8 if bits == 8 else oiio.UINT16
     else:
