@@ -40,6 +40,7 @@ samples: venv
 ## Benchmarks side by side with Blender's own tools: `make bench SUITE=meshio`.
 SUITE ?= all
 bench: venv
+	$(PYTHON) -m pip install --quiet -r requirements/bench.txt
 	$(PYTHON) scripts/bench.py $(SUITE)
 
 ## dist/textury-<version>.zip, built and validated with Blender's own extension builder.

@@ -23,6 +23,8 @@ Suites:
   memory   a whole bake's peak resident memory at 2048, 4096 and 8192 texels a side against the estimate
            the memory check uses.
   budget   Auto's time against its 20 s budget on a UV sphere of 2 M faces.
+  envmap   a cube map of 6 x 512^2 to an equirectangular 2048 x 1024 map against py360convert (and each
+           one's PSNR against Cycles' own panorama); building the cube with Cycles against one panorama.
   bump     normal maps on the globe at 2048 x 2048: marble (with its colour, one pass) and a height image
            against Cycles' NORMAL bakes of the Bump node; one pass against Cycles' colour and normal bakes
            in a row; peak memory at 4096 x 4096 with every channel.
@@ -74,7 +76,7 @@ def print_table(suite: str, rows: list[dict]) -> None:
         print(f"{entry['case']:<34} {spread_ours:>22} {spread_theirs:>22} {entry['ratio']:>11.2f}  "
               f"{entry['alternative']}")
         for key, value in entry.items():
-            if key.startswith(("memory", "l2", "usage", "clean", "ratio_auto")):
+            if key.startswith(("memory", "l2", "usage", "clean", "ratio_auto", "psnr")):
                 print(f"{'':<34} {key}: {value}")
 
 
@@ -606,8 +608,138 @@ def suite_bump(repeat: int, faces: int) -> list[dict]:
     return rows
 
 
+def _environment_scene():
+    """A procedural sky (noise over the direction's colour) and two emissive spheres, rendered by Cycles
+    on the CPU at 4 samples with its default 1.5-pixel filter and no denoising."""
+    import bpy  # noqa: PLC0415
+
+    scene = bpy.context.scene
+    world = bpy.data.worlds.new("Bench Sky")
+    scene.world = world
+    if world.node_tree is None:
+        world.use_nodes = True
+    tree = world.node_tree
+    tree.nodes.clear()
+    coordinates = tree.nodes.new("ShaderNodeTexCoord")
+    noise = tree.nodes.new("ShaderNodeTexNoise")
+    noise.inputs["Scale"].default_value = 3.0
+    mix = tree.nodes.new("ShaderNodeMix")
+    mix.data_type = "RGBA"
+    mix.inputs["Factor"].default_value = 0.5
+    background = tree.nodes.new("ShaderNodeBackground")
+    output = tree.nodes.new("ShaderNodeOutputWorld")
+    tree.links.new(coordinates.outputs["Generated"], noise.inputs["Vector"])
+    tree.links.new(noise.outputs["Color"], mix.inputs[6])
+    tree.links.new(coordinates.outputs["Generated"], mix.inputs[7])
+    tree.links.new(mix.outputs[2], background.inputs["Color"])
+    tree.links.new(background.outputs["Background"], output.inputs["Surface"])
+    world.cycles.sampling_method = "NONE"
+    for location, colour in (((3, 1, 0.5), (4.0, 1.0, 0.2)), ((-2, -3, 1.5), (0.2, 2.0, 4.0))):
+        bpy.ops.mesh.primitive_uv_sphere_add(radius=0.8, location=location)
+        material = bpy.data.materials.new("Bench Glow")
+        if material.node_tree is None:
+            material.use_nodes = True
+        nodes = material.node_tree
+        nodes.nodes.clear()
+        emission = nodes.nodes.new("ShaderNodeEmission")
+        emission.inputs["Color"].default_value = (*colour, 1.0)
+        surface = nodes.nodes.new("ShaderNodeOutputMaterial")
+        nodes.links.new(emission.outputs["Emission"], surface.inputs["Surface"])
+        bpy.context.active_object.data.materials.append(material)
+    scene.render.engine = "CYCLES"
+    scene.cycles.device = "CPU"
+    scene.cycles.samples = 4
+    scene.cycles.use_denoising = False
+    scene.cursor.location = (0, 0, 0)
+    return scene
+
+
+def _cycles_panorama(scene, width, height, path):
+    import math  # noqa: PLC0415
+
+    import bpy  # noqa: PLC0415
+
+    camera = bpy.data.objects.new("Bench Panorama", bpy.data.cameras.new("Bench Panorama"))
+    scene.collection.objects.link(camera)
+    camera.data.type = "PANO"
+    if hasattr(camera.data, "panorama_type"):
+        camera.data.panorama_type = "EQUIRECTANGULAR"
+    else:
+        camera.data.cycles.panorama_type = "EQUIRECTANGULAR"
+    camera.rotation_euler = (math.pi / 2, 0.0, -math.pi / 2)
+    scene.camera = camera
+    scene.render.resolution_x, scene.render.resolution_y = width, height
+    scene.render.resolution_percentage = 100
+    scene.render.image_settings.file_format = "OPEN_EXR"
+    scene.render.image_settings.color_depth = "32"
+
+    def render():
+        bpy.ops.render.render()
+        bpy.data.images["Render Result"].save_render(str(path))
+    return render
+
+
+def _psnr(ours, reference) -> float:
+    return float(10 * np.log10(reference.max() ** 2 / np.mean((ours - reference) ** 2)))
+
+
+def _py360_faces(faces):
+    """Textury's faces arranged as py360convert reads a 'dict' cube: F (Blender +X) = +x, R (-Y) = +z,
+    B (-X) = -x, L (+Y) = -z, U (+Z) = +y, D (-Z) = -y; U and D turned so that each meets F along its
+    edge (found once by trying the four turns of each against the panorama, see suite_envmap)."""
+    from addon.core import envmap  # noqa: PLC0415
+
+    named = dict(zip(envmap.FACES, faces, strict=True))
+    return {"F": named["+x"], "R": named["+z"], "B": named["-x"], "L": named["-z"],
+            "U": np.rot90(named["+y"], PY360_TURNS[0]), "D": np.rot90(named["-y"], PY360_TURNS[1])}
+
+
+PY360_TURNS = (3, 1)  # quarter turns of U and D, counter-clockwise
+
+
+def suite_envmap(repeat: int, faces: int) -> list[dict]:
+    """Cube maps: a cube of 6 x 512^2 to an equirectangular 2048 x 1024 map by Textury and by
+    py360convert's ``c2e`` on the same faces (with each one's PSNR against Cycles' own equirectangular
+    panorama of the scene), and building the cube map with Cycles (six views) against rendering one
+    panorama of the same texel density."""
+    import tempfile  # noqa: PLC0415
+
+    import bpy  # noqa: PLC0415
+    import py360convert  # noqa: PLC0415  (a benchmark-only dependency: requirements/bench.txt)
+
+    import addon  # noqa: PLC0415
+    from addon.core import envmap, images  # noqa: PLC0415
+
+    addon.register()
+    try:
+        scene = _environment_scene()
+        with tempfile.TemporaryDirectory() as folder:
+            folder = Path(folder)
+            build = measure(lambda: bpy.ops.textury.build_cubemap(
+                center="CURSOR", resolution=512, output_folder=str(folder), image_format="EXR_FLOAT",
+                equirect_width=0), 1)
+            cube = np.stack([images.read_image(folder / f"cursor_cube_{face}.exr", kind="data")[::-1, :, :3]
+                             for face in envmap.FACES])
+            panorama = measure(_cycles_panorama(scene, 2048, 1024, folder / "panorama.exr"), 1)
+            reference = images.read_image(folder / "panorama.exr", kind="data")[::-1, :, :3]
+        ours = measure(lambda: envmap.cube_to_equirect(cube, 2048, 1024), repeat)
+        arranged = _py360_faces(cube)
+        theirs = measure(lambda: py360convert.c2e(arranged, 1024, 2048, mode="bilinear", cube_format="dict"),
+                         repeat)
+        ours_psnr = _psnr(envmap.cube_to_equirect(cube, 2048, 1024), reference)
+        theirs_psnr = _psnr(np.asarray(py360convert.c2e(arranged, 1024, 2048, mode="bilinear", cube_format="dict"),
+                                       dtype=np.float32), reference)
+        return [row("cube 6 x 512^2 to equirect 2048 x 1024", ours, theirs, "py360convert.c2e (bilinear)",
+                    psnr_ours_db=round(ours_psnr, 2), psnr_theirs_db=round(theirs_psnr, 2)),
+                row("build a cube map 6 x 512^2 (Cycles, 4 samples)", build, panorama,
+                    "one Cycles equirect panorama 2048 x 1024")]
+    finally:
+        addon.unregister()
+
+
 SUITES = {"meshio": suite_meshio, "mapping": suite_mapping, "bake": suite_bake, "unwrap": suite_unwrap,
-          "corpus": suite_corpus, "memory": suite_memory, "budget": suite_budget, "bump": suite_bump}
+          "corpus": suite_corpus, "memory": suite_memory, "budget": suite_budget, "bump": suite_bump,
+          "envmap": suite_envmap}
 
 
 def save(results: dict) -> None:

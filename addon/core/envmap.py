@@ -10,6 +10,9 @@ centres; on a cube it is continuous across edges and corners (a lookup next to a
 both faces), and supersampling averages s x s directions per output texel for minification.
 """
 
+import os
+from concurrent.futures import ThreadPoolExecutor
+
 import numpy as np
 
 from .errors import OptionError
@@ -62,18 +65,22 @@ def cube_face_uv(directions) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     to x, then y, then z); ``u = (a + c) / 2c``, ``v = (b + c) / 2c`` with a, b the components along the
     face's right and up and c the largest magnitude. A zero direction reads the middle of face +x."""
     d = np.asarray(directions, dtype=np.float64).reshape(-1, 3)
-    magnitude = np.abs(d)
-    axis = np.argmax(magnitude, axis=1)  # the first of equal maxima: x, then y, then z
-    rows = np.arange(d.shape[0])
-    major = d[rows, axis]
-    face = 2 * axis + (major < 0)
-    c = magnitude[rows, axis]
-    safe = np.where(c > 0, c, 1.0)
-    a = np.einsum("ij,ij->i", d, RIGHT[face])
-    b = np.einsum("ij,ij->i", d, UP[face])
-    u = np.where(c > 0, (a + safe) / (2 * safe), 0.5)
-    v = np.where(c > 0, (b + safe) / (2 * safe), 0.5)
-    return face, u, v
+    return _face_uv(d[:, 0], d[:, 1], d[:, 2])
+
+
+def _face_uv(x, y, z):
+    """:func:`cube_face_uv` on the components as separate arrays (any float dtype, kept): the face
+    table written out as selections, so no per-texel gathers."""
+    ax, ay, az = np.abs(x), np.abs(y), np.abs(z)
+    along_x = (ax >= ay) & (ax >= az)
+    along_y = ~along_x & (ay >= az)
+    face = np.where(along_x, (x < 0).astype(np.int8), np.where(along_y, 2 + (y < 0), 4 + (z < 0))).astype(np.int64)
+    c = np.where(along_x, ax, np.where(along_y, ay, az))
+    # The face table: a (right) and b (up) per face, in FACES order.
+    a = np.where(along_x, np.where(x < 0, -z, z), np.where(along_y, x, np.where(z < 0, x, -x)))
+    b = np.where(along_x, y, np.where(along_y, np.where(y < 0, -z, z), y))
+    half = np.divide(0.5, c, out=np.zeros_like(c), where=c > 0)
+    return face, a * half + 0.5, b * half + 0.5
 
 
 def cube_direction(face, u, v) -> np.ndarray:
@@ -140,9 +147,10 @@ def padded_faces(faces) -> np.ndarray:
     padded = np.zeros((6, size + 2, size + 2, faces.shape[3]), dtype=np.float32)
     padded[:, 1:-1, 1:-1] = faces
     positions = np.arange(-1, size + 1)
-    ring = [(r, c) for r in positions for c in positions if r in (-1, size) or c in (-1, size)]
-    rows = np.array([r for r, _ in ring])
-    columns = np.array([c for _, c in ring])
+    edge = np.array([-1, size])
+    inner = positions[1:-1]
+    rows = np.concatenate([np.repeat(edge, positions.size), np.tile(inner, 2)])
+    columns = np.concatenate([np.tile(positions, 2), np.repeat(edge, inner.size)])
     for face in range(6):
         u = (columns + 0.5) / size
         v = 1.0 - (rows + 0.5) / size
@@ -168,17 +176,29 @@ def _bilinear_within(faces, face, u, v):
 def sample_cube(padded, directions) -> np.ndarray:
     """Bilinear lookups of cube-frame ``directions (n, 3)`` in a cube map made by :func:`padded_faces`:
     ``returns (n, C) float32``."""
+    d = np.asarray(directions).reshape(-1, 3)
+    return _sample_columns(padded, d[:, 0], d[:, 1], d[:, 2])
+
+
+def _sample_columns(padded, x, y, z):
+    """:func:`sample_cube` on the direction's components as separate arrays."""
     size = padded.shape[1] - 2
-    face, u, v = cube_face_uv(directions)
-    x = u * size + 0.5  # - 0.5 for texel centres, + 1 for the border
-    y = (1.0 - v) * size + 0.5
-    x0 = np.clip(np.floor(x).astype(np.int64), 0, size)
-    y0 = np.clip(np.floor(y).astype(np.int64), 0, size)
-    fx = np.clip(x - x0, 0.0, 1.0)[:, None].astype(np.float32)
-    fy = np.clip(y - y0, 0.0, 1.0)[:, None].astype(np.float32)
-    top = padded[face, y0, x0] * (1 - fx) + padded[face, y0, x0 + 1] * fx
-    bottom = padded[face, y0 + 1, x0] * (1 - fx) + padded[face, y0 + 1, x0 + 1] * fx
-    return top * (1 - fy) + bottom * fy
+    side = size + 2
+    face, u, v = _face_uv(x, y, z)
+    column = u * size + 0.5  # - 0.5 for texel centres, + 1 for the border
+    row = size + 0.5 - v * size
+    x0 = np.clip(np.floor(column), 0, size).astype(np.int64)
+    y0 = np.clip(np.floor(row), 0, size).astype(np.int64)
+    fx = np.clip(column - x0, 0.0, 1.0).astype(np.float32)[:, None]
+    fy = np.clip(row - y0, 0.0, 1.0).astype(np.float32)[:, None]
+    flat = padded.reshape(-1, padded.shape[3])
+    index = (face * side + y0) * side + x0
+    top = flat.take(index, axis=0)
+    top += (flat.take(index + 1, axis=0) - top) * fx
+    bottom = flat.take(index + side, axis=0)
+    bottom += (flat.take(index + side + 1, axis=0) - bottom) * fx
+    top += (bottom - top) * fy
+    return top
 
 
 def _bilinear_image(image, x, y, wrap_x):
@@ -205,9 +225,7 @@ def _bilinear_image(image, x, y, wrap_x):
 def _resample(shape, channels, directions_of, lookup, supersample) -> np.ndarray:
     """An image ``shape = (H, W)`` whose texel (row from the top, column) is the mean of ``lookup`` over
     ``supersample`` x ``supersample`` directions ``directions_of(rows, columns)`` (positions in texels)."""
-    supersample = int(supersample)
-    if supersample < 1 or supersample > 8:
-        raise OptionError(f"Supersampling is 1 to 8 samples a side, not {supersample}")
+    supersample = _check_supersample(supersample)
     height, width = shape
     out = np.zeros((height * width, channels), dtype=np.float32)
     offsets = (np.arange(supersample) + 0.5) / supersample
@@ -225,14 +243,55 @@ def _resample(shape, channels, directions_of, lookup, supersample) -> np.ndarray
 
 def cube_to_equirect(faces, width: int, height: int | None = None, supersample: int = 1) -> np.ndarray:
     """A cube map as the equirectangular image Blender's World Environment Texture reads:
-    ``returns (height, width, C) float32``, row 0 at the top (+Z); ``height`` defaults to width / 2."""
+    ``returns (height, width, C) float32``, row 0 at the top (+Z); ``height`` defaults to width / 2.
+
+    Directions come row by row from the latitude's and the longitude's sines and cosines (no per-texel
+    trigonometry), in single precision, on a thread per core (NumPy lets go of Python's lock)."""
     padded = padded_faces(faces)
     width = int(width)
     height = int(height or max(1, width // 2))
     _check_size(width, height)
-    return _resample((height, width), padded.shape[3],
-                     lambda rows, columns: blender_to_cube(equirect_direction(columns, rows, width, height)),
-                     lambda directions: sample_cube(padded, directions), supersample)
+    supersample = _check_supersample(supersample)
+    channels = padded.shape[3]
+    out = np.empty((height, width, channels), dtype=np.float32)
+    offsets = (np.arange(supersample) + 0.5) / supersample
+    longitudes = [2 * np.pi * (0.5 - (np.arange(width) + dx) / width) for dx in offsets]
+    cos_phi = [np.cos(phi).astype(np.float32) for phi in longitudes]
+    sin_phi = [np.sin(phi).astype(np.float32) for phi in longitudes]
+    rows_per_chunk = max(1, _CHUNK // width)
+
+    def work(first):
+        rows = np.arange(first, min(height, first + rows_per_chunk))
+        block = None
+        for dy in offsets:
+            theta = np.pi * (0.5 - (rows + dy) / height)
+            cos_theta = np.cos(theta).astype(np.float32)[:, None]
+            sin_theta = np.sin(theta).astype(np.float32)[:, None]
+            for k in range(supersample):
+                # Blender (X, Y, Z) = (cos t cos p, cos t sin p, sin t); the cube frame is (X, Z, -Y).
+                x = (cos_theta * cos_phi[k]).reshape(-1)
+                y = np.broadcast_to(sin_theta, (rows.size, width)).reshape(-1)
+                z = (-(cos_theta * sin_phi[k])).reshape(-1)
+                sampled = _sample_columns(padded, x, y, z)
+                block = sampled if block is None else block + sampled
+        if supersample > 1:
+            block *= 1.0 / (supersample * supersample)
+        out[rows[0]:rows[-1] + 1] = block.reshape(rows.size, width, channels)
+
+    with ThreadPoolExecutor(max_workers=_threads()) as pool:
+        list(pool.map(work, range(0, height, rows_per_chunk)))
+    return out
+
+
+def _threads() -> int:
+    return max(1, min(8, os.cpu_count() or 1))
+
+
+def _check_supersample(supersample) -> int:
+    supersample = int(supersample)
+    if supersample < 1 or supersample > 8:
+        raise OptionError(f"Supersampling is 1 to 8 samples a side, not {supersample}")
+    return supersample
 
 
 def equirect_to_cube(equirect, size: int, supersample: int = 1) -> np.ndarray:

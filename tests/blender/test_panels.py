@@ -108,7 +108,8 @@ PANELS = [cls for cls in panels.classes if issubclass(cls, bpy.types.Panel)]
 def test_the_sidebar_has_the_panels_in_the_order_of_the_work():
     top = [cls for cls in PANELS if not getattr(cls, "bl_parent_id", "")]
     assert [(cls.bl_label, cls.bl_category, cls.bl_space_type, cls.bl_region_type) for cls in top] == [
-        (label, "Textury", "VIEW_3D", "UI") for label in ("Mapping", "Analyse", "Solid Textures", "Output")]
+        (label, "Textury", "VIEW_3D", "UI") for label in ("Mapping", "Analyse", "Solid Textures", "Environment",
+                                                          "Output")]
     assert [cls.bl_order for cls in top] == sorted(cls.bl_order for cls in top)
     assert all(issubclass(cls, panels.TexturyPanel) for cls in PANELS)
     # Height images to normal maps: a closed sub-panel of Solid Textures.
@@ -190,7 +191,8 @@ def test_output_analyse_and_menus_draw(scene):
     assert labels and labels[0][0].startswith("Surface:")
     menu = _check_record(_draw(panels.TEXTURY_MT_object))
     assert {button.idname for button in _buttons(menu)} == {
-        "textury.map_uv", "textury.analyze", "textury.solid_coords", "textury.bake_solid", "textury.bake_bump"}
+        "textury.map_uv", "textury.analyze", "textury.solid_coords", "textury.bake_solid", "textury.bake_bump",
+        "textury.build_cubemap"}
     for _, draw in panels.MENUS:
         record = Layout()
         draw(SimpleNamespace(layout=record), bpy.context)
@@ -257,7 +259,30 @@ def _context(mode="OBJECT", selected=(), active=None):
                            active_object=active, object=active)
 
 
-@pytest.mark.parametrize("cls", [cls for cls in operators.classes if cls.bl_idname != "textury.preset_add"])
+def test_the_environment_panel_passes_its_settings_and_works_without_a_mesh(scene):
+    settings = bpy.context.scene.textury
+    settings.env_resolution, settings.env_layout, settings.env_center = 64, "STRIP", "CURSOR"
+    record = _check_record(_draw(panels.TEXTURY_PT_environment))
+    drawn = {name for _, name in _props(record)}
+    assert {"env_center", "env_resolution", "env_layout", "env_equirect_width", "env_image_format",
+            "env_set_world", "env_set_material"} <= drawn
+    assert "env_hide_active" not in drawn  # only with the active object as the centre
+    (button,) = _buttons(record)
+    assert button.idname == "textury.build_cubemap"
+    assert (button.values["resolution"], button.values["layout"], button.values["center"]) == (64, "STRIP", "CURSOR")
+    assert button.values["output_folder"] == settings.output_folder
+    labels = [text for kind, *text in record if kind == "label"]
+    assert labels[0][0] == "No cube map built yet"
+    empty = SimpleNamespace(type="EMPTY", name="Empty")
+    cls = operators.TEXTURY_OT_build_cubemap
+    assert cls.poll.__func__(PollRecorder, _context("OBJECT", [empty], empty)) is True  # any scene has a centre
+    PollRecorder.message = None
+    assert cls.poll.__func__(PollRecorder, _context("EDIT_MESH", [], None)) is False
+    assert "Object Mode" in PollRecorder.message
+
+
+@pytest.mark.parametrize("cls", [cls for cls in operators.classes
+                                 if cls.bl_idname not in ("textury.preset_add", "textury.build_cubemap")])
 def test_operators_refuse_contexts_they_cannot_work_in_and_say_why(scene, cls):
     mesh = load_sample("crate")
     empty = SimpleNamespace(type="EMPTY", name="Empty")
