@@ -80,7 +80,7 @@ def options_from(args, mapping_name=None) -> mapping.MappingOptions:
 
 def run_jobs(jobs, out_dir: Path, uv_layer: str, grid, preview: int, resolution: int = 512,
              texture_params=None, scale_mode: str = "FIT", layout_size: int = 0, results=None,
-             channels=DEFAULT_CHANNELS, bump_settings=None) -> int:
+             channels=DEFAULT_CHANNELS, bump_settings=None, cubemap_size: int = 0) -> int:
     """Run ``jobs`` (source path, MappingOptions, texture name or None[, the name of its outputs]); print one
     line per file; ``returns`` the number of failures (each result is appended to ``results`` when given).
     ``channels``: the maps each bake writes; with 'NORMAL', ``bump_settings`` (a :class:`bump.BumpSettings`
@@ -98,7 +98,8 @@ def run_jobs(jobs, out_dir: Path, uv_layer: str, grid, preview: int, resolution:
             result = pipeline.map_file(source, out_dir, options, uv_layer, grid, preview, texture,
                                        texture_params, resolution=resolution, scale_mode=scale_mode,
                                        name=named[0] if named else None, layout_size=layout_size,
-                                       channels=channels, bump_settings=bump_settings)
+                                       channels=channels, bump_settings=bump_settings,
+                                       cubemap_size=cubemap_size)
             if results is not None:
                 results.append(result)
             status = "ok  " if result.ok else "FAIL"
@@ -137,8 +138,13 @@ def main(argv=None) -> int:
     parser.add_argument("--normal-space", default="TANGENT", type=str.upper, choices=("TANGENT", "OBJECT"))
     parser.add_argument("--normal-green", default="OPENGL", type=str.upper, choices=("OPENGL", "DIRECTX"),
                         help="OPENGL (Blender, glTF) or DIRECTX (green down; files named _normal_dx)")
+    parser.add_argument("--cubemap", type=int, default=0, metavar="SIZE",
+                        help="also render a cube map of what surrounds each file's largest object (SIZE pixels a "
+                             "face, Cycles): OUT/<name>_cube_<face>.exr and <name>_equirect.exr")
     add_mapping_arguments(parser)
     args = parser.parse_args(argv)
+    if not 0 <= args.cubemap <= 8192:
+        parser.error("--cubemap must be between 0 (none) and 8192 pixels a face")
     if not 0 <= args.preview <= 4096:
         parser.error("--preview must be between 0 and 4096 pixels")
     if not 1 <= args.resolution <= bake.MAX_SIDE:
@@ -169,7 +175,7 @@ def main(argv=None) -> int:
     try:
         failures = run_jobs([(source, options, args.bake) for source in sources], out, args.uv_layer,
                             args.grid, args.preview, args.resolution, params, args.scale_mode,
-                            channels=args.channels, bump_settings=bump_settings)
+                            channels=args.channels, bump_settings=bump_settings, cubemap_size=args.cubemap)
     except KeyboardInterrupt as interrupt:
         files.discard_staging()
         done, failures = getattr(interrupt, "done", 0), getattr(interrupt, "failures", 0)

@@ -5,9 +5,12 @@ layout, baked colour and normal map on one contact sheet:
 ``python scripts/demo.py --out out/demo`` (``make demo``)."""
 
 import argparse
+import math
 import sys
 from dataclasses import replace
 from pathlib import Path
+
+import numpy as np
 
 from scripts import batch
 
@@ -49,15 +52,69 @@ def main(argv=None) -> int:
     results = []
     failures = batch.run_jobs(jobs, args.out, "Textury", SAMPLES / "uv_grid.png", args.preview,
                               layout_size=args.preview, results=results, channels=CHANNELS)
-    sheet = write_sheet(args.out, results)
+    environment = environment_scene(args.out / "environment", args.preview)
+    sheet = write_sheet(args.out, results, environment)
     print(f"\nDemo outputs (OBJ with the new UVs, baked marble, wood and granite colour and normal maps, previews, "
-          f"UV layouts) are in {args.out.resolve()}\nContact sheet (each sample's preview, UV layout, baked colour "
-          f"and normal map): {sheet.resolve()}")
+          f"UV layouts, a cube map and the mirror ball that shows it) are in {args.out.resolve()}\nContact sheet "
+          f"(each sample's preview, UV layout, baked colour and normal map): {sheet.resolve()}")
     return 1 if failures else 0
 
 
-def write_sheet(out: Path, results) -> Path:
-    """The contact sheet of the demo's results: a row per sample, its preview, layout and colour map."""
+def environment_scene(out: Path, preview: int) -> dict:
+    """A small scene (the crate, the can and the ring round the globe, each showing the UV grid through its
+    own mapping), a cube map rendered from the globe's centre (the globe hidden from its own views), and
+    the globe made a mirror that looks the map up by the reflection vector, rendered. ``returns`` the
+    paths: 'render', 'equirect', 'cross'."""
+    import bpy  # noqa: PLC0415
+
+    from addon.blender import cubemap, materials, pipeline, uvmap  # noqa: PLC0415
+    from addon.core import envmap, files, images, mapping  # noqa: PLC0415
+
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    files.ensure_folder(out)
+    grid = materials.load_image(str(SAMPLES / "uv_grid.png"))
+    placed = {"crate": ("CUBE", (2.4, 0.6, 0.0), {}), "can": ("CYLINDRICAL", (-1.0, 2.3, 0.0), {"mirror_u": True}),
+              "ring": ("ATLAS", (0.4, -2.4, 0.0), {})}
+    objects = []
+    for sample, (kind, location, options) in placed.items():
+        (obj,) = pipeline.import_mesh_file(SAMPLES / f"{sample}.obj")
+        uvmap.map_objects([obj], mapping.MappingOptions(mapping=kind, **options), "Textury")
+        materials.show_image(obj, grid, "Textury", "REPEAT")
+        obj.location = location
+        objects.append(obj)
+    (ball,) = pipeline.import_mesh_file(SAMPLES / "globe.obj")
+    ball.data.shade_smooth()
+    objects.append(ball)
+    scene = bpy.context.scene
+    world = bpy.data.worlds.new("Demo Sky")
+    scene.world = world
+    if world.node_tree is None:
+        world.use_nodes = True
+    background = next(n for n in world.node_tree.nodes if n.type == "BACKGROUND")
+    background.inputs["Color"].default_value = (0.45, 0.6, 0.85, 1.0)
+    sun = bpy.data.objects.new("Demo Sun", bpy.data.lights.new("Demo Sun", "SUN"))
+    sun.data.energy = 3.0
+    sun.rotation_euler = (math.radians(40), math.radians(-25), math.radians(-20))
+    scene.collection.objects.link(sun)
+    scene.render.engine = "CYCLES"
+    scene.cycles.device = "CPU"
+    scene.cycles.use_denoising = False
+    written = pipeline.build_cubemap(objects, out, "globe", 128, samples=16, around=ball)
+    cubemap.set_material(ball, written[-1])
+    faces = np.stack([images.read_image(out / f"globe_cube_{face}.exr")[::-1] for face in envmap.FACES])
+    cross = images.write_image(out / "globe_cube_cross_horizontal.png", np.ascontiguousarray(
+        envmap.assemble(faces, "CROSS_HORIZONTAL")[::-1]), kind="color")
+    equirect = images.write_image(out / "globe_equirect.png", images.read_image(out / "globe_equirect.exr"),
+                                  kind="color")
+    render = pipeline.render_preview(objects, out / "mirror_ball.png", preview)
+    print(f"environment: a cube map of the crate, the can and the ring from the globe's centre, and the globe "
+          f"as a mirror that shows it: {render}")
+    return {"render": render, "equirect": equirect, "cross": cross}
+
+
+def write_sheet(out: Path, results, environment=None) -> Path:
+    """The contact sheet of the demo's results: a row per sample, its preview, layout and colour and normal
+    maps; with ``environment`` a last row: the mirror ball, its equirectangular map and its cube's cross."""
     from addon.core import images, sheet  # noqa: PLC0415  (after bpy has set up the process)
 
     says = {name: text for name, _, _, _, _, text in DEMO}
@@ -71,6 +128,9 @@ def write_sheet(out: Path, results) -> Path:
                     next((p for n, p in made.items() if n.endswith("_color.png")), None),
                     next((p for n, p in made.items() if n.endswith("_normal.png")), None)]
         rows.append((f"{name}: {says[name]}", [_shown(p) for p in pictures]))
+    if environment:
+        rows.append(("environment: the globe mirrors a cube map rendered from its centre (its map, its cube)",
+                     [_shown(environment[key]) for key in ("render", "equirect", "cross")]))
     return images.write_image(out / "contact_sheet.png", sheet.contact_sheet(rows), kind="color")
 
 

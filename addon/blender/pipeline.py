@@ -13,7 +13,7 @@ from mathutils import Vector
 
 from ..core import bump, distortion, files, images, mapping, sheet
 from ..core.errors import TexturyError
-from . import baking, materials, mesh_io, uvmap
+from . import baking, cubemap, materials, mesh_io, uvmap
 
 IMPORTERS = {".obj": "obj", ".glb": "gltf", ".gltf": "gltf"}
 # The preview camera stands this many times the objects' radius away (a 50 mm lens frames them).
@@ -103,13 +103,7 @@ def render_preview(objects, path: Path, size: int = 512, samples: int = 32) -> P
     sun.data.energy = 2.5
     sun.rotation_euler = (math.radians(40), math.radians(-25), math.radians(-20))
     scene.collection.objects.link(sun)
-    world = scene.world or bpy.data.worlds.new("Textury Preview")
-    scene.world = world
-    world.color = (0.5, 0.5, 0.5)
-    if world.node_tree is not None:
-        background = next((n for n in world.node_tree.nodes if n.type == "BACKGROUND"), None)
-        if background is not None:
-            background.inputs["Color"].default_value = (0.5, 0.5, 0.5, 1.0)
+    grey_sky(scene)
     previous_camera = scene.camera
     scene.camera = camera
     scene.render.engine = "CYCLES"
@@ -128,6 +122,17 @@ def render_preview(objects, path: Path, size: int = 512, samples: int = 32) -> P
         light = sun.data
         bpy.data.objects.remove(sun)
         bpy.data.lights.remove(light)
+
+
+def grey_sky(scene, world=None) -> None:
+    """A soft grey sky (linear 0.5) as the scene's World: ``world``, the scene's own, or a new one."""
+    world = world or scene.world or bpy.data.worlds.new("Textury Sky")
+    scene.world = world
+    world.color = (0.5, 0.5, 0.5)
+    if world.node_tree is not None:
+        background = next((n for n in world.node_tree.nodes if n.type == "BACKGROUND"), None)
+        if background is not None:
+            background.inputs["Color"].default_value = (0.5, 0.5, 0.5, 1.0)
 
 
 def _render_to(scene, temporary: str) -> None:
@@ -164,13 +169,15 @@ def write_layout(objects, uv_layer: str, path: Path, size: int) -> Path:
 def map_file(source: Path, out_dir: Path, options: mapping.MappingOptions, uv_layer: str = "Textury",
              grid_image: Path | None = None, preview_size: int = 512, texture: str | None = None,
              texture_params=None, resolution: int = 512, scale_mode: str = "FIT", name: str | None = None,
-             layout_size: int = 0, channels=("COLOR", "SPECULAR"), bump_settings=None) -> JobResult:
+             layout_size: int = 0, channels=("COLOR", "SPECULAR"), bump_settings=None,
+             cubemap_size: int = 0) -> JobResult:
     """The batch job for one file: import, map into ``uv_layer``, export the OBJ, optionally bake the
     procedural ``texture`` through the new UVs (PNG maps of ``channels`` wired into the material, a normal
     map made as ``bump_settings`` say, see :func:`bump_for`; the texture's features per object unit or
     across the object's box, ``scale_mode``), and render a preview (of
     the bake, else of ``grid_image``). The files are named after ``name`` (default: the file's name); with
-    ``layout_size`` the UV layout is drawn too (``<name>_layout.png``, that many texels a side).
+    ``layout_size`` the UV layout is drawn too (``<name>_layout.png``, that many texels a side); with
+    ``cubemap_size`` a cube map of what surrounds the largest object (:func:`build_cubemap`).
 
     Works in the current scene and clears it afterwards. The files are made in a private folder inside
     ``out_dir`` and moved into place only when all of them are done, so a file that fails leaves nothing
@@ -204,6 +211,8 @@ def map_file(source: Path, out_dir: Path, options: mapping.MappingOptions, uv_la
                 image = materials.load_image(str(grid_image))
                 for obj in objects:
                     materials.show_image(obj, image, uv_layer, "REPEAT", every_material=True)
+            if cubemap_size:
+                outputs += build_cubemap(objects, stage, stem, cubemap_size)
             if preview_size and (texture is not None or grid_image is not None):
                 outputs.append(render_preview(objects, stage / f"{stem}.png", preview_size))
             outputs = files.publish(stage, outputs, out_dir)
@@ -222,6 +231,31 @@ def map_file(source: Path, out_dir: Path, options: mapping.MappingOptions, uv_la
                                         "the details are above on the console")
     finally:
         clear_scene()
+
+
+def build_cubemap(objects, folder: Path, stem: str, size: int, samples: int = 16, around=None) -> list:
+    """A cube map of what surrounds ``around`` (default: the largest of ``objects``), from its bounding
+    box's centre, itself hidden from the camera: the six faces and an equirectangular map ``4 size`` wide,
+    linear EXR, named ``<stem>_cube_<face>.exr`` and ``<stem>_equirect.exr`` (the last one in the list);
+    rendered by Cycles on the CPU at ``samples``, not denoised, under a soft grey sky when the file brings
+    no World.
+    ``returns`` the paths."""
+    scene = bpy.context.scene
+    largest = around or max(objects, key=lambda obj: len(obj.data.polygons))
+    if scene.world is None:
+        grey_sky(scene)
+    scene.render.engine = "CYCLES"
+    scene.cycles.device = "CPU"
+    scene.cycles.use_denoising = False  # a denoiser's guesses would light the scene that uses the map
+    corners = [largest.matrix_world @ Vector(corner) for corner in largest.bound_box]
+    request = cubemap.CubeRequest(sum(corners, Vector()) / len(corners), stem, folder, size, samples, "FACES",
+                                  4 * size, "EXR_HALF", largest).check()
+    steps = cubemap.build_steps(bpy.context, request)
+    while True:
+        try:
+            next(steps)
+        except StopIteration as done:
+            return list(done.value[1].values())
 
 
 # With the texture fitted to the object (scale mode FIT) and no distance given, bumps stand out by this

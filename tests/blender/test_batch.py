@@ -71,8 +71,11 @@ def test_the_demo_writes_every_sample_and_one_contact_sheet(tmp_path):
         if texture:
             assert (tmp_path / f"{name}_{texture.lower()}_color.png").is_file()
             assert (tmp_path / f"{name}_{texture.lower()}_normal.png").is_file()
+    environment = tmp_path / "environment"
+    for name in ("mirror_ball.png", "globe_equirect.exr", "globe_cube_cross_horizontal.png", "globe_cube_+x.exr"):
+        assert (environment / name).is_file(), name
     page = images.read_image(tmp_path / "contact_sheet.png")
-    assert page.shape[0] == len(DEMO) * (24 + 256 + 8) + 8  # one row a sample
+    assert page.shape[0] == (len(DEMO) + 1) * (24 + 256 + 8) + 8  # one row a sample, one for the environment
     # The cube atlas's empty third is said where its line is printed.
     assert "the top third of the square stays empty" in done.stdout
 
@@ -128,3 +131,21 @@ def test_bad_channel_and_bump_flags_are_refused_before_any_work(tmp_path):
         assert done.returncode == 2 and message in done.stderr, done.stderr
         assert "Traceback" not in done.stderr
     assert not (tmp_path / "out").exists()
+
+
+def test_a_cube_map_per_file_sees_round_the_largest_object(tmp_path):
+    """--cubemap SIZE: the six faces and the equirectangular map of what surrounds the file's largest
+    object, from inside it (it is hidden from its own views): here only the grey sky the batch gives a
+    file without a World, so every texel is that grey."""
+    from addon.core import envmap, images  # noqa: PLC0415
+
+    done = _batch(ROOT / "samples" / "crate.glb", "--mapping", "CUBE", "--cubemap", "8", "--out", tmp_path,
+                  "--preview", "0")
+    assert done.returncode == 0, done.stdout + done.stderr
+    for face in envmap.FACES:
+        pixels = images.read_image(tmp_path / f"crate_cube_{face}.exr", kind="data")
+        assert pixels.shape[:2] == (8, 8)
+        np.testing.assert_allclose(pixels[:, :, :3], 0.5, atol=0.01)
+    assert images.read_image(tmp_path / "crate_equirect.exr", kind="data").shape[:2] == (16, 32)
+    refused = _batch(ROOT / "samples" / "crate.glb", "--cubemap", "-1", "--out", tmp_path / "bad")
+    assert refused.returncode == 2 and "--cubemap" in refused.stderr
