@@ -27,12 +27,16 @@ FORMATS = {"EXR_HALF": (".exr", "half"), "EXR_FLOAT": (".exr", "float"), "HDR": 
 WORLD_NODE = "Textury Environment"
 MATERIAL_NAME = "Textury Reflection"
 MAX_SIZE = 8192
+# Textury's layouts and ENGINE: the six faces in OpenGL's order and orientation (envmap.to_engine_faces),
+# as six files named as engines name the faces and as a 6 x 1 strip in that order.
+LAYOUTS = (*envmap.LAYOUTS, "ENGINE")
+ENGINE_FACES = ("posx", "negx", "posy", "negy", "posz", "negz")
 
 
 @dataclass
 class CubeRequest:
     """What to build: ``centre`` (world space), ``name`` of the outputs, ``folder``, face ``size``,
-    ``samples`` (0: the scene's), ``layout`` (one of :data:`envmap.LAYOUTS`), ``equirect_width`` (0: none),
+    ``samples`` (0: the scene's), ``layout`` (one of :data:`LAYOUTS`), ``equirect_width`` (0: none),
     ``image_format`` (a key of :data:`FORMATS`), the object to hide from camera rays (or None)."""
 
     centre: Vector
@@ -50,8 +54,8 @@ class CubeRequest:
             raise TexturyError(f"A cube face is 1 to {MAX_SIZE} pixels a side, not {self.size}")
         if int(self.samples) < 0:
             raise TexturyError(f"Samples are 0 (the scene's own) or more, not {self.samples}")
-        if self.layout not in envmap.LAYOUTS:
-            raise TexturyError(f"The layout is one of {', '.join(envmap.LAYOUTS)}, not {self.layout!r}")
+        if self.layout not in LAYOUTS:
+            raise TexturyError(f"The layout is one of {', '.join(LAYOUTS)}, not {self.layout!r}")
         if not (self.equirect_width == 0 or 2 <= int(self.equirect_width) <= 16384):
             raise TexturyError(f"The equirectangular width is 0 (none) or 2 to 16384, not {self.equirect_width}")
         if self.image_format not in FORMATS:
@@ -65,6 +69,9 @@ class CubeRequest:
         made = {}
         if self.layout == "FACES":
             made.update({face: self.folder / f"{stem}_cube_{face}{suffix}" for face in envmap.FACES})
+        elif self.layout == "ENGINE":
+            made.update({face: self.folder / f"{stem}_cube_gl_{face}{suffix}" for face in ENGINE_FACES})
+            made["layout"] = self.folder / f"{stem}_cube_gl_strip{suffix}"
         else:
             made["layout"] = self.folder / f"{stem}_cube_{self.layout.lower()}{suffix}"
         if self.equirect_width:
@@ -194,6 +201,11 @@ def write_outputs(faces, request: CubeRequest, targets: dict) -> dict:
     if request.layout == "FACES":
         for index, face in enumerate(envmap.FACES):
             written[face] = write(targets[face], faces[index])
+    elif request.layout == "ENGINE":
+        engine = envmap.to_engine_faces(faces)
+        for index, face in enumerate(ENGINE_FACES):
+            written[face] = write(targets[face], engine[index])
+        written["layout"] = write(targets["layout"], envmap.assemble(engine, "STRIP"))
     else:
         written["layout"] = write(targets["layout"], envmap.assemble(faces, request.layout))
     if request.equirect_width:

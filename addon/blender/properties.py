@@ -311,6 +311,8 @@ LAYOUT_ITEMS = (
     ("CROSS_HORIZONTAL", "Horizontal Cross", "One 4 x 3 image: -x, -z, +x, +z in a row, +y above and -y below -z"),
     ("CROSS_VERTICAL", "Vertical Cross", "One 3 x 4 image: the horizontal cross with +z hung below -y"),
     ("STRIP", "Strip", "One 6 x 1 image: +x, -x, +y, -y, +z, -z"),
+    ("ENGINE", "Engine (OpenGL)", "For game engines: the faces in OpenGL's order and orientation, as six files "
+                                  "<name>_cube_gl_posx ... _negz and a 6 x 1 strip"),
 )
 ENV_FORMAT_ITEMS = (
     ("EXR_HALF", "EXR Half", "Linear OpenEXR, 16-bit float (light as it is: for lighting)"),

@@ -291,6 +291,24 @@ def test_the_world_is_lit_by_the_map_and_the_panel_says_when_it_is_stale(scene, 
     assert panels.environment_status(bpy.context).startswith("Stale")
 
 
+def test_the_engine_layout_is_the_cube_in_opengl_order_and_orientation(scene, tmp_path):
+    _world(scene, _direction_colour)
+    _cycles(scene, 1, filter_width=0.01)
+    assert bpy.ops.textury.build_cubemap(center="CURSOR", resolution=8, output_folder=str(tmp_path / "ours"),
+                                         image_format="EXR_FLOAT", equirect_width=0) == {"FINISHED"}
+    assert bpy.ops.textury.build_cubemap(center="CURSOR", resolution=8, output_folder=str(tmp_path / "gl"),
+                                         image_format="EXR_FLOAT", equirect_width=0, layout="ENGINE") == {"FINISHED"}
+    ours = np.stack([_read_face(tmp_path / "ours" / f"cursor_cube_{face}.exr") for face in envmap.FACES])
+    engine = np.stack([_read_face(tmp_path / "gl" / f"cursor_cube_gl_{face}.exr") for face in cubemap.ENGINE_FACES])
+    np.testing.assert_allclose(engine, envmap.to_engine_faces(ours), atol=1e-6)
+    strip = _read_face(tmp_path / "gl" / "cursor_cube_gl_strip.exr")
+    np.testing.assert_allclose(strip, envmap.assemble(engine, "STRIP"), atol=1e-6)
+    # The +X face as OpenGL reads it (sc = -rz, tc = -ry): its top left looks along cube +z (Blender -Y) and
+    # up, where Textury's own +x face has Blender +Y: the engines' faces are mirrored.
+    assert (engine[0, 0, 0] * 2 - 1)[1] < -0.3 and (engine[0, 0, 0] * 2 - 1)[2] > 0.3
+    assert (ours[0, 0, 0] * 2 - 1)[1] > 0.3
+
+
 @pytest.mark.parametrize(("options", "message"), [
     ({"resolution": 0}, "1 to 8192"), ({"resolution": 100000}, "1 to 8192"), ({"equirect_width": 1}, "2 to 16384"),
     ({"output_folder": "//cubes"}, "not saved"), ({"samples": -3}, "Samples"),
