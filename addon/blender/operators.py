@@ -5,9 +5,9 @@ from pathlib import Path
 
 import bpy
 
-from ..core import bake, distortion, procedural
+from ..core import bake, distortion, hypertexture, procedural
 from ..core.errors import TexturyError
-from . import analysis, baking, cubemap, materials, modes, preferences, uvmap
+from . import analysis, baking, cubemap, materials, modes, preferences, uvmap, volumes
 from .jobs import ModalJob
 from .properties import (
     MAPPING_ITEMS,
@@ -16,10 +16,12 @@ from .properties import (
     BakeProperties,
     BumpProperties,
     EnvironmentProperties,
+    HypertextureProperties,
     MappingProperties,
     SolidProperties,
     bump_settings,
     copy_texture_values,
+    hypertexture_values,
     mapping_options,
     texture_values,
 )
@@ -451,6 +453,95 @@ class TEXTURY_OT_build_cubemap(EnvironmentProperties, bpy.types.Operator):
             return {"CANCELLED"}
 
 
+class TEXTURY_OT_bake_hypertexture(HypertextureProperties, ModalJob, bpy.types.Operator):
+    """Bake a hypertexture (fur, fire, moss, a soft shell) round the selected meshes into OpenVDB volumes
+    and show each as a Volume object beside its mesh"""
+
+    bl_idname = "textury.bake_hypertexture"
+    bl_label = "Bake Hypertexture"
+    bl_options = {"REGISTER", "UNDO"}
+
+    @classmethod
+    def poll(cls, context):
+        if not _poll_bake(cls, context):
+            return False
+        reason = volumes.available()
+        if reason is not None:
+            cls.poll_message_set(reason)
+            return False
+        return True
+
+    def draw(self, context):
+        from .panels import draw_hypertexture_options
+
+        draw_hypertexture_options(self.layout, self, context)
+
+    def _jobs(self, context):
+        """Everything read from Blender before the work starts (main thread only)."""
+        reason = volumes.available()
+        if reason is not None:
+            raise TexturyError(reason)
+        folder = baking.resolve_folder(self.output_folder)
+        if self.params_from_scene:
+            source, target = context.scene.textury.hyper_params, self.hyper_params
+            for param in hypertexture.HYPERTEXTURES[self.hypertexture].params:
+                setattr(getattr(target, self.hypertexture.lower()), param.name,
+                        getattr(getattr(source, self.hypertexture.lower()), param.name))
+            self.params_from_scene = False
+        params = hypertexture_values(self.hyper_params, self.hypertexture)
+        hypertexture.HYPERTEXTURES[self.hypertexture].resolve(params)
+        times = baking.frame_times(self.animate, self.frame_start, self.frame_end, self.time_per_frame, self.time)
+        meshes, _ = uvmap.mesh_objects(context.selected_objects)
+        if not meshes:
+            raise TexturyError("Select a mesh object to grow a hypertexture on")
+        sources = [(obj.name, volumes.read_triangles(obj)) for obj in meshes]
+        threads = preferences.current().threads or None
+
+        def work(progress=None):
+            results = []
+            for index, (name, prepared) in enumerate(sources):
+                def object_progress(fraction, index=index):
+                    return True if progress is None else progress((index + fraction) / len(sources))
+
+                results.append(volumes.bake(bpy.data.objects[name], self.hypertexture, params, self.voxel_size,
+                                            times, folder, object_progress, threads, prepared))
+            return results
+
+        return sources, work
+
+    def _finish(self, context, sources, results):
+        spec = hypertexture.HYPERTEXTURES[self.hypertexture]
+        shell = hypertexture_values(self.hyper_params, self.hypertexture)[spec.shell]
+        for (name, _), written in zip(sources, results, strict=True):
+            obj = bpy.data.objects.get(name)
+            if obj is None:
+                raise TexturyError(f"'{name}' was deleted while it baked; its volume is {written[0][1]}")
+            volume = volumes.add_volume(obj, self.hypertexture, written, spec.hot, shell)
+            self.report({"INFO"}, f"Baked {self.hypertexture.lower()} round '{name}' into {len(written)} .vdb "
+                                  f"file(s) in {Path(written[0][1]).parent}, shown by '{volume.name}'")
+
+    def execute(self, context):
+        try:
+            sources, work = self._jobs(context)
+            self._finish(context, sources, work())
+        except (TexturyError, InterruptedError) as error:
+            self.report({"ERROR"}, str(error))
+            return {"CANCELLED"}
+        return {"FINISHED"}
+
+    def invoke(self, context, event):
+        """In a window, on a worker thread with progress and Esc, like the bakes."""
+        if context.window is None:
+            return self.execute(context)
+        try:
+            sources, work = self._jobs(context)
+        except TexturyError as error:
+            self.report({"ERROR"}, str(error))
+            return {"CANCELLED"}
+        return self.start_job(context, work, lambda context, results: self._finish(context, sources, results),
+                              "Hypertexture")
+
+
 class TEXTURY_OT_analyze(AnalyseProperties, ModalJob, bpy.types.Operator):
     """Measure the active object's UV map (distortion, flips, overlaps, seams) and every mapping Auto would try"""
 
@@ -512,4 +603,4 @@ class TEXTURY_OT_analyze(AnalyseProperties, ModalJob, bpy.types.Operator):
 
 
 classes = (TEXTURY_OT_map_uv, TEXTURY_OT_solid_coords, TEXTURY_OT_analyze, TEXTURY_OT_bake_solid,
-           TEXTURY_OT_bake_bump, TEXTURY_OT_build_cubemap)
+           TEXTURY_OT_bake_bump, TEXTURY_OT_build_cubemap, TEXTURY_OT_bake_hypertexture)

@@ -8,7 +8,7 @@ from bl_operators.presets import AddPresetBase
 from mathutils import Vector
 
 from ..core import procedural
-from .properties import BAKE_KEYS, BUMP_KEYS, ENVIRONMENT_SETTINGS, MAPPING_KEYS
+from .properties import BAKE_KEYS, BUMP_KEYS, ENVIRONMENT_SETTINGS, HYPERTEXTURE_KEYS, MAPPING_KEYS
 
 # The presets that ship with the extension, and where the ones an artist adds are kept.
 PRESET_SUBDIR = "textury"
@@ -278,9 +278,51 @@ class TEXTURY_PT_environment(TexturyPanel, bpy.types.Panel):
         operator.output_folder = settings.output_folder
 
 
+def draw_hypertexture_options(layout, props, context):
+    """The hypertexture, its own parameters (drawn from its description), the voxel size and the frames."""
+    from ..core import hypertexture  # noqa: PLC0415
+
+    layout.use_property_split = True
+    layout.use_property_decorate = False
+    layout.prop(props, "hypertexture")
+    group = getattr(props.hyper_params, props.hypertexture.lower())
+    column = layout.column(align=True)
+    for param in hypertexture.HYPERTEXTURES[props.hypertexture].params:
+        column.prop(group, param.name)
+    layout.prop(props, "voxel_size")
+    layout.prop(props, "animate")
+    if props.animate:
+        column = layout.column(align=True)
+        column.prop(props, "frame_start")
+        column.prop(props, "frame_end")
+        layout.prop(props, "time_per_frame")
+    else:
+        layout.prop(props, "time")
+
+
+class TEXTURY_PT_hypertexture(TexturyPanel, bpy.types.Panel):
+    bl_label = "Hypertexture"
+    bl_order = 4
+    bl_options = {"DEFAULT_CLOSED"}
+
+    def draw(self, context):
+        from . import volumes  # noqa: PLC0415
+
+        settings = context.scene.textury
+        reason = volumes.available()
+        if reason is not None:
+            self.layout.label(text=reason, icon="ERROR")
+            return
+        draw_hypertexture_options(self.layout, settings, context)
+        operator = self.layout.operator("textury.bake_hypertexture", icon="OUTLINER_DATA_VOLUME")
+        for key in HYPERTEXTURE_KEYS:
+            setattr(operator, key, getattr(settings, key))
+        operator.params_from_scene = True
+
+
 class TEXTURY_PT_output(TexturyPanel, bpy.types.Panel):
     bl_label = "Output"
-    bl_order = 4
+    bl_order = 5
 
     def draw(self, context):
         settings = context.scene.textury
@@ -310,6 +352,7 @@ class TEXTURY_MT_object(bpy.types.Menu):
         layout.operator("textury.bake_solid", icon="RENDER_STILL")
         layout.operator("textury.bake_bump")
         layout.operator("textury.build_cubemap", icon="WORLD")
+        layout.operator("textury.bake_hypertexture")
 
 
 def draw_uv_menu(self, context):
@@ -325,4 +368,4 @@ def draw_object_menu(self, context):
 MENUS = ((bpy.types.VIEW3D_MT_uv_map, draw_uv_menu), (bpy.types.VIEW3D_MT_object, draw_object_menu))
 
 classes = (TEXTURY_MT_presets, TEXTURY_OT_preset_add, TEXTURY_MT_object, TEXTURY_PT_mapping, TEXTURY_PT_analyse,
-           TEXTURY_PT_solid, TEXTURY_PT_bump, TEXTURY_PT_environment, TEXTURY_PT_output)
+           TEXTURY_PT_solid, TEXTURY_PT_bump, TEXTURY_PT_environment, TEXTURY_PT_hypertexture, TEXTURY_PT_output)

@@ -17,7 +17,7 @@ from bpy.props import (
     StringProperty,
 )
 
-from ..core import bump, mapping, procedural
+from ..core import bump, hypertexture, mapping, procedural
 
 # Blender 4.5 and newer want paths that may start with "//" (the .blend's folder) to say so; 4.2 has no
 # such option and accepts them anyway.
@@ -301,6 +301,43 @@ BumpProperties.__annotations__.update(NORMAL_OPTIONS)
 BUMP_KEYS = tuple(BumpProperties.__annotations__)
 
 
+HYPERTEXTURE_GROUPS = {name: type(f"TEXTURY_PG_hyper_{name.lower()}", (bpy.types.PropertyGroup,), {
+    "__annotations__": {param.name: _param_property(param) for param in spec.params}, "__doc__": spec.description})
+    for name, spec in hypertexture.HYPERTEXTURES.items()}
+TexturyHypertextureParams = type("TEXTURY_PG_hypertexture_params", (bpy.types.PropertyGroup,), {
+    "__annotations__": {
+        name.lower(): PointerProperty(type=group, name=hypertexture.HYPERTEXTURES[name].label,
+                                      description=f"The parameters of {hypertexture.HYPERTEXTURES[name].label}")
+        for name, group in HYPERTEXTURE_GROUPS.items()},
+    "__doc__": "The parameters of every hypertexture",
+})
+HYPERTEXTURE_ITEMS = tuple((name, spec.label, spec.description) for name, spec in hypertexture.HYPERTEXTURES.items())
+
+
+class HypertextureProperties:
+    """The options of ``textury.bake_hypertexture``."""
+
+    hypertexture: EnumProperty(name="Hypertexture", items=HYPERTEXTURE_ITEMS, default="FUR",
+                               description="What grows in the shell above the surface")
+    hyper_params: PointerProperty(type=TexturyHypertextureParams, name="Parameters",
+                                  description="The parameters of every hypertexture (the chosen one's are used)")
+    voxel_size: FloatProperty(name="Voxel Size", default=0.02, soft_min=1e-4, soft_max=10.0, unit="LENGTH",
+                              precision=4, description="The side of a voxel, in object units")
+
+
+# The same frames, time, folder and parameter hand-over as the solid bake.
+HypertextureProperties.__annotations__.update({key: BakeProperties.__annotations__[key] for key in (
+    "animate", "frame_start", "frame_end", "time_per_frame", "time", "output_folder", "params_from_scene")})
+HYPERTEXTURE_KEYS = tuple(key for key in HypertextureProperties.__annotations__
+                          if key not in ("hyper_params", "params_from_scene"))
+
+
+def hypertexture_values(params_group, name: str) -> dict:
+    """The parameter values of hypertexture ``name`` from a :data:`TexturyHypertextureParams`."""
+    group = getattr(params_group, name.lower())
+    return {param.name: getattr(group, param.name) for param in hypertexture.HYPERTEXTURES[name].params}
+
+
 CENTER_ITEMS = (
     ("ACTIVE", "Active Object", "The centre of the active object's bounding box (the object is hidden from the "
                                 "camera so it does not block its own view)"),
@@ -386,6 +423,9 @@ class TexturySettings(bpy.types.PropertyGroup):
                                           description="The object the last analysis was of"),
         "height_image": BumpProperties.__annotations__["height_image"],
         **{setting: EnvironmentProperties.__annotations__[key] for key, setting in ENVIRONMENT_SETTINGS.items()},
+        "hypertexture": HypertextureProperties.__annotations__["hypertexture"],
+        "hyper_params": HypertextureProperties.__annotations__["hyper_params"],
+        "voxel_size": HypertextureProperties.__annotations__["voxel_size"],
         "env_fingerprint": StringProperty(name="Environment Source", default="", options={"HIDDEN"},
                                           description="What the last cube map was rendered from (a hash)"),
         "env_equirect": StringProperty(name="Environment Map", default="", options={"HIDDEN"},
@@ -399,7 +439,8 @@ class TexturySettings(bpy.types.PropertyGroup):
 
 
 
-CLASSES = (*TEXTURE_GROUPS.values(), TexturyTextureParams, TexturySettings)
+CLASSES = (*TEXTURE_GROUPS.values(), TexturyTextureParams, *HYPERTEXTURE_GROUPS.values(), TexturyHypertextureParams,
+           TexturySettings)
 
 
 def register():
