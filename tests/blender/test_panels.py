@@ -109,7 +109,7 @@ def test_the_sidebar_has_the_panels_in_the_order_of_the_work():
     top = [cls for cls in PANELS if not getattr(cls, "bl_parent_id", "")]
     assert [(cls.bl_label, cls.bl_category, cls.bl_space_type, cls.bl_region_type) for cls in top] == [
         (label, "Textury", "VIEW_3D", "UI") for label in ("Mapping", "Analyse", "Solid Textures", "Environment",
-                                                          "Output")]
+                                                          "Hypertexture", "Output")]
     assert [cls.bl_order for cls in top] == sorted(cls.bl_order for cls in top)
     assert all(issubclass(cls, panels.TexturyPanel) for cls in PANELS)
     # Height images to normal maps: a closed sub-panel of Solid Textures.
@@ -192,7 +192,7 @@ def test_output_analyse_and_menus_draw(scene):
     menu = _check_record(_draw(panels.TEXTURY_MT_object))
     assert {button.idname for button in _buttons(menu)} == {
         "textury.map_uv", "textury.analyze", "textury.solid_coords", "textury.bake_solid", "textury.bake_bump",
-        "textury.build_cubemap"}
+        "textury.build_cubemap", "textury.bake_hypertexture"}
     for _, draw in panels.MENUS:
         record = Layout()
         draw(SimpleNamespace(layout=record), bpy.context)
@@ -281,6 +281,26 @@ def test_the_environment_panel_passes_its_settings_and_works_without_a_mesh(scen
     assert "Object Mode" in PollRecorder.message
 
 
+@pytest.mark.parametrize("hypertexture", ["FUR", "FIRE"])
+def test_the_hypertexture_panel_draws_each_ones_parameters_or_says_why_it_cannot(scene, hypertexture):
+    from addon.blender import volumes  # noqa: PLC0415
+    from addon.core import hypertexture as hyper  # noqa: PLC0415
+
+    select_only(load_sample("globe"))
+    settings = bpy.context.scene.textury
+    settings.hypertexture = hypertexture
+    record = _check_record(_draw(panels.TEXTURY_PT_hypertexture))
+    if volumes.available() is not None:
+        assert [text for kind, *text in record if kind == "label"] == [[volumes.available()]]
+        return
+    group = getattr(settings.hyper_params, hypertexture.lower())
+    assert [name for data, name in _props(record) if data == group] == [
+        param.name for param in hyper.HYPERTEXTURES[hypertexture].params]
+    (button,) = _buttons(record)
+    assert button.idname == "textury.bake_hypertexture" and button.values["params_from_scene"] is True
+    assert button.values["hypertexture"] == hypertexture
+
+
 @pytest.mark.parametrize("cls", [cls for cls in operators.classes
                                  if cls.bl_idname not in ("textury.preset_add", "textury.build_cubemap")])
 def test_operators_refuse_contexts_they_cannot_work_in_and_say_why(scene, cls):
@@ -291,7 +311,14 @@ def test_operators_refuse_contexts_they_cannot_work_in_and_say_why(scene, cls):
         PollRecorder.message = None
         assert cls.poll.__func__(PollRecorder, context) is False
         assert PollRecorder.message and wanted.lower() in PollRecorder.message.lower()
-    assert cls.poll.__func__(PollRecorder, _context("OBJECT", [mesh], mesh)) is True
+    from addon.blender import volumes  # noqa: PLC0415
+
+    if cls.bl_idname == "textury.bake_hypertexture" and volumes.available() is not None:
+        PollRecorder.message = None  # where Blender has no OpenVDB, never available, and it says why
+        assert cls.poll.__func__(PollRecorder, _context("OBJECT", [mesh], mesh)) is False
+        assert "OpenVDB" in PollRecorder.message
+    else:
+        assert cls.poll.__func__(PollRecorder, _context("OBJECT", [mesh], mesh)) is True
     if cls.bl_idname in ("textury.bake_solid", "textury.bake_bump"):
         PollRecorder.message = None
         assert cls.poll.__func__(PollRecorder, _context("EDIT_MESH", [mesh], mesh)) is False
