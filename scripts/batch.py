@@ -29,6 +29,12 @@ def collect_inputs(inputs) -> list[Path]:
     return found
 
 
+def hypertexture_names():
+    from addon.core import hypertexture  # noqa: PLC0415
+
+    return hypertexture.HYPERTEXTURES
+
+
 CHANNEL_NAMES = ("COLOR", "SPECULAR", "ALPHA", "HEIGHT", "NORMAL")
 
 
@@ -80,7 +86,8 @@ def options_from(args, mapping_name=None) -> mapping.MappingOptions:
 
 def run_jobs(jobs, out_dir: Path, uv_layer: str, grid, preview: int, resolution: int = 512,
              texture_params=None, scale_mode: str = "FIT", layout_size: int = 0, results=None,
-             channels=DEFAULT_CHANNELS, bump_settings=None, cubemap_size: int = 0) -> int:
+             channels=DEFAULT_CHANNELS, bump_settings=None, cubemap_size: int = 0, hypertexture=None,
+             voxel_size=None) -> int:
     """Run ``jobs`` (source path, MappingOptions, texture name or None[, the name of its outputs]); print one
     line per file; ``returns`` the number of failures (each result is appended to ``results`` when given).
     ``channels``: the maps each bake writes; with 'NORMAL', ``bump_settings`` (a :class:`bump.BumpSettings`
@@ -99,7 +106,8 @@ def run_jobs(jobs, out_dir: Path, uv_layer: str, grid, preview: int, resolution:
                                        texture_params, resolution=resolution, scale_mode=scale_mode,
                                        name=named[0] if named else None, layout_size=layout_size,
                                        channels=channels, bump_settings=bump_settings,
-                                       cubemap_size=cubemap_size)
+                                       cubemap_size=cubemap_size, hypertexture=hypertexture,
+                                       voxel_size=voxel_size)
             if results is not None:
                 results.append(result)
             status = "ok  " if result.ok else "FAIL"
@@ -141,6 +149,12 @@ def main(argv=None) -> int:
     parser.add_argument("--cubemap", type=int, default=0, metavar="SIZE",
                         help="also render a cube map of what surrounds each file's largest object (SIZE pixels a "
                              "face, Cycles): OUT/<name>_cube_<face>.exr and <name>_equirect.exr")
+    parser.add_argument("--hypertexture", type=str.upper, choices=sorted(hypertexture_names()),
+                        help="also bake this hypertexture round each object into OUT/<name>_<hypertexture>.vdb "
+                             "(its default parameters, in object units; needs Blender's OpenVDB, 5.x)")
+    parser.add_argument("--voxel-size", type=float,
+                        help="the hypertexture's voxel size in object units (default: the object's longest side "
+                             "over 128)")
     add_mapping_arguments(parser)
     args = parser.parse_args(argv)
     if not 0 <= args.cubemap <= 8192:
@@ -167,6 +181,13 @@ def main(argv=None) -> int:
         from addon.blender import mesh_io  # noqa: PLC0415  (imports bpy: after the quick checks)
 
         mesh_io.check_name(args.uv_layer)
+        if args.voxel_size is not None and not (args.hypertexture and args.voxel_size > 0):
+            parser.error("--voxel-size needs --hypertexture and a positive size")
+        if args.hypertexture:
+            from addon.blender import volumes  # noqa: PLC0415
+
+            if volumes.available() is not None:
+                parser.error(volumes.available())
     except TexturyError as error:
         parser.error(str(error))
     sources = collect_inputs(args.inputs)
@@ -175,7 +196,8 @@ def main(argv=None) -> int:
     try:
         failures = run_jobs([(source, options, args.bake) for source in sources], out, args.uv_layer,
                             args.grid, args.preview, args.resolution, params, args.scale_mode,
-                            channels=args.channels, bump_settings=bump_settings, cubemap_size=args.cubemap)
+                            channels=args.channels, bump_settings=bump_settings, cubemap_size=args.cubemap,
+                            hypertexture=args.hypertexture, voxel_size=args.voxel_size)
     except KeyboardInterrupt as interrupt:
         files.discard_staging()
         done, failures = getattr(interrupt, "done", 0), getattr(interrupt, "failures", 0)

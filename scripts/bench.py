@@ -25,6 +25,8 @@ Suites:
   budget   Auto's time against its 20 s budget on a UV sphere of 2 M faces.
   envmap   a cube map of 6 x 512^2 to an equirectangular 2048 x 1024 map against py360convert (and each
            one's PSNR against Cycles' own panorama); building the cube with Cycles against one panorama.
+  hypertexture  the fur hypertexture's density round the globe on 256^3 voxels against Geometry Nodes'
+           Volume Cube with a noise density; the peak memory of a 512^3 bake.
   bump     normal maps on the globe at 2048 x 2048: marble (with its colour, one pass) and a height image
            against Cycles' NORMAL bakes of the Bump node; one pass against Cycles' colour and normal bakes
            in a row; peak memory at 4096 x 4096 with every channel.
@@ -737,9 +739,95 @@ def suite_envmap(repeat: int, faces: int) -> list[dict]:
         addon.unregister()
 
 
+def _fur_node_volume(obj, resolution, length):
+    """Blender's own way to a comparable volume: a Geometry Nodes modifier on ``obj`` whose Volume Cube
+    (``resolution`` voxels a side round the object grown by ``length``) takes its density from a Noise
+    Texture at each voxel times a falloff with the distance to the mesh (Geometry Proximity).
+    ``returns`` a function that evaluates it (the depsgraph realises the volume, headless)."""
+    import bpy  # noqa: PLC0415
+
+    tree = bpy.data.node_groups.new("Bench Fur", "GeometryNodeTree")
+    tree.interface.new_socket("Geometry", in_out="INPUT", socket_type="NodeSocketGeometry")
+    tree.interface.new_socket("Geometry", in_out="OUTPUT", socket_type="NodeSocketGeometry")
+    nodes, link = tree.nodes, tree.links.new
+    group_in, group_out = nodes.new("NodeGroupInput"), nodes.new("NodeGroupOutput")
+    cube, proximity = nodes.new("GeometryNodeVolumeCube"), nodes.new("GeometryNodeProximity")
+    position, noise = nodes.new("GeometryNodeInputPosition"), nodes.new("ShaderNodeTexNoise")
+    falloff, product = nodes.new("ShaderNodeMapRange"), nodes.new("ShaderNodeMath")
+    noise.inputs["Scale"].default_value = 60.0
+    falloff.inputs["From Max"].default_value = length
+    falloff.inputs["To Min"].default_value, falloff.inputs["To Max"].default_value = 1.0, 0.0
+    product.operation = "MULTIPLY"
+    link(group_in.outputs[0], proximity.inputs[0])
+    link(position.outputs[0], proximity.inputs["Source Position"])
+    link(proximity.outputs["Distance"], falloff.inputs["Value"])
+    link(position.outputs[0], noise.inputs["Vector"])
+    link(noise.outputs["Fac"], product.inputs[0])
+    link(falloff.outputs["Result"], product.inputs[1])
+    link(product.outputs[0], cube.inputs["Density"])
+    corners = np.array([tuple(c) for c in obj.bound_box])
+    cube.inputs["Min"].default_value = tuple(corners.min(0) - length)
+    cube.inputs["Max"].default_value = tuple(corners.max(0) + length)
+    for axis in "XYZ":
+        cube.inputs[f"Resolution {axis}"].default_value = resolution
+    link(cube.outputs[0], group_out.inputs[0])
+
+    def evaluate():
+        modifier = obj.modifiers.new("Bench Fur", "NODES")
+        modifier.node_group = tree
+        obj.evaluated_get(bpy.context.evaluated_depsgraph_get())
+        obj.modifiers.remove(modifier)
+    return evaluate
+
+
+def suite_hypertexture(repeat: int, faces: int) -> list[dict]:
+    """The fur hypertexture's density round the globe on 256^3 voxels (OpenVDB's distance and the NumPy
+    density) against Geometry Nodes' Volume Cube with a noise-driven density on the same grid; and the
+    peak memory of a whole 512^3 bake (distance, density and the .vdb file)."""
+    from addon.blender import volumes  # noqa: PLC0415
+    from addon.core import hypertexture  # noqa: PLC0415
+
+    if volumes.available() is not None:
+        print(f"hypertexture: skipped: {volumes.available()}")
+        return []
+    obj, _ = _globe_arrays()
+    positions, triangles = volumes.read_triangles(obj)
+    length, side = 0.15, 256
+    voxel = float((positions.max(0) - positions.min(0)).max() + 2 * length) / (side - 4)
+    origin, shape = hypertexture.grid_shape(positions.min(0), positions.max(0), voxel, length + 2 * voxel)
+    fur = hypertexture.HYPERTEXTURES["FUR"]
+
+    def ours():
+        distance = volumes.signed_distance(positions, triangles, origin, shape, voxel, length + voxel)
+        hypertexture.densities(fur, distance, origin, voxel, {"length": length})
+
+    rows = [row(f"fur density on {'x'.join(map(str, shape))} voxels", measure(ours, repeat),
+                measure(_fur_node_volume(obj, side, length), max(1, repeat // 2)),
+                "Geometry Nodes Volume Cube, noise x distance falloff")]
+    code = (
+        "import bpy, numpy as np, tempfile\n"
+        "from pathlib import Path\n"
+        "from addon.blender import volumes\n"
+        "bpy.ops.wm.read_factory_settings(use_empty=True)\n"
+        "bpy.ops.mesh.primitive_uv_sphere_add(segments=64, ring_count=32)\n"
+        "obj = bpy.context.active_object\n"
+        "prepared = volumes.read_triangles(obj)\n"
+        "base = rss()\n"
+        "with tempfile.TemporaryDirectory() as out:\n"
+        "    volumes.bake(obj, 'FUR', {'length': 0.15}, 2.3 / 508, [(None, 0.0)], Path(out), prepared=prepared)\n"
+        "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024 - base)\n")
+    peak = _peak_in_child(code)
+    estimate = hypertexture.memory_needed((512, 512, 512))
+    rows.append({"case": "fur 512^3 peak memory", "ours": _summary_of([peak / 2**30]),
+                 "theirs": _summary_of([estimate / 2**30]), "alternative": "the memory check's estimate (GiB)",
+                 "ratio": peak / estimate, "memory_peak_gib": round(peak / 2**30, 2),
+                 "memory_estimate_gib": round(estimate / 2**30, 2)})
+    return rows
+
+
 SUITES = {"meshio": suite_meshio, "mapping": suite_mapping, "bake": suite_bake, "unwrap": suite_unwrap,
           "corpus": suite_corpus, "memory": suite_memory, "budget": suite_budget, "bump": suite_bump,
-          "envmap": suite_envmap}
+          "envmap": suite_envmap, "hypertexture": suite_hypertexture}
 
 
 def save(results: dict) -> None:

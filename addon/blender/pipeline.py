@@ -13,7 +13,7 @@ from mathutils import Vector
 
 from ..core import bump, distortion, files, images, mapping, sheet
 from ..core.errors import TexturyError
-from . import baking, cubemap, materials, mesh_io, uvmap
+from . import baking, cubemap, materials, mesh_io, uvmap, volumes
 
 IMPORTERS = {".obj": "obj", ".glb": "gltf", ".gltf": "gltf"}
 # The preview camera stands this many times the objects' radius away (a 50 mm lens frames them).
@@ -170,14 +170,15 @@ def map_file(source: Path, out_dir: Path, options: mapping.MappingOptions, uv_la
              grid_image: Path | None = None, preview_size: int = 512, texture: str | None = None,
              texture_params=None, resolution: int = 512, scale_mode: str = "FIT", name: str | None = None,
              layout_size: int = 0, channels=("COLOR", "SPECULAR"), bump_settings=None,
-             cubemap_size: int = 0) -> JobResult:
+             cubemap_size: int = 0, hypertexture: str | None = None, voxel_size: float | None = None) -> JobResult:
     """The batch job for one file: import, map into ``uv_layer``, export the OBJ, optionally bake the
     procedural ``texture`` through the new UVs (PNG maps of ``channels`` wired into the material, a normal
     map made as ``bump_settings`` say, see :func:`bump_for`; the texture's features per object unit or
     across the object's box, ``scale_mode``), and render a preview (of
     the bake, else of ``grid_image``). The files are named after ``name`` (default: the file's name); with
     ``layout_size`` the UV layout is drawn too (``<name>_layout.png``, that many texels a side); with
-    ``cubemap_size`` a cube map of what surrounds the largest object (:func:`build_cubemap`).
+    ``cubemap_size`` a cube map of what surrounds the largest object (:func:`build_cubemap`); with
+    ``hypertexture`` that hypertexture round each object (:func:`bake_hypertexture`).
 
     Works in the current scene and clears it afterwards. The files are made in a private folder inside
     ``out_dir`` and moved into place only when all of them are done, so a file that fails leaves nothing
@@ -213,6 +214,9 @@ def map_file(source: Path, out_dir: Path, options: mapping.MappingOptions, uv_la
                     materials.show_image(obj, image, uv_layer, "REPEAT", every_material=True)
             if cubemap_size:
                 outputs += build_cubemap(objects, stage, stem, cubemap_size)
+            if hypertexture:
+                for obj in objects:
+                    outputs += bake_hypertexture(obj, hypertexture, stage, output_stem(stem, obj, objects), voxel_size)
             if preview_size and (texture is not None or grid_image is not None):
                 outputs.append(render_preview(objects, stage / f"{stem}.png", preview_size))
             outputs = files.publish(stage, outputs, out_dir)
@@ -231,6 +235,28 @@ def map_file(source: Path, out_dir: Path, options: mapping.MappingOptions, uv_la
                                         "the details are above on the console")
     finally:
         clear_scene()
+
+
+# Without a voxel size, a hypertexture's grid has this many voxels along the object's longest side.
+HYPERTEXTURE_VOXELS = 128
+
+
+def bake_hypertexture(obj, name: str, folder: Path, stem: str, voxel_size=None) -> list:
+    """The hypertexture ``name`` (its default parameters, in object units) round ``obj`` as
+    ``<stem>_<name>.vdb``, shown by a Volume object beside it (so the preview renders it): ``returns`` the
+    paths. ``voxel_size`` defaults to the object's longest side over :data:`HYPERTEXTURE_VOXELS`."""
+    from ..core import hypertexture as hyper  # noqa: PLC0415
+
+    spec = hyper.hypertexture_spec(name)
+    shell = float(spec.resolve()[spec.shell])
+    prepared = volumes.read_triangles(obj)
+    if voxel_size is None:
+        extent = float((prepared[0].max(axis=0) - prepared[0].min(axis=0)).max())
+        voxel_size = (extent + 2 * shell) / HYPERTEXTURE_VOXELS
+    written = volumes.bake(obj, name, None, voxel_size, [(None, 0.0)], folder, prepared=prepared,
+                           stem=f"{stem}_{name.lower()}")
+    volumes.add_volume(obj, name, written, spec.hot, shell)
+    return [path for _, path in written]
 
 
 def build_cubemap(objects, folder: Path, stem: str, size: int, samples: int = 16, around=None) -> list:

@@ -119,16 +119,18 @@ def read_vdb(path: Path, name: str):
     return values, grid
 
 
-def bake(obj, name: str, params, voxel: float, times, folder: Path, progress=None, threads=None, prepared=None):
+def bake(obj, name: str, params, voxel: float, times, folder: Path, progress=None, threads=None, prepared=None,
+         stem=None):
     """Bake the hypertexture ``name`` round ``obj``: ``returns [(frame or None, path)]``. ``times`` is a
-    list of (frame or None, t); ``prepared`` the mesh read on the main thread (:func:`read_triangles`)."""
+    list of (frame or None, t); ``prepared`` the mesh read on the main thread (:func:`read_triangles`);
+    files are named ``<stem>[_<frame>].vdb``, by default ``<object>_<hypertexture>``."""
     spec = hypertexture.hypertexture_spec(name)
     values = spec.resolve(params)
     positions, triangles = prepared if prepared is not None else read_triangles(obj)
     shell = float(values[spec.shell])
     origin, shape = hypertexture.grid_shape(positions.min(axis=0), positions.max(axis=0), voxel, shell + 2 * voxel)
     hypertexture.check_grid(shape, spec.hot, threads=threads)
-    stem = f"{bpy.path.clean_name(obj.name)}_{name.lower()}"
+    stem = stem or f"{bpy.path.clean_name(obj.name)}_{name.lower()}"
     planned = [(frame, Path(folder) / (f"{stem}.vdb" if frame is None else f"{stem}_{frame:04d}.vdb"))
                for frame, _ in times]
     files.check_targets([path for _, path in planned])

@@ -6,6 +6,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -149,3 +150,17 @@ def test_a_cube_map_per_file_sees_round_the_largest_object(tmp_path):
     assert images.read_image(tmp_path / "crate_equirect.exr", kind="data").shape[:2] == (16, 32)
     refused = _batch(ROOT / "samples" / "crate.glb", "--cubemap", "-1", "--out", tmp_path / "bad")
     assert refused.returncode == 2 and "--cubemap" in refused.stderr
+
+
+def test_a_hypertexture_per_object_or_the_reason_there_is_none(tmp_path):
+    from addon.blender import volumes  # noqa: PLC0415
+
+    done = _batch(ROOT / "samples" / "globe_ico.obj", "--mapping", "SPHERICAL", "--hypertexture", "FUR",
+                  "--voxel-size", "0.05", "--out", tmp_path, "--preview", "0")
+    if volumes.available() is not None:  # Blender 4.2's bpy: refused before any file is read, and why
+        assert done.returncode == 2 and "OpenVDB" in done.stderr
+        assert not list(tmp_path.iterdir())
+        return
+    assert done.returncode == 0, done.stdout + done.stderr
+    values, grid = volumes.read_vdb(tmp_path / "globe_ico_fur.vdb", "density")
+    assert grid.transform.voxelSize()[0] == pytest.approx(0.05) and values.max() > 0.5
