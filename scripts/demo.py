@@ -53,7 +53,8 @@ def main(argv=None) -> int:
     failures = batch.run_jobs(jobs, args.out, "Textury", SAMPLES / "uv_grid.png", args.preview,
                               layout_size=args.preview, results=results, channels=CHANNELS)
     environment = environment_scene(args.out / "environment", args.preview)
-    sheet = write_sheet(args.out, results, environment)
+    furry = furry_sample(args.out / "hypertexture", max(64, args.preview // 2))
+    sheet = write_sheet(args.out, results, environment, furry)
     print(f"\nDemo outputs (OBJ with the new UVs, baked marble, wood and granite colour and normal maps, previews, "
           f"UV layouts, a cube map and the mirror ball that shows it) are in {args.out.resolve()}\nContact sheet "
           f"(each sample's preview, UV layout, baked colour and normal map): {sheet.resolve()}")
@@ -112,7 +113,28 @@ def environment_scene(out: Path, preview: int) -> dict:
     return {"render": render, "equirect": equirect, "cross": cross}
 
 
-def write_sheet(out: Path, results, environment=None) -> Path:
+def furry_sample(out: Path, preview: int):
+    """The monkey grown a fur hypertexture (voxels of 1/128 of its size), rendered: ``returns`` the
+    render's path, or None where Blender has no OpenVDB (then it says so)."""
+    import bpy  # noqa: PLC0415
+
+    from addon.blender import pipeline, volumes  # noqa: PLC0415
+    from addon.core import files  # noqa: PLC0415
+
+    if volumes.available() is not None:
+        print(f"hypertexture: skipped: {volumes.available()}")
+        return None
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    files.ensure_folder(out)
+    (monkey,) = pipeline.import_mesh_file(SAMPLES / "monkey.obj")
+    monkey.data.shade_smooth()
+    pipeline.bake_hypertexture(monkey, "FUR", out, "monkey")
+    render = pipeline.render_preview([monkey], out / "furry_monkey.png", preview)
+    print(f"hypertexture: the monkey with fur (a Volume object from {out / 'monkey_fur.vdb'}): {render}")
+    return render
+
+
+def write_sheet(out: Path, results, environment=None, furry=None) -> Path:
     """The contact sheet of the demo's results: a row per sample, its preview, layout and colour and normal
     maps; with ``environment`` a last row: the mirror ball, its equirectangular map and its cube's cross."""
     from addon.core import images, sheet  # noqa: PLC0415  (after bpy has set up the process)
@@ -128,6 +150,8 @@ def write_sheet(out: Path, results, environment=None) -> Path:
                     next((p for n, p in made.items() if n.endswith("_color.png")), None),
                     next((p for n, p in made.items() if n.endswith("_normal.png")), None)]
         rows.append((f"{name}: {says[name]}", [_shown(p) for p in pictures]))
+    if furry:
+        rows.append(("hypertexture: fur grown on the monkey, an OpenVDB volume rendered by Cycles", [_shown(furry)]))
     if environment:
         rows.append(("environment: the globe mirrors a cube map rendered from its centre (its map, its cube)",
                      [_shown(environment[key]) for key in ("render", "equirect", "cross")]))

@@ -152,7 +152,7 @@ VOLUME_SUFFIX = "Hypertexture"
 # Optical depth across the shell where the density is 1: the shell reads as a soft layer (fur, moss)
 # over the surface seen head on, and thickens at the silhouette, where rays cross it at a grazing angle;
 # Blender's Density counts per unit of distance.
-SHELL_OPACITY = 1.0
+SHELL_OPACITY = 6.0
 # Blackbody intensity where the temperature grid is 1 (fire glows at 1800 K, brighter where it is hotter).
 FIRE_BRIGHTNESS = 10.0
 
@@ -182,11 +182,17 @@ def add_volume(obj, name: str, written, hot: bool, shell: float):
         if old.users == 0:
             bpy.data.volumes.remove(old)
     volume_object.matrix_world = obj.matrix_world.copy()
-    data.materials.append(_volume_material(object_name, hot, SHELL_OPACITY / max(shell, 1e-9)))
+    data.materials.append(_volume_material(object_name, hot, SHELL_OPACITY / max(shell, 1e-9),
+                                           COLOURS.get(name, (0.75, 0.7, 0.6))))
     return volume_object
 
 
-def _volume_material(name: str, hot: bool, scale: float):
+# The volume's scattering colour per hypertexture.
+COLOURS = {"SOFT_SHELL": (0.8, 0.8, 0.85), "FUR": (0.45, 0.3, 0.18), "MOSS": (0.2, 0.45, 0.1),
+           "FIRE": (0.8, 0.35, 0.1)}
+
+
+def _volume_material(name: str, hot: bool, scale: float, colour):
     material = bpy.data.materials.get(name) or bpy.data.materials.new(name)
     if material.node_tree is None:
         material.use_nodes = True
@@ -201,7 +207,7 @@ def _volume_material(name: str, hot: bool, scale: float):
     thicker.inputs[1].default_value = scale
     tree.links.new(density.outputs["Fac"], thicker.inputs[0])
     tree.links.new(thicker.outputs["Value"], volume.inputs["Density"])
-    volume.inputs["Color"].default_value = (0.8, 0.35, 0.1, 1.0) if hot else (0.75, 0.7, 0.6, 1.0)
+    volume.inputs["Color"].default_value = (*colour, 1.0)
     if hot:
         temperature = tree.nodes.new("ShaderNodeAttribute")
         temperature.attribute_name = "temperature"

@@ -134,7 +134,7 @@ HYPERTEXTURES = {spec.name: spec for spec in (
     HypertextureSpec("FUR", "Fur", "Thin strands along the normal from fine noise over the surface, thinning "
                      "towards their tips",
                      (_shell("length", 0.15, "Strand length above the surface (object units)"),
-                      Param("density_scale", "float", 60.0, 1e-3, 1e5, "Strands per object unit across the surface"),
+                      Param("density_scale", "float", 20.0, 1e-3, 1e5, "Strands per object unit across the surface"),
                       Param("coverage", "float", 0.35, 0.01, 1.0, "Share of the surface strands grow from"),
                       Param("bias", "float", 0.35, 0.01, 0.99, "How fast the strands thin towards their tips")),
                      False, _fur),

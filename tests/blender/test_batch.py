@@ -76,7 +76,12 @@ def test_the_demo_writes_every_sample_and_one_contact_sheet(tmp_path):
     for name in ("mirror_ball.png", "globe_equirect.exr", "globe_cube_cross_horizontal.png", "globe_cube_+x.exr"):
         assert (environment / name).is_file(), name
     page = images.read_image(tmp_path / "contact_sheet.png")
-    assert page.shape[0] == (len(DEMO) + 1) * (24 + 256 + 8) + 8  # one row a sample, one for the environment
+    from addon.blender import volumes  # noqa: PLC0415
+
+    furry = volumes.available() is None  # the furry monkey where Blender has OpenVDB
+    assert (tmp_path / "hypertexture" / "furry_monkey.png").is_file() == furry
+    rows = len(DEMO) + 1 + furry  # a row a sample, one for the environment, one for the fur
+    assert page.shape[0] == rows * (24 + 256 + 8) + 8
     # The cube atlas's empty third is said where its line is printed.
     assert "the top third of the square stays empty" in done.stdout
 

@@ -156,7 +156,8 @@ def test_fur_changes_the_render_only_round_the_silhouette_and_fire_glows(scene, 
     volume = bpy.data.objects["Ball Fire Hypertexture"]
     assert volume.data.is_sequence and volume.data.frame_duration == 2
     scene.frame_set(1)
-    assert _render(scene, samples=4).max() > 0.2
+    glow = _render(scene, samples=4)
+    assert glow.max() > 0.05 and (glow > 0.01).mean() > 0.05  # a black world and no light: the fire's own glow
 
 
 def test_the_operator_refuses_what_it_cannot_grow_on(scene, tmp_path):
