@@ -20,6 +20,7 @@ from mathutils import Matrix, Vector
 
 from ..core import envmap, files, images
 from ..core.errors import TexturyError
+from . import materials
 
 # Output formats: suffix and bits, and whether the file holds linear light (the default for lighting).
 FORMATS = {"EXR_HALF": (".exr", "half"), "EXR_FLOAT": (".exr", "float"), "HDR": (".hdr", "float"),
@@ -241,11 +242,8 @@ def set_material(obj, equirect_path: Path):
     """``obj`` shows the map as a perfect mirror: Texture Coordinate (Reflection) -> Environment Texture ->
     Emission, the course material's environment mapping inside Blender. The material (ours, reused)
     takes the object's active slot. ``returns`` it."""
-    material = bpy.data.materials.get(MATERIAL_NAME) or bpy.data.materials.new(MATERIAL_NAME)
-    if material.node_tree is None:
-        material.use_nodes = True
+    material = materials.node_material(MATERIAL_NAME)
     tree = material.node_tree
-    tree.nodes.clear()
     coordinates = tree.nodes.new("ShaderNodeTexCoord")
     texture = tree.nodes.new("ShaderNodeTexEnvironment")
     texture.name = texture.label = WORLD_NODE

@@ -171,3 +171,13 @@ def wire_normal_map(tree, image_node, bsdf, uv_map: str, space: str, directx: bo
                 tree.nodes.remove(tree.nodes[name])
     tree.links.new(colour, normal_map.inputs["Color"])
     tree.links.new(normal_map.outputs["Normal"], bsdf.inputs["Normal"])
+
+
+def node_material(name: str):
+    """The material ``name`` (made if missing) with an empty node tree, for Textury's own materials (the
+    mirror, the volumes) that are rebuilt whole on every bake."""
+    material = bpy.data.materials.get(name) or bpy.data.materials.new(name)
+    if material.node_tree is None:
+        material.use_nodes = True
+    material.node_tree.nodes.clear()
+    return material

@@ -181,7 +181,7 @@ class BakeJob(ModalJob):
         prefs = preferences.current()
         if not self.properties.is_property_set("output_folder"):
             self.output_folder = prefs.output_folder
-        if not self.properties.is_property_set("resolution"):
+        if hasattr(self, "resolution") and not self.properties.is_property_set("resolution"):
             self.resolution = tuple(prefs.resolution)
         self._threads = prefs.threads or None
         self._folder = baking.resolve_folder(self.output_folder)
@@ -453,7 +453,7 @@ class TEXTURY_OT_build_cubemap(EnvironmentProperties, bpy.types.Operator):
             return {"CANCELLED"}
 
 
-class TEXTURY_OT_bake_hypertexture(HypertextureProperties, ModalJob, bpy.types.Operator):
+class TEXTURY_OT_bake_hypertexture(HypertextureProperties, BakeJob, bpy.types.Operator):
     """Bake a hypertexture (fur, fire, moss, a soft shell) round the selected meshes into OpenVDB volumes
     and show each as a Volume object beside its mesh"""
 
@@ -481,7 +481,7 @@ class TEXTURY_OT_bake_hypertexture(HypertextureProperties, ModalJob, bpy.types.O
         reason = volumes.available()
         if reason is not None:
             raise TexturyError(reason)
-        folder = baking.resolve_folder(self.output_folder)
+        self._defaults()
         if self.params_from_scene:
             source, target = context.scene.textury.hyper_params, self.hyper_params
             for param in hypertexture.HYPERTEXTURES[self.hypertexture].params:
@@ -495,19 +495,13 @@ class TEXTURY_OT_bake_hypertexture(HypertextureProperties, ModalJob, bpy.types.O
         if not meshes:
             raise TexturyError("Select a mesh object to grow a hypertexture on")
         sources = [(obj.name, volumes.read_triangles(obj)) for obj in meshes]
-        threads = preferences.current().threads or None
 
-        def work(progress=None):
-            results = []
-            for index, (name, prepared) in enumerate(sources):
-                def object_progress(fraction, index=index):
-                    return True if progress is None else progress((index + fraction) / len(sources))
+        def bake_one(source, progress):
+            name, prepared = source
+            return volumes.bake(bpy.data.objects[name], self.hypertexture, params, self.voxel_size, times,
+                                self._folder, progress, self._threads, prepared)
 
-                results.append(volumes.bake(bpy.data.objects[name], self.hypertexture, params, self.voxel_size,
-                                            times, folder, object_progress, threads, prepared))
-            return results
-
-        return sources, work
+        return sources, self._work(sources, bake_one)
 
     def _finish(self, context, sources, results):
         spec = hypertexture.HYPERTEXTURES[self.hypertexture]
@@ -519,27 +513,6 @@ class TEXTURY_OT_bake_hypertexture(HypertextureProperties, ModalJob, bpy.types.O
             volume = volumes.add_volume(obj, self.hypertexture, written, spec.hot, shell)
             self.report({"INFO"}, f"Baked {self.hypertexture.lower()} round '{name}' into {len(written)} .vdb "
                                   f"file(s) in {Path(written[0][1]).parent}, shown by '{volume.name}'")
-
-    def execute(self, context):
-        try:
-            sources, work = self._jobs(context)
-            self._finish(context, sources, work())
-        except (TexturyError, InterruptedError) as error:
-            self.report({"ERROR"}, str(error))
-            return {"CANCELLED"}
-        return {"FINISHED"}
-
-    def invoke(self, context, event):
-        """In a window, on a worker thread with progress and Esc, like the bakes."""
-        if context.window is None:
-            return self.execute(context)
-        try:
-            sources, work = self._jobs(context)
-        except TexturyError as error:
-            self.report({"ERROR"}, str(error))
-            return {"CANCELLED"}
-        return self.start_job(context, work, lambda context, results: self._finish(context, sources, results),
-                              "Hypertexture")
 
 
 class TEXTURY_OT_analyze(AnalyseProperties, ModalJob, bpy.types.Operator):

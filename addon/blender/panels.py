@@ -68,10 +68,7 @@ def draw_bake_options(layout, props, context, output=True):
     layout.use_property_decorate = False
     layout.prop(props, "texture")
     layout.prop(props, "scale_mode")
-    group = getattr(props.params, props.texture.lower())
-    column = layout.column(align=True)
-    for param in procedural.TEXTURES[props.texture].params:
-        column.prop(group, param.name)
+    draw_params(layout, getattr(props.params, props.texture.lower()), procedural.TEXTURES[props.texture].params)
     draw_uv_layer(layout, props, context)
     layout.prop(props, "resolution")
     layout.prop(props, "supersample")
@@ -80,6 +77,20 @@ def draw_bake_options(layout, props, context, output=True):
     if "NORMAL" in props.channels:
         draw_normal_options(layout, props)
     layout.prop(props, "seed")
+    draw_time(layout, props)
+    if output:
+        draw_output_options(layout, props)
+
+
+def draw_params(layout, group, params):
+    """A texture's or a hypertexture's own parameters (drawn from its description), in one column."""
+    column = layout.column(align=True)
+    for param in params:
+        column.prop(group, param.name)
+
+
+def draw_time(layout, props):
+    """The still's time, or the frame range of an image or volume sequence."""
     layout.prop(props, "animate")
     if props.animate:
         column = layout.column(align=True)
@@ -88,8 +99,6 @@ def draw_bake_options(layout, props, context, output=True):
         layout.prop(props, "time_per_frame")
     else:
         layout.prop(props, "time")
-    if output:
-        draw_output_options(layout, props)
 
 
 def draw_normal_options(layout, props):
@@ -285,19 +294,10 @@ def draw_hypertexture_options(layout, props, context):
     layout.use_property_split = True
     layout.use_property_decorate = False
     layout.prop(props, "hypertexture")
-    group = getattr(props.hyper_params, props.hypertexture.lower())
-    column = layout.column(align=True)
-    for param in hypertexture.HYPERTEXTURES[props.hypertexture].params:
-        column.prop(group, param.name)
+    draw_params(layout, getattr(props.hyper_params, props.hypertexture.lower()),
+                hypertexture.HYPERTEXTURES[props.hypertexture].params)
     layout.prop(props, "voxel_size")
-    layout.prop(props, "animate")
-    if props.animate:
-        column = layout.column(align=True)
-        column.prop(props, "frame_start")
-        column.prop(props, "frame_end")
-        layout.prop(props, "time_per_frame")
-    else:
-        layout.prop(props, "time")
+    draw_time(layout, props)
 
 
 class TEXTURY_PT_hypertexture(TexturyPanel, bpy.types.Panel):

@@ -17,7 +17,7 @@ import numpy as np
 
 from ..core import files, hypertexture
 from ..core.errors import DependencyError, MeshError
-from . import mesh_io
+from . import materials, mesh_io
 
 _MODULE = {}
 
@@ -193,11 +193,8 @@ COLOURS = {"SOFT_SHELL": (0.8, 0.8, 0.85), "FUR": (0.45, 0.3, 0.18), "MOSS": (0.
 
 
 def _volume_material(name: str, hot: bool, scale: float, colour):
-    material = bpy.data.materials.get(name) or bpy.data.materials.new(name)
-    if material.node_tree is None:
-        material.use_nodes = True
+    material = materials.node_material(name)
     tree = material.node_tree
-    tree.nodes.clear()
     density = tree.nodes.new("ShaderNodeAttribute")
     density.attribute_name = "density"
     volume = tree.nodes.new("ShaderNodeVolumePrincipled")

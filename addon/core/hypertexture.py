@@ -67,12 +67,8 @@ class HypertextureSpec:
     function: object = field(repr=False, compare=False)
 
     def resolve(self, params=None) -> dict:
-        params = dict(params or {})
-        known = {p.name for p in self.params}
-        unknown = sorted(set(params) - known)
-        if unknown:
-            raise OptionError(f"{self.name} has no parameter {', '.join(unknown)}; it takes {', '.join(sorted(known))}")
-        return {p.name: p.check(params.get(p.name, p.default)) for p in self.params}
+        """Defaults filled in and every value checked (see :func:`procedural.resolve_params`)."""
+        return procedural.resolve_params(self.name, self.params, params)
 
     @property
     def shell(self) -> str:

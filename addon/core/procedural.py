@@ -348,6 +348,17 @@ class Param:
         return number
 
 
+def resolve_params(owner: str, declared, params=None) -> dict:
+    """``params`` (a mapping of names to values) against the :class:`Param` tuple ``declared`` of
+    ``owner``: defaults filled in, every value checked, unknown names an error naming what it takes."""
+    params = dict(params or {})
+    known = {p.name for p in declared}
+    unknown = sorted(set(params) - known)
+    if unknown:
+        raise OptionError(f"{owner} has no parameter {', '.join(unknown)}; it takes {', '.join(sorted(known))}")
+    return {p.name: p.check(params.get(p.name, p.default)) for p in declared}
+
+
 @dataclass(frozen=True)
 class TextureSpec:
     """A procedural texture: its name, a label and description for people, and its parameters."""
@@ -360,12 +371,7 @@ class TextureSpec:
 
     def resolve(self, params=None) -> dict:
         """Defaults filled in and every value checked; unknown names are an error, not silently dropped."""
-        params = dict(params or {})
-        known = {p.name for p in self.params}
-        unknown = sorted(set(params) - known)
-        if unknown:
-            raise OptionError(f"{self.name} has no parameter {', '.join(unknown)}; it takes {', '.join(sorted(known))}")
-        return {p.name: p.check(params.get(p.name, p.default)) for p in self.params}
+        return resolve_params(self.name, self.params, params)
 
     def evaluate(self, points, params=None, t=0.0, seed=None, dtype=np.float64):
         """``returns (color (n, 3), specular (n,), alpha (n,))`` float32 at ``points : (n, 3)``; ``dtype`` is
