@@ -56,8 +56,9 @@ def main(argv=None) -> int:
     furry = furry_sample(args.out / "hypertexture", max(64, args.preview // 2))
     sheet = write_sheet(args.out, results, environment, furry)
     print(f"\nDemo outputs (OBJ with the new UVs, baked marble, wood and granite colour and normal maps, previews, "
-          f"UV layouts, a cube map and the mirror ball that shows it) are in {args.out.resolve()}\nContact sheet "
-          f"(each sample's preview, UV layout, baked colour and normal map): {sheet.resolve()}")
+          f"UV layouts, a cube map and the mirror ball that shows it, fur on the monkey) are in "
+          f"{args.out.resolve()}\nContact sheet (each sample's preview, UV layout, baked colour and normal map): "
+          f"{sheet.resolve()}")
     return 1 if failures else 0
 
 
