@@ -152,7 +152,7 @@ VOLUME_SUFFIX = "Hypertexture"
 # Optical depth across the shell where the density is 1: the shell reads as a soft layer (fur, moss)
 # over the surface seen head on, and thickens at the silhouette, where rays cross it at a grazing angle;
 # Blender's Density counts per unit of distance.
-SHELL_OPACITY = 6.0
+SHELL_OPACITY = 20.0
 # Blackbody intensity where the temperature grid is 1 (fire glows at 1800 K, brighter where it is hotter).
 FIRE_BRIGHTNESS = 10.0
 

@@ -12,6 +12,7 @@ Grids are ``(nx, ny, nz)`` float32 arrays of signed distance in object units, sa
 
 import math
 from dataclasses import dataclass, field
+from statistics import NormalDist
 
 import numpy as np
 
@@ -87,10 +88,17 @@ def _soft_shell(f: Field, v, t, seed):
     return np.where(f.distance <= 0, 1.0, np.where(f.distance >= v["thickness"], 0.0, density)), None
 
 
+# Perlin noise's spread (its standard deviation over space, measured): with it the noise level above which
+# a given share of the surface lies, since the noise's values are spread about like a normal law's.
+NOISE_SPREAD = 0.27
+
+
 def _fur(f: Field, v, t, seed):
-    # Strands: noise over the surface point only, so each strand runs straight along the normal.
-    strands = 0.5 + 0.5 * _noise(f.surface, v["density_scale"], 0.0, seed)
-    strand = np.clip((strands - (1.0 - v["coverage"])) / max(v["coverage"], 1e-6) * 4.0, 0.0, 1.0)
+    # Strands: noise over the surface point only, so each strand runs straight along the normal; they grow
+    # where the noise is above the level that leaves ``coverage`` of the surface above it.
+    level = NOISE_SPREAD * NormalDist().inv_cdf(1.0 - min(max(v["coverage"], 1e-4), 1 - 1e-4))
+    above = (_noise(f.surface, v["density_scale"], 0.0, seed) - level) / (0.25 * NOISE_SPREAD)
+    strand = np.clip(above, 0.0, 1.0)
     along = np.clip(f.distance / v["length"], 0.0, 1.0)
     density = strand * bias(v["bias"], 1.0 - along)
     return np.where((f.distance < 0) | (f.distance > v["length"]), 0.0, density), None
@@ -130,8 +138,8 @@ HYPERTEXTURES = {spec.name: spec for spec in (
     HypertextureSpec("FUR", "Fur", "Thin strands along the normal from fine noise over the surface, thinning "
                      "towards their tips",
                      (_shell("length", 0.15, "Strand length above the surface (object units)"),
-                      Param("density_scale", "float", 20.0, 1e-3, 1e5, "Strands per object unit across the surface"),
-                      Param("coverage", "float", 0.35, 0.01, 1.0, "Share of the surface strands grow from"),
+                      Param("density_scale", "float", 12.0, 1e-3, 1e5, "Strands per object unit across the surface"),
+                      Param("coverage", "float", 0.08, 0.01, 1.0, "Share of the surface strands grow from"),
                       Param("bias", "float", 0.35, 0.01, 0.99, "How fast the strands thin towards their tips")),
                      False, _fur),
     HypertextureSpec("FIRE", "Fire", "Turbulence rising (+Z) over time, hot near the surface: density and "

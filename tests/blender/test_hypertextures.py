@@ -128,6 +128,17 @@ def _lit_world(scene, strength):
 def test_fur_changes_the_render_only_round_the_silhouette_and_fire_glows(scene, tmp_path):
     obj = _sphere(subdivisions=3)
     _lit_world(scene, 1.0)
+    # The ball glows a flat grey, so that it looks the same whatever light the fur takes from it: what
+    # changes is only what the fur hides.
+    glow = bpy.data.materials.new("Glow")
+    if glow.node_tree is None:
+        glow.use_nodes = True
+    glow.node_tree.nodes.clear()
+    emission = glow.node_tree.nodes.new("ShaderNodeEmission")
+    emission.inputs["Color"].default_value = (0.3, 0.3, 0.3, 1.0)
+    glow.node_tree.links.new(emission.outputs["Emission"], glow.node_tree.nodes.new(
+        "ShaderNodeOutputMaterial").inputs["Surface"])
+    obj.data.materials.append(glow)
     bare = _render(scene)
     settings = bpy.context.scene.textury
     settings.hyper_params.fur.length = 0.25
@@ -140,9 +151,14 @@ def test_fur_changes_the_render_only_round_the_silhouette_and_fire_glows(scene, 
     from_centre = np.hypot(columns - 32, rows - 32)
     difference = np.abs(furry - bare)
     shell_pixels = 0.25 / (6.0 * 36.0 / 60.0) * 64
+    rim = difference[np.abs(from_centre - radius_pixels) < 4].mean()
+    face = difference[from_centre < radius_pixels - 6].mean()
     halo = difference[(from_centre > radius_pixels + 1) & (from_centre < radius_pixels + shell_pixels - 1)]
-    # The fur stands out beyond the bare ball's outline, and changes nothing beyond its own reach.
-    assert halo.mean() > 0.005 and (halo > 0.02).mean() > 0.1
+    # Seen head on, a strand shows only its tip; at the silhouette a ray crosses the shell at a grazing
+    # angle, through many strands: the change is round the outline, the face keeps most of its look, the
+    # fur stands out beyond the bare outline and nothing changes beyond its reach.
+    assert rim > 4 * face
+    assert halo.mean() > 0.02
     assert difference[from_centre > radius_pixels + shell_pixels + 3].max() < 1e-6
     # Fire in the dark: it glows.
     for volume in [o for o in bpy.data.objects if o.type == "VOLUME"]:

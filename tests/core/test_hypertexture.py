@@ -56,10 +56,10 @@ def _plane_field(size=24, layers=12, voxel=0.02):
 def test_fur_grows_straight_strands_that_thin_towards_their_tips():
     distance, origin, voxel = _plane_field()
     fur, _ = hypertexture.densities(hypertexture.HYPERTEXTURES["FUR"], distance, origin, voxel,
-                                    {"length": 0.2, "density_scale": 30.0})
+                                    {"length": 0.2, "density_scale": 30.0, "coverage": 0.3})
     columns = fur.reshape(-1, fur.shape[2])
     grown = columns[:, 0] > 0
-    assert 0.1 < grown.mean() < 0.9  # strands here and there, not everywhere
+    assert 0.15 < grown.mean() < 0.45  # strands from about the share of the surface asked for
     # Straight along the normal: a column has a strand at every height below the tip, or none at all.
     below_tip = columns[:, :9]  # heights up to 0.17 < 0.2
     assert np.array_equal(below_tip > 0, np.repeat(grown[:, None], 9, axis=1))
