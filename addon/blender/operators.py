@@ -460,7 +460,6 @@ class TEXTURY_OT_bake_hypertexture(HypertextureProperties, BakeJob, bpy.types.Op
     bl_idname = "textury.bake_hypertexture"
     bl_label = "Bake Hypertexture"
     bl_options = {"REGISTER", "UNDO"}
-    _seen = set()  # the .vdb files baked in this session (Blender caches what it has read of them)
 
     @classmethod
     def poll(cls, context):
@@ -514,11 +513,7 @@ class TEXTURY_OT_bake_hypertexture(HypertextureProperties, BakeJob, bpy.types.Op
             volume = volumes.add_volume(obj, self.hypertexture, written, spec.hot, shell)
             self.report({"INFO"}, f"Baked {self.hypertexture.lower()} round '{name}' into {len(written)} .vdb "
                                   f"file(s) in {Path(written[0][1]).parent}, shown by '{volume.name}'")
-            if any(path in self._seen for _, path in written):
-                # Blender keeps the grids of every .vdb it has read for the whole session, by path.
-                self.report({"WARNING"}, "Blender still shows the grids it read from these files before; "
-                                         "they show anew once the .blend is reopened (File > Revert)")
-            self._seen.update(path for _, path in written)
+
 
 
 class TEXTURY_OT_analyze(AnalyseProperties, ModalJob, bpy.types.Operator):

@@ -9,6 +9,9 @@ are unavailable and :func:`openvdb` says why.
 """
 
 import importlib.util
+import os
+import re
+import shutil
 import sys
 from pathlib import Path
 
@@ -147,6 +150,46 @@ def bake(obj, name: str, params, voxel: float, times, folder: Path, progress=Non
 
 
 VOLUME_SUFFIX = "Hypertexture"
+# The files Blender has been shown this session (resolved paths): it keeps the grids it has read from a
+# path until the .blend is reopened, so a file rewritten by a re-bake must reach it under another name.
+_SHOWN: set = set()
+
+
+def fresh_paths(written):
+    """The paths a Volume should read ``written`` [(frame or None, path)] through so that Blender reads
+    the files as they are now: the files themselves the first time, else hidden links beside them
+    (``.<name>.v<n>[_<frame>].vdb``, the same file under a name Blender has not read; a copy where the
+    file system has no hard links). Links no volume reads any more are removed. ``returns`` the list."""
+    if not any(Path(path).resolve() in _SHOWN for _, path in written):
+        _SHOWN.update(Path(path).resolve() for _, path in written)
+        return written
+    folder = Path(written[0][1]).parent
+    base = _base_name(*written[0])
+    pattern = re.compile(rf"^\.{re.escape(base)}\.v(\d+)(_\d{{4}})?\.vdb$")
+    in_use = {match.group(1) for volume in bpy.data.volumes
+              if (match := pattern.match(Path(bpy.path.abspath(volume.filepath)).name))}
+    versions = [match.group(1) for old in folder.iterdir() if (match := pattern.match(old.name))]
+    for old in folder.iterdir():
+        match = pattern.match(old.name)
+        if match and match.group(1) not in in_use:
+            old.unlink(missing_ok=True)
+    version = max([int(v) for v in versions] + [0]) + 1
+    aliased = []
+    for frame, path in written:
+        alias = folder / (f".{base}.v{version}.vdb" if frame is None else f".{base}.v{version}_{frame:04d}.vdb")
+        try:
+            os.link(path, alias)
+        except OSError:
+            shutil.copy2(path, alias)
+        _SHOWN.add(alias.resolve())
+        aliased.append((frame, alias))
+    return aliased
+
+
+def _base_name(frame, path) -> str:
+    stem = Path(path).stem
+    return stem if frame is None else stem[:-5]  # without "_0001"
+
 
 
 # Optical depth across the shell where the density is 1: the shell reads as a soft layer (fur, moss)
@@ -165,6 +208,7 @@ def add_volume(obj, name: str, written, hot: bool, shell: float):
     label = hypertexture.hypertexture_spec(name).label
     object_name = f"{obj.name} {label} {VOLUME_SUFFIX}"
     volume_object = bpy.data.objects.get(object_name)
+    written = fresh_paths(written)
     first_frame, first_path = written[0]
     data = bpy.data.volumes.new(object_name)
     data.filepath = str(first_path)

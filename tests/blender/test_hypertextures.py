@@ -4,6 +4,7 @@ object round the mesh, tiny Cycles renders of fur and fire; where Blender has no
 bpy module), the clear message instead."""
 
 import math
+from pathlib import Path
 
 import bpy
 import numpy as np
@@ -86,10 +87,22 @@ def test_the_vdb_reads_back_and_the_volume_sits_round_the_mesh(scene, tmp_path):
     corners = np.array([tuple(c) for c in volume.bound_box])
     assert corners.min(0) == pytest.approx([-1.3] * 3, abs=0.12)
     assert corners.max(0) == pytest.approx([1.3] * 3, abs=0.12)
-    # A second bake replaces the object, it does not pile up another.
-    assert bpy.ops.textury.bake_hypertexture(hypertexture="SOFT_SHELL", voxel_size=0.1,
-                                             output_folder=str(tmp_path)) == {"FINISHED"}
-    assert sum(o.type == "VOLUME" for o in bpy.data.objects) == 1
+    # A second bake replaces the object, it does not pile up another, and shows the new grids: Blender
+    # keeps what it read from a path for the session, so it reads the rewritten file under another name.
+    settings.hyper_params.soft_shell.thickness = 0.6
+    for _ in range(2):
+        assert bpy.ops.textury.bake_hypertexture(hypertexture="SOFT_SHELL", voxel_size=0.05,
+                                                 output_folder=str(tmp_path), params_from_scene=True) == {"FINISHED"}
+        assert sum(o.type == "VOLUME" for o in bpy.data.objects) == 1
+        volume = bpy.data.objects["Ball Soft Shell Hypertexture"]
+        volume.data.grids.load()
+        bpy.context.view_layer.update()
+        corners = np.array([tuple(c) for c in volume.bound_box])
+        assert (corners.max(0) > 1.5).all()  # the new, thicker shell (the first reached 1.3)
+        assert Path(volume.data.filepath).name.startswith(".Ball_soft_shell.v")
+        assert Path(volume.data.filepath).samefile(path)  # the same file, under a name not read before
+    links = sorted(p.name for p in tmp_path.iterdir() if p.name.startswith("."))
+    assert len(links) <= 2  # the links no volume reads any more are gone
 
 
 def _render(scene, size=64, samples=8):
