@@ -53,7 +53,8 @@ def label(name: str, preset: str = "BALANCED") -> str:
 
 @dataclass
 class Candidate:
-    """One mapping tried: its summary (None when it could not run), score, seam length ratio, time, a note
+    """One mapping tried: its summary (None when it could not run), score, seam length ratio (weighed only
+    when it is not flipped), time, a note
     (why it was left out, or what it did), and whether its overlaps were searched (``checked``) and
     counted in full (``counted``)."""
 
@@ -92,7 +93,8 @@ class Candidate:
         described = self.summary.describe()
         if self.checked and self.summary.overlapping and not self.counted:
             described = described.replace(f"{self.summary.overlapping} overlapping", "some overlapping")
-        text = f"{title}: {verdict}; {described}; seams {self.seam_ratio:.2f}"
+        seams = f"; seams {self.seam_ratio:.2f}" if self.eligible else ""
+        text = f"{title}: {verdict}; {described}{seams}"
         return text + (f"; {self.note}" if self.note else "")
 
 
@@ -221,8 +223,8 @@ def evaluate(mesh: MeshArrays, options: mapping.MappingOptions, seams=None, budg
         candidate.measured = distortion.measure(mesh.positions, mesh.corner_vert, mesh.face_start, candidate.uv,
                                                 overlap_resolution=0, mesh_edges=mesh_edges)
         candidate.summary = candidate.measured.summary()
-        candidate.seam_ratio = seam_ratio(mesh, candidate.uv, candidate.measured, mesh_edges)
-        if not candidate.summary.flipped:
+        if not candidate.summary.flipped:  # a flipped layout cannot win: its seams are never weighed
+            candidate.seam_ratio = seam_ratio(mesh, candidate.uv, candidate.measured, mesh_edges)
             candidate.score = _score(candidate, False)
         if name == "FAST":  # checked at once (its own check): whatever the budget, a clean answer stays
             _check(candidate, mesh, resolution, count_overlaps)
