@@ -195,6 +195,9 @@ def _wire_one(obj, material, images: dict, uv_layer: str, extension: str, emissi
             materials.show_in_emission(bsdf, node)
 
 
+# A height image read (up to four float channels), its height, padded copy and two slopes in double
+# precision, and the slopes handed to the bake in single precision.
+HEIGHT_BYTES_PER_TEXEL = 16 + 4 + 3 * 8 + 8
 # Blender's luminance of linear Rec.709 colour (what a colour image feeds the Bump node with).
 LUMINANCE = np.array([0.2126, 0.7152, 0.0722], dtype=np.float32)
 
@@ -206,7 +209,13 @@ def read_height_image(path: str) -> np.ndarray:
     if not path:
         raise TexturyError("Choose the height image to turn into a normal map")
     absolute = bpy.path.abspath(path)
-    pixels = images.read_image(absolute, kind="data", max_texels=bake.MAX_SIDE * bake.MAX_SIDE)
+    # Reading it and its slopes holds about HEIGHT_BYTES_PER_TEXEL a texel: refused before its pixels are
+    # read when that is more than the memory free (or than the largest bake).
+    free = bake.available_memory()
+    limit = bake.MAX_SIDE * bake.MAX_SIDE
+    if free is not None:
+        limit = min(limit, int(free * bake.MEMORY_SHARE) // HEIGHT_BYTES_PER_TEXEL)
+    pixels = images.read_image(absolute, kind="data", max_texels=limit)
     channels = pixels.shape[2]
     if channels == 1:
         height = pixels[:, :, 0]

@@ -18,7 +18,7 @@ import bpy
 import numpy as np
 from mathutils import Matrix, Vector
 
-from ..core import envmap, files, images
+from ..core import bake, envmap, files, images
 from ..core.errors import TexturyError
 from . import materials
 
@@ -61,7 +61,19 @@ class CubeRequest:
             raise TexturyError(f"The equirectangular width is 0 (none) or 2 to 16384, not {self.equirect_width}")
         if self.image_format not in FORMATS:
             raise TexturyError(f"The format is one of {', '.join(FORMATS)}, not {self.image_format!r}")
+        needed = self.memory_needed()
+        free = bake.available_memory()
+        if free is not None and needed > free * bake.MEMORY_SHARE:
+            raise TexturyError(f"A cube of {self.size}-pixel faces needs about {needed / 2**30:.1f} GiB of memory and "
+                               f"{free * bake.MEMORY_SHARE / 2**30:.1f} GiB can be had now; choose smaller faces")
         return self
+
+    def memory_needed(self) -> int:
+        """Bytes the faces hold at their peak: six RGB faces and their bordered copy in single precision,
+        one face's render read back (four channels), and the equirectangular map."""
+        face = int(self.size) ** 2 * 12
+        equirect = int(self.equirect_width) * max(1, int(self.equirect_width) // 2) * 12
+        return 12 * face + face * 4 // 3 + equirect
 
     def paths(self) -> dict:
         """Every file the build writes: ``{key: path}`` (faces by name, 'layout', 'equirect')."""

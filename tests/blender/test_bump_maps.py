@@ -406,3 +406,15 @@ def test_the_wired_normal_map_renders_like_the_bump_node_and_lights_the_sunny_si
     rising = np.cos(2 * np.pi * 2 * x) > 0.5
     profile = ours[8:-8].mean(axis=0)
     assert profile[falling].mean() > 1.3 * profile[rising].mean()
+
+
+def test_a_height_image_larger_than_the_memory_free_is_refused_before_it_is_read(scene, tmp_path, monkeypatch):
+    from addon.core import bake  # noqa: PLC0415
+
+    _plane()
+    path = images.write_image(tmp_path / "tall.png", np.zeros((4096, 4096, 1), np.float32), kind="data")
+    # 600 MiB free: enough for the bake itself, not for a 4096 x 4096 height image and its slopes (0.8 GiB).
+    monkeypatch.setattr(bake, "available_memory", lambda: 600 << 20)
+    with pytest.raises(RuntimeError, match="4096 x 4096 texels"):
+        bpy.ops.textury.bake_bump(height_image=str(path), uv_layer="UVMap", resolution=(16, 16),
+                                  output_folder=str(tmp_path / "out"))

@@ -327,3 +327,16 @@ def test_a_cube_map_at_the_active_object_needs_one(scene, tmp_path):
     bpy.context.view_layer.objects.active = None
     with pytest.raises(RuntimeError, match="active object"):
         bpy.ops.textury.build_cubemap(resolution=8, output_folder=str(tmp_path))
+
+
+def test_a_cube_map_larger_than_the_memory_free_is_refused_before_it_renders(scene, tmp_path, monkeypatch):
+    from addon.core import bake  # noqa: PLC0415
+
+    ball = _small_scene(scene)
+    before = _scene_state(scene, ball)
+    monkeypatch.setattr(bake, "available_memory", lambda: 256 << 20)
+    with pytest.raises(RuntimeError, match="GiB of memory"):
+        bpy.ops.textury.build_cubemap(resolution=2048, equirect_width=0, output_folder=str(tmp_path / "out"))
+    assert _scene_state(scene, ball) == before and not (tmp_path / "out").exists()
+    assert bpy.ops.textury.build_cubemap(resolution=8, equirect_width=16,
+                                         output_folder=str(tmp_path / "small")) == {"FINISHED"}
