@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Headless batch mapping of mesh files: ``python scripts/batch.py INPUT... --out DIR [options]``.
 
-INPUT is any mix of OBJ / glTF files and folders (a folder means every .obj, .glb and .gltf in it).
+INPUT is any mix of OBJ, glTF / GLB, FBX, PLY and STL files and folders (a folder means every such file in it).
 Each file is imported, mapped into the UV map ``--uv-layer`` with the same code as the operator, written
 to DIR/<name>.obj (texture coordinates = the new UV map) and, with ``--grid``, previewed in a small Cycles
 render DIR/<name>.png. One bad file is reported and skipped; the exit status is 1 if any file failed.
@@ -14,7 +14,7 @@ from pathlib import Path
 from addon.core import bake, bump, files, mapping, procedural
 from addon.core.errors import TexturyError
 
-MESH_SUFFIXES = (".obj", ".glb", ".gltf")
+MESH_SUFFIXES = (".obj", ".glb", ".gltf", ".fbx", ".ply", ".stl")
 DEFAULT_CHANNELS = ("COLOR", "SPECULAR")
 
 
@@ -45,6 +45,26 @@ def _channels(text: str) -> tuple:
     if unknown or not chosen:
         raise argparse.ArgumentTypeError(f"choose channels from {', '.join(CHANNEL_NAMES)}, not {text!r}")
     return tuple(name for name in CHANNEL_NAMES if name in chosen)
+
+
+def output_names(sources) -> dict:
+    """A name for each input's outputs, unique in the run: its stem, else (two inputs of one stem) the stem
+    and its format (``crate_fbx``), else also its folder's name, else a number."""
+    names = {}
+    taken = set()
+    for source in sources:
+        stem = source.stem
+        options = [stem] if sum(s.stem == stem for s in sources) == 1 else []
+        options += [f"{stem}_{source.suffix.lstrip('.').lower()}",
+                    f"{source.parent.name}_{stem}_{source.suffix.lstrip('.').lower()}"]
+        name = next((option for option in options if option.lower() not in taken), None)
+        counter = 2
+        while name is None or name.lower() in taken:
+            name = f"{options[-1]}_{counter}"
+            counter += 1
+        taken.add(name.lower())
+        names[source] = name
+    return names
 
 
 def add_mapping_arguments(parser: argparse.ArgumentParser) -> None:
@@ -192,9 +212,10 @@ def main(argv=None) -> int:
         parser.error(str(error))
     sources = collect_inputs(args.inputs)
     if not sources:
-        parser.error("no OBJ or glTF files found in the inputs")
+        parser.error("no OBJ, glTF, FBX, PLY or STL files found in the inputs")
     try:
-        failures = run_jobs([(source, options, args.bake) for source in sources], out, args.uv_layer,
+        names = output_names(sources)
+        failures = run_jobs([(source, options, args.bake, names[source]) for source in sources], out, args.uv_layer,
                             args.grid, args.preview, args.resolution, params, args.scale_mode,
                             channels=args.channels, bump_settings=bump_settings, cubemap_size=args.cubemap,
                             hypertexture=args.hypertexture, voxel_size=args.voxel_size)

@@ -15,7 +15,7 @@ from ..core import bump, distortion, files, images, mapping, sheet
 from ..core.errors import TexturyError
 from . import baking, cubemap, materials, mesh_io, uvmap, volumes
 
-IMPORTERS = {".obj": "obj", ".glb": "gltf", ".gltf": "gltf"}
+IMPORTERS = {".obj": "obj", ".glb": "gltf", ".gltf": "gltf", ".fbx": "fbx", ".ply": "ply", ".stl": "stl"}
 # The preview camera stands this many times the objects' radius away (a 50 mm lens frames them).
 PREVIEW_DISTANCE = 3.2
 
@@ -31,7 +31,8 @@ class JobResult:
 
 
 def import_mesh_file(path: Path) -> list:
-    """Import an OBJ or glTF file into the current scene; ``returns`` the new mesh objects.
+    """Import an OBJ, glTF / GLB, FBX, PLY or STL file into the current scene; ``returns`` the new mesh
+    objects (Blender's own importers read the data; nothing in a file runs).
 
     The importers turn Y-up files into Blender's Z-up frame with an object rotation; it is baked into the
     mesh so that local coordinates, which mappings read, are Z-up.
@@ -46,8 +47,14 @@ def import_mesh_file(path: Path) -> list:
     try:
         if kind == "obj":
             bpy.ops.wm.obj_import(filepath=str(path))
-        else:
+        elif kind == "gltf":
             bpy.ops.import_scene.gltf(filepath=str(path))
+        elif kind == "fbx":
+            bpy.ops.import_scene.fbx(filepath=str(path))
+        elif kind == "ply":
+            bpy.ops.wm.ply_import(filepath=str(path))
+        else:
+            bpy.ops.wm.stl_import(filepath=str(path))
     except RuntimeError as error:
         raise TexturyError(f"'{path.name}' could not be imported: {str(error).strip()}") from None
     objects = [obj for obj in set(bpy.data.objects) - before if obj.type == "MESH"]

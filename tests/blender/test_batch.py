@@ -169,3 +169,36 @@ def test_a_hypertexture_per_object_or_the_reason_there_is_none(tmp_path):
     assert done.returncode == 0, done.stdout + done.stderr
     values, grid = volumes.read_vdb(tmp_path / "globe_ico_fur.vdb", "density")
     assert grid.transform.voxelSize()[0] == pytest.approx(0.05) and values.max() > 0.5
+
+
+EXPORT_FORMATS = (
+    "import bpy\n"
+    "bpy.ops.wm.read_factory_settings(use_empty=True)\n"
+    "bpy.ops.wm.obj_import(filepath={source!r})\n"
+    "bpy.ops.object.select_all(action='SELECT')\n"
+    "bpy.ops.export_scene.fbx(filepath={folder!r} + '/crate.fbx', use_selection=True)\n"
+    "bpy.ops.wm.ply_export(filepath={folder!r} + '/crate.ply')\n"
+    "bpy.ops.wm.stl_export(filepath={folder!r} + '/crate.stl')\n"
+)
+
+
+def test_fbx_ply_and_stl_files_are_mapped_and_a_broken_one_fails_alone(tmp_path):
+    """The crate written by Blender's own exporters as FBX, PLY and STL (each in a Blender of its own):
+    each is mapped; an STL of random bytes fails with a message and the others are done."""
+    folder = tmp_path / "in"
+    folder.mkdir()
+    code = EXPORT_FORMATS.format(source=str(ROOT / "samples" / "crate.obj"), folder=str(folder))
+    made = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert made.returncode == 0, made.stderr[-2000:]
+    (folder / "broken.stl").write_bytes(bytes(range(256)) * 7)
+    done = _batch(folder, "--mapping", "CUBE", "--out", tmp_path / "out", "--preview", "0")
+    assert done.returncode == 1, done.stdout + done.stderr
+    assert "3 of 4 files mapped" in done.stdout and "Traceback" not in done.stdout + done.stderr
+    failed = [line for line in done.stdout.splitlines() if line.startswith("FAIL")]
+    assert len(failed) == 1 and "broken.stl" in failed[0]
+    for name in ("crate.fbx", "crate.ply", "crate.stl"):
+        line = next(line for line in done.stdout.splitlines() if line.startswith("ok") and name in line)
+        assert "cube mapping" in line and ("6 faces" in line or "12 faces" in line)
+    # Three inputs named crate: their outputs do not overwrite one another.
+    assert sorted(p.name for p in (tmp_path / "out").glob("*.obj")) == ["crate_fbx.obj", "crate_ply.obj",
+                                                                        "crate_stl.obj"]
