@@ -85,7 +85,7 @@ def output_paths(folder, object_name: str, texture: str, image_format: str, chan
     """File per channel: ``<folder>/<object>_<texture>_<channel>[_<frame>]<ext>``; a DirectX normal map
     says so (``..._normal_dx``)."""
     suffix = FORMATS[image_format][0]
-    stem = f"{bpy.path.clean_name(object_name)}_{bpy.path.clean_name(texture).lower()}"
+    stem = f"{files.safe_name(object_name)}_{files.safe_name(texture).lower()}"
     frame_part = "" if frame is None else f"_{frame:04d}"
 
     def word(channel):

@@ -78,7 +78,7 @@ class CubeRequest:
     def paths(self) -> dict:
         """Every file the build writes: ``{key: path}`` (faces by name, 'layout', 'equirect')."""
         suffix = FORMATS[self.image_format][0]
-        stem = bpy.path.clean_name(self.name)
+        stem = files.safe_name(self.name)
         made = {}
         if self.layout == "FACES":
             made.update({face: self.folder / f"{stem}_cube_{face}{suffix}" for face in envmap.FACES})

@@ -157,7 +157,7 @@ def _atomic(path: Path, write) -> Path:
 def output_stem(stem: str, obj, objects) -> str:
     """How the files made for ``obj`` are named: ``stem`` (the file's name), and the object's too when the
     file holds several objects (never a path: object names from files are cleaned)."""
-    return stem if len(objects) == 1 else f"{stem}_{bpy.path.clean_name(obj.name)}"
+    return stem if len(objects) == 1 else f"{stem}_{files.safe_name(obj.name)}"
 
 
 def write_layout(objects, uv_layer: str, path: Path, size: int) -> Path:
@@ -194,7 +194,7 @@ def map_file(source: Path, out_dir: Path, options: mapping.MappingOptions, uv_la
     """
     source = Path(source)
     out_dir = Path(out_dir)
-    stem = bpy.path.clean_name(name or source.stem)
+    stem = files.safe_name(name or source.stem)
     try:
         with files.staging(out_dir, stem) as stage:
             objects = import_mesh_file(source)

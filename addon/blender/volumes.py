@@ -133,7 +133,7 @@ def bake(obj, name: str, params, voxel: float, times, folder: Path, progress=Non
     shell = float(values[spec.shell])
     origin, shape = hypertexture.grid_shape(positions.min(axis=0), positions.max(axis=0), voxel, shell + 2 * voxel)
     hypertexture.check_grid(shape, spec.hot, threads=threads)
-    stem = stem or f"{bpy.path.clean_name(obj.name)}_{name.lower()}"
+    stem = stem or f"{files.safe_name(obj.name)}_{name.lower()}"
     planned = [(frame, Path(folder) / (f"{stem}.vdb" if frame is None else f"{stem}_{frame:04d}.vdb"))
                for frame, _ in times]
     files.check_targets([path for _, path in planned])

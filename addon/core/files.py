@@ -10,6 +10,7 @@ becomes a :class:`TexturyError` that names the path and says what is wrong (:fun
 
 import errno
 import os
+import re
 import shutil
 import tempfile
 from contextlib import contextmanager
@@ -161,3 +162,15 @@ def publish(stage, made, folder) -> list:
             raise explain(error, target) from None
         moved.append(target)
     return moved
+
+
+_UNSAFE = re.compile(r"[^A-Za-z0-9_-]")
+MAX_NAME = 96
+
+
+def safe_name(text: str, fallback: str = "asset") -> str:
+    """``text`` as a file-name part that is safe everywhere: every character but ASCII letters, digits,
+    ``_`` and ``-`` becomes ``_`` (so no ``/``, ``..``, space or non-ASCII letter survives), no leading
+    ``-`` (a name never reads as a command's option), at most :data:`MAX_NAME` characters, never empty."""
+    name = _UNSAFE.sub("_", str(text)).lstrip("-")[:MAX_NAME]
+    return name if name.strip("_") else fallback

@@ -202,3 +202,17 @@ def test_fbx_ply_and_stl_files_are_mapped_and_a_broken_one_fails_alone(tmp_path)
     # Three inputs named crate: their outputs do not overwrite one another.
     assert sorted(p.name for p in (tmp_path / "out").glob("*.obj")) == ["crate_fbx.obj", "crate_ply.obj",
                                                                         "crate_stl.obj"]
+
+
+def test_hostile_file_names_come_out_named_safely_inside_out(tmp_path):
+    import shutil  # noqa: PLC0415
+
+    folder = tmp_path / "in"
+    folder.mkdir()
+    for name in ("-rf x.obj", "stühle.obj", "a b.obj"):
+        shutil.copy(ROOT / "samples" / "crate.obj", folder / name)
+    out = tmp_path / "out"
+    done = _batch(folder, "--mapping", "CUBE", "--out", out, "--preview", "0")
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert sorted(p.name for p in out.iterdir()) == ["a_b.obj", "rf_x.obj", "st_hle.obj"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["in", "out"]  # nothing written beside OUT
