@@ -8,7 +8,13 @@ render DIR/<name>.png. One bad file is reported and skipped; the exit status is 
 """
 
 import argparse
+import fnmatch
+import json
+import os
 import sys
+import tempfile
+import time
+from contextlib import contextmanager
 from pathlib import Path
 
 from addon.core import bake, bump, files, mapping, procedural
@@ -48,15 +54,16 @@ def _channels(text: str) -> tuple:
 
 
 def output_names(sources) -> dict:
-    """A name for each input's outputs, unique in the run: its stem, else (two inputs of one stem) the stem
-    and its format (``crate_fbx``), else also its folder's name, else a number."""
+    """A safe name (:func:`files.safe_name`) for each input's outputs, unique in the run: its stem, else
+    (two inputs of one stem) the stem and its format (``crate_fbx``), else also its folder's name, else a
+    number."""
     names = {}
     taken = set()
     for source in sources:
-        stem = source.stem
-        options = [stem] if sum(s.stem == stem for s in sources) == 1 else []
+        stem = files.safe_name(source.stem)
+        options = [stem] if sum(files.safe_name(s.stem).lower() == stem.lower() for s in sources) == 1 else []
         options += [f"{stem}_{source.suffix.lstrip('.').lower()}",
-                    f"{source.parent.name}_{stem}_{source.suffix.lstrip('.').lower()}"]
+                    f"{files.safe_name(source.parent.name)}_{stem}_{source.suffix.lstrip('.').lower()}"]
         name = next((option for option in options if option.lower() not in taken), None)
         counter = 2
         while name is None or name.lower() in taken:
@@ -104,10 +111,91 @@ def options_from(args, mapping_name=None) -> mapping.MappingOptions:
     return options
 
 
+class Log:
+    """What the run says as it goes: lines for people (``mode`` 'text'), nothing but failures and the
+    summary ('quiet'), or one JSON object a line ('json': job start, each asset's start and end, job end;
+    nothing else reaches stdout). In 'quiet' and 'json' each asset's own printing (Blender's importers and
+    renderer print) is captured, and kept in the asset's record ('log', its last lines)."""
+
+    def __init__(self, mode: str = "text"):
+        self.mode = mode
+        self.stream = sys.stdout
+        if mode != "text":
+            # Our lines go to the real stdout; everything else printed to it (Blender's start-up, importers,
+            # renderer) goes to each asset's capture, or nowhere between assets.
+            sys.stdout.flush()
+            self.stream = os.fdopen(os.dup(1), "w", buffering=1, encoding="utf-8")
+            self._nowhere = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(self._nowhere, 1)
+
+    def emit(self, **event) -> None:
+        if self.mode == "json":
+            print(json.dumps(event, ensure_ascii=False), file=self.stream, flush=True)
+
+    def text(self, line: str, always: bool = False) -> None:
+        if self.mode == "text" or (always and self.mode == "quiet"):
+            print(line, file=self.stream, flush=True)
+
+    @contextmanager
+    def asset(self):
+        """Around one asset: its printing captured (quiet, json) into ``holder['log']``."""
+        holder = {"log": ""}
+        if self.mode == "text":
+            yield holder
+            return
+        sys.stdout.flush()
+        with tempfile.TemporaryFile() as capture:
+            os.dup2(capture.fileno(), 1)
+            try:
+                yield holder
+            finally:
+                sys.stdout.flush()
+                _flush_c_stdio()
+                os.dup2(self._nowhere, 1)
+                capture.seek(0)
+                holder["log"] = capture.read().decode(errors="replace")[-2000:]
+
+
+def _flush_c_stdio() -> None:
+    """Blender prints through C's stdio, which keeps its own buffer: flush it while stdout is captured."""
+    try:
+        import ctypes  # noqa: PLC0415
+
+        ctypes.CDLL(None).fflush(None)
+    except (OSError, AttributeError):
+        pass
+
+
+def record_of(result, name: str, out: Path, seconds: float, log: str = "") -> dict:
+    """An asset's record, as in ``report.json`` and the JSON end event."""
+    outputs = []
+    for path in result.outputs:
+        try:
+            outputs.append(Path(path).resolve().relative_to(out.resolve()).as_posix())
+        except ValueError:
+            outputs.append(str(path))
+    entry = {"input": str(result.source), "id": name, "status": "ok" if result.ok else "failed",
+             "error": None if result.ok else result.message, "outputs": outputs, "seconds": round(seconds, 3)}
+    if log:
+        entry["log"] = log
+    return entry
+
+
+def write_report(out: Path, records: list) -> Path:
+    """``OUT/report.json``: every asset's record and the counts, written atomically."""
+    report = {"assets": records, "ok": sum(r["status"] == "ok" for r in records),
+              "failed": sum(r["status"] == "failed" for r in records),
+              "skipped": sum(r["status"] == "skipped" for r in records)}
+    path = Path(out) / "report.json"
+    with files.atomic_write(path) as temporary:
+        Path(temporary).write_text(json.dumps(report, indent=2, ensure_ascii=False) + "\n")
+    return path
+
+
 def run_jobs(jobs, out_dir: Path, uv_layer: str, grid, preview: int, resolution: int = 512,
              texture_params=None, scale_mode: str = "FIT", layout_size: int = 0, results=None,
              channels=DEFAULT_CHANNELS, bump_settings=None, cubemap_size: int = 0, hypertexture=None,
-             voxel_size=None) -> int:
+             voxel_size=None, log: Log | None = None, records=None) -> int:
     """Run ``jobs`` (source path, MappingOptions, texture name or None[, the name of its outputs]); print one
     line per file; ``returns`` the number of failures (each result is appended to ``results`` when given).
     ``channels``: the maps each bake writes; with 'NORMAL', ``bump_settings`` (a :class:`bump.BumpSettings`
@@ -118,22 +206,31 @@ def run_jobs(jobs, out_dir: Path, uv_layer: str, grid, preview: int, resolution:
 
     from addon.blender import pipeline
 
+    log = log or Log()
     bpy.ops.wm.read_factory_settings(use_empty=True)
     failures = done = 0
     try:
         for source, options, texture, *named in jobs:
-            result = pipeline.map_file(source, out_dir, options, uv_layer, grid, preview, texture,
-                                       texture_params, resolution=resolution, scale_mode=scale_mode,
-                                       name=named[0] if named else None, layout_size=layout_size,
-                                       channels=channels, bump_settings=bump_settings,
-                                       cubemap_size=cubemap_size, hypertexture=hypertexture,
-                                       voxel_size=voxel_size)
+            name = named[0] if named else files.safe_name(Path(source).stem)
+            log.emit(event="asset", status="start", input=str(source), id=name)
+            began = time.monotonic()
+            with log.asset() as captured:
+                result = pipeline.map_file(source, out_dir, options, uv_layer, grid, preview, texture,
+                                           texture_params, resolution=resolution, scale_mode=scale_mode,
+                                           name=named[0] if named else None, layout_size=layout_size,
+                                           channels=channels, bump_settings=bump_settings,
+                                           cubemap_size=cubemap_size, hypertexture=hypertexture,
+                                           voxel_size=voxel_size)
+            record = record_of(result, name, Path(out_dir), time.monotonic() - began, captured["log"])
             if results is not None:
                 results.append(result)
+            if records is not None:
+                records.append(record)
+            log.emit(event="asset", **record)
             status = "ok  " if result.ok else "FAIL"
-            print(f"{status} {source}: {result.message}", flush=True)
+            log.text(f"{status} {source}: {result.message}", always=not result.ok)
             for output in result.outputs:
-                print(f"       -> {output}")
+                log.text(f"       -> {output}")
             failures += not result.ok
             done += 1
     except KeyboardInterrupt as interrupt:
@@ -175,8 +272,14 @@ def main(argv=None) -> int:
     parser.add_argument("--voxel-size", type=float,
                         help="the hypertexture's voxel size in object units (default: the object's longest side "
                              "over 128)")
+    parser.add_argument("--only", metavar="GLOB", help="only the inputs whose file name matches GLOB")
+    parser.add_argument("--json", action="store_true",
+                        help="one JSON object a line on stdout (job start, each asset's start and end, job end), "
+                             "nothing else; each asset's own printing is kept in its record")
+    parser.add_argument("--quiet", action="store_true", help="say only what failed and the summary")
     add_mapping_arguments(parser)
     args = parser.parse_args(argv)
+    log = Log("json" if args.json else "quiet" if args.quiet else "text")  # before Blender starts printing
     if not 0 <= args.cubemap <= 8192:
         parser.error("--cubemap must be between 0 (none) and 8192 pixels a face")
     if not 0 <= args.preview <= 4096:
@@ -211,21 +314,30 @@ def main(argv=None) -> int:
     except TexturyError as error:
         parser.error(str(error))
     sources = collect_inputs(args.inputs)
+    if args.only:
+        sources = [source for source in sources if fnmatch.fnmatch(source.name, args.only)]
     if not sources:
-        parser.error("no OBJ, glTF, FBX, PLY or STL files found in the inputs")
+        parser.error("no OBJ, glTF, FBX, PLY or STL files found in the inputs"
+                     + (f" that match --only {args.only!r}" if args.only else ""))
+    records = []
+    log.emit(event="job", status="start", assets=len(sources), out=str(out))
     try:
         names = output_names(sources)
         failures = run_jobs([(source, options, args.bake, names[source]) for source in sources], out, args.uv_layer,
                             args.grid, args.preview, args.resolution, params, args.scale_mode,
                             channels=args.channels, bump_settings=bump_settings, cubemap_size=args.cubemap,
-                            hypertexture=args.hypertexture, voxel_size=args.voxel_size)
+                            hypertexture=args.hypertexture, voxel_size=args.voxel_size, log=log, records=records)
     except KeyboardInterrupt as interrupt:
         files.discard_staging()
         done, failures = getattr(interrupt, "done", 0), getattr(interrupt, "failures", 0)
-        print(f"\ninterrupted: {done - failures} of {len(sources)} files mapped into {out} before Ctrl-C; "
-              "nothing of the file at hand was kept", flush=True)
+        write_report(out, records)
+        log.emit(event="job", status="interrupted", ok=done - failures, failed=failures, skipped=0)
+        log.text(f"\ninterrupted: {done - failures} of {len(sources)} files mapped into {out} before Ctrl-C; "
+                 "nothing of the file at hand was kept", always=True)
         return 130
-    print(f"{len(sources) - failures} of {len(sources)} files mapped into {out}")
+    report = write_report(out, records)
+    log.emit(event="job", status="end", ok=len(sources) - failures, failed=failures, skipped=0, report=str(report))
+    log.text(f"{len(sources) - failures} of {len(sources)} files mapped into {out} (report: {report})", always=True)
     return 1 if failures else 0
 
 

@@ -1,6 +1,7 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """The batch pipeline from the command line, in its own process as a pipeline TD runs it."""
 
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -214,5 +215,35 @@ def test_hostile_file_names_come_out_named_safely_inside_out(tmp_path):
     out = tmp_path / "out"
     done = _batch(folder, "--mapping", "CUBE", "--out", out, "--preview", "0")
     assert done.returncode == 0, done.stdout + done.stderr
-    assert sorted(p.name for p in out.iterdir()) == ["a_b.obj", "rf_x.obj", "st_hle.obj"]
+    assert sorted(p.name for p in out.iterdir()) == ["a_b.obj", "report.json", "rf_x.obj", "st_hle.obj"]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["in", "out"]  # nothing written beside OUT
+    report = json.loads((out / "report.json").read_text())
+    assert sorted(a["id"] for a in report["assets"]) == ["a_b", "rf_x", "st_hle"]
+    assert all(a["outputs"] == [f"{a['id']}.obj"] for a in report["assets"])  # relative to OUT
+
+
+def test_json_events_only_on_stdout_and_a_report_for_the_run(tmp_path):
+    """--json: one JSON object a line and nothing else on stdout (the importers' and exporters' own
+    printing is captured into each asset's record); --only picks the inputs; report.json has every record."""
+    broken = tmp_path / "broken.obj"
+    broken.write_bytes(bytes(range(256)) * 4)  # not an OBJ at all
+    out = tmp_path / "out"
+    done = _batch(broken, ROOT / "samples" / "can.obj", ROOT / "samples" / "crate.obj", "--only", "*r*.obj",
+                  "--mapping", "CUBE", "--json", "--out", out, "--preview", "0")
+    assert done.returncode == 1
+    events = [json.loads(line) for line in done.stdout.splitlines()]  # every line is JSON
+    assert [(e["event"], e["status"]) for e in events] == [
+        ("job", "start"), ("asset", "start"), ("asset", "failed"), ("asset", "start"), ("asset", "ok"),
+        ("job", "end")]
+    assert events[0]["assets"] == 2  # the can does not match --only
+    failed, ok = events[2], events[4]
+    assert failed["id"] == "broken" and failed["error"] and failed["outputs"] == []
+    assert ok["id"] == "crate" and ok["outputs"] == ["crate.obj"] and ok["seconds"] > 0
+    assert "OBJ" in ok.get("log", "") or "export" in ok.get("log", "").lower()  # what Blender printed
+    report = json.loads((out / "report.json").read_text())
+    assert (report["ok"], report["failed"], report["skipped"]) == (1, 1, 0)
+    assert [a["id"] for a in report["assets"]] == ["broken", "crate"]
+    quiet = _batch(ROOT / "samples" / "crate.obj", "--mapping", "CUBE", "--quiet", "--out", tmp_path / "quiet",
+                   "--preview", "0")
+    assert quiet.returncode == 0 and quiet.stdout.strip().splitlines()[-1].startswith("1 of 1 files mapped")
+    assert len(quiet.stdout.strip().splitlines()) == 1

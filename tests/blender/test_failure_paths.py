@@ -3,6 +3,7 @@
 through the operators and the command line, on both Blender versions."""
 
 import errno
+import json
 import os
 import signal
 import subprocess
@@ -285,7 +286,10 @@ def test_a_broken_grid_image_fails_that_file_and_leaves_none_of_its_outputs(tmp_
                            str(tmp_path / "out"), "--grid", str(grid), "--preview", "32"],
                           cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert done.returncode == 1 and "FAIL" in done.stdout and "could not be read" in done.stdout
-    assert not list((tmp_path / "out").iterdir())
+    assert [p.name for p in (tmp_path / "out").iterdir()] == ["report.json"]  # the record, no output
+    report = json.loads((tmp_path / "out" / "report.json").read_text())
+    assert report["failed"] == 1 and report["assets"][0]["status"] == "failed"
+    assert "could not be read" in report["assets"][0]["error"] and report["assets"][0]["outputs"] == []
 
 
 def test_a_reserved_or_overlong_uv_map_name_is_refused_before_any_file(tmp_path):
