@@ -9,6 +9,7 @@ render DIR/<name>.png. One bad file is reported and skipped; the exit status is 
 
 import argparse
 import fnmatch
+import hashlib
 import json
 import os
 import sys
@@ -181,6 +182,42 @@ def record_of(result, name: str, out: Path, seconds: float, log: str = "") -> di
     return entry
 
 
+def _file_hash(path) -> str:
+    digest = hashlib.sha256()
+    try:
+        with open(path, "rb") as handle:
+            for block in iter(lambda: handle.read(1 << 20), b""):
+                digest.update(block)
+    except OSError:
+        return ""
+    return digest.hexdigest()
+
+
+def _still_good(record: dict, digest: str, settings_hash: str, out: Path) -> bool:
+    """Whether an earlier record stands: ok, for these input bytes and settings, its outputs all there."""
+    return (record.get("status") in ("ok", "skipped") and digest and record.get("input_hash") == digest
+            and record.get("settings_hash") == settings_hash and record.get("outputs")
+            and all((out / output).is_file() for output in record["outputs"]))
+
+
+def settings_hash_of(args) -> str:
+    """A hash of everything that decides an asset's outputs (every option but the inputs, the output folder
+    and how the run reports)."""
+    kept = {key: value for key, value in sorted(vars(args).items())
+            if key not in ("inputs", "out", "resume", "json", "quiet", "only")}
+    return hashlib.sha256(json.dumps(kept, default=str, sort_keys=True).encode()).hexdigest()[:16]
+
+
+def previous_records(out: Path) -> dict:
+    """The records of an earlier run's ``OUT/report.json`` by id (none when it is missing or unreadable)."""
+    try:
+        report = json.loads((Path(out) / "report.json").read_text())
+        return {record["id"]: record for record in report.get("assets", []) if isinstance(record, dict)
+                and "id" in record}
+    except (OSError, ValueError, TypeError, KeyError):
+        return {}
+
+
 def write_report(out: Path, records: list) -> Path:
     """``OUT/report.json``: every asset's record and the counts, written atomically."""
     report = {"assets": records, "ok": sum(r["status"] == "ok" for r in records),
@@ -195,13 +232,17 @@ def write_report(out: Path, records: list) -> Path:
 def run_jobs(jobs, out_dir: Path, uv_layer: str, grid, preview: int, resolution: int = 512,
              texture_params=None, scale_mode: str = "FIT", layout_size: int = 0, results=None,
              channels=DEFAULT_CHANNELS, bump_settings=None, cubemap_size: int = 0, hypertexture=None,
-             voxel_size=None, log: Log | None = None, records=None) -> int:
+             voxel_size=None, log: Log | None = None, records=None, previous=None, settings_hash="",
+             report_to: Path | None = None) -> int:
     """Run ``jobs`` (source path, MappingOptions, texture name or None[, the name of its outputs]); print one
     line per file; ``returns`` the number of failures (each result is appended to ``results`` when given).
     ``channels``: the maps each bake writes; with 'NORMAL', ``bump_settings`` (a :class:`bump.BumpSettings`
     whose distance may be None: see :func:`pipeline.bump_for`).
-    Ctrl-C stops after cleaning up the file at hand (:class:`KeyboardInterrupt` goes on to the caller, with
-    ``done`` and ``failures`` on it)."""
+    With ``previous`` (records by id, from an earlier run's report), an asset whose record there is ok, for
+    the same input bytes and ``settings_hash``, with every output still in place, is skipped. With
+    ``report_to``, the report is written again after each asset, so a run that is killed leaves the
+    records of what it finished. Ctrl-C stops after cleaning up the file at hand (:class:`KeyboardInterrupt`
+    goes on to the caller, with ``done`` and ``failures`` on it)."""
     import bpy
 
     from addon.blender import pipeline
@@ -212,6 +253,18 @@ def run_jobs(jobs, out_dir: Path, uv_layer: str, grid, preview: int, resolution:
     try:
         for source, options, texture, *named in jobs:
             name = named[0] if named else files.safe_name(Path(source).stem)
+            digest = _file_hash(source)
+            before = (previous or {}).get(name)
+            if before is not None and _still_good(before, digest, settings_hash, Path(out_dir)):
+                record = {**before, "status": "skipped", "seconds": 0.0}
+                if records is not None:
+                    records.append(record)
+                    if report_to is not None:
+                        write_report(report_to, records)
+                log.emit(event="asset", **record)
+                log.text(f"skip {source}: done before, its input and settings unchanged")
+                done += 1
+                continue
             log.emit(event="asset", status="start", input=str(source), id=name)
             began = time.monotonic()
             with log.asset() as captured:
@@ -222,10 +275,13 @@ def run_jobs(jobs, out_dir: Path, uv_layer: str, grid, preview: int, resolution:
                                            cubemap_size=cubemap_size, hypertexture=hypertexture,
                                            voxel_size=voxel_size)
             record = record_of(result, name, Path(out_dir), time.monotonic() - began, captured["log"])
+            record.update(input_hash=digest, settings_hash=settings_hash)
             if results is not None:
                 results.append(result)
             if records is not None:
                 records.append(record)
+                if report_to is not None:
+                    write_report(report_to, records)
             log.emit(event="asset", **record)
             status = "ok  " if result.ok else "FAIL"
             log.text(f"{status} {source}: {result.message}", always=not result.ok)
@@ -277,6 +333,9 @@ def main(argv=None) -> int:
                         help="one JSON object a line on stdout (job start, each asset's start and end, job end), "
                              "nothing else; each asset's own printing is kept in its record")
     parser.add_argument("--quiet", action="store_true", help="say only what failed and the summary")
+    parser.add_argument("--resume", action="store_true",
+                        help="skip the inputs OUT/report.json records as done, with the same input bytes and "
+                             "settings and their outputs still there")
     add_mapping_arguments(parser)
     args = parser.parse_args(argv)
     log = Log("json" if args.json else "quiet" if args.quiet else "text")  # before Blender starts printing
@@ -320,13 +379,16 @@ def main(argv=None) -> int:
         parser.error("no OBJ, glTF, FBX, PLY or STL files found in the inputs"
                      + (f" that match --only {args.only!r}" if args.only else ""))
     records = []
+    files.discard_abandoned_staging(out)  # what a run killed outright left behind
     log.emit(event="job", status="start", assets=len(sources), out=str(out))
     try:
         names = output_names(sources)
         failures = run_jobs([(source, options, args.bake, names[source]) for source in sources], out, args.uv_layer,
                             args.grid, args.preview, args.resolution, params, args.scale_mode,
                             channels=args.channels, bump_settings=bump_settings, cubemap_size=args.cubemap,
-                            hypertexture=args.hypertexture, voxel_size=args.voxel_size, log=log, records=records)
+                            hypertexture=args.hypertexture, voxel_size=args.voxel_size, log=log, records=records,
+                            previous=previous_records(out) if args.resume else None,
+                            settings_hash=settings_hash_of(args), report_to=out)
     except KeyboardInterrupt as interrupt:
         files.discard_staging()
         done, failures = getattr(interrupt, "done", 0), getattr(interrupt, "failures", 0)
@@ -336,8 +398,11 @@ def main(argv=None) -> int:
                  "nothing of the file at hand was kept", always=True)
         return 130
     report = write_report(out, records)
-    log.emit(event="job", status="end", ok=len(sources) - failures, failed=failures, skipped=0, report=str(report))
-    log.text(f"{len(sources) - failures} of {len(sources)} files mapped into {out} (report: {report})", always=True)
+    skipped = sum(record["status"] == "skipped" for record in records)
+    log.emit(event="job", status="end", ok=len(sources) - failures - skipped, failed=failures, skipped=skipped,
+             report=str(report))
+    log.text(f"{len(sources) - failures} of {len(sources)} files mapped into {out}"
+             + (f" ({skipped} done before and skipped)" if skipped else "") + f" (report: {report})", always=True)
     return 1 if failures else 0
 
 

@@ -149,6 +149,33 @@ def discard_staging() -> None:
             shutil.rmtree(stage, ignore_errors=True)
 
 
+def discard_abandoned_staging(folder) -> list:
+    """Remove the private folders that runs killed outright (no Ctrl-C: a SIGKILL, a crash, a power cut)
+    left in ``folder``: those of processes that no longer exist on this machine. ``returns`` them."""
+    removed = []
+    for stage in Path(folder).glob(".textury-*-*"):
+        try:
+            pid = int(stage.name.split("-")[1])
+        except (IndexError, ValueError):
+            continue
+        if pid != os.getpid() and not _alive(pid) and stage.is_dir():
+            shutil.rmtree(stage, ignore_errors=True)
+            removed.append(stage)
+    return removed
+
+
+def _alive(pid: int) -> bool:
+    if os.name != "posix":
+        return True  # no cheap check: leave it
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
 def publish(stage, made, folder) -> list:
     """Move the files ``made`` (paths inside ``stage``) into ``folder``, each replacing any file of its
     name: ``returns`` their new paths. Called once every file of a job is done."""

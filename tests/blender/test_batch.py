@@ -247,3 +247,50 @@ def test_json_events_only_on_stdout_and_a_report_for_the_run(tmp_path):
                    "--preview", "0")
     assert quiet.returncode == 0 and quiet.stdout.strip().splitlines()[-1].startswith("1 of 1 files mapped")
     assert len(quiet.stdout.strip().splitlines()) == 1
+
+
+def test_resume_skips_what_is_done_and_finishes_a_killed_run(tmp_path):
+    """A run killed outright (SIGKILL to its process group) after its first asset, then --resume: the
+    finished asset is skipped with its files untouched, the rest are done, nothing temporary remains; a
+    changed input or changed settings are done again."""
+    import os  # noqa: PLC0415
+    import shutil  # noqa: PLC0415
+    import signal  # noqa: PLC0415
+
+    folder = tmp_path / "in"
+    folder.mkdir()
+    for index in range(4):
+        shutil.copy(ROOT / "samples" / "monkey.obj", folder / f"monkey{index}.obj")
+    out = tmp_path / "out"
+    command = [sys.executable, str(ROOT / "scripts" / "batch.py"), str(folder), "--mapping", "ATLAS", "--out",
+               str(out), "--preview", "0", "--json"]
+    run = subprocess.Popen(command, cwd=ROOT, stdout=subprocess.PIPE, text=True, start_new_session=True)
+    for line in run.stdout:
+        event = json.loads(line)
+        if event["event"] == "asset" and event["status"] == "ok":
+            break
+    os.killpg(run.pid, signal.SIGKILL)
+    run.wait()
+    first = out / "monkey0.obj"
+    assert first.is_file()
+    stamp = first.stat().st_mtime_ns
+    again = subprocess.run(command + ["--resume"], cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert again.returncode == 0, again.stderr
+    statuses = {e["id"]: e["status"] for e in map(json.loads, again.stdout.splitlines()) if e["event"] == "asset"
+                and e["status"] != "start"}
+    assert statuses["monkey0"] == "skipped" and first.stat().st_mtime_ns == stamp
+    assert all(statuses[f"monkey{i}"] in ("ok", "skipped") for i in range(4))
+    assert not [p for p in out.rglob("*") if p.name.startswith(".")]  # no private folder, no temporary file
+    report = json.loads((out / "report.json").read_text())
+    assert report["ok"] + report["skipped"] == 4 and report["failed"] == 0
+    # An input that changed is done again; the others stay skipped.
+    (folder / "monkey1.obj").write_text((folder / "monkey1.obj").read_text() + "\n# touched\n")
+    third = subprocess.run(command + ["--resume"], cwd=ROOT, capture_output=True, text=True, timeout=600)
+    done = {e["id"]: e["status"] for e in map(json.loads, third.stdout.splitlines()) if e["event"] == "asset"
+            and e["status"] != "start"}
+    assert done == {"monkey0": "skipped", "monkey1": "ok", "monkey2": "skipped", "monkey3": "skipped"}
+    # Other settings: everything again.
+    fourth = subprocess.run(command[:-1] + ["--resume", "--json", "--atlas-preset", "FAST", "--uv-layer", "Other"],
+                            cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert all(e["status"] == "ok" for e in map(json.loads, fourth.stdout.splitlines())
+               if e["event"] == "asset" and e["status"] != "start")
