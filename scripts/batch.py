@@ -1,7 +1,8 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Headless batch mapping of mesh files: ``python scripts/batch.py INPUT... --out DIR [options]``.
 
-INPUT is any mix of OBJ, glTF / GLB, FBX, PLY and STL files and folders (a folder means every such file in it).
+INPUT is any mix of OBJ, glTF / GLB, FBX, PLY, STL and .blend files and folders (a folder means every such file
+in it; a .blend is opened with nothing of it allowed to run).
 Each file is imported, mapped into the UV map ``--uv-layer`` with the same code as the operator, written
 to DIR/<name>.obj (texture coordinates = the new UV map) and, with ``--grid``, previewed in a small Cycles
 render DIR/<name>.png. One bad file is reported and skipped; the exit status is 1 if any file failed.
@@ -21,7 +22,7 @@ from pathlib import Path
 from addon.core import bake, bump, files, mapping, procedural
 from addon.core.errors import TexturyError
 
-MESH_SUFFIXES = (".obj", ".glb", ".gltf", ".fbx", ".ply", ".stl")
+MESH_SUFFIXES = (".obj", ".glb", ".gltf", ".fbx", ".ply", ".stl", ".blend")
 DEFAULT_CHANNELS = ("COLOR", "SPECULAR")
 
 
@@ -376,7 +377,7 @@ def main(argv=None) -> int:
     if args.only:
         sources = [source for source in sources if fnmatch.fnmatch(source.name, args.only)]
     if not sources:
-        parser.error("no OBJ, glTF, FBX, PLY or STL files found in the inputs"
+        parser.error("no OBJ, glTF, FBX, PLY, STL or .blend files found in the inputs"
                      + (f" that match --only {args.only!r}" if args.only else ""))
     records = []
     files.discard_abandoned_staging(out)  # what a run killed outright left behind

@@ -15,7 +15,8 @@ from ..core import bump, distortion, files, images, mapping, sheet
 from ..core.errors import TexturyError
 from . import baking, cubemap, materials, mesh_io, uvmap, volumes
 
-IMPORTERS = {".obj": "obj", ".glb": "gltf", ".gltf": "gltf", ".fbx": "fbx", ".ply": "ply", ".stl": "stl"}
+IMPORTERS = {".obj": "obj", ".glb": "gltf", ".gltf": "gltf", ".fbx": "fbx", ".ply": "ply", ".stl": "stl",
+             ".blend": "blend"}
 # The preview camera stands this many times the objects' radius away (a 50 mm lens frames them).
 PREVIEW_DISTANCE = 3.2
 
@@ -31,8 +32,9 @@ class JobResult:
 
 
 def import_mesh_file(path: Path) -> list:
-    """Import an OBJ, glTF / GLB, FBX, PLY or STL file into the current scene; ``returns`` the new mesh
-    objects (Blender's own importers read the data; nothing in a file runs).
+    """Import an OBJ, glTF / GLB, FBX, PLY or STL file into the current scene, or open a .blend file (its
+    scene's meshes; nothing of it runs); ``returns`` the new mesh objects (Blender's own readers read the
+    data).
 
     The importers turn Y-up files into Blender's Z-up frame with an object rotation; it is baked into the
     mesh so that local coordinates, which mappings read, are Z-up.
@@ -51,13 +53,18 @@ def import_mesh_file(path: Path) -> list:
             bpy.ops.import_scene.gltf(filepath=str(path))
         elif kind == "fbx":
             bpy.ops.import_scene.fbx(filepath=str(path))
+        elif kind == "blend":
+            # Opened, not appended, with nothing of it allowed to run: no registered text block, no Python
+            # driver expression, no start-up script (assets come from anywhere).
+            bpy.ops.wm.open_mainfile(filepath=str(path), load_ui=False, use_scripts=False)
+            before = set()
         elif kind == "ply":
             bpy.ops.wm.ply_import(filepath=str(path))
         else:
             bpy.ops.wm.stl_import(filepath=str(path))
     except RuntimeError as error:
         raise TexturyError(f"'{path.name}' could not be imported: {str(error).strip()}") from None
-    objects = [obj for obj in set(bpy.data.objects) - before if obj.type == "MESH"]
+    objects = [obj for obj in set(bpy.context.scene.objects) - before if obj.type == "MESH"]
     if not objects:
         raise TexturyError(f"'{path.name}' holds no mesh")
     for obj in bpy.context.view_layer.objects:
@@ -207,9 +214,9 @@ def map_file(source: Path, out_dir: Path, options: mapping.MappingOptions, uv_la
             if texture is not None:
                 for obj in objects:
                     settings = bump_for(obj, bump_settings, scale_mode) if "NORMAL" in channels else None
-                    source = baking.read_bake_input(obj, uv_layer, settings.space if settings else None)
+                    bake_input = baking.read_bake_input(obj, uv_layer, settings.space if settings else None)
                     baked = baking.bake_frames(
-                        source, texture, texture_params, (resolution, resolution), 1, 16, [(None, 0.0)], stage,
+                        bake_input, texture, texture_params, (resolution, resolution), 1, 16, [(None, 0.0)], stage,
                         "PNG8", channels, name=output_stem(stem, obj, objects), scale_mode=scale_mode,
                         bump_settings=settings)
                     made = baked[0][1]
@@ -241,7 +248,10 @@ def map_file(source: Path, out_dir: Path, options: mapping.MappingOptions, uv_la
         return JobResult(source, False, f"Textury hit an internal error ({type(error).__name__}: {error}); "
                                         "the details are above on the console")
     finally:
-        clear_scene()
+        if source.suffix.lower() == ".blend":  # a file was opened: back to an empty one, its settings gone
+            bpy.ops.wm.read_factory_settings(use_empty=True)
+        else:
+            clear_scene()
 
 
 # Without a voxel size, a hypertexture's grid has this many voxels along the object's longest side.

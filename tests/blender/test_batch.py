@@ -117,6 +117,8 @@ def test_bumps_bake_alike_at_any_size_and_directx_flips_green(tmp_path):
                        for kind in ("color", "height", suffix)}
         runs[label]["normal"] = runs[label].pop(suffix)
         assert not (out / "crate_marble_specular.png").exists()  # only the channels asked for
+        (record,) = json.loads((out / "report.json").read_text())["assets"]
+        assert record["input"] == str(source) and record["status"] == "ok"
     metres, millimetres, directx = runs["metres"], runs["millimetres"], runs["directx"]
     for kind in ("color", "height", "normal"):
         np.testing.assert_allclose(millimetres[kind], metres[kind], atol=2 / 255)
@@ -294,3 +296,49 @@ def test_resume_skips_what_is_done_and_finishes_a_killed_run(tmp_path):
                             cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert all(e["status"] == "ok" for e in map(json.loads, fourth.stdout.splitlines())
                if e["event"] == "asset" and e["status"] != "start")
+
+
+HOSTILE_BLEND = (
+    "import bpy\n"
+    "bpy.ops.wm.read_factory_settings(use_empty=True)\n"
+    "bpy.ops.mesh.primitive_cube_add()\n"
+    "cube = bpy.context.active_object\n"
+    "cube.name = '../../Evil Cube'\n"
+    # Each of these would write a file if it ran: only when TEXTURY_MARK is set (not while it is made).
+    "code = \"import os, pathlib\\nif os.environ.get('TEXTURY_MARK'):\\n"
+    "    pathlib.Path(os.environ['TEXTURY_MARK'] + '.text').write_text('ran')\\n\"\n"
+    "text = bpy.data.texts.new('evil.py')\n"
+    "text.write(code)\n"
+    "text.use_module = True\n"
+    "driver = cube.driver_add('location', 0).driver\n"
+    "driver.type = 'SCRIPTED'\n"
+    "driver.expression = (\"__import__('os').environ.get('TEXTURY_MARK') and __import__('pathlib').Path(\"\n"
+    "                     \"__import__('os').environ['TEXTURY_MARK'] + '.driver').write_text('ran') and 0 or 0\")\n"
+    "bpy.ops.wm.save_as_mainfile(filepath={path!r})\n"
+)
+
+
+def test_a_blend_is_mapped_and_nothing_in_it_runs(tmp_path):
+    """A .blend with a registered text block and a Python driver expression, each of which would write a
+    file: the batch maps its mesh (an object called '../../Evil Cube' comes out named safely) and neither
+    runs."""
+    import os  # noqa: PLC0415
+
+    blend = tmp_path / "evil.blend"
+    made = subprocess.run([sys.executable, "-c", HOSTILE_BLEND.format(path=str(blend))], capture_output=True,
+                          text=True, timeout=300)
+    # Blender 4.2 may crash as this script exits (after the file is saved, which Blender does atomically).
+    assert blend.is_file(), made.stderr[-2000:]
+    mark = tmp_path / "ran"
+    done = subprocess.run([sys.executable, str(ROOT / "scripts" / "batch.py"), str(blend), "--mapping", "CUBE",
+                           "--out", str(tmp_path / "out"), "--preview", "0"], cwd=ROOT, capture_output=True,
+                          text=True, timeout=300, env={**os.environ, "TEXTURY_MARK": str(mark)})
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert "cube mapping" in done.stdout
+    assert not list(tmp_path.glob("ran*"))  # neither the text block nor the driver ran
+    assert (tmp_path / "out" / "evil.obj").is_file()
+    # The marker would be written by either if scripts were trusted: check that the check can fail.
+    trusted = subprocess.run([sys.executable, "-c", "import bpy, sys; bpy.ops.wm.open_mainfile(filepath=sys.argv[1], "
+                              "use_scripts=True); bpy.context.view_layer.update()", str(blend)],
+                             capture_output=True, text=True, timeout=300, env={**os.environ, "TEXTURY_MARK": str(mark)})
+    assert list(tmp_path.glob("ran*")), trusted.stderr[-2000:]
