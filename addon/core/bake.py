@@ -13,7 +13,7 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
-from . import bump, procedural, raster
+from . import bump, procedural, raster, sampling
 from .errors import OptionError
 
 CHANNELS = ("R", "G", "B", "specular", "alpha", "height")
@@ -166,16 +166,16 @@ def bake_height_image(positions, triangles, triangle_uvs, height, normals, resol
     image through that UV map).
 
     ``height : (h, w)`` float, row 0 at v = 0, read with ``wrap`` and bilinear filtering; its gradient is
-    :func:`bump.height_gradients`, read the same way. ``normals`` a :class:`bump.NormalBake`; the other
-    arguments as for :func:`bake_texture`. ``returns (image (H, W, 3) float32, coverage (H, W) bool)``,
-    the normal map's colours."""
+    :func:`bump.height_gradients`, read the same way (:func:`sampling.sample`). ``normals`` a
+    :class:`bump.NormalBake`; the other arguments as for :func:`bake_texture`.
+    ``returns (image (H, W, 3) float32, coverage (H, W) bool)``, the normal map's colours."""
     slopes = np.stack(bump.height_gradients(height, wrap), axis=2).astype(np.float32)
     job = _Job.make(positions, triangles, triangle_uvs, resolution, supersample, margin, memory_limit, threads,
                     len(NORMAL_CHANNELS), repeat, normals)
 
     def evaluate(fragments):
         uv = np.einsum("fc,fck->fk", fragments.bary, job.triangle_uvs[fragments.triangle])
-        slope = bump.sample_bilinear(slopes, uv, wrap)
+        slope = sampling.sample(slopes, uv, wrap)
         return bump.bumped_colours(normals, job.source[fragments.triangle], fragments.bary,
                                    job.su[fragments.triangle], job.sv[fragments.triangle], slope[:, 0], slope[:, 1])
 

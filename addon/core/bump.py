@@ -46,40 +46,6 @@ def height_gradients(height, wrap: str = "REPEAT") -> tuple[np.ndarray, np.ndarr
     return bu, bv
 
 
-def sample_bilinear(image, uv, wrap: str = "REPEAT") -> np.ndarray:
-    """``image : (H, W, C)`` (or (H, W)) read at ``uv : (n, 2)`` with bilinear filtering, texel centres at
-    ((i + 0.5) / W, (j + 0.5) / H), and ``wrap`` beyond the borders (Blender's Linear interpolation):
-    ``returns (n, C)`` (or (n,)) float64."""
-    if wrap not in _PAD_MODE:
-        raise OptionError(f"The wrap must be one of {WRAPS}, not {wrap!r}")
-    image = np.asarray(image)
-    flat = image.ndim == 2
-    if flat:
-        image = image[:, :, None]
-    rows, columns = image.shape[:2]
-    uv = np.asarray(uv, dtype=np.float64)
-    x = uv[:, 0] * columns - 0.5
-    y = uv[:, 1] * rows - 0.5
-    x0, y0 = np.floor(x), np.floor(y)
-    fx, fy = (x - x0)[:, None], (y - y0)[:, None]
-    x0, y0 = x0.astype(np.int64), y0.astype(np.int64)
-    xs = [_wrap_index(x0, columns, wrap), _wrap_index(x0 + 1, columns, wrap)]
-    ys = [_wrap_index(y0, rows, wrap), _wrap_index(y0 + 1, rows, wrap)]
-    bottom = image[ys[0], xs[0]] * (1 - fx) + image[ys[0], xs[1]] * fx
-    top = image[ys[1], xs[0]] * (1 - fx) + image[ys[1], xs[1]] * fx
-    values = bottom * (1 - fy) + top * fy
-    return values[:, 0] if flat else values
-
-
-def _wrap_index(index, size, wrap):
-    if wrap == "REPEAT":
-        return np.mod(index, size)
-    if wrap == "CLAMP":
-        return np.clip(index, 0, size - 1)
-    period = np.mod(index, 2 * size)  # MIRROR: 0 .. size-1, then size-1 .. 0
-    return np.where(period < size, period, 2 * size - 1 - period)
-
-
 def triangle_tangents(corner_positions, corner_uvs) -> tuple[np.ndarray, np.ndarray]:
     """The surface tangents of each triangle: ``Su = dP/du``, ``Sv = dP/dv``.
 

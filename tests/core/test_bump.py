@@ -4,7 +4,7 @@
 import numpy as np
 import pytest
 
-from addon.core import bake, bump, procedural, shading
+from addon.core import bake, bump, procedural, sampling, shading
 from addon.core.errors import OptionError
 
 SIDE = 2.0  # the test plane's side in object units: |Su| = |Sv| = SIDE
@@ -88,11 +88,11 @@ def test_height_gradients_are_central_differences_with_the_wrap(wrap):
 def test_bilinear_reads_texel_centres_and_blends_between_them():
     image = np.arange(12, dtype=float).reshape(3, 4)
     centres = np.array([[(1 + 0.5) / 4, (2 + 0.5) / 3]])
-    assert bump.sample_bilinear(image, centres)[0] == pytest.approx(image[2, 1])
+    assert sampling.sample(image, centres)[0] == pytest.approx(image[2, 1])
     halfway = np.array([[2 / 4, (1 + 0.5) / 3]])  # between columns 1 and 2 of row 1
-    assert bump.sample_bilinear(image, halfway)[0] == pytest.approx((image[1, 1] + image[1, 2]) / 2)
+    assert sampling.sample(image, halfway)[0] == pytest.approx((image[1, 1] + image[1, 2]) / 2)
     wrapped = np.array([[0.5 / 4 - 1.0, 0.5 / 3 + 2.0]])
-    assert bump.sample_bilinear(image, wrapped, "REPEAT")[0] == pytest.approx(image[0, 0])
+    assert sampling.sample(image, wrapped, "REPEAT")[0] == pytest.approx(image[0, 0])
 
 
 def test_tangent_space_round_trips_through_the_frame_the_normal_map_node_decodes_with():
