@@ -201,63 +201,51 @@ def _time_slices(t):
     return here, (step + 1) * _TIME_OFFSET, fade(fraction)
 
 
-def _layered(points, octaves, lacunarity, gain, t, seed, dtype, absolute) -> np.ndarray:
+def _layered(points, octaves, lacunarity, gain, t, seed, dtype, absolute, gradient=False):
     """``sum_i gain^i * f(noise(lacunarity^i * p, t))`` with f the identity or abs, chunk by chunk: each
-    chunk's points stay in cache through all the octaves and time slices."""
+    chunk's points stay in cache through all the octaves and time slices. ``returns (n,)`` of ``dtype``;
+    with ``gradient`` also its exact gradient, ``(value (n,), gradient (n, 3))`` (for |noise|, sign(noise)
+    times the noise's, zero where it is zero)."""
     dtype = _check_precision(dtype)
     points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
     tables = _tables(seed)
     here, there, blend = _time_slices(t)
     out = np.empty(points.shape[0], dtype=dtype)
+    out_gradient = np.empty((points.shape[0], 3), dtype=dtype) if gradient else None
+
+    def kernel(coordinates):
+        if gradient:
+            return _perlin_chunk_gradient(coordinates, tables, dtype)
+        return _perlin_chunk(coordinates, tables, dtype), None
+
     for first in range(0, points.shape[0], _CHUNK):
         chunk = np.ascontiguousarray(points[first:first + _CHUNK].T)
         total = None
+        total_gradient = np.zeros((3, chunk.shape[1]), dtype=dtype) if gradient else None
         for octave in range(int(octaves)):
-            scaled = chunk * lacunarity ** octave if octave else chunk
-            layer = _perlin_chunk(scaled + here[:, None] if here is not None else scaled, tables, dtype)
+            frequency = lacunarity ** octave
+            scaled = chunk * frequency if octave else chunk
+            layer, slope = kernel(scaled + here[:, None] if here is not None else scaled)
             if there is not None:
-                layer = _lerp(dtype(blend), layer, _perlin_chunk(scaled + there[:, None], tables, dtype))
+                later, later_slope = kernel(scaled + there[:, None])
+                layer = _lerp(dtype(blend), layer, later)
+                if gradient:
+                    slope = _lerp(dtype(blend), slope, later_slope)
             if absolute:
+                if gradient:
+                    slope *= np.sign(layer)
                 np.abs(layer, out=layer)
+            if gradient:
+                total_gradient += dtype(gain ** octave * frequency) * slope
             if total is None and octave == 0:
                 total = layer  # gain^0 == 1: the first octave as it is
                 continue
             layer *= gain ** octave
             total += layer
         out[first:first + _CHUNK] = 0 if total is None else total
-    return out
-
-
-def _layered_gradient(points, octaves, lacunarity, gain, t, seed, dtype, absolute) -> tuple:
-    """:func:`_layered` and its exact gradient: ``returns (value (n,), gradient (n, 3))`` of ``dtype``.
-    With ``absolute``, the gradient of |noise| is sign(noise) times the noise's (zero where it is zero)."""
-    dtype = _check_precision(dtype)
-    points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
-    tables = _tables(seed)
-    here, there, blend = _time_slices(t)
-    out = np.zeros(points.shape[0], dtype=dtype)
-    out_gradient = np.zeros((points.shape[0], 3), dtype=dtype)
-    for first in range(0, points.shape[0], _CHUNK):
-        chunk = np.ascontiguousarray(points[first:first + _CHUNK].T)
-        total = np.zeros(chunk.shape[1], dtype=dtype)
-        total_gradient = np.zeros((3, chunk.shape[1]), dtype=dtype)
-        for octave in range(int(octaves)):
-            frequency = lacunarity ** octave
-            scaled = chunk * frequency if octave else chunk
-            layer, slope = _perlin_chunk_gradient(scaled + here[:, None] if here is not None else scaled, tables,
-                                                  dtype)
-            if there is not None:
-                later, later_slope = _perlin_chunk_gradient(scaled + there[:, None], tables, dtype)
-                layer, slope = _lerp(dtype(blend), layer, later), _lerp(dtype(blend), slope, later_slope)
-            if absolute:
-                slope *= np.sign(layer)
-                np.abs(layer, out=layer)
-            weight = dtype(gain ** octave)
-            total += weight * layer
-            total_gradient += dtype(weight * frequency) * slope
-        out[first:first + _CHUNK] = total
-        out_gradient[first:first + _CHUNK] = total_gradient.T
-    return out, out_gradient
+        if gradient:
+            out_gradient[first:first + _CHUNK] = total_gradient.T
+    return (out, out_gradient) if gradient else out
 
 
 def perlin(points, seed=None, dtype=np.float64) -> np.ndarray:
@@ -450,7 +438,7 @@ AXIS_INDEX = {"X": 0, "Y": 1, "Z": 2}
 def _noise_field(p, t, seed, dtype, gradient, octaves=1, lacunarity=1.0, gain=1.0, absolute=False):
     """A layered noise and, when ``gradient`` is set, its exact gradient (else None)."""
     if gradient:
-        return _layered_gradient(p, octaves, lacunarity, gain, t, seed, dtype, absolute)
+        return _layered(p, octaves, lacunarity, gain, t, seed, dtype, absolute, gradient=True)
     return _layered(p, octaves, lacunarity, gain, t, seed, dtype, absolute), None
 
 
