@@ -20,10 +20,9 @@ from .properties import (
     MappingProperties,
     SolidProperties,
     bump_settings,
-    copy_texture_values,
-    hypertexture_values,
+    copy_param_values,
     mapping_options,
-    texture_values,
+    param_values,
 )
 
 
@@ -256,9 +255,9 @@ class TEXTURY_OT_bake_solid(BakeProperties, BakeJob, bpy.types.Operator):
         if not self.channels:
             raise TexturyError("Choose at least one channel to bake")
         if self.params_from_scene:
-            copy_texture_values(context.scene.textury.params, self.params, self.texture)
+            copy_param_values(context.scene.textury.params, self.params, procedural.TEXTURES, self.texture)
             self.params_from_scene = False
-        params = texture_values(self.params, self.texture)
+        params = param_values(self.params, procedural.TEXTURES, self.texture)
         procedural.TEXTURES[self.texture].resolve(params)
         times = baking.frame_times(self.animate, self.frame_start, self.frame_end, self.time_per_frame,
                                    self.time)
@@ -483,13 +482,12 @@ class TEXTURY_OT_bake_hypertexture(HypertextureProperties, BakeJob, bpy.types.Op
             raise TexturyError(reason)
         self._defaults()
         if self.params_from_scene:
-            source, target = context.scene.textury.hyper_params, self.hyper_params
-            for param in hypertexture.HYPERTEXTURES[self.hypertexture].params:
-                setattr(getattr(target, self.hypertexture.lower()), param.name,
-                        getattr(getattr(source, self.hypertexture.lower()), param.name))
+            copy_param_values(context.scene.textury.hyper_params, self.hyper_params, hypertexture.HYPERTEXTURES,
+                              self.hypertexture)
             self.params_from_scene = False
-        params = hypertexture_values(self.hyper_params, self.hypertexture)
-        hypertexture.HYPERTEXTURES[self.hypertexture].resolve(params)
+        params = hypertexture.HYPERTEXTURES[self.hypertexture].resolve(
+            param_values(self.hyper_params, hypertexture.HYPERTEXTURES, self.hypertexture))
+        self._values = params
         times = baking.frame_times(self.animate, self.frame_start, self.frame_end, self.time_per_frame, self.time)
         meshes, _ = uvmap.mesh_objects(context.selected_objects)
         if not meshes:
@@ -505,7 +503,7 @@ class TEXTURY_OT_bake_hypertexture(HypertextureProperties, BakeJob, bpy.types.Op
 
     def _finish(self, context, sources, results):
         spec = hypertexture.HYPERTEXTURES[self.hypertexture]
-        shell = hypertexture_values(self.hyper_params, self.hypertexture)[spec.shell]
+        shell = self._values[spec.shell]
         for (name, _), written in zip(sources, results, strict=True):
             obj = bpy.data.objects.get(name)
             if obj is None:

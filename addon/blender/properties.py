@@ -171,31 +171,42 @@ def _param_property(param):
     return FloatProperty(name=label, default=param.default, description=param.description, **limits)
 
 
-def _texture_group(spec):
-    annotations = {param.name: _param_property(param) for param in spec.params}
-    return type(f"TEXTURY_PG_{spec.name.lower()}", (bpy.types.PropertyGroup,),
-                {"__annotations__": annotations, "__doc__": spec.description})
+def _spec_groups(specs: dict, prefix: str, what: str):
+    """One property group per spec (a texture or a hypertexture: its parameters as Blender properties) and
+    the group holding one of each: ``returns ({name: group}, holder)``."""
+    groups = {name: type(f"TEXTURY_PG_{prefix}{name.lower()}", (bpy.types.PropertyGroup,), {
+        "__annotations__": {param.name: _param_property(param) for param in spec.params},
+        "__doc__": spec.description}) for name, spec in specs.items()}
+    holder = type(f"TEXTURY_PG_{what.replace(' ', '_')}_params", (bpy.types.PropertyGroup,), {
+        "__annotations__": {
+            name.lower(): PointerProperty(type=group, name=specs[name].label,
+                                          description=f"The parameters of {specs[name].label}")
+            for name, group in groups.items()},
+        "__doc__": f"The parameters of every {what}",
+    })
+    return groups, holder
 
 
-# One property group per procedural texture, generated from the texture descriptions in the core.
-TEXTURE_GROUPS = {name: _texture_group(spec) for name, spec in procedural.TEXTURES.items()}
-TexturyTextureParams = type("TEXTURY_PG_texture_params", (bpy.types.PropertyGroup,), {
-    "__annotations__": {
-        name.lower(): PointerProperty(type=group, name=procedural.TEXTURES[name].label,
-                                      description=f"The parameters of {procedural.TEXTURES[name].label}")
-        for name, group in TEXTURE_GROUPS.items()},
-    "__doc__": "The parameters of every procedural texture",
-})
-
-
-def texture_values(params_group, texture: str) -> dict:
-    """The parameter values of ``texture`` from a :data:`TexturyTextureParams` instance, as plain Python."""
-    group = getattr(params_group, texture.lower())
+def param_values(params_group, specs: dict, name: str) -> dict:
+    """The parameter values of spec ``name`` (a key of ``specs``) from the holder made by
+    :func:`_spec_groups`, as plain Python."""
+    group = getattr(params_group, name.lower())
     values = {}
-    for param in procedural.TEXTURES[texture].params:
+    for param in specs[name].params:
         value = getattr(group, param.name)
         values[param.name] = tuple(value) if param.kind == "color" else value
     return values
+
+
+def copy_param_values(source_group, target_group, specs: dict, name: str) -> None:
+    """Copy the parameters of spec ``name`` between two holders made by :func:`_spec_groups`."""
+    source, target = getattr(source_group, name.lower()), getattr(target_group, name.lower())
+    for param in specs[name].params:
+        setattr(target, param.name, getattr(source, param.name))
+
+
+# One property group per procedural texture, generated from the texture descriptions in the core.
+TEXTURE_GROUPS, TexturyTextureParams = _spec_groups(procedural.TEXTURES, "", "texture")
 
 
 TEXTURE_ITEMS = tuple((name, spec.label, spec.description) for name, spec in procedural.TEXTURES.items())
@@ -301,16 +312,7 @@ BumpProperties.__annotations__.update(NORMAL_OPTIONS)
 BUMP_KEYS = tuple(BumpProperties.__annotations__)
 
 
-HYPERTEXTURE_GROUPS = {name: type(f"TEXTURY_PG_hyper_{name.lower()}", (bpy.types.PropertyGroup,), {
-    "__annotations__": {param.name: _param_property(param) for param in spec.params}, "__doc__": spec.description})
-    for name, spec in hypertexture.HYPERTEXTURES.items()}
-TexturyHypertextureParams = type("TEXTURY_PG_hypertexture_params", (bpy.types.PropertyGroup,), {
-    "__annotations__": {
-        name.lower(): PointerProperty(type=group, name=hypertexture.HYPERTEXTURES[name].label,
-                                      description=f"The parameters of {hypertexture.HYPERTEXTURES[name].label}")
-        for name, group in HYPERTEXTURE_GROUPS.items()},
-    "__doc__": "The parameters of every hypertexture",
-})
+HYPERTEXTURE_GROUPS, TexturyHypertextureParams = _spec_groups(hypertexture.HYPERTEXTURES, "hyper_", "hypertexture")
 HYPERTEXTURE_ITEMS = tuple((name, spec.label, spec.description) for name, spec in hypertexture.HYPERTEXTURES.items())
 
 
@@ -330,12 +332,6 @@ HypertextureProperties.__annotations__.update({key: BakeProperties.__annotations
     "animate", "frame_start", "frame_end", "time_per_frame", "time", "output_folder", "params_from_scene")})
 HYPERTEXTURE_KEYS = tuple(key for key in HypertextureProperties.__annotations__
                           if key not in ("hyper_params", "params_from_scene"))
-
-
-def hypertexture_values(params_group, name: str) -> dict:
-    """The parameter values of hypertexture ``name`` from a :data:`TexturyHypertextureParams`."""
-    group = getattr(params_group, name.lower())
-    return {param.name: getattr(group, param.name) for param in hypertexture.HYPERTEXTURES[name].params}
 
 
 CENTER_ITEMS = (
@@ -389,13 +385,6 @@ class EnvironmentProperties:
 ENVIRONMENT_KEYS = tuple(EnvironmentProperties.__annotations__)
 # The sidebar keeps them as env_<name>; the folder is the Output panel's, shared with the bakes.
 ENVIRONMENT_SETTINGS = {key: f"env_{key}" for key in ENVIRONMENT_KEYS if key != "output_folder"}
-
-
-def copy_texture_values(source_group, target_group, texture: str) -> None:
-    """Copy one texture's parameters between two :data:`TexturyTextureParams` instances."""
-    source, target = getattr(source_group, texture.lower()), getattr(target_group, texture.lower())
-    for param in procedural.TEXTURES[texture].params:
-        setattr(target, param.name, getattr(source, param.name))
 
 
 def _merged_annotations(*groups) -> dict:
