@@ -58,10 +58,7 @@ def read_bake_input(obj, uv_layer: str, normal_space: str | None = None) -> Bake
     if uv is None:
         raise MeshError(f"'{obj.name}' has no UV map '{name or '(none)'}'; map it first (Texture Mapping)")
     arrays = mesh_io.read_mesh(mesh)
-    mesh.calc_loop_triangles()
-    corners = np.empty(len(mesh.loop_triangles) * 3, dtype=np.int32)
-    mesh.loop_triangles.foreach_get("loops", corners)
-    corners = corners.reshape(-1, 3)
+    corners = mesh_io.loop_triangles(mesh)
     arrays.name = obj.name
     meshdata.validate(arrays)  # NaN on a vertex a face uses is an error; on a loose one it is ignored
     if not np.isfinite(uv).all():
@@ -73,7 +70,8 @@ def read_bake_input(obj, uv_layer: str, normal_space: str | None = None) -> Bake
             raise MeshError(f"'{obj.name}' has corner normals that are not numbers; recalculate its normals")
         source.corner_normals = corner_normals[corners]
         if normal_space == "TANGENT":
-            source.corner_tangents, source.corner_signs = mesh_io.read_tangents(mesh, name, corners, corner_normals)
+            source.corner_tangents, source.corner_signs = mesh_io.read_tangents(mesh, name, corners, corner_normals,
+                                                                                arrays, uv)
         source.matrix = np.array(obj.matrix_world.to_3x3(), dtype=np.float64)
         if abs(np.linalg.det(source.matrix)) < 1e-12 or not np.isfinite(source.matrix).all():
             raise MeshError(f"'{obj.name}' is scaled to nothing along some axis; its normals are undefined")

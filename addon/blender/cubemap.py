@@ -20,7 +20,7 @@ from mathutils import Matrix, Vector
 
 from ..core import bake, envmap, files, images
 from ..core.errors import TexturyError
-from . import materials
+from . import materials, mesh_io
 
 # Output formats: suffix and bits, and whether the file holds linear light (the default for lighting).
 FORMATS = {"EXR_HALF": (".exr", "half"), "EXR_FLOAT": (".exr", "float"), "HDR": (".hdr", "float"),
@@ -108,7 +108,6 @@ class _SceneState:
 
     def __init__(self, scene, hidden):
         render = scene.render
-        self.scene, self.hidden = scene, hidden
         self.values = {
             (render, "resolution_x"): render.resolution_x, (render, "resolution_y"): render.resolution_y,
             (render, "resolution_percentage"): render.resolution_percentage,
@@ -157,8 +156,9 @@ def build_steps(context, request: CubeRequest):
         camera.data.angle = math.pi / 2
         camera.data.sensor_fit = "AUTO"
         camera.data.shift_x = camera.data.shift_y = 0.0
-        camera.data.clip_start = 1e-3 * max(1e-3, _scene_size(scene))
-        camera.data.clip_end = 1e3 * max(1.0, _scene_size(scene))
+        size = _scene_size(scene)
+        camera.data.clip_start = 1e-3 * max(1e-3, size)
+        camera.data.clip_end = 1e3 * max(1.0, size)
         scene.camera = camera
         render = scene.render
         render.resolution_x = render.resolution_y = request.size
@@ -204,11 +204,10 @@ def _render(scene, path: Path) -> np.ndarray:
 
 def write_outputs(faces, request: CubeRequest, targets: dict) -> dict:
     """The six faces (or their layout) and the equirectangular map, written atomically."""
-    suffix, bits = FORMATS[request.image_format]
-    kind = "color"
+    _, bits = FORMATS[request.image_format]
 
     def write(path, top_first):
-        return images.write_image(path, np.ascontiguousarray(top_first[::-1]), kind=kind, bits=bits)
+        return images.write_image(path, np.ascontiguousarray(top_first[::-1]), kind="color", bits=bits)
 
     written = {}
     if request.layout == "FACES":
@@ -336,8 +335,7 @@ def request_for(context, props, folder: Path) -> CubeRequest:
     if props.center == "ACTIVE":
         if obj is None:
             raise TexturyError("Choose an active object to build the cube map around, or build it at the 3D cursor")
-        corners = [obj.matrix_world @ Vector(corner) for corner in obj.bound_box]
-        centre = sum(corners, Vector()) / len(corners)
+        centre = mesh_io.world_centre(obj)
         name, hidden = obj.name, obj if props.hide_active else None
     else:
         centre, name, hidden = context.scene.cursor.location.copy(), "cursor", None

@@ -9,6 +9,7 @@ import functools
 
 import bpy
 import numpy as np
+from mathutils import Vector
 
 from ..core import meshdata
 from ..core.errors import MeshError
@@ -221,26 +222,30 @@ def read_corner_normals(mesh) -> np.ndarray:
     return normals.reshape(-1, 3)
 
 
-def read_tangents(mesh, uv_name: str, corners: np.ndarray, corner_normals: np.ndarray):
+def loop_triangles(mesh) -> np.ndarray:
+    """The mesh's loop triangles as corner (loop) indices ``(m, 3) int32``."""
+    mesh.calc_loop_triangles()
+    corners = np.empty(len(mesh.loop_triangles) * 3, dtype=np.int32)
+    mesh.loop_triangles.foreach_get("loops", corners)
+    return corners.reshape(-1, 3)
+
+
+def read_tangents(mesh, uv_name: str, corners: np.ndarray, corner_normals: np.ndarray, arrays: MeshArrays,
+                  corner_uv: np.ndarray):
     """The MikkTSpace tangents and bitangent signs of the UV map ``uv_name`` at the triangle corners
-    ``corners : (m, 3)`` (loop indices): ``returns (tangents (m, 3, 3), signs (m, 3)) float32``.
+    ``corners : (m, 3)`` (loop indices): ``returns (tangents (m, 3, 3), signs (m, 3)) float32``. ``arrays``
+    and ``corner_uv`` are the mesh and that UV map as already read.
 
     ``Mesh.calc_tangents`` takes triangles and quads only; a mesh with n-gons is given to it as a scratch
     mesh of its loop triangles with the same UVs and the corner normals as custom normals, which gives the
     tangents Cycles bakes with. Nothing of the user's mesh changes (its tangents are freed afterwards)."""
-    sizes = np.empty(len(mesh.polygons), dtype=np.int32)
-    mesh.polygons.foreach_get("loop_total", sizes)
-    if sizes.size and sizes.max() <= 4:
+    if arrays.n_faces and arrays.face_size().max() <= 4:
         return _loop_tangents(mesh, uv_name, corners)
-    corner_vert = np.empty(len(mesh.loops), dtype=np.int32)
-    mesh.attributes[".corner_vert"].data.foreach_get("value", corner_vert)
-    positions = np.empty(len(mesh.vertices) * 3, dtype=np.float32)
-    mesh.attributes["position"].data.foreach_get("vector", positions)
     flat = corners.reshape(-1)
-    scratch = new_mesh("Textury Tangents", positions.reshape(-1, 3), corner_vert[flat],
+    scratch = new_mesh("Textury Tangents", arrays.positions, arrays.corner_vert[flat],
                        np.arange(0, flat.size, 3, dtype=np.int32))
     try:
-        write_uv(scratch, uv_name, read_uv(mesh, uv_name)[flat])
+        write_uv(scratch, uv_name, corner_uv[flat])
         scratch.shade_smooth()
         scratch.normals_split_custom_set(np.ascontiguousarray(corner_normals[flat], dtype=np.float32).reshape(-1, 3))
         return _loop_tangents(scratch, uv_name, np.arange(flat.size).reshape(-1, 3))
@@ -258,3 +263,17 @@ def _loop_tangents(mesh, uv_name, corners):
     finally:
         mesh.free_tangents()
     return tangents.reshape(-1, 3)[corners], signs[corners]
+
+
+def world_bounds(objects):
+    """The world-space box round ``objects``' bounding boxes: ``returns (low, high)`` Vectors."""
+    corners = [obj.matrix_world @ Vector(corner) for obj in objects for corner in obj.bound_box]
+    low = Vector((min(c.x for c in corners), min(c.y for c in corners), min(c.z for c in corners)))
+    high = Vector((max(c.x for c in corners), max(c.y for c in corners), max(c.z for c in corners)))
+    return low, high
+
+
+def world_centre(obj):
+    """The centre of ``obj``'s bounding box in world space (a Vector)."""
+    low, high = world_bounds([obj])
+    return (low + high) / 2

@@ -5,7 +5,6 @@ from pathlib import Path
 
 import bpy
 from bl_operators.presets import AddPresetBase
-from mathutils import Vector
 
 from ..core import procedural
 from .properties import BAKE_KEYS, BUMP_KEYS, ENVIRONMENT_SETTINGS, HYPERTEXTURE_KEYS, MAPPING_KEYS
@@ -253,7 +252,7 @@ def draw_environment_options(layout, props, prefix=""):
 
 def environment_status(context) -> str:
     """What the Environment panel says about the last cube map: none, up to date, or stale."""
-    from . import cubemap  # noqa: PLC0415
+    from . import cubemap, mesh_io  # noqa: PLC0415
 
     settings = context.scene.textury
     if not settings.env_fingerprint:
@@ -262,8 +261,7 @@ def environment_status(context) -> str:
     if settings.env_source == "cursor":
         centre, exclude = context.scene.cursor.location, None
     elif source is not None:
-        corners = [source.matrix_world @ Vector(corner) for corner in source.bound_box]
-        centre, exclude = sum(corners, Vector()) / len(corners), source
+        centre, exclude = mesh_io.world_centre(source), source
     else:
         return f"Stale: '{settings.env_source}' is gone"
     if cubemap.fingerprint(context.scene, centre, exclude) == settings.env_fingerprint:

@@ -99,9 +99,7 @@ def render_preview(objects, path: Path, size: int = 512, samples: int = 32) -> P
     camera stands off by the objects' size and clips just before and behind them, so millimetre parts and
     kilometre scans alike fill the frame."""
     scene = bpy.context.scene
-    corners = [obj.matrix_world @ Vector(corner) for obj in objects for corner in obj.bound_box]
-    low = Vector((min(c.x for c in corners), min(c.y for c in corners), min(c.z for c in corners)))
-    high = Vector((max(c.x for c in corners), max(c.y for c in corners), max(c.z for c in corners)))
+    low, high = mesh_io.world_bounds(objects)
     centre = (low + high) / 2
     radius = max((high - low).length / 2, 1e-9)
     camera = bpy.data.objects.new("Textury Preview", bpy.data.cameras.new("Textury Preview"))
@@ -290,8 +288,7 @@ def build_cubemap(objects, folder: Path, stem: str, size: int, samples: int = 16
     scene.render.engine = "CYCLES"
     scene.cycles.device = "CPU"
     scene.cycles.use_denoising = False  # a denoiser's guesses would light the scene that uses the map
-    corners = [largest.matrix_world @ Vector(corner) for corner in largest.bound_box]
-    request = cubemap.CubeRequest(sum(corners, Vector()) / len(corners), stem, folder, size, samples, "FACES",
+    request = cubemap.CubeRequest(mesh_io.world_centre(largest), stem, folder, size, samples, "FACES",
                                   4 * size, "EXR_HALF", largest).check()
     steps = cubemap.build_steps(bpy.context, request)
     while True:
@@ -314,8 +311,8 @@ def bump_for(obj, settings, scale_mode: str):
     if settings.distance is None:
         distance = 0.1
         if scale_mode == "FIT":
-            corners = [obj.matrix_world @ Vector(corner) for corner in obj.bound_box]
-            size = max(max(c[k] for c in corners) - min(c[k] for c in corners) for k in range(3))
+            low, high = mesh_io.world_bounds([obj])
+            size = max(high - low)
             distance = FIT_BUMP_SHARE * size if size > 0 else 0.1
         settings = bump.BumpSettings(distance, settings.space, settings.green)
     return settings.check()

@@ -71,10 +71,7 @@ def read_triangles(obj):
     arrays = mesh_io.read_mesh(mesh)
     if not np.isfinite(arrays.positions).all():
         raise MeshError(f"'{obj.name}' has vertices with NaN or infinite coordinates")
-    mesh.calc_loop_triangles()
-    corners = np.empty(len(mesh.loop_triangles) * 3, dtype=np.int32)
-    mesh.loop_triangles.foreach_get("loops", corners)
-    return np.ascontiguousarray(arrays.positions, dtype=np.float32), arrays.corner_vert[corners].reshape(-1, 3)
+    return np.ascontiguousarray(arrays.positions, dtype=np.float32), arrays.corner_vert[mesh_io.loop_triangles(mesh)]
 
 
 def signed_distance(positions, triangles, origin, shape, voxel, outside):
