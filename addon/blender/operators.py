@@ -502,13 +502,11 @@ class TEXTURY_OT_bake_hypertexture(HypertextureProperties, BakeJob, bpy.types.Op
         return sources, self._work(sources, bake_one)
 
     def _finish(self, context, sources, results):
-        spec = hypertexture.HYPERTEXTURES[self.hypertexture]
-        shell = self._values[spec.shell]
         for (name, _), written in zip(sources, results, strict=True):
             obj = bpy.data.objects.get(name)
             if obj is None:
                 raise TexturyError(f"'{name}' was deleted while it baked; its volume is {written[0][1]}")
-            volume = volumes.add_volume(obj, self.hypertexture, written, spec.hot, shell)
+            volume = volumes.add_volume(obj, self.hypertexture, written, self._values)
             self.report({"INFO"}, f"Baked {self.hypertexture.lower()} round '{name}' into {len(written)} .vdb "
                                   f"file(s) in {Path(written[0][1]).parent}, shown by '{volume.name}'")
 

@@ -11,7 +11,7 @@ import bpy
 import numpy as np
 from mathutils import Vector
 
-from ..core import bump, distortion, files, images, mapping, sheet
+from ..core import bump, distortion, files, hypertexture, images, mapping, sheet
 from ..core.errors import TexturyError
 from . import baking, cubemap, materials, mesh_io, uvmap, volumes
 
@@ -260,17 +260,16 @@ def bake_hypertexture(obj, name: str, folder: Path, stem: str, voxel_size=None) 
     """The hypertexture ``name`` (its default parameters, in object units) round ``obj`` as
     ``<stem>_<name>.vdb``, shown by a Volume object beside it (so the preview renders it): ``returns`` the
     paths. ``voxel_size`` defaults to the object's longest side over :data:`HYPERTEXTURE_VOXELS`."""
-    from ..core import hypertexture as hyper  # noqa: PLC0415
-
-    spec = hyper.hypertexture_spec(name)
-    shell = float(spec.resolve()[spec.shell])
+    spec = hypertexture.hypertexture_spec(name)
+    values = spec.resolve()
+    shell = float(values[spec.shell])
     prepared = volumes.read_triangles(obj)
     if voxel_size is None:
         extent = float((prepared[0].max(axis=0) - prepared[0].min(axis=0)).max())
         voxel_size = (extent + 2 * shell) / HYPERTEXTURE_VOXELS
     written = volumes.bake(obj, name, None, voxel_size, [(None, 0.0)], folder, prepared=prepared,
                            stem=f"{stem}_{name.lower()}")
-    volumes.add_volume(obj, name, written, spec.hot, shell)
+    volumes.add_volume(obj, name, written, values)
     return [path for _, path in written]
 
 

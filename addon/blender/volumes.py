@@ -197,12 +197,14 @@ SHELL_OPACITY = 20.0
 FIRE_BRIGHTNESS = 10.0
 
 
-def add_volume(obj, name: str, written, hot: bool, shell: float):
+def add_volume(obj, name: str, written, values: dict):
     """A Volume object beside ``obj`` loading the baked .vdb (a sequence when there are frames), with a
-    Principled Volume material (density from the 'density' grid, scaled so that the ``shell``'s depth
-    holds :data:`SHELL_OPACITY`; emission from 'temperature' for fire); a second bake replaces the first
-    one's object instead of adding another. ``returns`` the object."""
-    label = hypertexture.hypertexture_spec(name).label
+    Principled Volume material (density from the 'density' grid, scaled so that the shell's depth, from
+    the hypertexture's resolved ``values``, holds :data:`SHELL_OPACITY`; emission from 'temperature' for
+    fire); a second bake replaces the first one's object instead of adding another. ``returns`` the
+    object."""
+    spec = hypertexture.hypertexture_spec(name)
+    label, hot, shell = spec.label, spec.hot, float(values[spec.shell])
     object_name = f"{obj.name} {label} {VOLUME_SUFFIX}"
     volume_object = bpy.data.objects.get(object_name)
     written = fresh_paths(written)
