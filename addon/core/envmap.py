@@ -201,21 +201,16 @@ def _sample_columns(padded, x, y, z):
     return top
 
 
-def _bilinear_image(image, x, y, wrap_x):
+def _bilinear_image(image, x, y):
     """``image (H, W, C)`` at positions ``x, y`` in texel units (texel centres at + 0.5), rows from the
-    top; x wraps (a longitude) or clamps, y clamps."""
+    top; x wraps (a longitude, or a sphere map's angle), y clamps."""
     height, width = image.shape[:2]
     x = x - 0.5
     y = np.clip(y - 0.5, 0.0, height - 1.0)
     x0 = np.floor(x).astype(np.int64)
     y0 = np.minimum(np.floor(y).astype(np.int64), height - 1)
     fx, fy = (x - x0)[:, None].astype(np.float32), (y - y0)[:, None].astype(np.float32)
-    if wrap_x:
-        x0, x1 = np.mod(x0, width), np.mod(x0 + 1, width)
-    else:
-        fx = np.clip(x - np.clip(x0, 0, width - 1), 0.0, 1.0)[:, None].astype(np.float32)
-        x0 = np.clip(x0, 0, width - 1)
-        x1 = np.minimum(x0 + 1, width - 1)
+    x0, x1 = np.mod(x0, width), np.mod(x0 + 1, width)
     y1 = np.minimum(y0 + 1, height - 1)
     top = image[y0, x0] * (1 - fx) + image[y0, x1] * fx
     bottom = image[y1, x0] * (1 - fx) + image[y1, x1] * fx
@@ -302,7 +297,7 @@ def equirect_to_cube(equirect, size: int, supersample: int = 1) -> np.ndarray:
 
     def lookup(directions):
         columns, rows = equirect_position(cube_to_blender(directions), width, height)
-        return _bilinear_image(image, columns, rows, wrap_x=True)
+        return _bilinear_image(image, columns, rows)
 
     return _faces_from(lookup, int(size), image.shape[2], supersample)
 
@@ -324,7 +319,7 @@ def sphere_map_to_cube(sphere, size: int, supersample: int = 1) -> np.ndarray:
 
     def lookup(directions):
         u, v = sphere_map_uv(cube_to_blender(directions))
-        return _bilinear_image(image, u * width, (1.0 - v) * height, wrap_x=True)
+        return _bilinear_image(image, u * width, (1.0 - v) * height)
 
     return _faces_from(lookup, int(size), image.shape[2], supersample)
 
