@@ -3,15 +3,15 @@
 functions (nothing here is a second implementation of what the operators do)."""
 
 import math
-import traceback
-from dataclasses import dataclass, field
+import time
+from contextlib import contextmanager
 from pathlib import Path
 
 import bpy
 import numpy as np
 from mathutils import Vector
 
-from ..core import bump, distortion, files, hypertexture, images, mapping, sheet
+from ..core import bump, distortion, files, hypertexture, images, sheet
 from ..core.errors import TexturyError
 from . import baking, cubemap, materials, mesh_io, uvmap, volumes
 
@@ -19,16 +19,6 @@ IMPORTERS = {".obj": "obj", ".glb": "gltf", ".gltf": "gltf", ".fbx": "fbx", ".pl
              ".blend": "blend"}
 # The preview camera stands this many times the objects' radius away (a 50 mm lens frames them).
 PREVIEW_DISTANCE = 3.2
-
-
-@dataclass
-class JobResult:
-    """One input file's outcome, for the batch log."""
-
-    source: Path
-    ok: bool
-    message: str
-    outputs: list = field(default_factory=list)
 
 
 def import_mesh_file(path: Path) -> list:
@@ -178,78 +168,190 @@ def write_layout(objects, uv_layer: str, path: Path, size: int) -> Path:
     return images.write_image(path, picture, kind="color")
 
 
-def map_file(source: Path, out_dir: Path, options: mapping.MappingOptions, uv_layer: str = "Textury",
-             grid_image: Path | None = None, preview_size: int = 512, texture: str | None = None,
-             texture_params=None, resolution: int = 512, scale_mode: str = "FIT", name: str | None = None,
-             layout_size: int = 0, channels=("COLOR", "SPECULAR"), bump_settings=None,
-             cubemap_size: int = 0, hypertexture: str | None = None, voxel_size: float | None = None) -> JobResult:
-    """The batch job for one file: import, map into ``uv_layer``, export the OBJ, optionally bake the
-    procedural ``texture`` through the new UVs (PNG maps of ``channels`` wired into the material, a normal
-    map made as ``bump_settings`` say, see :func:`bump_for`; the texture's features per object unit or
-    across the object's box, ``scale_mode``), and render a preview (of
-    the bake, else of ``grid_image``). The files are named after ``name`` (default: the file's name); with
-    ``layout_size`` the UV layout is drawn too (``<name>_layout.png``, that many texels a side); with
-    ``cubemap_size`` a cube map of what surrounds the largest object (:func:`build_cubemap`); with
-    ``hypertexture`` that hypertexture round each object (:func:`bake_hypertexture`).
+# How each input format is written back with its new UV map (STL holds no texture coordinates, and a
+# .blend comes out as the .blend output: both give an OBJ for the mesh output).
+MESH_FORMATS = {".obj": ".obj", ".fbx": ".fbx", ".ply": ".ply", ".glb": ".glb", ".gltf": ".glb"}
 
-    Works in the current scene and clears it afterwards. The files are made in a private folder inside
-    ``out_dir`` and moved into place only when all of them are done, so a file that fails leaves nothing
-    behind. Errors are returned, not raised, so one bad file does not stop a folder; an error that is not
-    Textury's own becomes a message too (its details go to the console).
+
+class Stages:
+    """The timings of an asset's stages, and ``say(stage)`` told as each begins (progress for people)."""
+
+    def __init__(self, say=None):
+        self.say = say or (lambda stage: None)
+        self.seconds = {}
+
+    @contextmanager
+    def stage(self, name: str):
+        self.say(name)
+        began = time.monotonic()
+        try:
+            yield
+        finally:
+            self.seconds[name] = round(self.seconds.get(name, 0.0) + time.monotonic() - began, 4)
+
+
+def process_asset(source: Path, folder: Path, stem: str, settings, say=None, threads: int | None = None) -> dict:
+    """The batch's work on one input file, with the operators' functions: import, map into the UV map,
+    bake the textures (the first one wired into the materials), the cube map and hypertexture asked for,
+    then the outputs of ``settings.outputs`` (a :class:`addon.batch.settings.AssetSettings`), all named
+    ``<stem>...`` in ``folder``. ``say(stage)`` is told as each stage begins; ``threads`` caps the cores
+    the bakes and renders use.
+
+    Everything is made in a private folder inside ``folder`` and moved into place only when all is done,
+    so an asset that fails leaves none of its files. ``returns`` what its record says: 'outputs' (paths),
+    'message', 'objects' (per object: the mapping's report and its distortion), 'timings' (seconds per
+    stage). Raises :class:`TexturyError` for what the user can mend; other errors propagate.
     """
-    source = Path(source)
-    out_dir = Path(out_dir)
-    stem = files.safe_name(name or source.stem)
-    try:
-        with files.staging(out_dir, stem) as stage:
+    source, folder = Path(source), Path(folder)
+    stages = Stages(say)
+    options = settings.mapping_options()
+    uv_layer = settings.uv_layer
+    wanted = set(settings.outputs)
+    with files.staging(folder, stem) as stage:
+        with stages.stage("import"):
             objects = import_mesh_file(source)
-            # AUTO judges overlaps at the finer of its usual resolution and the bake's.
+            _limit_threads(bpy.context.scene, threads)
+        with stages.stage("map"):
+            resolution = settings.resolution if settings.textures else 0
             reports = uvmap.map_objects(objects, options, uv_layer,
-                                        resolution=max(distortion.OVERLAP_RESOLUTION, resolution if texture else 0))
-            outputs = [export_obj(objects, stage / f"{stem}.obj", uv_layer)]
-            if layout_size:
-                outputs.append(write_layout(objects, uv_layer, stage / f"{stem}_layout.png", layout_size))
-            if texture is not None:
+                                        resolution=max(distortion.OVERLAP_RESOLUTION, resolution))
+            measured = measure_objects(objects, uv_layer, reports, settings.resolution)
+        outputs = []
+        for index, texture in enumerate(settings.textures):
+            with stages.stage(f"bake {texture.name.lower()}"):
+                outputs += bake_texture(objects, texture, settings, stage, stem, wire=index == 0, threads=threads)
+        if not settings.textures and settings.grid:
+            image = materials.load_image(str(settings.grid))
+            for obj in objects:
+                materials.show_image(obj, image, uv_layer, "REPEAT", every_material=True)
+        if settings.cubemap:
+            with stages.stage("cube map"):
+                outputs += build_cubemap(objects, stage, stem, settings.cubemap)
+        if settings.hypertexture:
+            with stages.stage("hypertexture"):
                 for obj in objects:
-                    settings = bump_for(obj, bump_settings, scale_mode) if "NORMAL" in channels else None
-                    bake_input = baking.read_bake_input(obj, uv_layer, settings.space if settings else None)
-                    baked = baking.bake_frames(
-                        bake_input, texture, texture_params, (resolution, resolution), 1, 16, [(None, 0.0)], stage,
-                        "PNG8", channels, name=output_stem(stem, obj, objects), scale_mode=scale_mode,
-                        bump_settings=settings)
-                    made = baked[0][1]
-                    baking.wire_material(obj, made, uv_layer, every_material=True, bump_settings=settings)
-                    outputs += list(made.values())
-            elif grid_image is not None:
-                image = materials.load_image(str(grid_image))
-                for obj in objects:
-                    materials.show_image(obj, image, uv_layer, "REPEAT", every_material=True)
-            if cubemap_size:
-                outputs += build_cubemap(objects, stage, stem, cubemap_size)
-            if hypertexture:
-                for obj in objects:
-                    outputs += bake_hypertexture(obj, hypertexture, stage, output_stem(stem, obj, objects), voxel_size)
-            if preview_size and (texture is not None or grid_image is not None):
-                outputs.append(render_preview(objects, stage / f"{stem}.png", preview_size))
-            outputs = files.publish(stage, outputs, out_dir)
-        summary = "; ".join(f"{name}: {report.summary()}" for name, _, report in reports)
-        baked = f", {texture.lower()} baked" if texture else ""
-        kind = "auto" if options.auto else {"ATLAS": f"atlas ({options.unwrap_preset.lower()})"}.get(
-            options.mapping, options.mapping.lower())
-        return JobResult(source, True, f"{kind} mapping{baked}, {summary}", outputs)
-    except TexturyError as error:
-        return JobResult(source, False, str(error))
-    except (KeyboardInterrupt, SystemExit):
-        raise
-    except Exception as error:  # a defect, or a Blender error we did not foresee: this file fails alone
-        traceback.print_exc()
-        return JobResult(source, False, f"Textury hit an internal error ({type(error).__name__}: {error}); "
-                                        "the details are above on the console")
-    finally:
-        if source.suffix.lower() == ".blend":  # a file was opened: back to an empty one, its settings gone
-            bpy.ops.wm.read_factory_settings(use_empty=True)
-        else:
-            clear_scene()
+                    outputs += bake_hypertexture(obj, settings.hypertexture, stage, output_stem(stem, obj, objects),
+                                                 settings.voxel_size)
+        with stages.stage("export"):
+            suffix = MESH_FORMATS.get(source.suffix.lower(), ".obj")
+            if "MESH" in wanted:
+                outputs.append(export_mesh(objects, stage / f"{stem}{suffix}", uv_layer))
+            if "GLB" in wanted and not ("MESH" in wanted and suffix == ".glb"):
+                outputs.append(export_mesh(objects, stage / f"{stem}.glb", uv_layer))
+            if "LAYOUT" in wanted:
+                outputs.append(write_layout(objects, uv_layer, stage / f"{stem}_layout.png",
+                                            max(settings.preview, 256)))
+        if "PREVIEW" in wanted and settings.preview:
+            with stages.stage("preview"):
+                outputs.append(render_preview(objects, stage / f"{stem}.png", settings.preview))
+        if "BLEND" in wanted:
+            with stages.stage("save"):
+                outputs.append(save_blend(stage / f"{stem}.blend", stage))
+        outputs = files.publish(stage, outputs, folder)
+    summary = "; ".join(f"{entry['object']}: {entry['report']}" for entry in measured)
+    baked = "".join(f", {texture.name.lower()} baked" for texture in settings.textures)
+    kind = "auto" if options.auto else {"ATLAS": f"atlas ({options.unwrap_preset.lower()})"}.get(
+        options.mapping, options.mapping.lower())
+    return {"outputs": outputs, "message": f"{kind} mapping{baked}, {summary}", "objects": measured,
+            "timings": stages.seconds}
+
+
+def _limit_threads(scene, threads) -> None:
+    """Cycles renders on ``threads`` cores (None: all of them)."""
+    if threads:
+        scene.render.threads_mode = "FIXED"
+        scene.render.threads = int(threads)
+
+
+def measure_objects(objects, uv_layer: str, reports, resolution: int) -> list:
+    """Per object: the mapping's report line, its distortion (L2 and largest stretch, flipped and
+    overlapping faces, the share of the square used) and its texel density (texels per world unit at
+    ``resolution``); object coordinates are world units here (the import applies rotation and scale)."""
+    said = {name: report for name, _, report in reports}
+    measured = []
+    for obj in objects:
+        arrays = mesh_io.read_mesh(obj.data)
+        uv = mesh_io.read_uv(obj.data, uv_layer)
+        found = distortion.measure(arrays.positions, arrays.corner_vert, arrays.face_start, uv)
+        summary = found.summary()
+        surface, covered = float(found.surface_area.sum()), float(np.abs(found.uv_area).sum())
+        measured.append({
+            "object": obj.name, "report": said[obj.name].summary() if obj.name in said else "",
+            "mapping": next((note[len("AUTO chose "):] for note in (said[obj.name].notes if obj.name in said else [])
+                             if note.startswith("AUTO chose ")), None),
+            "faces": summary.faces, "stretch_l2": _finite(summary.l2), "stretch_max": _finite(summary.linf),
+            "flipped": summary.flipped, "overlapping": summary.overlapping, "usage": _finite(summary.usage),
+            "texel_density": _finite(resolution * math.sqrt(covered / surface)) if surface > 0 else None})
+    return measured
+
+
+def _finite(value):
+    return round(float(value), 4) if math.isfinite(value) else None
+
+
+def bake_texture(objects, texture, settings, folder: Path, stem: str, wire: bool, threads=None) -> list:
+    """One solid texture (a :class:`addon.batch.settings.Texture`) baked through the new UV map of each
+    of ``objects`` into ``folder`` (its channels, every frame), the still or first frame's maps wired into
+    the objects' materials when ``wire``: ``returns`` the paths."""
+    written = []
+    for obj in objects:
+        bump_settings = bump_for(obj, settings.bump_settings(), settings.scale_mode) \
+            if "NORMAL" in texture.channels else None
+        bake_input = baking.read_bake_input(obj, settings.uv_layer, bump_settings.space if bump_settings else None)
+        baked = baking.bake_frames(
+            bake_input, texture.name, texture.params, (settings.resolution, settings.resolution),
+            settings.supersampling, settings.margin, settings.frame_times(), folder, settings.format,
+            texture.channels, name=output_stem(stem, obj, objects), scale_mode=settings.scale_mode,
+            bump_settings=bump_settings, threads=threads)
+        if wire:
+            baking.wire_material(obj, baked[0][1], settings.uv_layer, every_material=True,
+                                 bump_settings=bump_settings)
+        written += [path for _, made in baked for path in made.values()]
+    return written
+
+
+def export_mesh(objects, path: Path, uv_layer: str) -> Path:
+    """``objects`` with ``uv_layer`` as their active UV map, written atomically in the format of
+    ``path``'s suffix: OBJ (texture coordinates = that map), FBX, PLY (its one UV set) or GLB (the
+    materials with their images embedded)."""
+    path = Path(path)
+    for obj in objects:
+        layer = obj.data.uv_layers.get(uv_layer)
+        if layer is not None:
+            obj.data.uv_layers.active = layer
+    for obj in bpy.context.view_layer.objects:
+        obj.select_set(obj in objects)
+    suffix = path.suffix.lower()
+    if suffix == ".obj":
+        return export_obj(objects, path, uv_layer)
+    if suffix == ".fbx":
+        return _atomic(path, lambda temporary: bpy.ops.export_scene.fbx(
+            filepath=temporary, use_selection=True, path_mode="STRIP"))
+    if suffix == ".ply":
+        return _atomic(path, lambda temporary: bpy.ops.wm.ply_export(
+            filepath=temporary, export_selected_objects=True, export_uv=True))
+    if suffix == ".glb":
+        return _atomic(path, lambda temporary: bpy.ops.export_scene.gltf(
+            filepath=temporary, export_format="GLB", use_selection=True, export_materials="EXPORT",
+            export_animations=False))
+    raise TexturyError(f"Textury does not write '{suffix}' meshes")
+
+
+def save_blend(path: Path, folder: Path) -> Path:
+    """The open file saved as a copy at ``path`` (atomically), every image it uses that lies in ``folder``
+    referred to by a path relative to the .blend (so the folder can move): ``returns`` the path. Call it
+    last: the images' paths change."""
+    folder = Path(folder).resolve()
+    for image in bpy.data.images:
+        if image.source != "FILE" or not image.filepath:
+            continue
+        try:
+            inside = Path(bpy.path.abspath(image.filepath)).resolve().relative_to(folder)
+        except ValueError:
+            continue
+        image.filepath_raw = "//" + inside.as_posix()
+    return _atomic(path, lambda temporary: bpy.ops.wm.save_as_mainfile(
+        filepath=temporary, copy=True, check_existing=False, compress=True, relative_remap=False))
 
 
 # Without a voxel size, a hypertexture's grid has this many voxels along the object's longest side.

@@ -13,10 +13,12 @@ still running, deletes the job's folder and exits. On Linux the worker also dies
         ...read the results from folder...
     # the folder is gone, and so are both processes
 
-Files in the job folder: ``worker.pid``, ``stderr.txt`` (the worker's error output), ``status`` (its exit
-status once it has ended).
+Files in the job folder: ``worker.pid``, ``stdout.txt`` and ``stderr.txt`` (what the worker printed),
+``status`` (its exit status once it has ended), and ``messages.jsonl``: the worker's typed messages
+(:func:`say` there, :class:`Messages` here), one JSON object a line, each with its ``type``.
 """
 
+import json
 import os
 import shutil
 import signal
@@ -80,6 +82,10 @@ class Supervised:
         path = self.folder / "stderr.txt"
         return path.read_text(errors="replace") if path.is_file() else ""
 
+    def stdout(self) -> str:
+        path = self.folder / "stdout.txt"
+        return path.read_text(errors="replace") if path.is_file() else ""
+
     def close(self) -> None:
         """Tell the supervisor to end the worker and remove the folder, and wait for it to have done so."""
         if self.process.stdin is not None and not self.process.stdin.closed:
@@ -93,6 +99,42 @@ class Supervised:
             _kill_group(self.process.pid)
             self.process.wait()
         shutil.rmtree(self.folder, ignore_errors=True)
+
+
+MESSAGES = "messages.jsonl"
+
+
+def say(folder, kind: str, **fields) -> None:
+    """In the worker: one typed message (``kind``: 'READY', 'STAGE', 'DONE', 'ERROR') to the parent."""
+    with open(Path(folder) / MESSAGES, "a", encoding="utf-8") as stream:
+        stream.write(json.dumps({"type": kind, **fields}, default=str) + "\n")
+
+
+class Messages:
+    """In the parent: the worker's messages as they come (:meth:`new`, each a dict with its ``type``)."""
+
+    def __init__(self, folder):
+        self.path = Path(folder) / MESSAGES
+        self.offset = 0
+
+    def new(self) -> list:
+        try:
+            with open(self.path, "rb") as stream:
+                stream.seek(self.offset)
+                data = stream.read()
+        except OSError:
+            return []
+        complete = data[:data.rfind(b"\n") + 1]  # a line still being written waits for the next call
+        self.offset += len(complete)
+        found = []
+        for line in complete.decode("utf-8", errors="replace").splitlines():
+            try:
+                message = json.loads(line)
+            except ValueError:
+                continue
+            if isinstance(message, dict) and "type" in message:
+                found.append(message)
+        return found
 
 
 def _kill_group(pid: int) -> None:
@@ -116,8 +158,8 @@ def _die_with_parent() -> None:
 
 
 def _supervise(folder: Path, command: list) -> None:
-    with open(folder / "stderr.txt", "wb") as errors:
-        worker = subprocess.Popen(command, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=errors,
+    with open(folder / "stderr.txt", "wb") as errors, open(folder / "stdout.txt", "wb") as output:
+        worker = subprocess.Popen(command, stdin=subprocess.DEVNULL, stdout=output, stderr=errors,
                                   preexec_fn=_die_with_parent if sys.platform.startswith("linux") else None)
     (folder / "worker.pid").write_text(str(worker.pid))
     parent_gone = threading.Event()
