@@ -1,65 +1,59 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""The demo: map every bundled sample with the mapping that fits its shape, export it with the new UVs,
-preview it with the UV test grid (or its baked solid texture, colour and bump), and put every preview, UV
-layout, baked colour and normal map on one contact sheet:
-``python scripts/demo.py --out out/demo`` (``make demo``)."""
+"""The demo: the job ``samples/job.toml`` over every bundled sample (each gets the mapping that fits its
+shape, some a solid texture with its bump, all a preview, a UV layout, a .glb and a .blend), then a cube
+map scene and a furry monkey, and every preview, UV layout, baked colour and normal map on one contact
+sheet: ``python scripts/demo.py --out out/demo`` (``make demo``)."""
 
 import argparse
 import math
 import sys
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
+from addon.batch import jobfile
 from scripts import batch
 
 ROOT = Path(__file__).resolve().parents[1]
 SAMPLES = ROOT / "samples"
+JOB = SAMPLES / "job.toml"
 
-# The shape decides the mapping (the course material's rule); where no analytic mapping fits, Auto finds
-# the best clean layout (the unfolding for the developable lamp shade, the Fast atlas for the ring and the
-# monkey) and says why. Labels are meant to be read from outside, so the can and the globe run u with the
-# angle (Mirror U); the can is shown once more with the documented u = 1 - angle / 2 pi, which reads
-# mirrored from outside. The sign is twice as wide as it is tall, so it takes the grid's lower half and its
-# cells stay square. Some samples also get a solid texture.
-DEMO = (  # (outputs' name, sample, mapping, options, texture, what the sheet says)
-    ("can", "can", "CYLINDRICAL", {"mirror_u": True}, None, "cylindrical, Mirror U: the label reads from outside"),
-    ("can_documented_u", "can", "CYLINDRICAL", {}, None,
-     "cylindrical as documented, u = 1 - angle/2pi: reads mirrored from outside"),
-    ("lamp_shade", "lamp_shade", "UNFOLD", {}, None, "unfolded: every length kept"),
-    ("globe", "globe", "SPHERICAL", {"mirror_u": True}, None, "spherical, Mirror U"),
-    ("globe_ico", "globe_ico", "SPHERICAL", {"mirror_u": True}, "GRANITE", "spherical, Mirror U; granite"),
-    ("crate", "crate", "CUBE", {}, "WOOD", "cube atlas: 3 x 2 cells of a third, the top third empty; wood"),
-    ("monkey", "monkey", "AUTO", {}, "MARBLE", "Auto (picks the Fast atlas); marble"),
-    ("ring", "ring", "AUTO", {}, "MARBLE", "Auto (picks the Fast atlas); marble"),
-    ("sign", "sign", "PLANAR", {"uv_max": (1.0, 0.5)}, None, "planar in the grid's lower half: square cells"),
-)
-
-
-# Every texture is baked with its bump too: the previews show it lit from the sun's side (upper left).
-CHANNELS = ("COLOR", "SPECULAR", "NORMAL")
+# What the contact sheet says of each sample (the job file decides what is done to it). Labels are meant to
+# be read from outside, so the can and the globe run u with the angle (Mirror U); where no analytic mapping
+# fits, Auto finds the best clean layout and says why.
+SAYS = {
+    "can": "cylindrical, Mirror U: the label reads from outside",
+    "crate": "cube atlas: 3 x 2 cells of a third, the top third empty; wood",
+    "globe": "spherical, Mirror U",
+    "globe_ico": "spherical, Mirror U; granite",
+    "lamp_shade": "unfolded: every length kept",
+    "monkey": "Auto (picks the Fast atlas); marble",
+    "ring": "Auto (picks the Fast atlas); marble",
+    "sign": "planar in the grid's lower half: square cells",
+}
 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=ROOT / "out" / "demo")
-    parser.add_argument("--preview", type=int, default=512, help="preview size in pixels (default 512)")
-    batch.add_mapping_arguments(parser)
+    parser.add_argument("--preview", type=int, help="preview size in pixels (default: the job file's)")
+    parser.add_argument("--workers", type=int, help="assets at once (default: the cores)")
     args = parser.parse_args(argv)
-    jobs = [(SAMPLES / f"{sample}.obj", replace(batch.options_from(args, kind), **options), texture, name)
-            for name, sample, kind, options, texture, _ in DEMO]
-    results = []
-    failures = batch.run_jobs(jobs, args.out, "Textury", SAMPLES / "uv_grid.png", args.preview,
-                              layout_size=args.preview, results=results, channels=CHANNELS)
-    environment = environment_scene(args.out / "environment", args.preview)
-    furry = furry_sample(args.out / "hypertexture", max(64, args.preview // 2))
-    sheet = write_sheet(args.out, results, environment, furry)
-    print(f"\nDemo outputs (OBJ with the new UVs, baked marble, wood and granite colour and normal maps, previews, "
-          f"UV layouts, a cube map and the mirror ball that shows it, fur on the monkey) are in "
-          f"{args.out.resolve()}\nContact sheet (each sample's preview, UV layout, baked colour and normal map): "
-          f"{sheet.resolve()}")
-    return 1 if failures else 0
+    flags = [str(SAMPLES), "--only", "*.obj", "--job", str(JOB), "--out", str(args.out), "--quiet"]
+    flags += ["--preview", str(args.preview)] if args.preview is not None else []
+    flags += ["--workers", str(args.workers)] if args.workers is not None else []
+    print(f"Running the job {JOB.relative_to(ROOT)} over the samples ...", flush=True)
+    failed = batch.main(flags)
+    preview = args.preview or jobfile.load(JOB).values.get("preview", 256)
+    environment = environment_scene(args.out / "environment", preview)
+    furry = furry_sample(args.out / "hypertexture", max(64, preview // 2))
+    sheet = write_sheet(args.out, environment, furry)
+    print(f"\nDemo outputs (each sample's folder: OBJ, .glb and .blend with the new UVs, baked marble, wood and "
+          f"granite colour and normal maps, preview, UV layout, record.json; a cube map and the mirror ball that "
+          f"shows it, fur on the monkey) are in {args.out.resolve()}\n"
+          f"Batch report: {(args.out / 'report.html').resolve()}\n"
+          f"Contact sheet (each sample's preview, UV layout, baked colour and normal map): {sheet.resolve()}")
+    return 1 if failed else 0
 
 
 def environment_scene(out: Path, preview: int) -> dict:
@@ -135,22 +129,20 @@ def furry_sample(out: Path, preview: int):
     return render
 
 
-def write_sheet(out: Path, results, environment=None, furry=None) -> Path:
-    """The contact sheet of the demo's results: a row per sample, its preview, layout and colour and normal
-    maps; with ``environment`` a last row: the mirror ball, its equirectangular map and its cube's cross."""
+def write_sheet(out: Path, environment=None, furry=None) -> Path:
+    """The contact sheet of the demo: a row per sample (its folder's preview, layout and colour and normal
+    maps); with ``environment`` a last row: the mirror ball, its equirectangular map and its cube's cross."""
     from addon.core import images, sheet  # noqa: PLC0415  (after bpy has set up the process)
 
-    says = {name: text for name, _, _, _, _, text in DEMO}
     rows = []
-    for result in results:
-        name = next((n for n in says if result.outputs and Path(result.outputs[0]).stem == n), None)
-        if name is None:
+    for name, says in SAYS.items():
+        folder = out / name
+        if not folder.is_dir():
             continue
-        made = {Path(path).name: Path(path) for path in result.outputs}
-        pictures = [made.get(f"{name}.png"), made.get(f"{name}_layout.png"),
-                    next((p for n, p in made.items() if n.endswith("_color.png")), None),
-                    next((p for n, p in made.items() if n.endswith("_normal.png")), None)]
-        rows.append((f"{name}: {says[name]}", [_shown(p) for p in pictures]))
+        pictures = [folder / f"{name}.png", folder / f"{name}_layout.png",
+                    next(iter(sorted(folder.glob("*_color.png"))), None),
+                    next(iter(sorted(folder.glob("*_normal.png"))), None)]
+        rows.append((f"{name}: {says}", [_shown(p) if p is not None and p.is_file() else None for p in pictures]))
     if furry:
         rows.append(("hypertexture: fur grown on the monkey, an OpenVDB volume rendered by Cycles", [_shown(furry)]))
     if environment:

@@ -96,7 +96,8 @@ def parse(text: str, path=None) -> Job:
         at = f", line {line}" if line else ""
         raise JobFileError(f"{name}{at}: {message}")
 
-    values, textures = _table(data, (), fail, allowed_extra=("textures", "override"))
+    base = Path(path).resolve().parent if path else None
+    values, textures = _table(data, (), fail, allowed_extra=("textures", "override"), base=base)
     overrides = []
     raw_overrides = data.get("override", [])
     if not isinstance(raw_overrides, list):
@@ -110,12 +111,16 @@ def parse(text: str, path=None) -> Job:
             fail(where, "match" if "match" in table else None,
                  "each [[override]] needs 'match', a glob such as \"*.fbx\" or \"props/*\"")
         body = {key: value for key, value in table.items() if key != "match"}
-        override_values, override_textures = _table(body, where, fail)
+        override_values, override_textures = _table(body, where, fail, base=base)
         overrides.append(Override(match, override_values, override_textures))
     return Job(values, textures, tuple(overrides), Path(path) if path else None)
 
 
-def _table(data: dict, where: tuple, fail, allowed_extra=("textures",)):
+# Keys that name files: relative to the job file's folder.
+PATH_KEYS = ("grid",)
+
+
+def _table(data: dict, where: tuple, fail, allowed_extra=("textures",), base: Path | None = None):
     """The checked setting values and textures (None when absent) of one table of a job file."""
     values = {}
     for key, value in data.items():
@@ -128,6 +133,8 @@ def _table(data: dict, where: tuple, fail, allowed_extra=("textures",)):
             values[key] = settings_module.BY_KEY[key].check(value)
         except OptionError as error:
             fail(where, key, str(error))
+        if key in PATH_KEYS and values[key] and base is not None:
+            values[key] = str(base / Path(values[key]).expanduser())
     if "textures" not in data:
         return values, None
     tables = data["textures"]

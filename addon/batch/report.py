@@ -91,6 +91,11 @@ def write_html(out: Path, records: list, title: str = "Textury batch report") ->
     total = counts(records)
     page = f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>{html.escape(title)}</title>
+<script>
+window.scriptErrors = 0;
+window.addEventListener("error", () => {{ window.scriptErrors += 1;
+  document.documentElement.dataset.scriptErrors = String(window.scriptErrors); }});
+</script>
 <style>
 body {{ font-family: sans-serif; margin: 1.5em; color: #222; }}
 table.assets {{ border-collapse: collapse; width: 100%; }}

@@ -215,7 +215,7 @@ def process_asset(source: Path, folder: Path, stem: str, settings, say=None, thr
             resolution = settings.resolution if settings.textures else 0
             reports = uvmap.map_objects(objects, options, uv_layer,
                                         resolution=max(distortion.OVERLAP_RESOLUTION, resolution))
-            measured = measure_objects(objects, uv_layer, reports, settings.resolution)
+            measured = measure_objects(objects, uv_layer, reports, settings.resolution, _mapping_name(options))
         outputs = []
         for index, texture in enumerate(settings.textures):
             with stages.stage(f"bake {texture.name.lower()}"):
@@ -250,10 +250,16 @@ def process_asset(source: Path, folder: Path, stem: str, settings, say=None, thr
         outputs = files.publish(stage, outputs, folder)
     summary = "; ".join(f"{entry['object']}: {entry['report']}" for entry in measured)
     baked = "".join(f", {texture.name.lower()} baked" for texture in settings.textures)
-    kind = "auto" if options.auto else {"ATLAS": f"atlas ({options.unwrap_preset.lower()})"}.get(
-        options.mapping, options.mapping.lower())
+    kind = "auto" if options.auto else _mapping_name(options)
     return {"outputs": outputs, "message": f"{kind} mapping{baked}, {summary}", "objects": measured,
             "timings": stages.seconds}
+
+
+def _mapping_name(options) -> str:
+    """The mapping's name for people: 'cube', 'atlas (fast)'."""
+    if options.mapping == "ATLAS":
+        return f"atlas ({options.unwrap_preset.lower()})"
+    return options.mapping.lower()
 
 
 def _limit_threads(scene, threads) -> None:
@@ -263,10 +269,11 @@ def _limit_threads(scene, threads) -> None:
         scene.render.threads = int(threads)
 
 
-def measure_objects(objects, uv_layer: str, reports, resolution: int) -> list:
-    """Per object: the mapping's report line, its distortion (L2 and largest stretch, flipped and
-    overlapping faces, the share of the square used) and its texel density (texels per world unit at
-    ``resolution``); object coordinates are world units here (the import applies rotation and scale)."""
+def measure_objects(objects, uv_layer: str, reports, resolution: int, kind: str) -> list:
+    """Per object: the mapping's report line, the mapping (``kind``, or what AUTO chose), its distortion
+    (L2 and largest stretch, flipped and overlapping faces, the share of the square used) and its texel
+    density (texels per world unit at ``resolution``); object coordinates are world units here (the import
+    applies rotation and scale)."""
     said = {name: report for name, _, report in reports}
     measured = []
     for obj in objects:
@@ -277,8 +284,9 @@ def measure_objects(objects, uv_layer: str, reports, resolution: int) -> list:
         surface, covered = float(found.surface_area.sum()), float(np.abs(found.uv_area).sum())
         measured.append({
             "object": obj.name, "report": said[obj.name].summary() if obj.name in said else "",
-            "mapping": next((note[len("AUTO chose "):] for note in (said[obj.name].notes if obj.name in said else [])
-                             if note.startswith("AUTO chose ")), None),
+            "mapping": next((note[len("AUTO chose "):].split(":")[0] for note in
+                             (said[obj.name].notes if obj.name in said else []) if note.startswith("AUTO chose ")),
+                            kind),
             "faces": summary.faces, "stretch_l2": _finite(summary.l2), "stretch_max": _finite(summary.linf),
             "flipped": summary.flipped, "overlapping": summary.overlapping, "usage": _finite(summary.usage),
             "texel_density": _finite(resolution * math.sqrt(covered / surface)) if surface > 0 else None})
