@@ -136,12 +136,20 @@ def check_with_blender(all_settings) -> None:
     if all(s.uv_layer == settings_module.BY_KEY["uv_layer"].default and s.hypertexture is None
            for s in all_settings):
         return  # the default layer name is known to be good: no need to start Blender here
-    from addon.blender import mesh_io, volumes  # noqa: PLC0415
+    sys.stdout.flush()
+    kept = os.dup(1)
+    os.dup2(2, 1)  # Blender prints as it starts: to stderr, so that stdout stays the job's own
+    try:
+        from addon.blender import mesh_io, volumes  # noqa: PLC0415
 
-    for name in sorted({s.uv_layer for s in all_settings}):
-        mesh_io.check_name(name)
-    if any(s.hypertexture for s in all_settings) and volumes.available() is not None:
-        raise TexturyError(volumes.available())
+        for name in sorted({s.uv_layer for s in all_settings}):
+            mesh_io.check_name(name)
+        if any(s.hypertexture for s in all_settings) and volumes.available() is not None:
+            raise TexturyError(volumes.available())
+    finally:
+        sys.stdout.flush()
+        os.dup2(kept, 1)
+        os.close(kept)
 
 
 def plan(args, parser):

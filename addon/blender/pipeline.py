@@ -224,14 +224,6 @@ def process_asset(source: Path, folder: Path, stem: str, settings, say=None, thr
             image = materials.load_image(str(settings.grid))
             for obj in objects:
                 materials.show_image(obj, image, uv_layer, "REPEAT", every_material=True)
-        if settings.cubemap:
-            with stages.stage("cube map"):
-                outputs += build_cubemap(objects, stage, stem, settings.cubemap)
-        if settings.hypertexture:
-            with stages.stage("hypertexture"):
-                for obj in objects:
-                    outputs += bake_hypertexture(obj, settings.hypertexture, stage, output_stem(stem, obj, objects),
-                                                 settings.voxel_size)
         with stages.stage("export"):
             suffix = MESH_FORMATS.get(source.suffix.lower(), ".obj")
             if "MESH" in wanted:
@@ -241,6 +233,14 @@ def process_asset(source: Path, folder: Path, stem: str, settings, say=None, thr
             if "LAYOUT" in wanted:
                 outputs.append(write_layout(objects, uv_layer, stage / f"{stem}_layout.png",
                                             max(settings.preview, 256)))
+        if settings.cubemap:
+            with stages.stage("cube map"):
+                outputs += build_cubemap(objects, stage, stem, settings.cubemap)
+        if settings.hypertexture:
+            with stages.stage("hypertexture"):
+                for obj in objects:
+                    outputs += bake_hypertexture(obj, settings.hypertexture, stage, output_stem(stem, obj, objects),
+                                                 settings.voxel_size)
         if "PREVIEW" in wanted and settings.preview:
             with stages.stage("preview"):
                 outputs.append(render_preview(objects, stage / f"{stem}.png", settings.preview))

@@ -27,8 +27,8 @@ def test_auto_maps_a_folder_of_samples_and_says_what_it_chose(tmp_path):
     assert done.returncode == 0, done.stdout + done.stderr
     assert "2 of 2 files mapped" in done.stdout
     assert "AUTO chose cylindrical" in done.stdout and "AUTO chose cube" in done.stdout
-    for name in ("can", "crate"):
-        assert _uv_count(tmp_path / f"{name}.obj") > 0
+    for name in ("can", "crate"):  # each asset in a folder of its own
+        assert _uv_count(tmp_path / name / f"{name}.obj") > 0
 
 
 def test_unfold_and_bake_in_one_job(tmp_path):
@@ -36,7 +36,7 @@ def test_unfold_and_bake_in_one_job(tmp_path):
                   "64", "--out", tmp_path, "--preview", "0")
     assert done.returncode == 0, done.stdout + done.stderr
     assert "unrolled into 1 island" in done.stdout
-    assert list(tmp_path.glob("*wood*.png"))
+    assert list((tmp_path / "lamp_shade").glob("*wood*.png"))
 
 
 def test_a_bad_file_fails_alone_and_the_run_says_so(tmp_path):
@@ -47,7 +47,7 @@ def test_a_bad_file_fails_alone_and_the_run_says_so(tmp_path):
     assert done.returncode == 1
     assert "FAIL" in done.stdout and "1 of 2 files mapped" in done.stdout
     assert "Traceback" not in done.stdout + done.stderr
-    assert (tmp_path / "out" / "can.obj").is_file() and not (tmp_path / "out" / "broken.obj").exists()
+    assert (tmp_path / "out" / "can" / "can.obj").is_file() and not (tmp_path / "out" / "broken").exists()
 
 
 def test_the_fast_atlas_maps_the_ring_and_names_its_preset(tmp_path):
@@ -55,24 +55,32 @@ def test_the_fast_atlas_maps_the_ring_and_names_its_preset(tmp_path):
                   "--preview", "0")
     assert done.returncode == 0, done.stdout + done.stderr
     assert "atlas (fast) mapping" in done.stdout and "projection charts" in done.stdout
-    assert _uv_count(tmp_path / "ring.obj") > 0
+    assert _uv_count(tmp_path / "ring" / "ring.obj") > 0
 
 
-def test_the_demo_writes_every_sample_and_one_contact_sheet(tmp_path):
+def test_the_demo_runs_the_sample_job_and_writes_one_contact_sheet(tmp_path):
+    """make demo: samples/job.toml through the batch (each sample in its folder, with what its override
+    asks), the report, the environment and fur scenes, and a contact sheet with a row for each."""
+    from addon.batch import jobfile  # noqa: PLC0415
     from addon.core import images  # noqa: PLC0415
-    from scripts.demo import DEMO  # noqa: PLC0415
+    from scripts.demo import JOB, SAYS  # noqa: PLC0415
 
     done = subprocess.run([sys.executable, str(ROOT / "scripts" / "demo.py"), "--out", str(tmp_path), "--preview",
                            "48"], cwd=ROOT, capture_output=True, text=True, timeout=900)
     assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
     sheet = tmp_path / "contact_sheet.png"
     assert f"Contact sheet (each sample's preview, UV layout, baked colour and normal map): {sheet}" in done.stdout
-    for name, _, _, _, texture, _ in DEMO:
-        assert (tmp_path / f"{name}.obj").is_file() and (tmp_path / f"{name}_layout.png").is_file()
-        assert (tmp_path / f"{name}.png").is_file()
-        if texture:
-            assert (tmp_path / f"{name}_{texture.lower()}_color.png").is_file()
-            assert (tmp_path / f"{name}_{texture.lower()}_normal.png").is_file()
+    assert f"Batch report: {tmp_path / 'report.html'}" in done.stdout
+    job = jobfile.load(JOB)
+    for name in SAYS:
+        folder = tmp_path / name
+        for suffix in (".obj", ".glb", ".blend", ".png", "_layout.png"):
+            assert (folder / f"{name}{suffix}").is_file(), (name, suffix)
+        for texture in job.settings_for(f"{name}.obj").textures:
+            assert (folder / f"{name}_{texture.name.lower()}_color.png").is_file()
+            assert (folder / f"{name}_{texture.name.lower()}_normal.png").is_file()
+    report = json.loads((tmp_path / "report.json").read_text())
+    assert (report["ok"], report["failed"]) == (len(SAYS), 0)
     environment = tmp_path / "environment"
     for name in ("mirror_ball.png", "globe_equirect.exr", "globe_cube_cross_horizontal.png", "globe_cube_+x.exr"):
         assert (environment / name).is_file(), name
@@ -81,10 +89,8 @@ def test_the_demo_writes_every_sample_and_one_contact_sheet(tmp_path):
 
     furry = volumes.available() is None  # the furry monkey where Blender has OpenVDB
     assert (tmp_path / "hypertexture" / "furry_monkey.png").is_file() == furry
-    rows = len(DEMO) + 1 + furry  # a row a sample, one for the environment, one for the fur
+    rows = len(SAYS) + 1 + furry  # a row a sample, one for the environment, one for the fur
     assert page.shape[0] == rows * (24 + 256 + 8) + 8
-    # The cube atlas's empty third is said where its line is printed.
-    assert "the top third of the square stays empty" in done.stdout
 
 
 def _scaled_obj(source: Path, target: Path, factor: float) -> Path:
@@ -113,10 +119,10 @@ def test_bumps_bake_alike_at_any_size_and_directx_flips_green(tmp_path):
                       "--normal-green", green, "--resolution", "64", "--out", out, "--preview", "0")
         assert done.returncode == 0, done.stdout + done.stderr
         suffix = "normal_dx" if green == "DIRECTX" else "normal"
-        runs[label] = {kind: images.read_image(out / f"crate_marble_{kind}.png", kind="data")
+        runs[label] = {kind: images.read_image(out / "crate" / f"crate_marble_{kind}.png", kind="data")
                        for kind in ("color", "height", suffix)}
         runs[label]["normal"] = runs[label].pop(suffix)
-        assert not (out / "crate_marble_specular.png").exists()  # only the channels asked for
+        assert not (out / "crate" / "crate_marble_specular.png").exists()  # only the channels asked for
         (record,) = json.loads((out / "report.json").read_text())["assets"]
         assert record["input"] == str(source) and record["status"] == "ok"
     metres, millimetres, directx = runs["metres"], runs["millimetres"], runs["directx"]
@@ -133,9 +139,9 @@ def test_bumps_bake_alike_at_any_size_and_directx_flips_green(tmp_path):
 
 
 def test_bad_channel_and_bump_flags_are_refused_before_any_work(tmp_path):
-    for flags, message in ((["--channels", "COLOR,SHINE"], "choose channels"),
-                           (["--bump-distance", "0.1"], "--bump-distance needs NORMAL"),
-                           (["--channels", "NORMAL", "--bump-distance", "-2"], "bump distance")):
+    for flags, message in ((["--channels", "COLOR,SHINE"], "--channels: 'channels' takes a list of COLOR"),
+                           (["--bump-distance", "0.1"], "'bump_distance' needs a texture with NORMAL"),
+                           (["--channels", "NORMAL", "--bump-distance", "-2"], "'bump_distance' must be")):
         done = _batch(ROOT / "samples" / "crate.obj", "--bake", "WOOD", *flags, "--out", tmp_path / "out")
         assert done.returncode == 2 and message in done.stderr, done.stderr
         assert "Traceback" not in done.stderr
@@ -152,10 +158,10 @@ def test_a_cube_map_per_file_sees_round_the_largest_object(tmp_path):
                   "--preview", "0")
     assert done.returncode == 0, done.stdout + done.stderr
     for face in envmap.FACES:
-        pixels = images.read_image(tmp_path / f"crate_cube_{face}.exr", kind="data")
+        pixels = images.read_image(tmp_path / "crate" / f"crate_cube_{face}.exr", kind="data")
         assert pixels.shape[:2] == (8, 8)
         np.testing.assert_allclose(pixels[:, :, :3], 0.5, atol=0.01)
-    assert images.read_image(tmp_path / "crate_equirect.exr", kind="data").shape[:2] == (16, 32)
+    assert images.read_image(tmp_path / "crate" / "crate_equirect.exr", kind="data").shape[:2] == (16, 32)
     refused = _batch(ROOT / "samples" / "crate.glb", "--cubemap", "-1", "--out", tmp_path / "bad")
     assert refused.returncode == 2 and "--cubemap" in refused.stderr
 
@@ -170,7 +176,7 @@ def test_a_hypertexture_per_object_or_the_reason_there_is_none(tmp_path):
         assert not list(tmp_path.iterdir())
         return
     assert done.returncode == 0, done.stdout + done.stderr
-    values, grid = volumes.read_vdb(tmp_path / "globe_ico_fur.vdb", "density")
+    values, grid = volumes.read_vdb(tmp_path / "globe_ico" / "globe_ico_fur.vdb", "density")
     assert grid.transform.voxelSize()[0] == pytest.approx(0.05) and values.max() > 0.5
 
 
@@ -187,7 +193,8 @@ EXPORT_FORMATS = (
 
 def test_fbx_ply_and_stl_files_are_mapped_and_a_broken_one_fails_alone(tmp_path):
     """The crate written by Blender's own exporters as FBX, PLY and STL (each in a Blender of its own):
-    each is mapped; an STL of random bytes fails with a message and the others are done."""
+    each is mapped and written back in its format where Blender writes it (STL holds no UVs: OBJ), with
+    the new UV map in it; an STL of random bytes fails with a message and the others are done."""
     folder = tmp_path / "in"
     folder.mkdir()
     code = EXPORT_FORMATS.format(source=str(ROOT / "samples" / "crate.obj"), folder=str(folder))
@@ -203,8 +210,13 @@ def test_fbx_ply_and_stl_files_are_mapped_and_a_broken_one_fails_alone(tmp_path)
         line = next(line for line in done.stdout.splitlines() if line.startswith("ok") and name in line)
         assert "cube mapping" in line and ("6 faces" in line or "12 faces" in line)
     # Three inputs named crate: their outputs do not overwrite one another.
-    assert sorted(p.name for p in (tmp_path / "out").glob("*.obj")) == ["crate_fbx.obj", "crate_ply.obj",
-                                                                        "crate_stl.obj"]
+    out = tmp_path / "out"
+    assert sorted(p.name for p in out.iterdir() if p.is_dir()) == ["crate_fbx", "crate_ply", "crate_stl"]
+    assert b"Textury" in (out / "crate_fbx" / "crate_fbx.fbx").read_bytes()  # the UV map, by its name
+    header = (out / "crate_ply" / "crate_ply.ply").read_bytes().split(b"end_header")[0]
+    assert b"property float s" in header and b"property float t" in header
+    assert _uv_count(out / "crate_stl" / "crate_stl.obj") > 0
+    assert all((out / name / f"{name}.glb").is_file() for name in ("crate_fbx", "crate_ply", "crate_stl"))
 
 
 def test_hostile_file_names_come_out_named_safely_inside_out(tmp_path):
@@ -215,13 +227,14 @@ def test_hostile_file_names_come_out_named_safely_inside_out(tmp_path):
     for name in ("-rf x.obj", "stühle.obj", "a b.obj"):
         shutil.copy(ROOT / "samples" / "crate.obj", folder / name)
     out = tmp_path / "out"
-    done = _batch(folder, "--mapping", "CUBE", "--out", out, "--preview", "0")
+    done = _batch(folder, "--mapping", "CUBE", "--out", out, "--preview", "0", "--outputs", "MESH")
     assert done.returncode == 0, done.stdout + done.stderr
-    assert sorted(p.name for p in out.iterdir()) == ["a_b.obj", "report.json", "rf_x.obj", "st_hle.obj"]
+    assert sorted(p.name for p in out.iterdir()) == ["a_b", "report.html", "report.json", "rf_x", "st_hle"]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["in", "out"]  # nothing written beside OUT
     report = json.loads((out / "report.json").read_text())
     assert sorted(a["id"] for a in report["assets"]) == ["a_b", "rf_x", "st_hle"]
-    assert all(a["outputs"] == [f"{a['id']}.obj"] for a in report["assets"])  # relative to OUT
+    for asset in report["assets"]:  # relative to OUT
+        assert asset["outputs"] == [f"{asset['id']}/{asset['id']}.obj", f"{asset['id']}/record.json"]
 
 
 def test_json_events_only_on_stdout_and_a_report_for_the_run(tmp_path):
@@ -231,17 +244,28 @@ def test_json_events_only_on_stdout_and_a_report_for_the_run(tmp_path):
     broken.write_bytes(bytes(range(256)) * 4)  # not an OBJ at all
     out = tmp_path / "out"
     done = _batch(broken, ROOT / "samples" / "can.obj", ROOT / "samples" / "crate.obj", "--only", "*r*.obj",
-                  "--mapping", "CUBE", "--json", "--out", out, "--preview", "0")
+                  "--mapping", "CUBE", "--json", "--out", out, "--preview", "0", "--outputs", "MESH", "--workers", "1")
     assert done.returncode == 1
-    events = [json.loads(line) for line in done.stdout.splitlines()]  # every line is JSON
+    everything = [json.loads(line) for line in done.stdout.splitlines()]  # every line is JSON
+    stages = [e for e in everything if e["status"] == "stage"]
+    events = [e for e in everything if e["status"] != "stage"]
     assert [(e["event"], e["status"]) for e in events] == [
         ("job", "start"), ("asset", "start"), ("asset", "failed"), ("asset", "start"), ("asset", "ok"),
         ("job", "end")]
     assert events[0]["assets"] == 2  # the can does not match --only
+    assert [e["stage"] for e in stages if e["id"] == "crate"] == ["import", "map", "export"]
     failed, ok = events[2], events[4]
     assert failed["id"] == "broken" and failed["error"] and failed["outputs"] == []
-    assert ok["id"] == "crate" and ok["outputs"] == ["crate.obj"] and ok["seconds"] > 0
+    assert ok["id"] == "crate" and ok["outputs"] == ["crate/crate.obj", "crate/record.json"] and ok["seconds"] > 0
     assert "OBJ" in ok.get("log", "") or "export" in ok.get("log", "").lower()  # what Blender printed
+    record = json.loads((out / "crate" / "record.json").read_text())
+    assert record["settings"]["mapping"] == "CUBE" and record["objects"][0]["mapping"] == "cube"
+    assert record["objects"][0]["stretch_max"] == pytest.approx(1.0) and record["objects"][0]["overlapping"] == 0
+    assert set(record["timings"]) == {"start", "import", "map", "export"} and record["blender"] and record["textury"]
+    import hashlib  # noqa: PLC0415
+
+    written = (out / "crate" / "crate.obj").read_bytes()
+    assert record["output_hashes"]["crate.obj"] == hashlib.sha256(written).hexdigest()
     report = json.loads((out / "report.json").read_text())
     assert (report["ok"], report["failed"], report["skipped"]) == (1, 1, 0)
     assert [a["id"] for a in report["assets"]] == ["broken", "crate"]
@@ -265,22 +289,38 @@ def test_resume_skips_what_is_done_and_finishes_a_killed_run(tmp_path):
         shutil.copy(ROOT / "samples" / "monkey.obj", folder / f"monkey{index}.obj")
     out = tmp_path / "out"
     command = [sys.executable, str(ROOT / "scripts" / "batch.py"), str(folder), "--mapping", "ATLAS", "--out",
-               str(out), "--preview", "0", "--json"]
-    run = subprocess.Popen(command, cwd=ROOT, stdout=subprocess.PIPE, text=True, start_new_session=True)
+               str(out), "--preview", "0", "--json", "--workers", "2"]
+    temporary = tmp_path / "tmp"
+    temporary.mkdir()
+    env = {**os.environ, "TMPDIR": str(temporary)}
+    run = subprocess.Popen(command, cwd=ROOT, stdout=subprocess.PIPE, text=True, start_new_session=True, env=env)
     for line in run.stdout:
         event = json.loads(line)
         if event["event"] == "asset" and event["status"] == "ok":
+            finished = event["id"]
             break
     os.killpg(run.pid, signal.SIGKILL)
     run.wait()
-    first = out / "monkey0.obj"
+    run.stdout.close()
+    # Each asset's Blender and its job folder go with the batch: the supervisors see it die.
+    import time  # noqa: PLC0415
+
+    deadline = time.monotonic() + 30
+    while list(temporary.iterdir()) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert not list(temporary.iterdir())
+    first = out / finished / f"{finished}.obj"
     assert first.is_file()
     stamp = first.stat().st_mtime_ns
+
+    def ends(done):
+        return {e["id"]: e["status"] for e in map(json.loads, done.stdout.splitlines()) if e["event"] == "asset"
+                and e["status"] not in ("start", "stage")}
+
     again = subprocess.run(command + ["--resume"], cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert again.returncode == 0, again.stderr
-    statuses = {e["id"]: e["status"] for e in map(json.loads, again.stdout.splitlines()) if e["event"] == "asset"
-                and e["status"] != "start"}
-    assert statuses["monkey0"] == "skipped" and first.stat().st_mtime_ns == stamp
+    statuses = ends(again)
+    assert statuses[finished] == "skipped" and first.stat().st_mtime_ns == stamp
     assert all(statuses[f"monkey{i}"] in ("ok", "skipped") for i in range(4))
     assert not [p for p in out.rglob("*") if p.name.startswith(".")]  # no private folder, no temporary file
     report = json.loads((out / "report.json").read_text())
@@ -288,14 +328,11 @@ def test_resume_skips_what_is_done_and_finishes_a_killed_run(tmp_path):
     # An input that changed is done again; the others stay skipped.
     (folder / "monkey1.obj").write_text((folder / "monkey1.obj").read_text() + "\n# touched\n")
     third = subprocess.run(command + ["--resume"], cwd=ROOT, capture_output=True, text=True, timeout=600)
-    done = {e["id"]: e["status"] for e in map(json.loads, third.stdout.splitlines()) if e["event"] == "asset"
-            and e["status"] != "start"}
-    assert done == {"monkey0": "skipped", "monkey1": "ok", "monkey2": "skipped", "monkey3": "skipped"}
+    assert ends(third) == {"monkey0": "skipped", "monkey1": "ok", "monkey2": "skipped", "monkey3": "skipped"}
     # Other settings: everything again.
-    fourth = subprocess.run(command[:-1] + ["--resume", "--json", "--atlas-preset", "FAST", "--uv-layer", "Other"],
+    fourth = subprocess.run(command + ["--resume", "--atlas-preset", "FAST", "--uv-layer", "Other"],
                             cwd=ROOT, capture_output=True, text=True, timeout=600)
-    assert all(e["status"] == "ok" for e in map(json.loads, fourth.stdout.splitlines())
-               if e["event"] == "asset" and e["status"] != "start")
+    assert set(ends(fourth).values()) == {"ok"}
 
 
 HOSTILE_BLEND = (
@@ -336,7 +373,7 @@ def test_a_blend_is_mapped_and_nothing_in_it_runs(tmp_path):
     assert done.returncode == 0, done.stdout + done.stderr
     assert "cube mapping" in done.stdout
     assert not list(tmp_path.glob("ran*"))  # neither the text block nor the driver ran
-    assert (tmp_path / "out" / "evil.obj").is_file()
+    assert (tmp_path / "out" / "evil" / "evil.obj").is_file() and (tmp_path / "out" / "evil" / "evil.blend").is_file()
     # The marker would be written by either if scripts were trusted: check that the check can fail.
     trusted = subprocess.run([sys.executable, "-c", "import bpy, sys; bpy.ops.wm.open_mainfile(filepath=sys.argv[1], "
                               "use_scripts=True); bpy.context.view_layer.update()", str(blend)],

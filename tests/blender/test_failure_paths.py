@@ -242,7 +242,8 @@ def test_killing_a_batch_in_the_middle_of_xatlas_leaves_no_process_and_no_folder
         deadline = time.monotonic() + 120
         job = None
         while time.monotonic() < deadline and job is None:
-            found = [p for p in temporary.glob("textury-xatlas-*") if (p / "worker.pid").is_file()]
+            # The asset's Blender has its temporary folder inside its own job folder there.
+            found = [p for p in temporary.rglob("textury-xatlas-*") if (p / "worker.pid").is_file()]
             job = found[0] if found else None
             time.sleep(0.05)
         assert job is not None, "xatlas never started"
@@ -286,7 +287,7 @@ def test_a_broken_grid_image_fails_that_file_and_leaves_none_of_its_outputs(tmp_
                            str(tmp_path / "out"), "--grid", str(grid), "--preview", "32"],
                           cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert done.returncode == 1 and "FAIL" in done.stdout and "could not be read" in done.stdout
-    assert [p.name for p in (tmp_path / "out").iterdir()] == ["report.json"]  # the record, no output
+    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["report.html", "report.json"]  # no output
     report = json.loads((tmp_path / "out" / "report.json").read_text())
     assert report["failed"] == 1 and report["assets"][0]["status"] == "failed"
     assert "could not be read" in report["assets"][0]["error"] and report["assets"][0]["outputs"] == []

@@ -174,10 +174,12 @@ def test_instanced_and_emissive_gltf_meshes_are_mapped_and_show_the_new_texture(
 
 def test_the_batch_maps_every_file_of_the_corpus(tmp_path):
     done = subprocess.run([sys.executable, str(ROOT / "scripts" / "batch.py"), str(CORPUS), "--mapping", "AUTO",
-                           "--out", str(tmp_path), "--preview", "0"], cwd=ROOT, capture_output=True, text=True,
+                           "--out", str(tmp_path), "--preview", "0", "--outputs", "MESH"], cwd=ROOT,
+                          capture_output=True, text=True,
                           timeout=900)
     assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
     assert f"{len(MESHES)} of {len(MESHES)} files mapped" in done.stdout
     for name in MESHES:
-        assert (tmp_path / f"{Path(name).stem}.obj").is_file()
+        stem = Path(name).stem
+        assert (tmp_path / stem / f"{stem}{pipeline.MESH_FORMATS.get(Path(name).suffix.lower(), '.obj')}").is_file()
     assert "Traceback" not in done.stdout + done.stderr

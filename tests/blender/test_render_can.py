@@ -74,18 +74,20 @@ def test_rendered_can_shows_the_expected_grid_cell(scene, tmp_path, mirror_u, co
 
 
 @pytest.mark.render
-@pytest.mark.parametrize(("demo_name", "reads"), [("can", "left to right"), ("can_documented_u", "right to left")])
-def test_the_demos_can_label_reads_left_to_right_from_outside(scene, tmp_path, demo_name, reads):
-    from dataclasses import replace  # noqa: PLC0415
+@pytest.mark.parametrize(("demo_mirror_u", "reads"), [(True, "left to right"), (False, "right to left")])
+def test_the_demos_can_label_reads_left_to_right_from_outside(scene, tmp_path, demo_mirror_u, reads):
+    """The demo job's can (Mirror U) reads left to right from outside; the documented u = 1 - angle / 2 pi
+    reads mirrored."""
+    from addon.batch import jobfile  # noqa: PLC0415
+    from scripts.demo import JOB  # noqa: PLC0415
 
-    from addon.core import mapping  # noqa: PLC0415
-    from scripts.demo import DEMO  # noqa: PLC0415
-
-    _, _, kind, options, _, _ = next(entry for entry in DEMO if entry[0] == demo_name)
-    chosen = replace(mapping.MappingOptions(mapping=kind), **options)
+    chosen = jobfile.load(JOB).settings_for("can.obj")
+    kind = chosen.mapping
+    assert kind == "CYLINDRICAL" and chosen.mirror_u
+    mirror_u = chosen.mirror_u if demo_mirror_u else False
     obj = load_sample("can")
     assert bpy.ops.textury.map_uv(mapping=kind, uv_layer="Label", image=str(SAMPLES / "uv_grid.png"),
-                                  mirror_u=chosen.mirror_u) == {"FINISHED"}
+                                  mirror_u=mirror_u) == {"FINISHED"}
     _emit_texture(obj.active_material)
     # Walk round the front half of the can from a viewer's left to their right (the angle rises: seen from
     # outside, the surface to the right of a point lies anticlockwise from it, seen from above), looking at
