@@ -6,8 +6,6 @@ import subprocess
 import sys
 from pathlib import Path
 
-import addon.core
-
 ROOT = Path(__file__).resolve().parents[2]
 
 BLOCK_BLENDER = """
@@ -28,15 +26,19 @@ print('imported', len(sys.argv) - 1)
 
 
 def core_modules():
-    return sorted(f"addon.core.{info.name}" for info in pkgutil.iter_modules(addon.core.__path__))
+    """Every module of addon.core and of addon.batch (the batch's side that runs before any Blender)."""
+    import addon.batch  # noqa: PLC0415
+
+    return sorted([f"addon.core.{info.name}" for info in pkgutil.iter_modules(addon.core.__path__)]
+                  + [f"addon.batch.{info.name}" for info in pkgutil.iter_modules(addon.batch.__path__)])
 
 
 def test_core_has_the_expected_modules():
-    assert "addon.core.mapping" in core_modules()
+    assert "addon.core.mapping" in core_modules() and "addon.batch.runner" in core_modules()
 
 
 def test_every_core_module_imports_without_blender():
-    modules = ["addon", "addon.core", *core_modules()]
+    modules = ["addon", "addon.core", "addon.batch", *core_modules(), "scripts.batch"]
     result = subprocess.run(
         [sys.executable, "-c", BLOCK_BLENDER, *modules], cwd=ROOT, capture_output=True, text=True, check=False
     )
