@@ -7,7 +7,7 @@ PYTHON := $(VENV)/bin/python
 PYTHON_OLDEST := $(VENV_OLDEST)/bin/python
 PYTEST_ARGS ?=
 
-.PHONY: all venv venv-oldest test test-core test-oldest demo samples bench build lint clean
+.PHONY: all venv venv-oldest test test-core test-oldest demo samples bench build lint clean dask-local
 
 all: test
 
@@ -29,9 +29,15 @@ test-core: venv
 test-oldest: venv-oldest
 	$(PYTHON_OLDEST) -m pytest $(PYTEST_ARGS)
 
-## The main job on the bundled samples; prints where the outputs are.
+## The main job (samples/job.toml) on the bundled samples; prints where the outputs and the report are.
 demo: venv
 	$(PYTHON) scripts/demo.py --out out/demo
+
+## A local Dask cluster for `scripts/batch.py --scheduler tcp://127.0.0.1:$(PORT)`: `make dask-local WORKERS=2`.
+WORKERS ?= 2
+PORT ?= 8786
+dask-local: venv
+	scripts/dask_local.sh $(WORKERS) $(PORT)
 
 ## Regenerate samples/ deterministically.
 samples: venv

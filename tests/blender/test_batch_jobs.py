@@ -69,7 +69,8 @@ def test_a_job_over_the_samples_and_broken_inputs(tmp_path):
         "odd_noise": "failed", "odd_empty": "failed", "odd_text": "failed"}
     # Random bytes: the OBJ reader finds nothing, or stray lines that make no face.
     assert "holds no mesh" in records["odd_noise"]["error"] or "has no faces" in records["odd_noise"]["error"]
-    assert "could not be imported" in records["odd_empty"]["error"]
+    empty = records["odd_empty"]["error"]  # 5.x: Blender cannot map a 0-byte file; 4.2 reads nothing from it
+    assert "'empty.obj'" in empty and ("could not be imported" in empty or "holds no mesh" in empty)
     assert "could not be imported" in records["odd_text"]["error"] and "glTF" in records["odd_text"]["error"]
     # Nothing outside OUT, no folder for a failed asset, the object called '../../x' named safely.
     assert sorted(p.name for p in tmp_path.iterdir()) == ["in", "job.toml", "out"]
