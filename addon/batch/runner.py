@@ -233,7 +233,13 @@ def run_dask(tasks, address: str, on_start, on_event, on_record) -> None:
     except (OSError, TimeoutError) as error:
         raise TexturyError(f"Could not reach the Dask scheduler at {address}: {error}") from None
     try:
-        client.subscribe_topic("textury", lambda event: on_event(**event[1]) if isinstance(event[1], dict) else None)
+        def heard(event):  # (time, message) from a worker's run_asset: its stages as they begin
+            message = dict(event[1]) if isinstance(event[1], dict) else {}
+            kind = message.pop("event", None)
+            if kind is not None:
+                on_event(kind, **message)
+
+        client.subscribe_topic("textury", heard)
         run = f"{time.time_ns():x}"
         futures = {}
         for task in tasks:

@@ -217,6 +217,10 @@ def test_a_job_on_dask_survives_a_worker_killed_while_it_works(tmp_path):
         assert run.returncode == 0, stdout[-3000:] + stderr[-3000:]
         events = [json.loads(line) for line in stdout.splitlines()]
         assert events[-1]["event"] == "job" and events[-1]["ok"] == 4 and events[-1]["failed"] == 0
+        # The workers' stages reach the job's event stream; nothing went wrong on the way.
+        assert {e["id"] for e in events if e["status"] == "stage" and e["stage"] == "bake wood"} == {
+            "monkey", "crate", "can", "ring"}
+        assert "Traceback" not in stderr, stderr[-3000:]
         for name in ("monkey", "crate", "can", "ring"):
             assert (out / name / f"{name}.obj").is_file() and (out / name / f"{name}_wood_color.png").is_file()
         assert not [p for p in out.rglob("*") if p.name.startswith(".")]
