@@ -85,6 +85,10 @@ def parser_for() -> argparse.ArgumentParser:
                         help="assets worked on at once, each in its own Blender process (default: the cores)")
     parser.add_argument("--scheduler", metavar="tcp://HOST:PORT",
                         help="run the assets on this Dask distributed cluster instead of local processes")
+    parser.add_argument("--memory", type=float, metavar="GIB",
+                        help="the memory the job's bakes may take together (default: 90 %% of what is free as the "
+                             "job starts); each of the workers' assets gets its share, a bake that needs more is "
+                             "refused")
     parser.add_argument("--timeout", type=float, metavar="SECONDS",
                         help="stop an asset's Blender after this long; the asset fails saying so")
     parser.add_argument("--only", metavar="GLOB", help="only the inputs whose file name (or path below its "
@@ -163,6 +167,8 @@ def plan(args, parser):
             raise TexturyError("--workers takes 1 or more")
         if args.timeout is not None and not args.timeout > 0:
             raise TexturyError("--timeout takes a positive number of seconds")
+        if args.memory is not None and not 0 < args.memory < 1e6:
+            raise TexturyError("--memory takes a positive number of GiB")
         found = assets_module.collect(args.inputs, args.only)
         if not found:
             raise TexturyError("no OBJ, glTF, FBX, PLY, STL or .blend files found in the inputs"
@@ -179,9 +185,37 @@ def plan(args, parser):
         parser.error(str(error))
     workers = 1 if args.scheduler else min(args.workers, len(found))
     threads = None if args.scheduler else max(1, (os.cpu_count() or 1) // workers)
-    tasks = [runner.make_task(asset, out, chosen, threads, args.timeout)
+    memory = memory_share(args.memory, workers, args.scheduler)
+    tasks = [runner.make_task(asset, out, chosen, threads, args.timeout, memory)
              for asset, chosen in zip(found, per_asset, strict=True)]
     return out, workers, tasks
+
+
+def memory_share(gib, workers: int, scheduler) -> int | None:
+    """The bytes each asset's bakes may use: ``gib`` (or the usual share of the memory free now) over the
+    ``workers`` that run at once; on Dask None (each worker weighs its own machine's memory)."""
+    if scheduler:
+        return None if gib is None else int(gib * 2**30)
+    if gib is None:
+        from addon.core import bake  # noqa: PLC0415
+
+        free = bake.available_memory()
+        return None if free is None else int(free * bake.MEMORY_SHARE / workers)
+    return int(gib * 2**30 / workers)
+
+
+def work_estimate(task: dict) -> float:
+    """A rough size of an asset's work, to start the biggest first (so that no long asset runs alone at
+    the end of a parallel job): texels baked, pixels rendered and the file's bytes."""
+    chosen = task["settings"]
+    frames = 1 if chosen["frames"] is None else chosen["frames"][1] - chosen["frames"][0] + 1
+    texels = len(chosen["textures"]) * frames * (chosen["resolution"] * chosen["supersampling"]) ** 2
+    pixels = chosen["preview"] ** 2 * 16 + chosen["cubemap"] ** 2 * 6 * 16
+    try:
+        size = Path(task["input"]).stat().st_size
+    except OSError:
+        size = 0
+    return texels + pixels + 10 * size
 
 
 def summary_table(records) -> str:
@@ -203,6 +237,7 @@ def main(argv=None) -> int:
         if folder.is_dir():
             files.discard_abandoned_staging(folder)
     records = []
+    order = {task["id"]: index for index, task in enumerate(tasks)}
     state = {"running": 0}
     log.emit(event="job", status="start", assets=len(tasks), out=str(out), workers=workers,
              scheduler=args.scheduler)
@@ -232,6 +267,7 @@ def main(argv=None) -> int:
     def on_record(record):
         state["running"] = max(0, state["running"] - 1)
         records.append(record)
+        records.sort(key=lambda r: order[r["id"]])  # the report lists the assets in the inputs' order
         report.write_json(out, records)
         log.emit(event="asset", **{key: value for key, value in record.items() if key not in ("objects",)})
         if record["status"] == "ok":
@@ -240,6 +276,8 @@ def main(argv=None) -> int:
             log.text(f"FAIL {record['input']}: {record['error']}", always=True)
         log.progress(len(records), _failed(records), state["running"])
 
+    if workers > 1 or args.scheduler:
+        to_run.sort(key=work_estimate, reverse=True)
     began = time.monotonic()
     stop = threading.Event()
     try:

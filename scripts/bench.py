@@ -27,6 +27,8 @@ Suites:
            one's PSNR against Cycles' own panorama); building the cube with Cycles against one panorama.
   hypertexture  the fur hypertexture's density round the globe on 256^3 voxels against Geometry Nodes'
            Volume Cube with a noise density; the peak memory of a 512^3 bake.
+  batch    the sample job and a corpus job with 2 workers against 1 worker (this machine's 2 cores), and
+           each asset's overhead (process start, Blender's import, an empty scene) beside its work.
   bump     normal maps on the globe at 2048 x 2048: marble (with its colour, one pass) and a height image
            against Cycles' NORMAL bakes of the Bump node; one pass against Cycles' colour and normal bakes
            in a row; peak memory at 4096 x 4096 with every channel.
@@ -78,7 +80,7 @@ def print_table(suite: str, rows: list[dict]) -> None:
         print(f"{entry['case']:<34} {spread_ours:>22} {spread_theirs:>22} {entry['ratio']:>11.2f}  "
               f"{entry['alternative']}")
         for key, value in entry.items():
-            if key.startswith(("memory", "l2", "usage", "clean", "ratio_auto", "psnr")):
+            if key.startswith(("memory", "l2", "usage", "clean", "ratio_auto", "psnr", "speedup", "overhead")):
                 print(f"{'':<34} {key}: {value}")
 
 
@@ -825,9 +827,64 @@ def suite_hypertexture(repeat: int, faces: int) -> list[dict]:
     return rows
 
 
+def _batch_run(inputs, flags, workers: int) -> tuple[float, list]:
+    """One batch job in its own process with ``workers``: ``returns`` (seconds, the ok assets' records)."""
+    import shutil  # noqa: PLC0415
+    import subprocess  # noqa: PLC0415
+    import tempfile  # noqa: PLC0415
+
+    out = Path(tempfile.mkdtemp(prefix="textury-bench-batch-"))
+    try:
+        start = time.perf_counter()
+        done = subprocess.run([sys.executable, str(ROOT / "scripts" / "batch.py"), *map(str, inputs), "--out", str(out),
+                               "--workers", str(workers), "--quiet", *flags], cwd=ROOT, capture_output=True,
+                              text=True, check=False)
+        seconds = time.perf_counter() - start
+        if done.returncode != 0:
+            raise RuntimeError(f"the batch failed: {done.stdout[-2000:]} {done.stderr[-2000:]}")
+        records = [json.loads(path.read_text()) for path in sorted(out.glob("*/record.json"))]
+        return seconds, records
+    finally:
+        shutil.rmtree(out, ignore_errors=True)
+
+
+def suite_batch(repeat: int, faces: int, corpus: Path | None = None) -> list[dict]:
+    """The sample job (samples/job.toml over the bundled samples) and a corpus job (every real mesh, the
+    Fast atlas, a preview each) with 2 workers against 1 worker, in turns in one run; and each asset's
+    overhead (its process's start, Blender's import and an empty scene) beside its work, from the 1-worker
+    runs' records."""
+    corpus = Path(corpus) if corpus else ROOT / "tests" / "corpus"
+    jobs = [("sample job", [ROOT / "samples"], ["--only", "*.obj", "--job", str(ROOT / "samples" / "job.toml")])]
+    if corpus.is_dir():
+        jobs.append(("corpus job", [corpus], ["--mapping", "ATLAS", "--preview", "64", "--outputs", "MESH,PREVIEW"]))
+    rows = []
+    for name, inputs, flags in jobs:
+        times = {1: [], 2: []}
+        overheads, works = [], []
+        for _ in range(max(1, min(repeat, 3))):
+            for workers in (1, 2):
+                seconds, records = _batch_run(inputs, flags, workers)
+                times[workers].append(seconds)
+                if workers == 1:
+                    for record in records:
+                        timings = record["timings"]
+                        overheads.append(timings["start"])
+                        works.append(sum(value for key, value in timings.items() if key != "start"))
+        entry = row(f"{name}: 2 workers vs 1", _summary_of(times[2]), _summary_of(times[1]),
+                    "the same job on 1 worker (speed-up = 1 / ratio)")
+        entry["speedup"] = round(1 / entry["ratio"], 2)
+        rows.append(entry)
+        rows.append({"case": f"{name}: per-asset overhead", "ours": _summary_of(overheads),
+                     "theirs": _summary_of(works), "alternative": "the asset's work (its stages), seconds",
+                     "ratio": statistics.median(overheads) / statistics.median(works),
+                     "overhead_median_s": round(statistics.median(overheads), 3),
+                     "overhead_max_s": round(max(overheads), 3)})
+    return rows
+
+
 SUITES = {"meshio": suite_meshio, "mapping": suite_mapping, "bake": suite_bake, "unwrap": suite_unwrap,
           "corpus": suite_corpus, "memory": suite_memory, "budget": suite_budget, "bump": suite_bump,
-          "envmap": suite_envmap, "hypertexture": suite_hypertexture}
+          "envmap": suite_envmap, "hypertexture": suite_hypertexture, "batch": suite_batch}
 
 
 def save(results: dict) -> None:
@@ -859,6 +916,8 @@ def main(argv=None) -> int:
         bpy.ops.wm.read_factory_settings(use_empty=True)
         if name == "corpus":
             results[name] = suite_corpus(args.repeat, args.faces, args.corpus)
+        elif name == "batch":
+            results[name] = suite_batch(args.repeat, args.faces, args.corpus)
         else:
             results[name] = SUITES[name](args.repeat, args.faces)
         if name == "unwrap" and args.corpus:  # the real meshes too, in the same run

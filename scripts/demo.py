@@ -102,7 +102,7 @@ def environment_scene(out: Path, preview: int) -> dict:
         envmap.assemble(faces, "CROSS_HORIZONTAL")[::-1]), kind="color")
     equirect = images.write_image(out / "globe_equirect.png", images.read_image(out / "globe_equirect.exr"),
                                   kind="color")
-    render = pipeline.render_preview(objects, out / "mirror_ball.png", preview)
+    render = pipeline.render_preview(objects, out / "mirror_ball.png", preview, samples=32)
     print(f"environment: a cube map of the crate, the can and the ring from the globe's centre, and the globe "
           f"as a mirror that shows it: {render}")
     return {"render": render, "equirect": equirect, "cross": cross}
@@ -124,7 +124,7 @@ def furry_sample(out: Path, preview: int):
     (monkey,) = pipeline.import_mesh_file(SAMPLES / "monkey.obj")
     monkey.data.shade_smooth()
     pipeline.bake_hypertexture(monkey, "FUR", out, "monkey")
-    render = pipeline.render_preview([monkey], out / "furry_monkey.png", preview)
+    render = pipeline.render_preview([monkey], out / "furry_monkey.png", preview, samples=32)
     print(f"hypertexture: the monkey with fur (a Volume object from {out / 'monkey_fur.vdb'}): {render}")
     return render
 

@@ -45,12 +45,13 @@ def file_hash(path) -> str:
     return digest.hexdigest()
 
 
-def make_task(asset, out: Path, settings, threads=None, timeout=None) -> dict:
-    """The plain data one asset's run needs (what a Dask worker is sent)."""
+def make_task(asset, out: Path, settings, threads=None, timeout=None, memory_limit=None) -> dict:
+    """The plain data one asset's run needs (what a Dask worker is sent); ``memory_limit``: the bytes its
+    bakes may use (None: a share of what is free when it bakes)."""
     return {"input": str(Path(asset.path).resolve()), "shown": str(asset.path), "id": asset.id,
             "out": str(Path(out).resolve()), "folder": str((Path(out) / asset.id).resolve()),
             "settings": settings.as_dict(), "settings_hash": settings.digest(), "threads": threads,
-            "timeout": timeout, "python": sys.executable}
+            "timeout": timeout, "memory_limit": memory_limit, "python": sys.executable}
 
 
 def previous_record(task: dict) -> dict | None:

@@ -123,7 +123,7 @@ SETTINGS = (
     Setting("caps", "bool", True, "map cylinder caps as discs", flag="--no-caps", negate=True),
     Setting("cube_full", "bool", False, "every cube side on the whole UV square"),
     Setting("resolution", "int", 512, "baked image size in texels", minimum=1, maximum=bake.MAX_SIDE),
-    Setting("supersampling", "int", 1, "samples per texel along each side", minimum=1, maximum=16),
+    Setting("supersampling", "int", 1, "samples per texel along each side", minimum=1, maximum=8),
     Setting("margin", "int", 16, "texels of padding round each island", minimum=0, maximum=1024),
     Setting("format", "choice", "PNG8", "the baked images' format", IMAGE_FORMATS),
     Setting("scale_mode", "choice", "FIT", "FIT: the texture's features across each object's bounding box, so a "
@@ -281,7 +281,7 @@ def add_arguments(parser) -> None:
     for setting in SETTINGS:
         if setting.option is None:
             continue
-        common = {"dest": setting.key, "default": argparse.SUPPRESS, "help": setting.help}
+        common = {"dest": setting.key, "default": argparse.SUPPRESS, "help": setting.help.replace("%", "%%")}
         if setting.kind == "bool":
             parser.add_argument(setting.option, action="store_false" if setting.negate else "store_true", **common)
         elif setting.kind == "choice":

@@ -33,7 +33,7 @@ def main(folder: Path) -> int:
         settings = settings_module.from_dict(task["settings"])
         result = pipeline.process_asset(Path(task["input"]), Path(task["folder"]), task["id"], settings,
                                         say=lambda stage: child.say(folder, "STAGE", stage=stage),
-                                        threads=task.get("threads"))
+                                        threads=task.get("threads"), memory_limit=task.get("memory_limit"))
         result["outputs"] = [str(path) for path in result["outputs"]]
         child.say(folder, "DONE", result=result)
     except TexturyError as error:

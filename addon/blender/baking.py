@@ -116,14 +116,15 @@ CHANNEL_COLUMNS = {"COLOR": (0, 3), "SPECULAR": (3, 4), "ALPHA": (4, 5), "HEIGHT
 
 def bake_frames(source: BakeInput, texture: str, params, resolution, supersample, margin, times, folder,
                 image_format, channels, progress=None, seed=None, threads=None, name=None, scale_mode="OBJECT",
-                bump_settings=None):
+                bump_settings=None, memory_limit=None):
     """Bake ``source`` at each time in ``times`` (a list of (frame or None, t)) and write the files, named
     after ``name`` (default: the object). ``scale_mode``: see :data:`bake.SCALE_MODES`; with 'NORMAL' in
     ``channels``, ``bump_settings`` (:class:`bump.BumpSettings`) say how (``source`` read with its space).
 
     ``returns [(frame, {channel: path})]``. ``progress(fraction)`` may return False to cancel. Every file's
     place is checked before the first is written (a name taken by a folder stops the bake before it
-    starts, not halfway through a sequence).
+    starts, not halfway through a sequence). ``memory_limit``: bytes the bake may use (default: a share
+    of the memory free now, see :func:`bake.check_request`).
     """
     if "NORMAL" in channels and bump_settings is None:
         raise TexturyError("A normal map needs its bump settings (distance, space, green channel)")
@@ -142,7 +143,7 @@ def bake_frames(source: BakeInput, texture: str, params, resolution, supersample
         image, _ = bake.bake_texture(source.positions, source.triangles, source.triangle_uvs, texture, params,
                                      resolution, supersample, margin, t, seed=seed, threads=threads,
                                      progress=chunk_progress, scale_mode=scale_mode,
-                                     normals=source.normal_bake(settings))
+                                     normals=source.normal_bake(settings), memory_limit=memory_limit)
         results.append((frame, write_channels(image, planned[index], image_format)))
     return results
 

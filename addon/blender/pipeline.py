@@ -83,9 +83,11 @@ def export_obj(objects, path: Path, uv_layer: str) -> Path:
         filepath=temporary, export_selected_objects=True, export_materials=False, export_uv=True))
 
 
-def render_preview(objects, path: Path, size: int = 512, samples: int = 32) -> Path:
+def render_preview(objects, path: Path, size: int = 512, samples: int = 16) -> Path:
     """A Cycles (CPU) preview of ``objects`` seen from the front right, lit by a sun from the upper left
-    and a soft grey world (so the shape reads), denoised, written to ``path`` as PNG (atomically). The
+    and a soft grey world (so the shape reads), denoised (OpenImageDenoise's fast quality: a thumbnail
+    looks the same as with its high quality at a third of the time), written to ``path`` as PNG
+    (atomically). The
     camera stands off by the objects' size and clips just before and behind them, so millimetre parts and
     kilometre scans alike fill the frame."""
     scene = bpy.context.scene
@@ -112,6 +114,8 @@ def render_preview(objects, path: Path, size: int = 512, samples: int = 32) -> P
     scene.cycles.device = "CPU"
     scene.cycles.samples = samples
     scene.cycles.use_denoising = True  # OpenImageDenoise on the CPU: clean at a few samples
+    scene.cycles.denoising_quality = "FAST"
+    scene.cycles.denoising_prefilter = "FAST"
     scene.render.resolution_x = scene.render.resolution_y = size
     scene.render.resolution_percentage = 100
     scene.render.image_settings.file_format = "PNG"
@@ -190,12 +194,14 @@ class Stages:
             self.seconds[name] = round(self.seconds.get(name, 0.0) + time.monotonic() - began, 4)
 
 
-def process_asset(source: Path, folder: Path, stem: str, settings, say=None, threads: int | None = None) -> dict:
+def process_asset(source: Path, folder: Path, stem: str, settings, say=None, threads: int | None = None,
+                  memory_limit: int | None = None) -> dict:
     """The batch's work on one input file, with the operators' functions: import, map into the UV map,
     bake the textures (the first one wired into the materials), the cube map and hypertexture asked for,
     then the outputs of ``settings.outputs`` (a :class:`addon.batch.settings.AssetSettings`), all named
     ``<stem>...`` in ``folder``. ``say(stage)`` is told as each stage begins; ``threads`` caps the cores
-    the bakes and renders use.
+    the bakes and renders use, ``memory_limit`` the bytes a bake may take (a bake that needs more is
+    refused, with the usual message).
 
     Everything is made in a private folder inside ``folder`` and moved into place only when all is done,
     so an asset that fails leaves none of its files. ``returns`` what its record says: 'outputs' (paths),
@@ -219,7 +225,8 @@ def process_asset(source: Path, folder: Path, stem: str, settings, say=None, thr
         outputs = []
         for index, texture in enumerate(settings.textures):
             with stages.stage(f"bake {texture.name.lower()}"):
-                outputs += bake_texture(objects, texture, settings, stage, stem, wire=index == 0, threads=threads)
+                outputs += bake_texture(objects, texture, settings, stage, stem, wire=index == 0, threads=threads,
+                                        memory_limit=memory_limit)
         if not settings.textures and settings.grid:
             image = materials.load_image(str(settings.grid))
             for obj in objects:
@@ -297,7 +304,8 @@ def _finite(value):
     return round(float(value), 4) if math.isfinite(value) else None
 
 
-def bake_texture(objects, texture, settings, folder: Path, stem: str, wire: bool, threads=None) -> list:
+def bake_texture(objects, texture, settings, folder: Path, stem: str, wire: bool, threads=None,
+                 memory_limit=None) -> list:
     """One solid texture (a :class:`addon.batch.settings.Texture`) baked through the new UV map of each
     of ``objects`` into ``folder`` (its channels, every frame), the still or first frame's maps wired into
     the objects' materials when ``wire``: ``returns`` the paths."""
@@ -310,7 +318,7 @@ def bake_texture(objects, texture, settings, folder: Path, stem: str, wire: bool
             bake_input, texture.name, texture.params, (settings.resolution, settings.resolution),
             settings.supersampling, settings.margin, settings.frame_times(), folder, settings.format,
             texture.channels, name=output_stem(stem, obj, objects), scale_mode=settings.scale_mode,
-            bump_settings=bump_settings, threads=threads)
+            bump_settings=bump_settings, threads=threads, memory_limit=memory_limit)
         if wire:
             baking.wire_material(obj, baked[0][1], settings.uv_layer, every_material=True,
                                  bump_settings=bump_settings)

@@ -165,6 +165,22 @@ def test_a_crashing_blender_fails_its_asset_alone(tmp_path):
     assert "Traceback" not in output
 
 
+def test_a_bake_beyond_the_memory_allowed_is_refused_for_its_asset_alone(tmp_path):
+    """--memory: the job's bakes share it (each of the workers' assets its part); the crate's 2048-texel
+    bake needs more than 50 MiB and fails with the usual message; the can, with nothing to bake, is done."""
+    job = tmp_path / "job.toml"
+    job.write_text('preview = 0\noutputs = ["MESH"]\n[[override]]\nmatch = "crate.obj"\nmapping = "CUBE"\n'
+                   'resolution = 2048\n[[override.textures]]\nname = "WOOD"\n')
+    out = tmp_path / "out"
+    done = _batch(SAMPLES / "crate.obj", SAMPLES / "can.obj", "--job", job, "--memory", "0.05", "--workers", "1",
+                  "--out", out)
+    assert done.returncode == 1, done.stdout + done.stderr
+    records = _statuses(out)
+    assert records["can"]["status"] == "ok"
+    assert "A 2048 x 2048 bake needs about" in records["crate"]["error"]
+    assert "choose a smaller resolution" in records["crate"]["error"] and not (out / "crate").exists()
+
+
 def _free_port() -> int:
     with socket.socket() as probe:
         probe.bind(("127.0.0.1", 0))

@@ -117,3 +117,19 @@ def test_asset_ids_are_safe_unique_and_stable(tmp_path):
     assert [a.relative for a in assets.collect([tmp_path], only="*chair*")] == ["A_chair.obj", "a/chair.obj",
                                                                                  "b/chair.obj"]
     assert [a.relative for a in assets.collect([tmp_path], only="a/*")] == ["a/chair.obj"]
+
+
+def test_the_readme_shows_the_sample_job_in_full():
+    readme = (ROOT / "README.md").read_text()
+    assert "```toml\n" + JOB.read_text() + "```" in readme
+    for setting in settings.SETTINGS:  # every key is in the reference, with its explanation beside it
+        assert f"\n{setting.key} = " in JOB.read_text() or f"\n# {setting.key} = " in JOB.read_text(), setting.key
+
+
+def test_every_flag_has_its_help():
+    from scripts import batch  # noqa: PLC0415
+
+    text = batch.parser_for().format_help()
+    for setting in settings.SETTINGS:
+        assert setting.option in text, setting.option
+    assert "2 % of each object's size" in " ".join(text.split())  # a per cent sign in a help text
