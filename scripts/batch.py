@@ -12,6 +12,7 @@ job-file error (found before any asset starts).
 
 import argparse
 import os
+import signal
 import sys
 import threading
 import time
@@ -280,24 +281,37 @@ def main(argv=None) -> int:
         to_run.sort(key=work_estimate, reverse=True)
     began = time.monotonic()
     stop = threading.Event()
+
+    caught = []
+
+    def interrupted(signum, frame):  # Ctrl-C or SIGTERM: no asset starts, those running stop
+        caught.append(signum)
+        stop.set()
+        signal.signal(signal.SIGINT, signal.default_int_handler)  # a second Ctrl-C stops at once
+
+    before = {number: signal.signal(number, interrupted) for number in (signal.SIGINT, signal.SIGTERM)}
     try:
         if args.scheduler:
-            runner.run_dask(to_run, args.scheduler, on_start, on_event, on_record)
+            runner.run_dask(to_run, args.scheduler, on_start, on_event, on_record, stop)
         else:
             runner.run_local(to_run, workers, on_start, on_event, on_record, stop)
-    except KeyboardInterrupt:
+    except TexturyError as error:
+        log.close()
+        print(f"error: {error}", file=sys.stderr)
+        return 2
+    finally:
+        for number, handler in before.items():
+            signal.signal(number, handler)
+    if stop.is_set():
         log.close()
         report.write_json(out, records)
         report.write_html(out, records)
         counted = report.counts(records)
         log.emit(event="job", status="interrupted", **counted)
-        log.text(f"\ninterrupted: {counted['ok']} of {len(tasks)} files mapped into {out} before Ctrl-C; "
+        said = "Ctrl-C" if caught[0] == signal.SIGINT else signal.Signals(caught[0]).name
+        log.text(f"\ninterrupted: {counted['ok']} of {len(tasks)} files mapped into {out} before {said}; "
                  "nothing of the assets at hand was kept", always=True)
-        return 130
-    except TexturyError as error:
-        log.close()
-        print(f"error: {error}", file=sys.stderr)
-        return 2
+        return 128 + caught[0]
     log.close()
     path = report.write_json(out, records)
     page = report.write_html(out, records)

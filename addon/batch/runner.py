@@ -194,39 +194,33 @@ def _dask_events(task):
 def run_local(tasks, workers: int, on_start, on_event, on_record, stop: threading.Event) -> None:
     """Run ``tasks`` on ``workers`` threads, each driving one asset's Blender process at a time;
     ``on_start(task)``, ``on_event(kind, **fields)`` and ``on_record(record)`` hear what happens (from the
-    calling thread, except ``on_event``). Ctrl-C sets ``stop``: the running assets' processes are ended
-    and :class:`KeyboardInterrupt` goes on to the caller once they are."""
+    calling thread, except ``on_event``). Once ``stop`` is set (Ctrl-C) no asset starts, the running ones'
+    processes are ended (an asset that finished meanwhile is still recorded) and this returns."""
     pending = list(tasks)
     running = {}
     with ThreadPoolExecutor(max_workers=max(1, workers)) as pool:
-        try:
-            while pending or running:
-                while pending and len(running) < max(1, workers):
-                    task = pending.pop(0)
-                    on_start(task)
-                    running[pool.submit(run_asset, task, on_event, stop)] = task
-                done, _ = wait(list(running), timeout=0.2, return_when=FIRST_COMPLETED)
-                for future in done:
-                    running.pop(future)
-                    on_record(future.result())
-        except KeyboardInterrupt:
-            stop.set()
-            for future in list(running):
+        while running or (pending and not stop.is_set()):
+            while pending and len(running) < max(1, workers) and not stop.is_set():
+                task = pending.pop(0)
+                on_start(task)
+                running[pool.submit(run_asset, task, on_event, stop)] = task
+            done, _ = wait(list(running), timeout=0.2, return_when=FIRST_COMPLETED)
+            for future in done:
+                running.pop(future)
                 record = future.result()
                 if record["status"] != "interrupted":
                     on_record(record)
-            raise
 
 
-def run_dask(tasks, address: str, on_start, on_event, on_record) -> None:
+def run_dask(tasks, address: str, on_start, on_event, on_record, stop: threading.Event) -> None:
     """Run ``tasks`` on the Dask distributed cluster at ``address`` (``tcp://host:port``): each task runs
     :func:`run_asset` on a worker, in a Blender process there. A worker lost mid-task loses nothing: the
     scheduler runs the task again elsewhere, up to ``distributed.scheduler.allowed-failures`` times
-    (3 by default); a task that has killed that many workers fails with that said."""
+    (3 by default); a task that has killed that many workers fails with that said. Once ``stop`` is set
+    the tasks not finished are cancelled (those running end on their workers) and this returns."""
     try:
-        from distributed import Client, as_completed  # noqa: PLC0415
-        from distributed.client import FutureCancelledError  # noqa: PLC0415
-        from distributed.scheduler import KilledWorker  # noqa: PLC0415
+        from distributed import Client  # noqa: PLC0415
+        from distributed import wait as wait_for  # noqa: PLC0415
     except ImportError:
         raise TexturyError("--scheduler needs Dask distributed: install dask[distributed]") from None
     try:
@@ -247,18 +241,31 @@ def run_dask(tasks, address: str, on_start, on_event, on_record) -> None:
             on_start(task)
             future = client.submit(run_asset, task, key=f"textury-{run}-{task['id']}", pure=False)
             futures[future] = task
-        for future in as_completed(futures):
-            task = futures[future]
+        remaining = set(futures)
+        while remaining:
+            if stop.is_set():
+                client.cancel(list(remaining))
+                return
             try:
-                record = future.result()
-            except KilledWorker:
-                record = {"input": task["shown"], "id": task["id"], "status": "failed",
-                          "error": "its Dask worker died each time it ran it (it was given up after the "
-                                   "scheduler's allowed failures)", "outputs": [], "seconds": 0.0}
-            except (FutureCancelledError, Exception) as error:  # noqa: BLE001  (this asset fails alone)
-                record = {"input": task["shown"], "id": task["id"], "status": "failed",
-                          "error": f"its Dask task failed: {type(error).__name__}: {error}", "outputs": [],
-                          "seconds": 0.0}
-            on_record(record)
+                done, _ = wait_for(list(remaining), timeout=0.5, return_when="FIRST_COMPLETED")
+            except TimeoutError:
+                continue
+            for future in done:
+                remaining.discard(future)
+                on_record(_dask_record(future, futures[future]))
     finally:
         client.close()
+
+
+def _dask_record(future, task: dict) -> dict:
+    """A finished Dask task's record (a task that failed on the cluster's side becomes a failed asset)."""
+    from distributed.scheduler import KilledWorker  # noqa: PLC0415
+
+    failed = {"input": task["shown"], "id": task["id"], "status": "failed", "outputs": [], "seconds": 0.0}
+    try:
+        return future.result()
+    except KilledWorker:
+        return {**failed, "error": "its Dask worker died each time it ran it (it was given up after the "
+                                   "scheduler's allowed failures)"}
+    except Exception as error:  # noqa: BLE001  (this asset fails alone, whatever the cluster says)
+        return {**failed, "error": f"its Dask task failed: {type(error).__name__}: {error}"}

@@ -98,11 +98,16 @@ def atomic_write(path):
     An empty result is an error too. OS errors become :class:`TexturyError`."""
     path = Path(path)
     check_targets([path])
+    temporary = None
     try:
         handle, temporary = tempfile.mkstemp(prefix=f".{path.stem}-", suffix=path.suffix, dir=path.parent)
         os.close(handle)
     except OSError as error:
         raise explain(error, path) from None
+    except BaseException:  # Ctrl-C between making the file and closing it: the file goes too
+        if temporary is not None and os.path.exists(temporary):
+            os.remove(temporary)
+        raise
     try:
         yield temporary
         if os.path.getsize(temporary) == 0:

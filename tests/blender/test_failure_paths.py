@@ -261,7 +261,10 @@ def test_killing_a_batch_in_the_middle_of_xatlas_leaves_no_process_and_no_folder
         batch.stdout.close()
 
 
-def test_ctrl_c_in_the_batch_stops_with_a_summary_and_status_130(tmp_path):
+@pytest.mark.parametrize(("number", "said"), [(signal.SIGINT, "Ctrl-C"), (signal.SIGTERM, "SIGTERM")])
+def test_ctrl_c_or_sigterm_in_the_batch_stops_with_a_summary_and_its_status(tmp_path, number, said):
+    """Ctrl-C (or a farm's SIGTERM) in the middle: no asset starts, those running are stopped and kept
+    out of the report, the reports are written, the status is 128 + the signal's number."""
     out = tmp_path / "out"
     inputs = [SAMPLES / f"{name}.obj" for name in ("can", "globe", "crate", "ring", "monkey", "lamp_shade")] * 3
     batch = _batch(*inputs, "--mapping", "AUTO", "--bake", "WOOD", "--resolution", "256", "--preview", "0",
@@ -270,13 +273,15 @@ def test_ctrl_c_in_the_batch_stops_with_a_summary_and_status_130(tmp_path):
     for line in batch.stdout:
         lines.append(line)
         if line.startswith("ok "):
-            batch.send_signal(signal.SIGINT)
+            batch.send_signal(number)
             break
     rest = batch.stdout.read()
     batch.stdout.close()
-    assert batch.wait(120) == 130
     text = "".join(lines) + rest
-    assert "interrupted:" in text and "Traceback" not in text and "TypeError" not in text
+    assert batch.wait(120) == 128 + number, text
+    assert f"before {said}" in text and "Traceback" not in text and "TypeError" not in text
+    report = json.loads((out / "report.json").read_text())
+    assert 1 <= report["ok"] < len(inputs) and (out / "report.html").is_file()
     assert not [p for p in out.rglob("*") if p.name.startswith(".")]  # no private folder, no temporary file
 
 
