@@ -268,3 +268,34 @@ def test_the_html_report_opens_in_a_browser_with_a_thumbnail_per_asset(tmp_path)
     assert dom.returncode == 0, dom.stderr[-2000:]
     assert 'data-assets="3"' in dom.stdout and 'data-thumbnails-shown="3"' in dom.stdout, dom.stdout[:3000]
     assert "data-script-errors" not in dom.stdout  # the page's own script ran without an error
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="a pseudo-terminal the Linux way")
+def test_people_at_a_terminal_get_a_progress_bar_stage_lines_and_a_summary_table(tmp_path):
+    import fcntl  # noqa: PLC0415
+    import pty  # noqa: PLC0415
+    import termios  # noqa: PLC0415
+
+    primary, secondary = pty.openpty()
+    fcntl.ioctl(secondary, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 120, 0, 0))  # a terminal's size
+    run = subprocess.Popen([*BATCH, str(SAMPLES / "crate.obj"), str(SAMPLES / "can.obj"), "--mapping", "CUBE",
+                            "--preview", "0", "--outputs", "MESH", "--out", str(tmp_path / "out")], cwd=ROOT,
+                           stdout=subprocess.PIPE, stderr=secondary, text=True)
+    os.close(secondary)
+    drawn = b""
+    while True:
+        try:
+            chunk = os.read(primary, 4096)
+        except OSError:  # the batch has closed its end
+            break
+        if not chunk:
+            break
+        drawn += chunk
+    os.close(primary)
+    stdout = run.communicate(timeout=300)[0]
+    assert run.returncode == 0, stdout
+    bar = drawn.decode(errors="replace")
+    assert "2/2" in bar and "ok=2" in bar and "failed=0" in bar and "running=" in bar, bar[-2000:]
+    assert "  crate: map" in stdout and "  can: export" in stdout  # a line per stage
+    table = stdout[stdout.index("asset "):]
+    assert "status" in table and "seconds" in table and "\ncan " in table and "\ncrate " in table
