@@ -78,6 +78,10 @@ def test_a_job_over_the_samples_and_broken_inputs(tmp_path):
                                                      "report.html", "report.json"]
     assert all(path.resolve().is_relative_to(out.resolve()) for path in out.rglob("*"))
     assert not [p for p in out.rglob("*") if p.name.startswith(".")]
+    mask = os.umask(0o022)
+    os.umask(mask)
+    modes = {oct(path.stat().st_mode & 0o777) for path in out.rglob("*") if path.is_file()}
+    assert modes == {oct(0o666 & ~mask)}  # the usual permissions, not a temporary file's private ones
     # The override baked marble into the can alone; its .glb carries the maps inside it.
     assert not list((out / "a_chair").glob("*marble*"))
     glb = _glb_json(out / "b_chair" / "b_chair.glb")
