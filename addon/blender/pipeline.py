@@ -71,18 +71,6 @@ def import_mesh_file(path: Path) -> list:
     return sorted(objects, key=lambda obj: obj.name)
 
 
-def export_obj(objects, path: Path, uv_layer: str) -> Path:
-    """Write ``objects`` to an OBJ whose texture coordinates are the UV map ``uv_layer``, atomically."""
-    for obj in objects:
-        layer = obj.data.uv_layers.get(uv_layer)
-        if layer is not None:
-            obj.data.uv_layers.active = layer
-    for obj in bpy.context.view_layer.objects:
-        obj.select_set(obj in objects)
-    return _atomic(path, lambda temporary: bpy.ops.wm.obj_export(
-        filepath=temporary, export_selected_objects=True, export_materials=False, export_uv=True))
-
-
 def render_preview(objects, path: Path, size: int = 512, samples: int = 16) -> Path:
     """A Cycles (CPU) preview of ``objects`` seen from the front right, lit by a sun from the upper left
     and a soft grey world (so the shape reads), denoised (OpenImageDenoise's fast quality: a thumbnail
@@ -339,7 +327,8 @@ def export_mesh(objects, path: Path, uv_layer: str) -> Path:
         obj.select_set(obj in objects)
     suffix = path.suffix.lower()
     if suffix == ".obj":
-        return export_obj(objects, path, uv_layer)
+        return _atomic(path, lambda temporary: bpy.ops.wm.obj_export(
+            filepath=temporary, export_selected_objects=True, export_materials=False, export_uv=True))
     if suffix == ".fbx":
         return _atomic(path, lambda temporary: bpy.ops.export_scene.fbx(
             filepath=temporary, use_selection=True, path_mode="STRIP"))
