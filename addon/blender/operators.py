@@ -7,7 +7,7 @@ import bpy
 
 from ..core import bake, distortion, hypertexture, procedural
 from ..core.errors import TexturyError
-from . import analysis, baking, cubemap, materials, modes, preferences, uvmap, volumes
+from . import analysis, baking, cubemap, materials, modes, node_bake, preferences, uvmap, volumes
 from .jobs import ModalJob
 from .properties import (
     MAPPING_ITEMS,
@@ -18,6 +18,7 @@ from .properties import (
     EnvironmentProperties,
     HypertextureProperties,
     MappingProperties,
+    MaterialBakeProperties,
     SolidProperties,
     bump_settings,
     copy_param_values,
@@ -341,6 +342,53 @@ class TEXTURY_OT_bake_bump(BumpProperties, BakeJob, bpy.types.Operator):
             self.report({"INFO"}, f"Baked the normal map of '{obj.name}' from '{Path(self.height_image).name}': "
                                   f"{made['NORMAL']}")
 
+class TEXTURY_OT_bake_material(MaterialBakeProperties, BakeJob, bpy.types.Operator):
+    """Bake the active material's own node tree (what feeds its Principled BSDF) into one map per input with
+    NumPy, and give the object a copy of the material wired to the maps (the original is kept)"""
+
+    bl_idname = "textury.bake_material"
+    bl_label = "Bake Material"
+    bl_options = {"REGISTER", "UNDO"}
+
+    @classmethod
+    def poll(cls, context):
+        return _poll_bake(cls, context)
+
+    def _jobs(self, context):
+        """Everything read from Blender before the work starts (main thread only)."""
+        self._defaults()
+        meshes, _ = uvmap.mesh_objects(context.selected_objects)
+        if not meshes:
+            raise TexturyError("Select a mesh object to bake")
+        plans = []
+        for obj in meshes:
+            plan = node_bake.read_material(node_bake.check_object(obj))
+            if plan.unsupported:
+                raise TexturyError(f"'{plan.material.name}' cannot be baked by Textury: {plan.problems()}")
+            plans.append((obj.name, plan))
+        channels = sum(3 if kind == "RGBA" else 1 for name, kind, _, _ in node_bake.INPUTS
+                       for _, plan in plans if name in plan.targets)
+        bake.check_request(self.resolution, self.supersample, self.margin, threads=self._threads,
+                           channels=max(channels, 1))
+
+        def bake_one(entry, progress):
+            name, plan = entry
+            return node_bake.bake_material(bpy.data.objects[name], plan, self.uv_layer, tuple(self.resolution),
+                                           self.supersample, self.margin, self._folder, self.image_format, progress,
+                                           self._threads)
+
+        return plans, self._work(plans, bake_one)
+
+    def _finish(self, context, plans, results):
+        for (name, plan), written in zip(plans, results, strict=True):
+            obj = bpy.data.objects.get(name)
+            if obj is None:
+                raise TexturyError(f"'{name}' was deleted while it baked; its maps are in {self._folder}")
+            copy = node_bake.wired_copy(obj, plan, written, self.uv_layer)
+            self.report({"INFO"}, f"Baked {len(written)} maps of '{plan.material.name}' for '{name}' "
+                                  f"({', '.join(written)}) into {self._folder}; '{copy.name}' shows them")
+
+
 class TEXTURY_OT_build_cubemap(EnvironmentProperties, bpy.types.Operator):
     """Render the surroundings into a cube map from six 90-degree views, write the faces and an
     equirectangular map, and optionally light the World with it and make the active object a mirror"""
@@ -573,4 +621,5 @@ class TEXTURY_OT_analyze(AnalyseProperties, ModalJob, bpy.types.Operator):
 
 
 classes = (TEXTURY_OT_map_uv, TEXTURY_OT_solid_coords, TEXTURY_OT_analyze, TEXTURY_OT_bake_solid,
-           TEXTURY_OT_bake_bump, TEXTURY_OT_build_cubemap, TEXTURY_OT_bake_hypertexture)
+           TEXTURY_OT_bake_bump, TEXTURY_OT_bake_material, TEXTURY_OT_build_cubemap,
+           TEXTURY_OT_bake_hypertexture)

@@ -312,6 +312,17 @@ BumpProperties.__annotations__.update(NORMAL_OPTIONS)
 BUMP_KEYS = tuple(BumpProperties.__annotations__)
 
 
+class MaterialBakeProperties:
+    """The options of ``textury.bake_material``: the material's own node tree to maps."""
+
+    uv_layer: StringProperty(name="UV Map", default="", description="UV map to bake through. Empty: the active one")
+
+
+# The same resolution, supersampling, margin and output as the solid bake.
+MaterialBakeProperties.__annotations__.update({key: BakeProperties.__annotations__[key] for key in (
+    "resolution", "supersample", "margin", "output_folder", "image_format")})
+
+
 HYPERTEXTURE_GROUPS, TexturyHypertextureParams = _spec_groups(hypertexture.HYPERTEXTURES, "hyper_", "hypertexture")
 HYPERTEXTURE_ITEMS = tuple((name, spec.label, spec.description) for name, spec in hypertexture.HYPERTEXTURES.items())
 

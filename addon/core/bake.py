@@ -182,6 +182,32 @@ def bake_height_image(positions, triangles, triangle_uvs, height, normals, resol
     return job.run(evaluate, progress)
 
 
+def bake_attributes(positions, triangles, triangle_uvs, corner_values: dict, function, channels: int,
+                    resolution=(1024, 1024), supersample=1, margin=16, threads=None, progress=None,
+                    memory_limit=None, repeat=True, sample_offset=(0.5, 0.5)):
+    """Bake any function of interpolated corner values over the mesh's UV layout (a material's node
+    tree, for one).
+
+    ``corner_values``: name -> ``(m, 3, k)`` values at each triangle's corners (object positions,
+    normals, other UV maps...), interpolated barycentrically at every sample; ``function(values)`` gets
+    the dict of ``(s, k)`` float64 arrays at ``s`` samples and ``returns (s, channels)``. The other
+    arguments as for :func:`bake_texture`; ``sample_offset``: where each sample sits in its cell (texel
+    centres by default; Cycles' bakes sample at (0.501, 0.502), which parity tests align with).
+    ``returns (image (H, W, channels) float32, coverage (H, W))``."""
+    job = _Job.make(positions, triangles, triangle_uvs, resolution, supersample, margin, memory_limit, threads,
+                    channels, repeat, None)
+    job.sample_offset = sample_offset
+    corner_values = {name: np.asarray(values, dtype=np.float64) for name, values in corner_values.items()}
+
+    def evaluate(fragments):
+        source = job.source[fragments.triangle]
+        values = {name: np.einsum("fc,fck->fk", fragments.bary, corners[source])
+                  for name, corners in corner_values.items()}
+        return np.asarray(function(values), dtype=np.float32).reshape(-1, channels)
+
+    return job.run(evaluate, progress)
+
+
 def texture_frame(points, scale_mode: str = "OBJECT") -> tuple[np.ndarray, float]:
     """Where a solid texture is evaluated: ``returns (low (3,), factor)`` with the texture's point
     ``(p - low) * factor``: the object's own coordinates (OBJECT), or its box moved to the origin and its
@@ -219,6 +245,7 @@ class _Job:
         job = cls()
         job.width, job.height = check_request(resolution, supersample, margin, memory_limit, threads, channels)
         job.supersample, job.margin, job.threads, job.channels = supersample, margin, threads, channels
+        job.sample_offset = (0.5, 0.5)  # texel centres (see raster.FragmentPlan)
         positions = np.asarray(positions, dtype=np.float64)
         triangles = np.asarray(triangles, dtype=np.int64)
         triangle_uvs = np.asarray(triangle_uvs, dtype=np.float64)
@@ -249,7 +276,8 @@ class _Job:
         sums = np.zeros((n_texels, self.channels), dtype=np.float32)
         counts = np.zeros(n_texels, dtype=np.int32)
         island = np.full(n_texels, -1, dtype=np.int32)
-        chunks = raster.FragmentPlan(self.triangle_uvs, (width, height), supersample, SAMPLES_PER_CHUNK)
+        chunks = raster.FragmentPlan(self.triangle_uvs, (width, height), supersample, SAMPLES_PER_CHUNK,
+                                     self.sample_offset)
 
         def work(group):
             fragments = chunks.cover(group)

@@ -49,11 +49,13 @@ class FragmentPlan:
     the number of chunks; :meth:`cover` turns one chunk into :class:`Fragments` (thread-safe, so chunks
     can be covered in parallel); iterating covers them in order.
 
-    Triangles with NaN or infinite UVs, or of zero area, cover nothing.
+    Triangles with NaN or infinite UVs, or of zero area, cover nothing. ``offset``: where in its cell
+    each sample sits, in cells (the centre, (0.5, 0.5), unless a comparison with another baker's sample
+    positions needs otherwise).
     """
 
-    def __init__(self, triangle_uvs, resolution, supersample=1, max_samples=1 << 20):
-        self.groups, self._context = _plan(triangle_uvs, resolution, supersample, max_samples)
+    def __init__(self, triangle_uvs, resolution, supersample=1, max_samples=1 << 20, offset=(0.5, 0.5)):
+        self.groups, self._context = _plan(triangle_uvs, resolution, supersample, max_samples, offset)
 
     def __len__(self):
         return len(self.groups)
@@ -73,13 +75,13 @@ def iter_fragments(triangle_uvs, resolution, supersample=1, max_samples=1 << 20)
     return iter(FragmentPlan(triangle_uvs, resolution, supersample, max_samples))
 
 
-def _plan(triangle_uvs, resolution, supersample, max_samples):
+def _plan(triangle_uvs, resolution, supersample, max_samples, offset=(0.5, 0.5)):
     triangle_uvs, width, height, s = _check(triangle_uvs, resolution, supersample)
     # Sample space: sample (a, b) of the supersampled grid sits at the integer point (a, b). Bounds are
     # found corner by corner (reductions over the short corner axis are slow); only triangles that
     # cover a sample get edge tables, which matters for many small triangles on a coarse grid.
     scale = np.array([width * s, height * s], dtype=np.float64)
-    corners = triangle_uvs * scale - 0.5
+    corners = triangle_uvs * scale - np.asarray(offset, dtype=np.float64)
     (x0, y0), (x1, y1), (x2, y2) = ((corners[:, k, 0], corners[:, k, 1]) for k in range(3))
     with np.errstate(invalid="ignore"):
         finite = np.isfinite(x0 + y0 + x1 + y1 + x2 + y2)

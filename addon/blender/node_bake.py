@@ -1,0 +1,282 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Baking a material's own node tree with NumPy (``textury.bake_material``): the tree read into
+:mod:`addon.core.shadernodes` (node groups and reroutes flattened, muted nodes passed through), each
+connected input of its Principled BSDF evaluated at every bake sample, one map per input, and a copy of
+the material wired to the maps."""
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import bpy
+import numpy as np
+
+from ..core import bake, files, shadernodes
+from ..core.errors import MeshError, TexturyError
+from . import baking, materials, mesh_io
+
+# The Principled BSDF inputs baked: (socket name, socket type, file word, colour image or data).
+INPUTS = (("Base Color", "RGBA", "base_color", True), ("Metallic", "VALUE", "metallic", False),
+          ("Roughness", "VALUE", "roughness", False), ("Alpha", "VALUE", "alpha", False),
+          ("Emission Color", "RGBA", "emission_color", True), ("Emission Strength", "VALUE", "emission_strength",
+                                                                 False))
+SOCKET_TYPES = {"VALUE": "VALUE", "INT": "VALUE", "BOOLEAN": "VALUE", "VECTOR": "VECTOR", "RGBA": "RGBA"}
+# Node properties the kernels read, by node type.
+PROPS = {
+    "ShaderNodeMath": ("operation", "use_clamp"),
+    "ShaderNodeVectorMath": ("operation",),
+    "ShaderNodeMix": ("data_type", "factor_mode", "clamp_factor", "clamp_result", "blend_type"),
+    "ShaderNodeMapRange": ("data_type", "interpolation_type", "clamp"),
+    "ShaderNodeClamp": ("clamp_type",),
+    "ShaderNodeSeparateColor": ("mode",),
+    "ShaderNodeCombineColor": ("mode",),
+    "ShaderNodeUVMap": ("uv_map",),
+    "ShaderNodeMapping": ("vector_type",),
+    "ShaderNodeTexGradient": ("gradient_type",),
+}
+
+
+@dataclass
+class MaterialPlan:
+    """A material read for baking: its ``nodes``, the Principled inputs fed by a tree (``targets``:
+    input name -> :class:`shadernodes.Link`), those Textury cannot evaluate (``unsupported``: input name
+    -> node descriptions) and those linked from something it does not bake at all (``skipped``)."""
+
+    material: object
+    bsdf: object
+    nodes: dict = field(default_factory=dict)
+    targets: dict = field(default_factory=dict)
+    unsupported: dict = field(default_factory=dict)
+
+    def problems(self) -> str:
+        """What stops the bake, for people ('' when nothing does)."""
+        return "; ".join(f"{name} is fed by {', '.join(found)}" for name, found in self.unsupported.items())
+
+
+class _Reader:
+    """Reads a node tree into :class:`shadernodes.Node` s, following reroutes, groups and muted nodes."""
+
+    def __init__(self):
+        self.nodes = {}
+
+    def source(self, socket, path=()):
+        """What feeds the input ``socket`` (a :class:`shadernodes.Link` or its constant value) inside the
+        group nodes ``path`` (outermost first)."""
+        links = [link for link in socket.links if link.is_valid and not link.is_muted]
+        if not links:
+            return _constant(socket)
+        link = links[0]
+        node, out = link.from_node, link.from_socket
+        if node.type == "REROUTE":
+            return self.source(node.inputs[0], path)
+        if node.type == "GROUP_INPUT":
+            if not path:
+                return _constant(socket)
+            group = path[-1]
+            outer = next(s for s in group.inputs if s.identifier == out.identifier)
+            return self.source(outer, path[:-1])
+        if node.type == "GROUP" and node.node_tree is not None:
+            output = next((n for n in node.node_tree.nodes if n.type == "GROUP_OUTPUT" and n.is_active_output),
+                          None) or next((n for n in node.node_tree.nodes if n.type == "GROUP_OUTPUT"), None)
+            if output is None:
+                return _constant(socket)
+            inner = next(s for s in output.inputs if s.identifier == out.identifier)
+            return self.source(inner, (*path, node))
+        if node.mute:
+            through = next((l.from_socket for l in node.internal_links if l.to_socket == out), None)
+            return self.source(through, path) if through is not None else _constant(socket)
+        key = "/".join([*(group.name for group in path), node.name])
+        if key not in self.nodes:
+            self.nodes[key] = None  # a cycle through this node ends here
+            self.nodes[key] = self.read_node(node, key, path)
+        return shadernodes.Link(key, out.identifier, SOCKET_TYPES.get(out.type, out.type))
+
+    def read_node(self, node, key: str, path) -> shadernodes.Node:
+        props = {name: getattr(node, name) for name in PROPS.get(node.bl_idname, ()) if hasattr(node, name)}
+        if node.bl_idname == "ShaderNodeRGB":
+            props["color"] = tuple(node.outputs[0].default_value)
+        elif node.bl_idname == "ShaderNodeValue":
+            props["value"] = float(node.outputs[0].default_value)
+        elif node.bl_idname == "ShaderNodeValToRGB":
+            ramp = node.color_ramp
+            props["supported"] = ramp.color_mode == "RGB" and ramp.interpolation in ("LINEAR", "EASE", "CONSTANT")
+            props["interpolate"] = ramp.interpolation != "CONSTANT"
+            props["table"] = shadernodes.ramp_table([(e.position, tuple(e.color)) for e in ramp.elements],
+                                                    ramp.interpolation)
+        inputs = {}
+        for socket in node.inputs:  # hidden ones too: a kernel reads every input it has (as Cycles does)
+            if socket.type in SOCKET_TYPES:
+                inputs[socket.identifier] = (SOCKET_TYPES[socket.type], self.source(socket, path)
+                                             if socket.enabled else _constant(socket))
+        return shadernodes.Node(key, node.bl_idname if node.type != "GROUP" else "ShaderNodeGroup", props, inputs)
+
+
+class BakedMaps(dict):
+    """The maps written, input name -> path; ``coverage (H, W) bool``: the texels a sample reached."""
+
+    coverage = None
+
+
+def _constant(socket):
+    if socket is None or not hasattr(socket, "default_value"):
+        return 0.0
+    value = socket.default_value
+    return float(value) if isinstance(value, (int, float, bool)) else tuple(value)
+
+
+def principled_of(material):
+    """The Principled BSDF that the material's active output shows (directly), or None."""
+    if material is None or material.node_tree is None:
+        return None
+    tree = material.node_tree
+    outputs = [n for n in tree.nodes if n.type == "OUTPUT_MATERIAL"]
+    output = next((n for n in outputs if n.is_active_output), outputs[0] if outputs else None)
+    if output is None or not output.inputs["Surface"].is_linked:
+        return materials.principled(material)
+    node = output.inputs["Surface"].links[0].from_node
+    return node if node.type == "BSDF_PRINCIPLED" else materials.principled(material)
+
+
+def read_material(material) -> MaterialPlan:
+    """The material's Principled BSDF inputs that a node tree feeds, read for baking: raises
+    :class:`TexturyError` when it has no Principled BSDF."""
+    bsdf = principled_of(material)
+    if bsdf is None:
+        raise TexturyError(f"The material '{material.name if material else '(none)'}' has no Principled BSDF "
+                           "to bake")
+    reader = _Reader()
+    plan = MaterialPlan(material, bsdf)
+    for name, _, _, _ in INPUTS:
+        socket = bsdf.inputs.get(name)
+        if socket is None or not socket.is_linked:
+            continue
+        target = reader.source(socket)
+        if not isinstance(target, shadernodes.Link):
+            continue
+        plan.targets[name] = target
+    normal = bsdf.inputs.get("Normal")
+    if normal is not None and normal.is_linked:
+        plan.unsupported["Normal"] = ["a normal input (Bump and Normal Map are not baked from node trees yet)"]
+    plan.nodes = reader.nodes
+    for name, target in plan.targets.items():
+        found = shadernodes.unsupported(plan.nodes, target)
+        if found:
+            plan.unsupported[name] = found
+    return plan
+
+
+def read_samples_source(obj, uv_layer: str):
+    """Main thread: the object's triangles, the UVs to bake into (``uv_layer`` or the active map) and the
+    corner values a tree may read (every UV map, object positions and normals, generated coordinates);
+    ``returns (positions, triangles, triangle_uvs, corner_values, uv names, active uv, matrix)``."""
+    source = baking.read_bake_input(obj, uv_layer)
+    mesh = obj.data
+    corners = mesh_io.loop_triangles(mesh)
+    corner_normals = mesh_io.read_corner_normals(mesh)[corners]
+    values = {"object": source.positions[source.triangles], "normal": corner_normals}
+    names = []
+    for layer in mesh.uv_layers:
+        uv = mesh_io.read_uv(mesh, layer.name)
+        values[f"uv:{layer.name}"] = np.concatenate([uv[corners], np.zeros((*corners.shape, 1))], axis=2)
+        names.append(layer.name)
+    active = mesh.uv_layers.active.name if mesh.uv_layers.active else (names[0] if names else "")
+    location = np.array(mesh.texspace_location, dtype=np.float64)
+    size = np.array(mesh.texspace_size, dtype=np.float64)
+    low, span = location - size, np.where(size != 0, 2 * size, 1.0)
+    values["generated"] = (values["object"] - low) / span
+    matrix = np.array(obj.matrix_world, dtype=np.float64)
+    return source, values, names, active, matrix
+
+
+def bake_material(obj, plan: MaterialPlan, uv_layer: str, resolution, supersample: int, margin: int, folder,
+                  image_format: str, progress=None, threads=None, sample_offset=(0.5, 0.5)) -> dict:
+    """Every supported input of ``plan`` baked over ``obj``'s UV map into ``folder``:
+    ``<object>_<material>_<input><ext>`` (colour inputs sRGB, the others Non-Color); ``returns``
+    :class:`BakedMaps` (input name -> path). Raises :class:`TexturyError` when an input is fed by a node Textury cannot evaluate
+    (naming each), before anything is written."""
+    if plan.unsupported:
+        raise TexturyError(f"'{plan.material.name}' cannot be baked by Textury: {plan.problems()}")
+    if not plan.targets:
+        raise TexturyError(f"No input of '{plan.material.name}''s Principled BSDF is fed by a node tree; "
+                           "there is nothing to bake")
+    source, values, names, active, matrix = read_samples_source(obj, uv_layer)
+    rotation, shift = matrix[:3, :3], matrix[:3, 3]
+    normal_matrix = np.linalg.inv(rotation).T
+    order = [(name, kind, word, colour) for name, kind, word, colour in INPUTS if name in plan.targets]
+    widths = [3 if kind == "RGBA" else 1 for _, kind, _, _ in order]
+    stem = f"{files.safe_name(obj.name)}_{files.safe_name(plan.material.name)}"
+    suffix, bits = baking.FORMATS[image_format]
+    paths = {name: Path(folder) / f"{stem}_{word}{suffix}" for name, _, word, _ in order}
+    files.check_targets(list(paths.values()))
+
+    def function(sampled):
+        normal = _unit(sampled["normal"])
+        samples = shadernodes.Samples(
+            generated=sampled["generated"], object=sampled["object"], normal=normal,
+            position=sampled["object"] @ rotation.T + shift, world_normal=_unit(normal @ normal_matrix.T),
+            uv={name: sampled[f"uv:{name}"] for name in names}, active_uv=active)
+        evaluator = shadernodes.Evaluator(plan.nodes, samples)
+        columns = []
+        for name, kind, _, _ in order:
+            target = plan.targets[name]
+            columns.append(shadernodes.convert(evaluator.output(target), target.kind, kind).reshape(samples.count, -1))
+        return np.column_stack(columns)
+
+    def chunk_progress(done, total):
+        return True if progress is None else progress(done / max(total, 1))
+
+    image, coverage = bake.bake_attributes(source.positions, source.triangles, source.triangle_uvs, values, function,
+                                    sum(widths), resolution, supersample, margin, threads=threads,
+                                    progress=chunk_progress, sample_offset=sample_offset)
+    from ..core import images  # noqa: PLC0415
+
+    written, first = BakedMaps(), 0
+    written.coverage = coverage
+    for (name, _, _, colour), width in zip(order, widths, strict=True):
+        written[name] = images.write_image(paths[name], image[:, :, first:first + width],
+                                           kind="color" if colour else "data", bits=bits)
+        first += width
+    return written
+
+
+def _unit(vectors):
+    length = np.linalg.norm(vectors, axis=1, keepdims=True)
+    return np.divide(vectors, length, out=np.zeros_like(vectors), where=length > 0)
+
+
+def wired_copy(obj, plan: MaterialPlan, written: dict, uv_layer: str):
+    """A copy of the material (``<name> Baked``; the original is kept) whose Principled BSDF reads the
+    baked maps through ``uv_layer``, made the object's material in the original's slots: ``returns`` it."""
+    copy = plan.material.copy()
+    copy.name = f"{plan.material.name} Baked"
+    tree = copy.node_tree
+    bsdf = principled_of(copy)
+    uv_node = tree.nodes.new("ShaderNodeUVMap")
+    uv_node.name = uv_node.label = materials.UV_NODE
+    uv_node.uv_map = uv_layer or (obj.data.uv_layers.active.name if obj.data.uv_layers.active else "")
+    uv_node.location = (bsdf.location.x - 700, bsdf.location.y)
+    for row, (name, path) in enumerate(written.items()):
+        colour = next(c for n, _, _, c in INPUTS if n == name)
+        image = bpy.data.images.load(str(path), check_existing=False)
+        image.colorspace_settings.name = "sRGB" if colour else "Non-Color"
+        node = tree.nodes.new("ShaderNodeTexImage")
+        node.name = node.label = f"Textury {name}"
+        node.image = image
+        node.location = (bsdf.location.x - 400, bsdf.location.y - 280 * row)
+        tree.links.new(uv_node.outputs["UV"], node.inputs["Vector"])
+        socket = bsdf.inputs[name]
+        for link in list(socket.links):
+            tree.links.remove(link)
+        tree.links.new(node.outputs["Color"], socket)
+    for slot in obj.material_slots:
+        if slot.material == plan.material:
+            slot.material = copy
+    return copy
+
+
+def check_object(obj):
+    """The object's active material, or :class:`MeshError` saying why it cannot be baked."""
+    if obj is None or obj.type != "MESH":
+        raise MeshError("Bake Material needs a mesh object")
+    if obj.active_material is None:
+        raise MeshError(f"'{obj.name}' has no material to bake")
+    return obj.active_material

@@ -1,0 +1,660 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Blender shader node trees evaluated with NumPy, node by node, value for value what Cycles computes.
+
+A tree is plain data here (:class:`Node`, read from Blender by ``addon/blender/node_bake.py`` with node
+groups and reroutes flattened): each node has its Blender type (``bl_idname``), its properties and its
+inputs, each either a constant or a :class:`Link` to another node's output. :func:`evaluate` computes one
+output at a chunk of samples (:class:`Samples`: the texture coordinates a bake point has), every node
+vectorised over the chunk and computed once however many nodes read it. The formulas are Cycles' (its
+SVM node definitions are the specification; see CONVENTIONS.md section 8); Blender's implicit socket
+conversions apply where a link joins sockets of different types.
+
+Values: a float socket is ``(n,)`` float64, a vector or colour socket ``(n, 3)`` float64 (colours are
+linear RGB; their alpha is not carried, as in Cycles' SVM).
+"""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import TexturyError
+
+# Cycles' luminance of linear Rec.709 (what a colour plugged into a float socket becomes).
+LUMINANCE = np.array([0.2126729, 0.7151522, 0.0721750])
+# Cycles evaluates a Color Ramp through a table of this many entries, interpolated linearly.
+RAMP_TABLE = 257
+
+
+@dataclass(frozen=True)
+class Link:
+    """An input fed by ``node``'s output ``socket`` (its identifier), of socket type ``kind``
+    ('VALUE', 'VECTOR' or 'RGBA')."""
+
+    node: str
+    socket: str
+    kind: str
+
+
+@dataclass
+class Node:
+    """One node: its ``name``, ``type`` (Blender's ``bl_idname``), ``props`` (the properties its kernel
+    reads) and ``inputs``: socket identifier -> ``(socket type, Link or constant)``."""
+
+    name: str
+    type: str
+    props: dict = field(default_factory=dict)
+    inputs: dict = field(default_factory=dict)
+
+
+@dataclass
+class Samples:
+    """What a bake point knows, ``(n, 3)`` float64 each: ``generated`` (the object's box mapped to 0..1),
+    ``object`` (object-space position), ``normal`` (object-space shading normal), ``position`` and
+    ``world_normal`` (world space), ``uv`` (UV map name -> ``(n, 3)``, z = 0) and ``active_uv`` (the name
+    an empty UV map name means)."""
+
+    generated: np.ndarray
+    object: np.ndarray
+    normal: np.ndarray
+    position: np.ndarray
+    world_normal: np.ndarray
+    uv: dict
+    active_uv: str = ""
+
+    @property
+    def count(self) -> int:
+        return self.object.shape[0]
+
+    def uv_map(self, name: str) -> np.ndarray:
+        name = name or self.active_uv
+        if name not in self.uv:
+            raise TexturyError(f"the material reads the UV map '{name}', which the mesh does not have")
+        return self.uv[name]
+
+
+def convert(value: np.ndarray, source: str, target: str) -> np.ndarray:
+    """Blender's implicit conversion between socket types: a float spreads to a vector or colour, a
+    vector becomes the mean of its components, a colour its luminance; vectors and colours pass as
+    they are."""
+    if source == target or {source, target} == {"VECTOR", "RGBA"}:
+        return value
+    if source == "VALUE":
+        return np.repeat(value[:, None], 3, axis=1)
+    if target != "VALUE":
+        raise TexturyError(f"a {source} socket cannot feed a {target} socket")
+    return value @ LUMINANCE if source == "RGBA" else value.mean(axis=1)
+
+
+class Evaluator:
+    """Evaluates outputs of ``nodes`` (name -> :class:`Node`) at ``samples``; each node runs once."""
+
+    def __init__(self, nodes: dict, samples: Samples):
+        self.nodes = nodes
+        self.samples = samples
+        self.done = {}
+
+    def output(self, link: Link) -> np.ndarray:
+        if link.node not in self.done:
+            node = self.nodes[link.node]
+            kernel = KERNELS.get(node.type)
+            if kernel is None:
+                raise TexturyError(f"Textury cannot evaluate the node '{node.name}' ({node.type})")
+            self.done[link.node] = kernel(node, _Inputs(self, node), self.samples)
+        return self.done[link.node][link.socket]
+
+    def value(self, source, kind: str, want: str) -> np.ndarray:
+        """An input's value (a :class:`Link` or a constant of socket type ``kind``) as type ``want``."""
+        n = self.samples.count
+        if isinstance(source, Link):
+            return convert(self.output(source), source.kind, want)
+        if kind == "VALUE":
+            constant = np.full(n, float(source))
+        else:
+            constant = np.broadcast_to(np.asarray(source, dtype=np.float64)[:3], (n, 3))
+        return convert(constant, kind, want)
+
+
+class _Inputs:
+    """A node's inputs as its kernel asks for them: ``inputs.get(identifier, type)``."""
+
+    def __init__(self, evaluator: Evaluator, node: Node):
+        self.evaluator, self.node = evaluator, node
+
+    def get(self, identifier: str, want: str) -> np.ndarray:
+        kind, source = self.node.inputs[identifier]
+        return self.evaluator.value(source, kind, want)
+
+    def linked(self, identifier: str) -> bool:
+        return isinstance(self.node.inputs.get(identifier, (None, None))[1], Link)
+
+
+def evaluate(nodes: dict, target: Link, samples: Samples, want: str | None = None) -> np.ndarray:
+    """The output ``target`` of the tree ``nodes`` at ``samples`` (as type ``want``, default its own)."""
+    return convert(Evaluator(nodes, samples).output(target), target.kind, want or target.kind)
+
+
+def unsupported(nodes: dict, target: Link) -> list[str]:
+    """The nodes feeding ``target`` that Textury cannot evaluate (names with their types), in the order
+    met; an empty list means the whole sub-tree can be baked."""
+    found, seen, stack = [], set(), [target.node]
+    while stack:
+        name = stack.pop()
+        if name in seen:
+            continue
+        seen.add(name)
+        node = nodes[name]
+        if node.type not in KERNELS or not _props_supported(node):
+            found.append(f"'{node.name}' ({node.type.removeprefix('ShaderNode')})")
+        stack += [source.node for _, source in node.inputs.values() if isinstance(source, Link)]
+    return found
+
+
+def _props_supported(node: Node) -> bool:
+    check = PROPERTY_CHECKS.get(node.type)
+    return check is None or check(node.props)
+
+
+# --- Safe arithmetic as Cycles defines it -------------------------------------------------------------
+
+def _safe_divide(a, b):
+    return np.divide(a, b, out=np.zeros(np.broadcast(a, b).shape), where=b != 0)
+
+
+def _safe_pow(a, b):
+    bad = (a < 0) & (b != np.floor(b))
+    with np.errstate(all="ignore"):
+        result = np.power(a, b)
+    return np.where(bad | ~np.isfinite(result), 0.0, result)
+
+
+def _safe_log(a, b):
+    good = (a > 0) & (b > 0)
+    with np.errstate(all="ignore"):
+        result = _safe_divide(np.log(np.where(good, a, 1.0)), np.log(np.where(good, b, 2.0)))
+    return np.where(good, result, 0.0)
+
+
+def _wrap(value, high, low):
+    span = high - low
+    with np.errstate(all="ignore"):
+        wrapped = value - span * np.floor(_safe_divide(value - low, span))
+    return np.where(span != 0, wrapped, low)
+
+
+def _pingpong(a, scale):
+    with np.errstate(all="ignore"):
+        fraction = _safe_divide(a - scale, scale * 2)
+        result = np.abs((fraction - np.floor(fraction)) * scale * 2 - scale)
+    return np.where(scale != 0, result, 0.0)
+
+
+def _smooth_min(a, b, k):
+    h = _safe_divide(np.maximum(k - np.abs(a - b), 0.0), k)
+    return np.where(k != 0, np.minimum(a, b) - h * h * h * k / 6.0, np.minimum(a, b))
+
+
+def _modulo(a, b):
+    with np.errstate(all="ignore"):
+        result = np.fmod(a, np.where(b != 0, b, 1.0))
+    return np.where(b != 0, result, 0.0)
+
+
+def _floored_modulo(a, b):
+    return np.where(b != 0, a - np.floor(_safe_divide(a, b)) * b, 0.0)
+
+
+def _sign(a):
+    return np.sign(a)
+
+
+MATH = {
+    "ADD": lambda a, b, c: a + b,
+    "SUBTRACT": lambda a, b, c: a - b,
+    "MULTIPLY": lambda a, b, c: a * b,
+    "DIVIDE": lambda a, b, c: _safe_divide(a, b),
+    "MULTIPLY_ADD": lambda a, b, c: a * b + c,
+    "POWER": lambda a, b, c: _safe_pow(a, b),
+    "LOGARITHM": lambda a, b, c: _safe_log(a, b),
+    "SQRT": lambda a, b, c: np.sqrt(np.maximum(a, 0.0)),
+    "INVERSE_SQRT": lambda a, b, c: _safe_divide(1.0, np.sqrt(np.maximum(a, 0.0))),
+    "ABSOLUTE": lambda a, b, c: np.abs(a),
+    "RADIANS": lambda a, b, c: a * (np.pi / 180.0),
+    "DEGREES": lambda a, b, c: a * (180.0 / np.pi),
+    "MINIMUM": lambda a, b, c: np.minimum(a, b),
+    "MAXIMUM": lambda a, b, c: np.maximum(a, b),
+    "LESS_THAN": lambda a, b, c: (a < b).astype(np.float64),
+    "GREATER_THAN": lambda a, b, c: (a > b).astype(np.float64),
+    "SIGN": lambda a, b, c: _sign(a),
+    "COMPARE": lambda a, b, c: (np.abs(a - b) <= np.maximum(c, 1e-5)).astype(np.float64),
+    "SMOOTH_MIN": lambda a, b, c: _smooth_min(a, b, c),
+    "SMOOTH_MAX": lambda a, b, c: -_smooth_min(-a, -b, c),
+    "ROUND": lambda a, b, c: np.floor(a + 0.5),
+    "FLOOR": lambda a, b, c: np.floor(a),
+    "CEIL": lambda a, b, c: np.ceil(a),
+    "TRUNC": lambda a, b, c: np.trunc(a),
+    "FRACT": lambda a, b, c: a - np.floor(a),
+    "MODULO": lambda a, b, c: _modulo(a, b),
+    "FLOORED_MODULO": lambda a, b, c: _floored_modulo(a, b),
+    "WRAP": lambda a, b, c: _wrap(a, b, c),
+    "SNAP": lambda a, b, c: np.floor(_safe_divide(a, b)) * b,
+    "PINGPONG": lambda a, b, c: _pingpong(a, b),
+    "SINE": lambda a, b, c: np.sin(a),
+    "COSINE": lambda a, b, c: np.cos(a),
+    "TANGENT": lambda a, b, c: np.tan(a),
+    "SINH": lambda a, b, c: np.sinh(np.clip(a, -700, 700)),
+    "COSH": lambda a, b, c: np.cosh(np.clip(a, -700, 700)),
+    "TANH": lambda a, b, c: np.tanh(a),
+    "ARCSINE": lambda a, b, c: np.arcsin(np.clip(a, -1.0, 1.0)),
+    "ARCCOSINE": lambda a, b, c: np.arccos(np.clip(a, -1.0, 1.0)),
+    "ARCTANGENT": lambda a, b, c: np.arctan(a),
+    "ARCTAN2": lambda a, b, c: np.arctan2(a, b),
+    "EXPONENT": lambda a, b, c: np.exp(np.minimum(a, 700.0)),
+}
+
+
+def _math(node, inputs, samples):
+    a, b, c = (inputs.get(name, "VALUE") for name in ("Value", "Value_001", "Value_002"))
+    with np.errstate(all="ignore"):
+        result = MATH[node.props["operation"]](a, b, c)
+    if node.props.get("use_clamp"):
+        result = np.clip(result, 0.0, 1.0)
+    return {"Value": _finite(result)}
+
+
+def _finite(values):
+    """Cycles keeps no NaN or infinity in a node's output: they become 0."""
+    return np.where(np.isfinite(values), values, 0.0)
+
+
+def _dot(a, b):
+    return np.einsum("ij,ij->i", a, b)
+
+
+def _normalize(a):
+    length = np.sqrt(_dot(a, a))
+    return _safe_divide(a, length[:, None])
+
+
+def _refract(incident, normal, eta):
+    cosine = _dot(normal, incident)
+    k = 1.0 - eta * eta * (1.0 - cosine * cosine)
+    out = eta[:, None] * incident - (eta * cosine + np.sqrt(np.maximum(k, 0.0)))[:, None] * normal
+    return np.where((k < 0)[:, None], 0.0, out)
+
+
+VECTOR_MATH = {
+    "ADD": lambda a, b, c, s: a + b,
+    "SUBTRACT": lambda a, b, c, s: a - b,
+    "MULTIPLY": lambda a, b, c, s: a * b,
+    "DIVIDE": lambda a, b, c, s: _safe_divide(a, b),
+    "MULTIPLY_ADD": lambda a, b, c, s: a * b + c,
+    "CROSS_PRODUCT": lambda a, b, c, s: np.cross(a, b),
+    "PROJECT": lambda a, b, c, s: _safe_divide(_dot(a, b), _dot(b, b))[:, None] * b,
+    "REFLECT": lambda a, b, c, s: a - 2.0 * _dot(_normalize(b), a)[:, None] * _normalize(b),
+    "REFRACT": lambda a, b, c, s: _refract(a, _normalize(b), s),
+    "FACEFORWARD": lambda a, b, c, s: np.where((_dot(c, b) < 0)[:, None], a, -a),
+    "SCALE": lambda a, b, c, s: a * s[:, None],
+    "NORMALIZE": lambda a, b, c, s: _normalize(a),
+    "SNAP": lambda a, b, c, s: np.floor(_safe_divide(a, b)) * b,
+    "FLOOR": lambda a, b, c, s: np.floor(a),
+    "CEIL": lambda a, b, c, s: np.ceil(a),
+    "MODULO": lambda a, b, c, s: _modulo(a, b),
+    "WRAP": lambda a, b, c, s: _wrap(a, b, c),
+    "FRACTION": lambda a, b, c, s: a - np.floor(a),
+    "ABSOLUTE": lambda a, b, c, s: np.abs(a),
+    "POWER": lambda a, b, c, s: _safe_pow(a, b),
+    "SIGN": lambda a, b, c, s: np.sign(a),
+    "MINIMUM": lambda a, b, c, s: np.minimum(a, b),
+    "MAXIMUM": lambda a, b, c, s: np.maximum(a, b),
+    "SINE": lambda a, b, c, s: np.sin(a),
+    "COSINE": lambda a, b, c, s: np.cos(a),
+    "TANGENT": lambda a, b, c, s: np.tan(a),
+}
+VECTOR_MATH_VALUES = {
+    "DOT_PRODUCT": lambda a, b: _dot(a, b),
+    "DISTANCE": lambda a, b: np.sqrt(_dot(a - b, a - b)),
+    "LENGTH": lambda a, b: np.sqrt(_dot(a, a)),
+}
+
+
+def _vector_math(node, inputs, samples):
+    a, b, c = (inputs.get(name, "VECTOR") for name in ("Vector", "Vector_001", "Vector_002"))
+    operation = node.props["operation"]
+    n = samples.count
+    with np.errstate(all="ignore"):
+        if operation in VECTOR_MATH_VALUES:
+            value = VECTOR_MATH_VALUES[operation](a, b)
+            return {"Value": _finite(value), "Vector": np.zeros((n, 3))}
+        scale = inputs.get("Scale", "VALUE")
+        vector = VECTOR_MATH[operation](a, b, c, scale)
+    return {"Vector": _finite(vector), "Value": np.zeros(n)}
+
+
+# --- Colour blending (Cycles' svm_mix) ----------------------------------------------------------------
+
+def rgb_to_hsv(rgb):
+    """``(n, 3)`` linear RGB to hue, saturation, value as Cycles converts them."""
+    high = rgb.max(axis=1)
+    low = rgb.min(axis=1)
+    delta = high - low
+    saturation = np.where(high != 0, _safe_divide(delta, high), 0.0)
+    r, g, b = rgb.T
+    safe = np.where(delta != 0, delta, 1.0)
+    cr, cg, cb = (high - r) / safe, (high - g) / safe, (high - b) / safe
+    hue = np.where(r == high, cb - cg, np.where(g == high, 2.0 + cr - cb, 4.0 + cg - cr)) / 6.0
+    hue = np.where(hue < 0, hue + 1.0, hue)
+    hue = np.where(saturation != 0, hue, 0.0)
+    return np.column_stack([hue, saturation, high])
+
+
+def hsv_to_rgb(hsv):
+    """Hue, saturation, value back to ``(n, 3)`` RGB, as Cycles converts them."""
+    h, s, v = hsv.T
+    h = np.where(h == 1.0, 0.0, h) * 6.0
+    i = np.floor(h)
+    f = h - i
+    p, q, t = v * (1 - s), v * (1 - s * f), v * (1 - s * (1 - f))
+    choices = [np.column_stack(parts) for parts in ((v, t, p), (q, v, p), (p, v, t), (p, q, v), (t, p, v),
+                                                     (v, p, q))]
+    index = np.clip(i, 0, 5).astype(np.int64)
+    rgb = np.choose(index[:, None], choices)
+    return np.where((s == 0)[:, None], np.column_stack([v, v, v]), rgb)
+
+
+def _blend(kind, t, c1, c2):
+    tm = 1.0 - t
+    tc = t[:, None]
+    tmc = tm[:, None]
+    if kind == "MIX":
+        return tmc * c1 + tc * c2
+    if kind == "ADD":
+        return c1 + tc * c2
+    if kind == "MULTIPLY":
+        return c1 * (tmc + tc * c2)
+    if kind == "SCREEN":
+        return 1.0 - (tmc + tc * (1.0 - c2)) * (1.0 - c1)
+    if kind == "OVERLAY":
+        return np.where(c1 < 0.5, c1 * (tmc + 2.0 * tc * c2), 1.0 - (tmc + 2.0 * tc * (1.0 - c2)) * (1.0 - c1))
+    if kind == "SUBTRACT":
+        return c1 - tc * c2
+    if kind == "DIVIDE":
+        return np.where(c2 != 0, tmc * c1 + tc * _safe_divide(c1, c2), c1)
+    if kind == "DIFFERENCE":
+        return tmc * c1 + tc * np.abs(c1 - c2)
+    if kind == "EXCLUSION":
+        return np.maximum(tmc * c1 + tc * (c1 + c2 - 2.0 * c1 * c2), 0.0)
+    if kind == "DARKEN":
+        return tmc * c1 + tc * np.minimum(c1, c2)
+    if kind == "LIGHTEN":
+        return tmc * c1 + tc * np.maximum(c1, c2)
+    if kind == "DODGE":
+        tmp = 1.0 - tc * c2
+        dodged = np.where(tmp <= 0, 1.0, np.minimum(_safe_divide(c1, tmp), 1.0))
+        return np.where(c1 != 0, dodged, c1)
+    if kind == "BURN":
+        tmp = tmc + tc * c2
+        return np.where(tmp <= 0, 0.0, np.clip(1.0 - _safe_divide(1.0 - c1, tmp), 0.0, 1.0))
+    if kind == "SOFT_LIGHT":
+        screen = 1.0 - (1.0 - c2) * (1.0 - c1)
+        return tmc * c1 + tc * ((1.0 - c1) * c2 * c1 + c1 * screen)
+    if kind == "LINEAR_LIGHT":
+        return c1 + tc * (2.0 * c2 - 1.0)
+    if kind in ("HUE", "SATURATION", "VALUE", "COLOR"):
+        return _blend_hsv(kind, t, c1, c2)
+    raise TexturyError(f"Textury does not know the blend mode {kind}")
+
+
+def _blend_hsv(kind, t, c1, c2):
+    hsv1, hsv2 = rgb_to_hsv(c1), rgb_to_hsv(c2)
+    tc, tmc = t[:, None], (1.0 - t)[:, None]
+    if kind == "VALUE":
+        hsv1[:, 2] = (1.0 - t) * hsv1[:, 2] + t * hsv2[:, 2]
+        return hsv_to_rgb(hsv1)
+    if kind == "SATURATION":
+        changed = hsv1.copy()
+        changed[:, 1] = (1.0 - t) * hsv1[:, 1] + t * hsv2[:, 1]
+        return np.where((hsv1[:, 1] != 0)[:, None], hsv_to_rgb(changed), c1)
+    # HUE and COLOR: the second colour's hue (and saturation), where it has any
+    changed = hsv1.copy()
+    changed[:, 0] = hsv2[:, 0]
+    if kind == "COLOR":
+        changed[:, 1] = hsv2[:, 1]
+    mixed = tmc * c1 + tc * hsv_to_rgb(changed)
+    return np.where((hsv2[:, 1] != 0)[:, None], mixed, c1)
+
+
+def _mix(node, inputs, samples):
+    kind = node.props["data_type"]
+    n = samples.count
+    zeros = {"Result_Float": np.zeros(n), "Result_Vector": np.zeros((n, 3)), "Result_Color": np.zeros((n, 3))}
+    if kind == "VECTOR" and node.props.get("factor_mode") == "NON_UNIFORM":
+        factor = inputs.get("Factor_Vector", "VECTOR")
+        if node.props.get("clamp_factor", True):
+            factor = np.clip(factor, 0.0, 1.0)
+    else:
+        factor = inputs.get("Factor_Float", "VALUE")
+        if node.props.get("clamp_factor", True):
+            factor = np.clip(factor, 0.0, 1.0)
+    if kind == "FLOAT":
+        a, b = inputs.get("A_Float", "VALUE"), inputs.get("B_Float", "VALUE")
+        return {**zeros, "Result_Float": (1.0 - factor) * a + factor * b}
+    if kind == "VECTOR":
+        a, b = inputs.get("A_Vector", "VECTOR"), inputs.get("B_Vector", "VECTOR")
+        weight = factor if factor.ndim == 2 else factor[:, None]
+        return {**zeros, "Result_Vector": (1.0 - weight) * a + weight * b}
+    a, b = inputs.get("A_Color", "RGBA"), inputs.get("B_Color", "RGBA")
+    result = _blend(node.props.get("blend_type", "MIX"), factor, a, b)
+    if node.props.get("clamp_result"):
+        result = np.clip(result, 0.0, 1.0)
+    return {**zeros, "Result_Color": result}
+
+
+# --- Ranges, colours and vectors ----------------------------------------------------------------------
+
+def _smoothstep(low, high, x):
+    t = _safe_divide(x - low, high - low)
+    shaped = t * t * (3.0 - 2.0 * t)
+    return np.where(x < low, 0.0, np.where(x >= high, 1.0, shaped))
+
+
+def _smootherstep(low, high, x):
+    t = np.clip(_safe_divide(x - low, high - low), 0.0, 1.0)
+    return t * t * t * (t * (t * 6.0 - 15.0) + 10.0)
+
+
+def _map_range(node, inputs, samples):
+    value = inputs.get("Value", "VALUE")
+    low, high = inputs.get("From Min", "VALUE"), inputs.get("From Max", "VALUE")
+    to_low, to_high = inputs.get("To Min", "VALUE"), inputs.get("To Max", "VALUE")
+    kind = node.props.get("interpolation_type", "LINEAR")
+    factor = _safe_divide(value - low, high - low)
+    if kind == "STEPPED":
+        steps = inputs.get("Steps", "VALUE")
+        factor = np.where(steps > 0, _safe_divide(np.floor(factor * (steps + 1.0)), steps), 0.0)
+    elif kind == "SMOOTHSTEP":
+        factor = np.where(low > high, 1.0 - _smoothstep(high, low, value), _smoothstep(low, high, value))
+    elif kind == "SMOOTHERSTEP":
+        factor = np.where(low > high, 1.0 - _smootherstep(high, low, value), _smootherstep(low, high, value))
+    result = to_low + factor * (to_high - to_low)
+    if node.props.get("clamp") and kind in ("LINEAR", "STEPPED"):
+        result = np.where(to_low > to_high, np.clip(result, to_high, to_low), np.clip(result, to_low, to_high))
+    return {"Result": result, "Vector": np.zeros((samples.count, 3))}
+
+
+def _clamp(node, inputs, samples):
+    value, low, high = (inputs.get(name, "VALUE") for name in ("Value", "Min", "Max"))
+    if node.props.get("clamp_type", "MINMAX") == "RANGE":
+        return {"Result": np.where(low > high, np.clip(value, high, low), np.clip(value, low, high))}
+    return {"Result": np.minimum(np.maximum(value, low), high)}
+
+
+def _invert(node, inputs, samples):
+    factor = inputs.get("Fac", "VALUE")[:, None]
+    color = inputs.get("Color", "RGBA")
+    return {"Color": (1.0 - factor) * color + factor * (1.0 - color)}
+
+
+def _separate_xyz(node, inputs, samples):
+    vector = inputs.get("Vector", "VECTOR")
+    return {"X": vector[:, 0], "Y": vector[:, 1], "Z": vector[:, 2]}
+
+
+def _combine_xyz(node, inputs, samples):
+    return {"Vector": np.column_stack([inputs.get(name, "VALUE") for name in ("X", "Y", "Z")])}
+
+
+def _separate_color(node, inputs, samples):
+    color = inputs.get("Color", "RGBA")
+    if node.props.get("mode", "RGB") == "HSV":
+        color = rgb_to_hsv(color)
+    return {"Red": color[:, 0], "Green": color[:, 1], "Blue": color[:, 2]}
+
+
+def _combine_color(node, inputs, samples):
+    color = np.column_stack([inputs.get(name, "VALUE") for name in ("Red", "Green", "Blue")])
+    if node.props.get("mode", "RGB") == "HSV":
+        color = hsv_to_rgb(color)
+    return {"Color": color}
+
+
+def _rgb(node, inputs, samples):
+    return {"Color": np.broadcast_to(np.asarray(node.props["color"][:3], dtype=np.float64), (samples.count, 3))}
+
+
+def _value(node, inputs, samples):
+    return {"Value": np.full(samples.count, float(node.props["value"]))}
+
+
+def _texture_coordinate(node, inputs, samples):
+    n = samples.count
+    zeros = np.zeros((n, 3))
+    return {"Generated": samples.generated, "Normal": samples.normal, "UV": samples.uv_map(""),
+            "Object": samples.object, "Camera": zeros, "Window": zeros, "Reflection": zeros}
+
+
+def _uv_map(node, inputs, samples):
+    return {"UV": samples.uv_map(node.props.get("uv_map", ""))}
+
+
+def _geometry(node, inputs, samples):
+    n = samples.count
+    zeros = np.zeros((n, 3))
+    return {"Position": samples.position, "Normal": samples.world_normal, "Tangent": zeros,
+            "True Normal": samples.world_normal, "Incoming": zeros, "Parametric": zeros,
+            "Backfacing": np.zeros(n), "Pointiness": np.zeros(n), "Random Per Island": np.zeros(n)}
+
+
+def euler_matrix(rotation):
+    """``(n, 3)`` XYZ Euler angles to ``(n, 3, 3)`` rotation matrices (X applied first), as Blender's."""
+    x, y, z = rotation.T
+    cx, sx, cy, sy, cz, sz = np.cos(x), np.sin(x), np.cos(y), np.sin(y), np.cos(z), np.sin(z)
+    matrix = np.empty((rotation.shape[0], 3, 3))
+    matrix[:, 0] = np.column_stack([cy * cz, sy * sx * cz - cx * sz, sy * cx * cz + sx * sz])
+    matrix[:, 1] = np.column_stack([cy * sz, sy * sx * sz + cx * cz, sy * cx * sz - sx * cz])
+    matrix[:, 2] = np.column_stack([-sy, cy * sx, cy * cx])
+    return matrix
+
+
+def _mapping(node, inputs, samples):
+    vector = inputs.get("Vector", "VECTOR")
+    kind = node.props.get("vector_type", "POINT")
+    location = inputs.get("Location", "VECTOR") if kind in ("POINT", "TEXTURE") else 0.0
+    rotation = euler_matrix(inputs.get("Rotation", "VECTOR"))
+    scale = inputs.get("Scale", "VECTOR")
+    if kind == "TEXTURE":  # the inverse transform: (R^-1 (v - location)) / scale
+        turned = np.einsum("nji,nj->ni", rotation, vector - location)
+        return {"Vector": _safe_divide(turned, scale)}
+    if kind == "NORMAL":
+        return {"Vector": _normalize(np.einsum("nij,nj->ni", rotation, _safe_divide(vector, scale)))}
+    return {"Vector": np.einsum("nij,nj->ni", rotation, vector * scale) + location}
+
+
+def _checker(node, inputs, samples):
+    p = inputs.get("Vector", "VECTOR") * inputs.get("Scale", "VALUE")[:, None]
+    p = (p + 0.000001) * 0.999999
+    cells = np.abs(np.floor(p)).astype(np.int64) % 2
+    fac = ((cells[:, 0] == cells[:, 1]) == cells[:, 2].astype(bool)).astype(np.float64)
+    first, second = inputs.get("Color1", "RGBA"), inputs.get("Color2", "RGBA")
+    return {"Color": np.where(fac[:, None] == 1.0, first, second), "Fac": fac}
+
+
+def _gradient(node, inputs, samples):
+    p = inputs.get("Vector", "VECTOR")
+    x, y = p[:, 0], p[:, 1]
+    kind = node.props.get("gradient_type", "LINEAR")
+    if kind == "LINEAR":
+        value = x
+    elif kind == "QUADRATIC":
+        value = np.maximum(x, 0.0) ** 2
+    elif kind == "EASING":
+        r = np.clip(x, 0.0, 1.0)
+        value = 3.0 * r * r - 2.0 * r * r * r
+    elif kind == "DIAGONAL":
+        value = (x + y) * 0.5
+    elif kind == "RADIAL":
+        value = np.arctan2(y, x) / (2.0 * np.pi) + 0.5
+    else:
+        r = np.maximum(0.999999 - np.sqrt(_dot(p, p)), 0.0)
+        value = r * r if kind == "QUADRATIC_SPHERE" else r
+    value = np.clip(value, 0.0, 1.0)
+    return {"Fac": value, "Color": np.repeat(value[:, None], 3, axis=1)}
+
+
+def ramp_table(elements, interpolation: str, size: int = RAMP_TABLE) -> np.ndarray:
+    """A Color Ramp's colours and alpha ``(size, 4)`` at ``i / (size - 1)``, as Blender fills the table
+    Cycles reads: ``elements`` ``[(position, (r, g, b, a))]``, ``interpolation`` LINEAR, EASE or CONSTANT
+    (RGB colour mode)."""
+    ordered = sorted(elements, key=lambda e: e[0])
+    positions = np.array([e[0] for e in ordered])
+    colours = np.array([e[1] for e in ordered], dtype=np.float64)
+    x = np.arange(size) / (size - 1)
+    if len(ordered) == 1:
+        return np.repeat(colours, size, axis=0)
+    if interpolation == "CONSTANT":
+        index = np.clip(np.searchsorted(positions, x, side="right") - 1, 0, len(ordered) - 1)
+        return colours[index]
+    upper = np.clip(np.searchsorted(positions, x, side="right"), 1, len(ordered) - 1)
+    lower = upper - 1
+    span = positions[upper] - positions[lower]
+    t = np.clip(_safe_divide(x - positions[lower], span), 0.0, 1.0)
+    t = np.where(span == 0, 1.0, t)
+    if interpolation == "EASE":
+        t = t * t * (3.0 - 2.0 * t)
+    table = (1.0 - t)[:, None] * colours[lower] + t[:, None] * colours[upper]
+    table[x <= positions[0]] = colours[0]
+    table[x >= positions[-1]] = colours[-1]
+    return table
+
+
+def _color_ramp(node, inputs, samples):
+    table = node.props["table"]
+    f = np.clip(inputs.get("Fac", "VALUE"), 0.0, 1.0) * (len(table) - 1)
+    index = np.clip(f.astype(np.int64), 0, len(table) - 1)
+    t = f - index
+    result = table[index]
+    if node.props.get("interpolate", True):
+        following = table[np.minimum(index + 1, len(table) - 1)]
+        result = np.where((t > 0)[:, None], (1.0 - t)[:, None] * result + t[:, None] * following, result)
+    return {"Color": result[:, :3], "Alpha": result[:, 3]}
+
+
+KERNELS = {
+    "ShaderNodeMath": _math, "ShaderNodeVectorMath": _vector_math, "ShaderNodeMix": _mix,
+    "ShaderNodeMapRange": _map_range, "ShaderNodeClamp": _clamp, "ShaderNodeInvert": _invert,
+    "ShaderNodeSeparateXYZ": _separate_xyz, "ShaderNodeCombineXYZ": _combine_xyz,
+    "ShaderNodeSeparateColor": _separate_color, "ShaderNodeCombineColor": _combine_color,
+    "ShaderNodeRGB": _rgb, "ShaderNodeValue": _value, "ShaderNodeTexCoord": _texture_coordinate,
+    "ShaderNodeUVMap": _uv_map, "ShaderNodeNewGeometry": _geometry, "ShaderNodeMapping": _mapping,
+    "ShaderNodeTexChecker": _checker, "ShaderNodeTexGradient": _gradient, "ShaderNodeValToRGB": _color_ramp,
+}
+# Property values a kernel does not compute yet: such a node is unsupported (named, not guessed).
+PROPERTY_CHECKS = {
+    "ShaderNodeMath": lambda props: props.get("operation") in MATH,
+    "ShaderNodeVectorMath": lambda props: props.get("operation") in VECTOR_MATH or props.get("operation")
+    in VECTOR_MATH_VALUES,
+    "ShaderNodeMix": lambda props: props.get("data_type") in ("FLOAT", "VECTOR", "RGBA"),
+    "ShaderNodeMapRange": lambda props: props.get("data_type", "FLOAT") == "FLOAT",
+    "ShaderNodeSeparateColor": lambda props: props.get("mode", "RGB") in ("RGB", "HSV"),
+    "ShaderNodeCombineColor": lambda props: props.get("mode", "RGB") in ("RGB", "HSV"),
+    "ShaderNodeValToRGB": lambda props: props.get("supported", False),
+}

@@ -1,0 +1,351 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Materials made of Blender's own nodes baked with NumPy (textury.bake_material), against Cycles' EMIT
+bake of the same socket at one sample, texel by texel. Textury's samples are put where Cycles' are
+((i + 0.501) / W, (j + 0.502) / H) for the per-node comparisons; the operator itself bakes texel centres."""
+
+import math
+
+import bpy
+import numpy as np
+import pytest
+
+from addon.blender import node_bake
+from addon.core import images, shadernodes
+from tests.blender.helpers import load_sample, select_only
+
+SIZE = 128
+CYCLES_SAMPLES = (0.501, 0.502)  # where a Cycles bake samples each texel (BLENDER_NOTES)
+
+
+def _interior(mask, rings=2):
+    inner = mask.copy()
+    inner[[0, -1]] = inner[:, [0, -1]] = False
+    for _ in range(rings):
+        shrunk = inner.copy()
+        shrunk[1:] &= inner[:-1]
+        shrunk[:-1] &= inner[1:]
+        shrunk[:, 1:] &= inner[:, :-1]
+        shrunk[:, :-1] &= inner[:, 1:]
+        inner = shrunk
+    return inner
+
+
+def _stable(values, mask, jump=0.02):
+    """``mask`` where ``values (S, S, C)`` are smooth round each texel (second differences along both axes
+    under ``jump`` times the value's size): away from a step (a checker's edge, a floor), where two samples
+    a thousandth of a texel apart may fall on either side of it."""
+    padded = np.pad(values, ((1, 1), (1, 1), (0, 0)), mode="edge")
+    centre = padded[1:-1, 1:-1]
+    across = np.abs(padded[1:-1, :-2] - 2 * centre + padded[1:-1, 2:])
+    down = np.abs(padded[:-2, 1:-1] - 2 * centre + padded[2:, 1:-1])
+    size = np.maximum(1.0, np.abs(centre))
+    return mask & ((np.maximum(across, down) / size).max(axis=2) < jump)
+
+
+def _plane():
+    bpy.ops.mesh.primitive_plane_add(size=2.0)
+    obj = bpy.context.active_object
+    obj.name = "Plane"
+    return obj
+
+
+def _globe():
+    obj = load_sample("globe")
+    obj.data.shade_smooth()
+    return obj
+
+
+def _material(obj):
+    material = bpy.data.materials.new("Nodes")
+    if material.node_tree is None:  # 5.x materials have their nodes from the start
+        material.use_nodes = True
+    obj.data.materials.clear()
+    obj.data.materials.append(material)
+    tree = material.node_tree
+    bsdf = next(n for n in tree.nodes if n.type == "BSDF_PRINCIPLED")
+    return material, tree, bsdf
+
+
+def _socket(sockets, identifier):
+    """A node's socket by its identifier (names repeat: the Mix node has three inputs called A)."""
+    return next(socket for socket in sockets if socket.identifier == identifier)
+
+
+def _add(tree, kind, **props):
+    node = tree.nodes.new(kind)
+    for key, value in props.items():
+        prop = node.bl_rna.properties[key]
+        if prop.type == "ENUM" and value not in prop.enum_items.keys():
+            pytest.skip(f"this Blender's {kind.removeprefix('ShaderNode')} has no {key} {value}")
+        setattr(node, key, value)
+    return node
+
+
+def _inputs(tree):
+    """Values that vary over both meshes: x, y, z of the object coordinates times 3 (and shifted), and two
+    colours from them."""
+    coord = _add(tree, "ShaderNodeTexCoord")
+    scale = _add(tree, "ShaderNodeVectorMath", operation="MULTIPLY_ADD")
+    tree.links.new(coord.outputs["Object"], scale.inputs[0])
+    scale.inputs[1].default_value = (3.0, 2.5, 2.0)
+    scale.inputs[2].default_value = (0.2, -0.1, 0.4)
+    split = _add(tree, "ShaderNodeSeparateXYZ")
+    tree.links.new(scale.outputs["Vector"], split.inputs[0])
+    first = _add(tree, "ShaderNodeCombineXYZ")
+    tree.links.new(split.outputs["X"], first.inputs["Y"])
+    first.inputs["X"].default_value = 0.6
+    tree.links.new(coord.outputs["Generated"], first.inputs["Z"])  # the vector's mean
+    second = coord.outputs["Generated"]
+    return {"coord": coord, "vector": scale.outputs["Vector"], "x": split.outputs["X"], "y": split.outputs["Y"],
+            "z": split.outputs["Z"], "colour_a": first.outputs["Vector"], "colour_b": second}
+
+
+def _math(operation, clamp=False):
+    def build(tree, feed):
+        node = _add(tree, "ShaderNodeMath", operation=operation, use_clamp=clamp)
+        for socket, name in zip(node.inputs, ("x", "y", "z"), strict=True):
+            tree.links.new(feed[name], socket)
+        return node.outputs["Value"]
+    return build
+
+
+def _vector_math(operation, output="Vector"):
+    def build(tree, feed):
+        node = _add(tree, "ShaderNodeVectorMath", operation=operation)
+        tree.links.new(feed["vector"], node.inputs[0])
+        tree.links.new(feed["colour_a"], node.inputs[1])
+        tree.links.new(feed["colour_b"], node.inputs[2])
+        tree.links.new(feed["x"], _socket(node.inputs, "Scale"))
+        return _socket(node.outputs, output)
+    return build
+
+
+def _mix(data_type, blend="MIX", uniform=True, clamp_result=False):
+    def build(tree, feed):
+        node = _add(tree, "ShaderNodeMix", data_type=data_type, blend_type=blend, clamp_result=clamp_result)
+        if data_type == "VECTOR" and not uniform:
+            node.factor_mode = "NON_UNIFORM"
+            tree.links.new(feed["colour_b"], _socket(node.inputs, "Factor_Vector"))
+        else:  # beyond 0..1: the factor is clamped
+            tree.links.new(feed["x"], _socket(node.inputs, "Factor_Float"))
+        suffix = {"FLOAT": "Float", "VECTOR": "Vector", "RGBA": "Color"}[data_type]
+        tree.links.new(feed["y" if data_type == "FLOAT" else "colour_a"], _socket(node.inputs, f"A_{suffix}"))
+        tree.links.new(feed["z" if data_type == "FLOAT" else "colour_b"], _socket(node.inputs, f"B_{suffix}"))
+        return _socket(node.outputs, f"Result_{suffix}")
+    return build
+
+
+def _map_range(kind, clamp=True, reversed_range=False):
+    def build(tree, feed):
+        node = _add(tree, "ShaderNodeMapRange", interpolation_type=kind, clamp=clamp)
+        tree.links.new(feed["x"], _socket(node.inputs, "Value"))
+        low, high = (2.0, -1.0) if reversed_range else (-1.0, 2.0)
+        for identifier, value in (("From Min", low), ("From Max", high), ("To Min", 0.25), ("To Max", 3.0),
+                                  ("Steps", 5.0)):
+            _socket(node.inputs, identifier).default_value = value
+        return _socket(node.outputs, "Result")
+    return build
+
+
+def _single(kind, output, link_to=None, **props):
+    def build(tree, feed):
+        node = _add(tree, kind, **props)
+        for identifier, feed_name in (link_to or {}).items():
+            tree.links.new(feed[feed_name], _socket(node.inputs, identifier))
+        if kind == "ShaderNodeTexChecker":
+            _socket(node.inputs, "Scale").default_value = 1.2  # cells larger than the steps' surroundings
+        return _socket(node.outputs, output)
+    return build
+
+
+def _ramp(interpolation):
+    def build(tree, feed):
+        node = _add(tree, "ShaderNodeValToRGB")
+        ramp = node.color_ramp
+        ramp.interpolation = interpolation
+        ramp.elements[0].position, ramp.elements[0].color = 0.1, (0.9, 0.2, 0.1, 1.0)
+        ramp.elements[1].position, ramp.elements[1].color = 0.8, (0.1, 0.3, 1.0, 0.5)
+        middle = ramp.elements.new(0.45)
+        middle.color = (0.2, 0.9, 0.3, 0.8)
+        gradient = _add(tree, "ShaderNodeTexGradient")
+        tree.links.new(feed["coord"].outputs["Generated"], gradient.inputs["Vector"])
+        tree.links.new(gradient.outputs["Fac"], node.inputs["Fac"])
+        return node.outputs["Color"]
+    return build
+
+
+def _texture_coordinate(output):
+    return lambda tree, feed: feed["coord"].outputs[output]
+
+
+CASES = {
+    **{f"math {op.lower()}": _math(op) for op in shadernodes.MATH},
+    "math add clamped": _math("ADD", clamp=True),
+    **{f"vector math {op.lower()}": _vector_math(op) for op in shadernodes.VECTOR_MATH},
+    **{f"vector math {op.lower()}": _vector_math(op, "Value") for op in shadernodes.VECTOR_MATH_VALUES},
+    "mix float": _mix("FLOAT"), "mix vector": _mix("VECTOR"), "mix vector non-uniform": _mix("VECTOR", uniform=False),
+    **{f"mix colour {blend.lower()}": _mix("RGBA", blend) for blend in (
+        "MIX", "DARKEN", "MULTIPLY", "BURN", "LIGHTEN", "SCREEN", "DODGE", "ADD", "OVERLAY", "SOFT_LIGHT",
+        "LINEAR_LIGHT", "DIFFERENCE", "EXCLUSION", "SUBTRACT", "DIVIDE", "HUE", "SATURATION", "COLOR", "VALUE")},
+    "mix colour add clamped": _mix("RGBA", "ADD", clamp_result=True),
+    **{f"map range {kind.lower()}": _map_range(kind) for kind in ("LINEAR", "STEPPED", "SMOOTHSTEP", "SMOOTHERSTEP")},
+    "map range linear unclamped reversed": _map_range("LINEAR", clamp=False, reversed_range=True),
+    "map range smoothstep reversed": _map_range("SMOOTHSTEP", reversed_range=True),
+    "clamp min max": _single("ShaderNodeClamp", "Result", {"Value": "x", "Min": "y", "Max": "z"}, clamp_type="MINMAX"),
+    "clamp range": _single("ShaderNodeClamp", "Result", {"Value": "x", "Min": "y", "Max": "z"}, clamp_type="RANGE"),
+    "invert": _single("ShaderNodeInvert", "Color", {"Fac": "x", "Color": "colour_a"}),
+    "separate colour hsv": _single("ShaderNodeSeparateColor", "Red", {"Color": "colour_b"}, mode="HSV"),
+    "combine colour hsv": _single("ShaderNodeCombineColor", "Color", {"Green": "x"}, mode="HSV"),
+    **{f"gradient {kind.lower()}": _single("ShaderNodeTexGradient", "Color", {"Vector": "vector"}, gradient_type=kind)
+       for kind in ("LINEAR", "QUADRATIC", "EASING", "DIAGONAL", "RADIAL", "QUADRATIC_SPHERE", "SPHERICAL")},
+    "checker": _single("ShaderNodeTexChecker", "Color", {"Vector": "vector", "Color1": "colour_a"}),
+    **{f"colour ramp {kind.lower()}": _ramp(kind) for kind in ("LINEAR", "EASE", "CONSTANT")},
+    **{f"texture coordinate {out.lower()}": _texture_coordinate(out) for out in ("Generated", "Normal", "UV",
+                                                                                "Object")},
+    "geometry position": _single("ShaderNodeNewGeometry", "Position"),
+    "geometry normal": _single("ShaderNodeNewGeometry", "Normal"),
+    **{f"mapping {kind.lower()}": _single("ShaderNodeMapping", "Vector", {"Vector": "vector"}, vector_type=kind)
+       for kind in ("POINT", "TEXTURE", "VECTOR", "NORMAL")},
+}
+
+
+# Step functions whose steps can be as small as an input (a/b's floor, where b is small) or as steep as
+# a pole (the tangent): float32 (Cycles) and float64 (Textury) put some steps a hair apart, so a texel
+# beside one may differ by its height. For these, 99 % of the smooth texels must agree.
+STEPPY = {"math snap", "math floored_modulo", "math modulo", "math wrap", "math compare", "math tangent",
+          "vector math snap", "vector math modulo", "vector math wrap", "vector math tangent"}
+
+
+def _cycles_emit(obj, tree, socket):
+    """Cycles' EMIT bake of ``socket`` (an Emission shader fed by it as the material's output), 1 sample,
+    no margin: ``returns (values (S, S, 3), reached (S, S))``."""
+    scene = bpy.context.scene
+    scene.render.engine = "CYCLES"
+    scene.cycles.device = "CPU"
+    scene.cycles.samples = 1
+    before = [n for n in tree.nodes if n.type == "OUTPUT_MATERIAL" and n.is_active_output]
+    emission = tree.nodes.new("ShaderNodeEmission")
+    output = tree.nodes.new("ShaderNodeOutputMaterial")
+    tree.links.new(socket, emission.inputs["Color"])
+    emission.inputs["Strength"].default_value = 1.0
+    tree.links.new(emission.outputs[0], output.inputs["Surface"])
+    output.is_active_output = True
+    target = bpy.data.images.new("Cycles Emit", SIZE, SIZE, float_buffer=True, alpha=True)
+    target.pixels.foreach_set(np.zeros(SIZE * SIZE * 4, dtype=np.float32))
+    node = tree.nodes.new("ShaderNodeTexImage")
+    node.image = target
+    tree.nodes.active = node
+    select_only(obj)
+    assert bpy.ops.object.bake(type="EMIT", margin=0, use_clear=False) == {"FINISHED"}
+    pixels = np.empty(SIZE * SIZE * 4, dtype=np.float32)
+    target.pixels.foreach_get(pixels)
+    for made in (emission, output, node):
+        tree.nodes.remove(made)
+    for old in before:
+        old.is_active_output = True
+    bpy.data.images.remove(target)
+    pixels = pixels.reshape(SIZE, SIZE, 4)
+    return pixels[:, :, :3], pixels[:, :, 3] > 0
+
+
+def _compare(obj, tree, bsdf, socket, tmp_path, quantile=1.0):
+    """Textury's bake of ``socket`` (through the Principled input of its type) at Cycles' sample positions
+    against Cycles': ``returns (largest difference relative to max(1, |value|), share of texels compared)``."""
+    kind = node_bake.SOCKET_TYPES[socket.type]
+    name = "Roughness" if kind == "VALUE" else "Base Color"
+    tree.links.new(socket, bsdf.inputs[name])
+    plan = node_bake.read_material(obj.active_material)
+    assert not plan.unsupported, plan.problems()
+    written = node_bake.bake_material(obj, plan, "", (SIZE, SIZE), 1, 0, tmp_path, "EXR_FLOAT",
+                                      sample_offset=CYCLES_SAMPLES)
+    ours = images.read_image(written[name], kind="data")
+    ours = np.repeat(ours[:, :, :1], 3, axis=2) if kind == "VALUE" else ours[:, :, :3]
+    reference, reached = _cycles_emit(obj, tree, socket)
+    compared = _stable(reference, _interior(reached & written.coverage))
+    error = (np.abs(ours - reference) / np.maximum(1.0, np.abs(reference))).max(axis=2)
+    return float(np.quantile(error[compared], quantile)), float(compared.sum() / max(reached.sum(), 1))
+
+
+@pytest.mark.parametrize("case", list(CASES))
+@pytest.mark.parametrize("mesh", ["plane", "globe"])
+def test_each_node_bakes_as_cycles_bakes_it(scene, tmp_path, case, mesh):
+    obj = _plane() if mesh == "plane" else _globe()
+    _, tree, bsdf = _material(obj)
+    socket = CASES[case](tree, _inputs(tree))
+    error, share = _compare(obj, tree, bsdf, socket, tmp_path, 0.99 if case in STEPPY else 1.0)
+    assert share > (0.05 if case in STEPPY else 0.3), f"only {share:.0%} of the texels could be compared"
+    assert error <= 1e-4, f"{case} on the {mesh}: {error:.2e}"
+
+
+def test_the_operator_bakes_every_input_and_wires_a_copy(scene, tmp_path):
+    """textury.bake_material on a plane whose Base Color, Roughness and Metallic come from nodes (through a
+    node group and a reroute): one map per input at texel centres, named after the object and material,
+    colour sRGB and data Non-Color; a copy of the material shows them; the original is kept."""
+    obj = _plane()
+    material, tree, bsdf = _material(obj)
+    feed = _inputs(tree)
+    group_tree = bpy.data.node_groups.new("Shaping", "ShaderNodeTree")
+    group_tree.interface.new_socket("In", in_out="INPUT", socket_type="NodeSocketFloat")
+    group_tree.interface.new_socket("Out", in_out="OUTPUT", socket_type="NodeSocketFloat")
+    inside_in, inside_out = group_tree.nodes.new("NodeGroupInput"), group_tree.nodes.new("NodeGroupOutput")
+    sine = group_tree.nodes.new("ShaderNodeMath")
+    sine.operation = "SINE"
+    group_tree.links.new(inside_in.outputs[0], sine.inputs[0])
+    group_tree.links.new(sine.outputs[0], inside_out.inputs[0])
+    group = tree.nodes.new("ShaderNodeGroup")
+    group.node_tree = group_tree
+    reroute = tree.nodes.new("NodeReroute")
+    tree.links.new(feed["x"], reroute.inputs[0])
+    tree.links.new(reroute.outputs[0], group.inputs[0])
+    tree.links.new(group.outputs[0], bsdf.inputs["Roughness"])
+    gradient = _add(tree, "ShaderNodeTexGradient", gradient_type="RADIAL")
+    tree.links.new(feed["vector"], gradient.inputs["Vector"])
+    tree.links.new(gradient.outputs["Color"], bsdf.inputs["Base Color"])
+    tree.links.new(feed["y"], bsdf.inputs["Metallic"])
+    reference, reached = _cycles_emit(obj, tree, group.outputs[0])
+    select_only(obj)
+    assert bpy.ops.textury.bake_material(resolution=(SIZE, SIZE), margin=4, output_folder=str(tmp_path),
+                                         image_format="EXR_FLOAT") == {"FINISHED"}
+    names = sorted(p.name for p in tmp_path.iterdir())
+    assert names == ["Plane_Nodes_base_color.exr", "Plane_Nodes_metallic.exr", "Plane_Nodes_roughness.exr"]
+    roughness = images.read_image(tmp_path / "Plane_Nodes_roughness.exr", kind="data")[:, :, 0]
+    inner = _interior(reached)
+    # Texel centres against Cycles' samples a thousandth of a texel away: the sine's slope times that.
+    assert np.abs(roughness - reference[:, :, 0])[inner].max() < 1e-3
+    assert obj.active_material.name == "Nodes Baked" and bpy.data.materials.get("Nodes") is material
+    copy_bsdf = node_bake.principled_of(obj.active_material)
+    shown = {link.to_socket.name: link.from_node.image for link in obj.active_material.node_tree.links
+             if link.to_node == copy_bsdf and link.from_node.type == "TEX_IMAGE"}
+    assert set(shown) == {"Base Color", "Metallic", "Roughness"}
+    assert shown["Base Color"].colorspace_settings.name == "sRGB"
+    assert shown["Roughness"].colorspace_settings.name == "Non-Color"
+    assert bsdf.inputs["Roughness"].links[0].from_node == group  # the original is untouched
+
+
+def test_unsupported_nodes_are_named_with_the_input_they_feed(scene, tmp_path, capsys):
+    obj = _plane()
+    _, tree, bsdf = _material(obj)
+    noise = tree.nodes.new("ShaderNodeTexWave")
+    noise.name = "Waves Here"
+    tree.links.new(noise.outputs["Fac"], bsdf.inputs["Roughness"])
+    ramp = _add(tree, "ShaderNodeValToRGB")
+    ramp.color_ramp.interpolation = "B_SPLINE"
+    tree.links.new(ramp.outputs["Color"], bsdf.inputs["Base Color"])
+    select_only(obj)
+    with pytest.raises(RuntimeError) as caught:
+        bpy.ops.textury.bake_material(resolution=(32, 32), output_folder=str(tmp_path))
+    message = str(caught.value)
+    assert "Roughness is fed by 'Waves Here' (TexWave)" in message and "Base Color is fed by" in message
+    assert "Traceback" not in message and not list(tmp_path.iterdir())
+
+
+def test_a_material_without_a_tree_or_a_principled_bsdf_is_refused(scene, tmp_path):
+    obj = _plane()
+    _, tree, bsdf = _material(obj)
+    select_only(obj)
+    with pytest.raises(RuntimeError, match="nothing to bake"):
+        bpy.ops.textury.bake_material(resolution=(32, 32), output_folder=str(tmp_path))
+    tree.nodes.remove(bsdf)
+    with pytest.raises(RuntimeError, match="has no Principled BSDF"):
+        bpy.ops.textury.bake_material(resolution=(32, 32), output_folder=str(tmp_path))
+    assert math.isfinite(0.0) and not list(tmp_path.iterdir())
