@@ -191,8 +191,8 @@ def bake_material(obj, plan: MaterialPlan, uv_layer: str, resolution, supersampl
                   image_format: str, progress=None, threads=None, sample_offset=(0.5, 0.5)) -> dict:
     """Every supported input of ``plan`` baked over ``obj``'s UV map into ``folder``:
     ``<object>_<material>_<input><ext>`` (colour inputs sRGB, the others Non-Color); ``returns``
-    :class:`BakedMaps` (input name -> path). Raises :class:`TexturyError` when an input is fed by a node Textury cannot evaluate
-    (naming each), before anything is written."""
+    :class:`BakedMaps` (input name -> path). Raises :class:`TexturyError` when an input is fed by a node
+    Textury cannot evaluate (naming each), before anything is written."""
     if plan.unsupported:
         raise TexturyError(f"'{plan.material.name}' cannot be baked by Textury: {plan.problems()}")
     if not plan.targets:
