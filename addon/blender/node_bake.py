@@ -32,7 +32,11 @@ PROPS = {
     "ShaderNodeUVMap": ("uv_map",),
     "ShaderNodeMapping": ("vector_type",),
     "ShaderNodeTexGradient": ("gradient_type",),
+    "ShaderNodeTexNoise": ("noise_dimensions", "noise_type", "normalize"),
+    "ShaderNodeTexWhiteNoise": ("noise_dimensions",),
 }
+# A texture's coordinates where its Vector is not linked: the Generated ones, as Blender reads them.
+GENERATED = shadernodes.Link("Textury Generated", "Generated", "VECTOR")
 
 
 @dataclass
@@ -92,6 +96,8 @@ class _Reader:
 
     def read_node(self, node, key: str, path) -> shadernodes.Node:
         props = {name: getattr(node, name) for name in PROPS.get(node.bl_idname, ()) if hasattr(node, name)}
+        if "noise_dimensions" in props:
+            props["dimensions"] = props.pop("noise_dimensions")
         if node.bl_idname == "ShaderNodeRGB":
             props["color"] = tuple(node.outputs[0].default_value)
         elif node.bl_idname == "ShaderNodeValue":
@@ -107,6 +113,10 @@ class _Reader:
             if socket.type in SOCKET_TYPES:
                 inputs[socket.identifier] = (SOCKET_TYPES[socket.type], self.source(socket, path)
                                              if socket.enabled else _constant(socket))
+        if node.bl_idname in shadernodes.IMPLICIT_GENERATED and "Vector" in inputs and not isinstance(
+                inputs["Vector"][1], shadernodes.Link):
+            self.nodes.setdefault(GENERATED.node, shadernodes.Node(GENERATED.node, "ShaderNodeTexCoord"))
+            inputs["Vector"] = ("VECTOR", GENERATED)
         return shadernodes.Node(key, node.bl_idname if node.type != "GROUP" else "ShaderNodeGroup", props, inputs)
 
 

@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import cyclesnoise
 from .errors import TexturyError
 
 # Cycles' luminance of linear Rec.709 (what a colour plugged into a float socket becomes).
@@ -638,6 +639,37 @@ def _color_ramp(node, inputs, samples):
     return {"Color": result[:, :3], "Alpha": result[:, 3]}
 
 
+def _dimensions(node, inputs):
+    """The point a 1D to 4D texture node reads: (n, d) float32 of its Vector (and W), times Scale."""
+    d = int(node.props.get("dimensions", "3D")[0])
+    scale = inputs.get("Scale", "VALUE").astype(np.float32) if "Scale" in node.inputs else np.float32(1.0)
+    vector = inputs.get("Vector", "VECTOR").astype(np.float32)
+    w = inputs.get("W", "VALUE").astype(np.float32)
+    columns = {1: [w], 2: [vector[:, 0], vector[:, 1]], 3: [vector[:, 0], vector[:, 1], vector[:, 2]],
+               4: [vector[:, 0], vector[:, 1], vector[:, 2], w]}[d]
+    point = np.column_stack(columns).astype(np.float32)
+    return point * (scale[:, None] if np.ndim(scale) else scale)
+
+
+def _noise(node, inputs, samples):
+    point = _dimensions(node, inputs)
+    parameters = [inputs.get(name, "VALUE").astype(np.float32) for name in (
+        "Detail", "Roughness", "Lacunarity", "Offset", "Gain", "Distortion")]
+    value, colour = cyclesnoise.noise_texture(point, node.props.get("noise_type", "FBM"), *parameters,
+                                              normalize=bool(node.props.get("normalize", True)))
+    return {"Fac": value.astype(np.float64), "Color": colour.astype(np.float64)}
+
+
+def _white_noise(node, inputs, samples):
+    d = int(node.props.get("dimensions", "3D")[0])
+    vector = inputs.get("Vector", "VECTOR").astype(np.float32)
+    w = inputs.get("W", "VALUE").astype(np.float32)
+    columns = {1: [w], 2: [vector[:, 0], vector[:, 1]], 3: [vector[:, i] for i in range(3)],
+               4: [vector[:, 0], vector[:, 1], vector[:, 2], w]}[d]
+    value, colour = cyclesnoise.white_noise(np.column_stack(columns))
+    return {"Value": value.astype(np.float64), "Color": colour.astype(np.float64)}
+
+
 KERNELS = {
     "ShaderNodeMath": _math, "ShaderNodeVectorMath": _vector_math, "ShaderNodeMix": _mix,
     "ShaderNodeMapRange": _map_range, "ShaderNodeClamp": _clamp, "ShaderNodeInvert": _invert,
@@ -646,7 +678,11 @@ KERNELS = {
     "ShaderNodeRGB": _rgb, "ShaderNodeValue": _value, "ShaderNodeTexCoord": _texture_coordinate,
     "ShaderNodeUVMap": _uv_map, "ShaderNodeNewGeometry": _geometry, "ShaderNodeMapping": _mapping,
     "ShaderNodeTexChecker": _checker, "ShaderNodeTexGradient": _gradient, "ShaderNodeValToRGB": _color_ramp,
+    "ShaderNodeTexNoise": _noise, "ShaderNodeTexWhiteNoise": _white_noise,
 }
+# Texture nodes whose unlinked Vector reads the Generated coordinates (Blender's implicit input).
+IMPLICIT_GENERATED = ("ShaderNodeTexNoise", "ShaderNodeTexChecker", "ShaderNodeTexGradient",
+                      "ShaderNodeTexVoronoi", "ShaderNodeTexWave", "ShaderNodeTexMagic", "ShaderNodeTexBrick")
 # Property values a kernel does not compute yet: such a node is unsupported (named, not guessed).
 PROPERTY_CHECKS = {
     "ShaderNodeMath": lambda props: props.get("operation") in MATH,
@@ -657,4 +693,5 @@ PROPERTY_CHECKS = {
     "ShaderNodeSeparateColor": lambda props: props.get("mode", "RGB") in ("RGB", "HSV"),
     "ShaderNodeCombineColor": lambda props: props.get("mode", "RGB") in ("RGB", "HSV"),
     "ShaderNodeValToRGB": lambda props: props.get("supported", False),
+    "ShaderNodeTexNoise": lambda props: props.get("noise_type", "FBM") in cyclesnoise.FRACTALS,
 }
