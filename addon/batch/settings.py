@@ -144,6 +144,8 @@ SETTINGS = (
     Setting("preview", "int", 128, "preview render size in pixels, 0 for none", minimum=0, maximum=4096),
     Setting("grid", "str", None, "an image to preview an unbaked mapping with (e.g. samples/uv_grid.png)",
             optional=True),
+    Setting("bake_material", "bool", False, "bake each object's own material (its node tree) into maps, one per "
+            "Principled BSDF input, and wire a copy of it to them (the first texture is not wired then)"),
     Setting("cubemap", "int", 0, "a cube map of what surrounds each file's largest object, SIZE pixels a face "
             "(Cycles), 0 for none", minimum=0, maximum=8192),
     Setting("hypertexture", "choice", None, "a hypertexture round each object, as OpenVDB (Blender 5.x)",

@@ -13,7 +13,7 @@ from mathutils import Vector
 
 from ..core import bump, distortion, files, hypertexture, images, sheet
 from ..core.errors import TexturyError
-from . import baking, cubemap, materials, mesh_io, uvmap, volumes
+from . import baking, cubemap, materials, mesh_io, node_bake, uvmap, volumes
 
 IMPORTERS = {".obj": "obj", ".glb": "gltf", ".gltf": "gltf", ".fbx": "fbx", ".ply": "ply", ".stl": "stl",
              ".blend": "blend"}
@@ -213,8 +213,11 @@ def process_asset(source: Path, folder: Path, stem: str, settings, say=None, thr
         outputs = []
         for index, texture in enumerate(settings.textures):
             with stages.stage(f"bake {texture.name.lower()}"):
-                outputs += bake_texture(objects, texture, settings, stage, stem, wire=index == 0, threads=threads,
-                                        memory_limit=memory_limit)
+                outputs += bake_texture(objects, texture, settings, stage, stem, wire=index == 0
+                                        and not settings.bake_material, threads=threads, memory_limit=memory_limit)
+        if settings.bake_material:
+            with stages.stage("bake material"):
+                outputs += bake_materials(objects, settings, stage, stem, threads)
         if not settings.textures and settings.grid:
             image = materials.load_image(str(settings.grid))
             for obj in objects:
@@ -311,6 +314,30 @@ def bake_texture(objects, texture, settings, folder: Path, stem: str, wire: bool
             baking.wire_material(obj, baked[0][1], settings.uv_layer, every_material=True,
                                  bump_settings=bump_settings)
         written += [path for _, made in baked for path in made.values()]
+    return written
+
+
+def bake_materials(objects, settings, folder: Path, stem: str, threads=None) -> list:
+    """Each object's active material, its own node tree, baked into one map per Principled BSDF input it
+    feeds (:mod:`node_bake`) and a copy of it wired to them: ``returns`` the paths. An object without a
+    material is left as it is; a material with a node Textury cannot evaluate fails the asset, naming it."""
+    written = []
+    for obj in objects:
+        if obj.active_material is None:
+            continue
+        plan = node_bake.read_material(obj.active_material)
+        if not plan.targets and not plan.unsupported:
+            continue  # nothing in it comes from nodes: its constants need no map
+        maps = node_bake.bake_material(obj, plan, settings.uv_layer, (settings.resolution, settings.resolution),
+                                       settings.supersampling, settings.margin, folder, settings.format,
+                                       threads=threads)
+        named = {}
+        for name, path in maps.items():  # named after the asset, as its other files are
+            target = Path(folder) / path.name.replace(files.safe_name(obj.name), output_stem(stem, obj, objects), 1)
+            Path(path).replace(target)
+            named[name] = target
+        node_bake.wired_copy(obj, plan, named, settings.uv_layer)
+        written += list(named.values())
     return written
 
 

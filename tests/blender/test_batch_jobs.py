@@ -303,3 +303,47 @@ def test_people_at_a_terminal_get_a_progress_bar_stage_lines_and_a_summary_table
     assert "  crate: map" in stdout and "  can: export" in stdout  # a line per stage
     table = stdout[stdout.index("asset "):]
     assert "status" in table and "seconds" in table and "\ncan " in table and "\ncrate " in table
+
+
+NODE_BLEND = (
+    "import bpy, sys\n"
+    "bpy.ops.wm.read_factory_settings(use_empty=True)\n"
+    "bpy.ops.mesh.primitive_plane_add(size=2.0)\n"
+    "obj = bpy.context.active_object\n"
+    "obj.name = 'Tile'\n"
+    "material = bpy.data.materials.new('Painted')\n"
+    "material.use_nodes = True\n"
+    "obj.data.materials.append(material)\n"
+    "tree = material.node_tree\n"
+    "bsdf = next(n for n in tree.nodes if n.type == 'BSDF_PRINCIPLED')\n"
+    "source = tree.nodes.new('ShaderNodeTexGradient' if sys.argv[2] == 'good' else 'ShaderNodeTexWave')\n"
+    "tree.links.new(source.outputs['Color'], bsdf.inputs['Base Color'])\n"
+    "noise = tree.nodes.new('ShaderNodeTexNoise')\n"
+    "tree.links.new(noise.outputs['Fac'], bsdf.inputs['Roughness'])\n"
+    "bpy.ops.wm.save_as_mainfile(filepath=sys.argv[1])\n"
+)
+
+
+def test_a_job_bakes_the_assets_own_materials(tmp_path):
+    """bake_material in a job: a .blend whose material is made of nodes Textury evaluates gets one map per
+    input it feeds, named after the asset, and its .glb carries them; one with a Wave Texture fails,
+    naming the node and the input."""
+    inputs = tmp_path / "in"
+    inputs.mkdir()
+    for name in ("good", "wavy"):
+        made = subprocess.run([sys.executable, "-c", NODE_BLEND, str(inputs / f"{name}.blend"), name],
+                              capture_output=True, text=True, timeout=300)
+        assert (inputs / f"{name}.blend").is_file(), made.stderr[-2000:]
+    job = tmp_path / "job.toml"
+    job.write_text('mapping = "PLANAR"\nbake_material = true\nresolution = 32\npreview = 0\n'
+                   'outputs = ["GLB", "BLEND"]\n')
+    out = tmp_path / "out"
+    done = _batch(inputs, "--job", job, "--out", out)
+    assert done.returncode == 1, done.stdout + done.stderr
+    records = _statuses(out)
+    assert records["good"]["status"] == "ok", records["good"]
+    assert sorted(p.name for p in (out / "good").glob("*.png")) == ["good_Painted_base_color.png",
+                                                                     "good_Painted_roughness.png"]
+    glb = _glb_json(out / "good" / "good.glb")
+    assert len(glb["images"]) == 2
+    assert "Base Color is fed by 'Wave Texture' (TexWave)" in records["wavy"]["error"]
