@@ -10,7 +10,7 @@ from pathlib import Path
 import bpy
 import numpy as np
 
-from ..core import bake, files, shadernodes
+from ..core import bake, bump, files, shadernodes
 from ..core.errors import MeshError, TexturyError
 from . import baking, materials, mesh_io
 
@@ -34,6 +34,7 @@ PROPS = {
     "ShaderNodeTexGradient": ("gradient_type",),
     "ShaderNodeTexNoise": ("noise_dimensions", "noise_type", "normalize"),
     "ShaderNodeTexWhiteNoise": ("noise_dimensions",),
+    "ShaderNodeBump": ("invert",),
 }
 # A texture's coordinates where its Vector is not linked: the Generated ones, as Blender reads them.
 GENERATED = shadernodes.Link("Textury Generated", "Generated", "VECTOR")
@@ -50,6 +51,7 @@ class MaterialPlan:
     nodes: dict = field(default_factory=dict)
     targets: dict = field(default_factory=dict)
     unsupported: dict = field(default_factory=dict)
+    bump: tuple | None = None  # (height Link, distance, filter width, sign) when a Bump node feeds Normal
 
     def problems(self) -> str:
         """What stops the bake, for people ('' when nothing does)."""
@@ -165,13 +167,44 @@ def read_material(material) -> MaterialPlan:
         plan.targets[name] = target
     normal = bsdf.inputs.get("Normal")
     if normal is not None and normal.is_linked:
-        plan.unsupported["Normal"] = ["a normal input (Bump and Normal Map are not baked from node trees yet)"]
+        _read_bump(plan, reader, reader.source(normal))
     plan.nodes = reader.nodes
     for name, target in plan.targets.items():
         found = shadernodes.unsupported(plan.nodes, target)
         if found:
             plan.unsupported[name] = found
+    if plan.bump is not None and isinstance(plan.bump[0], shadernodes.Link):
+        found = shadernodes.unsupported(plan.nodes, plan.bump[0])
+        if found:
+            plan.unsupported["Normal"] = found
     return plan
+
+
+def _read_bump(plan: MaterialPlan, reader, source) -> None:
+    """The Normal input: a Bump node (Strength 1, a constant Distance, its own Normal unlinked) fed by a
+    height tree is baked into a tangent-space normal map; anything else is named as unsupported."""
+    node = reader.nodes.get(source.node) if isinstance(source, shadernodes.Link) else None
+    if node is None or node.type != "ShaderNodeBump":
+        kind = node.type.removeprefix("ShaderNode") if node is not None else "a constant"
+        plan.unsupported["Normal"] = [f"'{node.name if node else 'Normal'}' ({kind}; only a Bump node fed by a height "
+                                      "tree is baked into a normal map)"]
+        return
+    strength, distance, normal = (node.inputs.get(name, ("VALUE", None))[1] for name in ("Strength", "Distance",
+                                                                                         "Normal"))
+    if isinstance(strength, shadernodes.Link) or isinstance(distance, shadernodes.Link) or isinstance(
+            normal, shadernodes.Link) or not np.isclose(float(strength), 1.0):
+        plan.unsupported["Normal"] = [f"'{node.name}' (Bump with a Strength other than 1, or a linked Distance or "
+                                      "Normal)"]
+        return
+    height = node.inputs["Height"][1]
+    if not isinstance(height, shadernodes.Link):
+        return  # a constant height bumps nothing
+    # Blender 4.3 and newer differentiate over the Filter Width (a share of a pixel); 4.2 over a whole one.
+    width = node.inputs.get("Filter Width", ("VALUE", 1.0))[1]
+    if isinstance(width, shadernodes.Link):
+        plan.unsupported["Normal"] = [f"'{node.name}' (Bump with a linked Filter Width)"]
+        return
+    plan.bump = (height, float(distance), max(float(width), 1e-3), -1.0 if node.props.get("invert") else 1.0)
 
 
 def read_samples_source(obj, uv_layer: str):
@@ -200,12 +233,13 @@ def read_samples_source(obj, uv_layer: str):
 def bake_material(obj, plan: MaterialPlan, uv_layer: str, resolution, supersample: int, margin: int, folder,
                   image_format: str, progress=None, threads=None, sample_offset=(0.5, 0.5)) -> dict:
     """Every supported input of ``plan`` baked over ``obj``'s UV map into ``folder``:
-    ``<object>_<material>_<input><ext>`` (colour inputs sRGB, the others Non-Color); ``returns``
-    :class:`BakedMaps` (input name -> path). Raises :class:`TexturyError` when an input is fed by a node
-    Textury cannot evaluate (naming each), before anything is written."""
+    ``<object>_<material>_<input><ext>`` (colour inputs sRGB, the others Non-Color; a Bump node's height
+    into a tangent-space normal map, OpenGL green, ``..._normal``); ``returns`` :class:`BakedMaps` (input
+    name -> path). Raises :class:`TexturyError` when an input is fed by a node Textury cannot evaluate
+    (naming each), before anything is written."""
     if plan.unsupported:
         raise TexturyError(f"'{plan.material.name}' cannot be baked by Textury: {plan.problems()}")
-    if not plan.targets:
+    if not plan.targets and plan.bump is None:
         raise TexturyError(f"No input of '{plan.material.name}''s Principled BSDF is fed by a node tree; "
                            "there is nothing to bake")
     source, values, names, active, matrix = read_samples_source(obj, uv_layer)
@@ -216,35 +250,58 @@ def bake_material(obj, plan: MaterialPlan, uv_layer: str, resolution, supersampl
     stem = f"{files.safe_name(obj.name)}_{files.safe_name(plan.material.name)}"
     suffix, bits = baking.FORMATS[image_format]
     paths = {name: Path(folder) / f"{stem}_{word}{suffix}" for name, _, word, _ in order}
+    if plan.bump is not None:
+        paths["Normal"] = Path(folder) / f"{stem}_normal{suffix}"
     files.check_targets(list(paths.values()))
 
-    def function(sampled):
+    def samples_of(sampled):
         normal = _unit(sampled["normal"])
-        samples = shadernodes.Samples(
+        return shadernodes.Samples(
             generated=sampled["generated"], object=sampled["object"], normal=normal,
             position=sampled["object"] @ rotation.T + shift, world_normal=_unit(normal @ normal_matrix.T),
             uv={name: sampled[f"uv:{name}"] for name in names}, active_uv=active)
-        evaluator = shadernodes.Evaluator(plan.nodes, samples)
+
+    def function(sampled):
+        evaluator = shadernodes.Evaluator(plan.nodes, samples_of(sampled))
         columns = []
         for name, kind, _, _ in order:
             target = plan.targets[name]
-            columns.append(shadernodes.convert(evaluator.output(target), target.kind, kind).reshape(samples.count, -1))
+            columns.append(shadernodes.convert(evaluator.output(target), target.kind, kind).reshape(-1, 1 if kind
+                                                                                                   == "VALUE" else 3))
         return np.column_stack(columns)
 
-    def chunk_progress(done, total):
-        return True if progress is None else progress(done / max(total, 1))
+    share = 1.0 / (bool(order) + (plan.bump is not None))
 
-    image, coverage = bake.bake_attributes(source.positions, source.triangles, source.triangle_uvs, values, function,
-                                    sum(widths), resolution, supersample, margin, threads=threads,
-                                    progress=chunk_progress, sample_offset=sample_offset)
+    def chunk_progress(done, total, first=0.0):
+        return True if progress is None else progress(first + share * done / max(total, 1))
+
     from ..core import images  # noqa: PLC0415
 
-    written, first = BakedMaps(), 0
-    written.coverage = coverage
-    for (name, _, _, colour), width in zip(order, widths, strict=True):
-        written[name] = images.write_image(paths[name], image[:, :, first:first + width],
-                                           kind="color" if colour else "data", bits=bits)
-        first += width
+    written = BakedMaps()
+    if order:
+        image, coverage = bake.bake_attributes(source.positions, source.triangles, source.triangle_uvs, values,
+                                               function, sum(widths), resolution, supersample, margin,
+                                               threads=threads, progress=chunk_progress, sample_offset=sample_offset)
+        written.coverage = coverage
+        first = 0
+        for (name, _, _, colour), width in zip(order, widths, strict=True):
+            written[name] = images.write_image(paths[name], image[:, :, first:first + width],
+                                               kind="color" if colour else "data", bits=bits)
+            first += width
+    if plan.bump is not None:
+        height, distance, width, sign = plan.bump
+        with_normals = baking.read_bake_input(obj, uv_layer, "TANGENT")
+        normals = with_normals.normal_bake(bump.BumpSettings(distance, "TANGENT", "OPENGL"))
+
+        def height_of(sampled):
+            return shadernodes.evaluate(plan.nodes, height, samples_of(sampled), "VALUE")
+
+        colours, coverage = bake.bake_attribute_bump(
+            source.positions, source.triangles, source.triangle_uvs, values, height_of, normals, resolution,
+            supersample, margin, threads=threads, sample_offset=sample_offset, filter_width=width, sign=sign,
+            progress=lambda done, total: chunk_progress(done, total, 1.0 - share))
+        written.coverage = coverage if written.coverage is None else written.coverage
+        written["Normal"] = images.write_image(paths["Normal"], colours, kind="data", bits=bits)
     return written
 
 
@@ -265,6 +322,18 @@ def wired_copy(obj, plan: MaterialPlan, written: dict, uv_layer: str):
     uv_node.uv_map = uv_layer or (obj.data.uv_layers.active.name if obj.data.uv_layers.active else "")
     uv_node.location = (bsdf.location.x - 700, bsdf.location.y)
     for row, (name, path) in enumerate(written.items()):
+        if name == "Normal":
+            image = bpy.data.images.load(str(path), check_existing=False)
+            image.colorspace_settings.name = "Non-Color"
+            node = tree.nodes.new("ShaderNodeTexImage")
+            node.name = node.label = "Textury Normal"
+            node.image = image
+            node.location = (bsdf.location.x - 400, bsdf.location.y - 280 * row)
+            tree.links.new(uv_node.outputs["UV"], node.inputs["Vector"])
+            for link in list(bsdf.inputs["Normal"].links):
+                tree.links.remove(link)
+            materials.wire_normal_map(tree, node, bsdf, uv_node.uv_map, "TANGENT", False)
+            continue
         colour = next(c for n, _, _, c in INPUTS if n == name)
         image = bpy.data.images.load(str(path), check_existing=False)
         image.colorspace_settings.name = "sRGB" if colour else "Non-Color"

@@ -174,13 +174,14 @@ def _ramp(interpolation):
     return build
 
 
-def _noise(dimensions, kind="FBM", normalize=True, distortion=0.0, output="Fac", implicit=False):
+def _noise(dimensions, kind="FBM", normalize=True, distortion=0.0, output="Fac", implicit=False, scale=1.7,
+           detail=3.5):
     def build(tree, feed):
         node = _add(tree, "ShaderNodeTexNoise", noise_dimensions=dimensions, noise_type=kind, normalize=normalize)
         if not implicit:
             tree.links.new(feed["vector"], _socket(node.inputs, "Vector"))
         tree.links.new(feed["x"], _socket(node.inputs, "W"))
-        for identifier, value in (("Scale", 1.7), ("Detail", 3.5), ("Roughness", 0.6), ("Lacunarity", 2.1),
+        for identifier, value in (("Scale", scale), ("Detail", detail), ("Roughness", 0.6), ("Lacunarity", 2.1),
                                   ("Offset", 0.8), ("Gain", 1.2), ("Distortion", distortion)):
             _socket(node.inputs, identifier).default_value = value
         return _socket(node.outputs, output)
@@ -407,3 +408,51 @@ def test_a_material_without_a_tree_or_a_principled_bsdf_is_refused(scene, tmp_pa
     with pytest.raises(RuntimeError, match="has no Principled BSDF"):
         bpy.ops.textury.bake_material(resolution=(32, 32), output_folder=str(tmp_path))
     assert math.isfinite(0.0) and not list(tmp_path.iterdir())
+
+
+def _bumped(tree, bsdf, feed, source: str, invert=False):
+    bump_node = _add(tree, "ShaderNodeBump", invert=invert)
+    _socket(bump_node.inputs, "Distance").default_value = 0.1
+    if source == "noise":  # features tens of texels across: what a bake at this resolution resolves
+        height = _noise("3D", scale=0.35, detail=1.5)(tree, feed)
+    else:  # a smooth ramp through Math: h = sin(x)
+        height = _math("SINE")(tree, feed)
+    tree.links.new(height, _socket(bump_node.inputs, "Height"))
+    tree.links.new(bump_node.outputs["Normal"], bsdf.inputs["Normal"])
+
+
+@pytest.mark.parametrize(("mesh", "source", "invert"), [("plane", "noise", False), ("globe", "noise", False),
+                                                         ("plane", "sine", True), ("globe", "sine", False)])
+def test_a_bump_node_fed_by_a_tree_bakes_into_cycles_normal_map(scene, tmp_path, mesh, source, invert):
+    """The Normal input fed by a Bump node whose height is a node tree: Textury's tangent-space normal map
+    against Cycles' NORMAL bake of the material, texel by texel (mean angle under half a degree)."""
+    from addon.core import bump  # noqa: PLC0415
+    from tests.blender.test_bump_maps import _cycles_normal_bake  # noqa: PLC0415
+
+    obj = _plane() if mesh == "plane" else _globe()
+    _, tree, bsdf = _material(obj)
+    _bumped(tree, bsdf, _inputs(tree), source, invert)
+    plan = node_bake.read_material(obj.active_material)
+    assert not plan.unsupported and plan.bump is not None and not plan.targets
+    written = node_bake.bake_material(obj, plan, "", (SIZE, SIZE), 1, 0, tmp_path, "EXR_FLOAT",
+                                      sample_offset=CYCLES_SAMPLES)
+    ours = images.read_image(written["Normal"], kind="data")[:, :, :3]
+    reference, reached = _cycles_normal_bake(obj, obj.data.uv_layers.active.name, "TANGENT")
+    inner = _interior(reached & written.coverage)
+    a, b = bump.decode(ours[inner]), bump.decode(reference[inner])
+    angles = np.degrees(np.arccos(np.clip(np.einsum("ij,ij->i", a, b), -1.0, 1.0)))
+    tilt = np.degrees(np.arccos(np.clip(b[:, 2], -1.0, 1.0)))
+    assert tilt.mean() > 1.0  # the bump is there to be matched
+    assert angles.mean() < 0.5 and np.quantile(angles, 0.99) < 3.0, (angles.mean(), np.quantile(angles, 0.99))
+
+
+def test_the_operator_wires_the_baked_normal_map_through_a_normal_map_node(scene, tmp_path):
+    obj = _plane()
+    _, tree, bsdf = _material(obj)
+    _bumped(tree, bsdf, _inputs(tree), "noise")
+    select_only(obj)
+    assert bpy.ops.textury.bake_material(resolution=(32, 32), output_folder=str(tmp_path)) == {"FINISHED"}
+    assert [p.name for p in tmp_path.iterdir()] == ["Plane_Nodes_normal.png"]
+    copy = obj.active_material
+    normal_link = node_bake.principled_of(copy).inputs["Normal"].links[0]
+    assert normal_link.from_node.type == "NORMAL_MAP" and normal_link.from_node.space == "TANGENT"
