@@ -35,6 +35,7 @@ PROPS = {
     "ShaderNodeTexNoise": ("noise_dimensions", "noise_type", "normalize"),
     "ShaderNodeTexWhiteNoise": ("noise_dimensions",),
     "ShaderNodeBump": ("invert",),
+    "ShaderNodeTexVoronoi": ("voronoi_dimensions", "feature", "distance", "normalize"),
 }
 # A texture's coordinates where its Vector is not linked: the Generated ones, as Blender reads them.
 GENERATED = shadernodes.Link("Textury Generated", "Generated", "VECTOR")
@@ -98,8 +99,9 @@ class _Reader:
 
     def read_node(self, node, key: str, path) -> shadernodes.Node:
         props = {name: getattr(node, name) for name in PROPS.get(node.bl_idname, ()) if hasattr(node, name)}
-        if "noise_dimensions" in props:
-            props["dimensions"] = props.pop("noise_dimensions")
+        for key in ("noise_dimensions", "voronoi_dimensions"):
+            if key in props:
+                props["dimensions"] = props.pop(key)
         if node.bl_idname == "ShaderNodeRGB":
             props["color"] = tuple(node.outputs[0].default_value)
         elif node.bl_idname == "ShaderNodeValue":
@@ -115,6 +117,12 @@ class _Reader:
             if socket.type in SOCKET_TYPES:
                 inputs[socket.identifier] = (SOCKET_TYPES[socket.type], self.source(socket, path)
                                              if socket.enabled else _constant(socket))
+        if node.bl_idname == "ShaderNodeTexVoronoi":
+            # Blender 5.0 hashes Voronoi cells with PCG; 4.x with lookup3 on their float bits.
+            props["cell_hash"] = "PCG" if bpy.app.version >= (5, 0, 0) else "LOOKUP3"
+            # Its octaves are one loop for every sample.
+            props["octaves_constant"] = not any(isinstance(inputs.get(name, (None, None))[1], shadernodes.Link)
+                                                for name in ("Detail", "Roughness", "Lacunarity"))
         if node.bl_idname in shadernodes.IMPLICIT_GENERATED and "Vector" in inputs and not isinstance(
                 inputs["Vector"][1], shadernodes.Link):
             self.nodes.setdefault(GENERATED.node, shadernodes.Node(GENERATED.node, "ShaderNodeTexCoord"))

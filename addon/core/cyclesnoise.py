@@ -324,3 +324,268 @@ def white_noise(p) -> tuple:
         x, y, z, w = columns
         colour = [value, hash_floats(z, x, w, y), hash_floats(w, z, y, x)]
     return value, np.column_stack(colour)
+
+
+# --- Voronoi (Worley) noise, as Blender's Voronoi Texture node computes it -----------------------------
+
+def _pcg(cells):
+    """Cycles' PCG hash of integer cells ``(n, d)`` int32 (2 to 4 components; signed, wrapping, as its
+    OSL-compatible variant), each component masked to 31 bits."""
+    with np.errstate(over="ignore"):
+        v = [cells[:, k].astype(np.int32) * np.int32(1664525) + np.int32(1013904223) for k in range(cells.shape[1])]
+        d = len(v)
+        for _ in range(2):
+            if d == 2:
+                v[0] = v[0] + v[1] * np.int32(1664525)
+                v[1] = v[1] + v[0] * np.int32(1664525)
+            elif d == 3:
+                v[0] = v[0] + v[1] * v[2]
+                v[1] = v[1] + v[2] * v[0]
+                v[2] = v[2] + v[0] * v[1]
+            else:
+                v[0] = v[0] + v[1] * v[3]
+                v[1] = v[1] + v[2] * v[0]
+                v[2] = v[2] + v[0] * v[1]
+                v[3] = v[3] + v[1] * v[2]
+            if _ == 0:
+                v = [x ^ (x >> np.int32(16)) for x in v]
+    return np.column_stack([x & np.int32(0x7FFFFFFF) for x in v])
+
+
+def hash_cells(cells) -> np.ndarray:
+    """Integer cells ``(n, d)`` to floats in [0, 1] per component (Cycles' ``hash_int*_to_float*``)."""
+    hashed = _pcg(cells).astype(np.float32)
+    return (hashed * np.float32(1.0 / np.float32(0x7FFFFFFF))).astype(np.float32)
+
+
+def _cell_points(cells, d, scheme):
+    """The feature point offset in [0, 1]^d of each integer cell ``(n, d)`` int32, and its colour
+    ``(n, 3)``, as Blender's Voronoi Texture hashes them: Blender 5.0 changed the cell hash from lookup3
+    on the cells' float bits (``scheme`` 'LOOKUP3') to PCG on their integers ('PCG')."""
+    if scheme == "LOOKUP3":
+        columns = [cells[:, k].astype(np.float32) for k in range(d)]
+        one, two = (np.full_like(columns[0], np.float32(v)) for v in (1.0, 2.0))
+        first, second = hash_floats(*columns), hash_floats(*columns, one)
+        if d == 2:
+            point = np.column_stack([first, second])
+            return point, np.column_stack([first, second, hash_floats(*columns, two)])
+        point = np.column_stack([first, second, hash_floats(*columns, two)])
+        return point, point
+    point = hash_cells(cells)
+    if d == 2:  # 2D cells take their colour from (x, y, 0)
+        return point, hash_cells(np.column_stack([cells, np.zeros(len(cells), dtype=np.int32)]))
+    return point, point[:, :3]
+
+
+def _metric_distance(a, b, metric, exponent):
+    difference = np.abs(a - b)
+    if metric == "MANHATTAN":
+        return difference.sum(axis=1)
+    if metric == "CHEBYCHEV":
+        return difference.max(axis=1)
+    if metric == "MINKOWSKI":
+        with np.errstate(all="ignore"):
+            return (difference ** exponent[:, None]).sum(axis=1) ** (1.0 / exponent)
+    return np.sqrt((difference * difference).sum(axis=1))
+
+
+def _offsets(d, reach):
+    """Cell offsets in Cycles' loop order (x fastest), ``-reach..reach`` along each axis."""
+    axis = np.arange(-reach, reach + 1, dtype=np.float32)
+    grids = np.meshgrid(*([axis] * d), indexing="ij")  # grids[0] slowest
+    return np.stack([g.ravel() for g in reversed(grids)], axis=1)
+
+
+def _smoothstep01(x):
+    t = np.clip(x, 0.0, 1.0)
+    return np.where(x < 0, 0.0, np.where(x >= 1, 1.0, t * t * (3.0 - 2.0 * t)))
+
+
+def _cells(coord):
+    """The integer cell of each point and the point within it."""
+    cell = np.floor(coord)
+    return cell, cell.astype(np.int32), (coord - cell).astype(np.float32)
+
+
+def voronoi_octave(coord, feature, metric, exponent, randomness, smoothness, scheme="PCG"):
+    """One octave of F1, F2 or SMOOTH_F1 at ``coord (n, d)``: ``returns (distance (n,), colour (n, 3),
+    position (n, d))``."""
+    cell, index, local = _cells(coord)
+    n, d = coord.shape
+    if feature == "SMOOTH_F1":
+        distance = np.full(n, 8.0, dtype=np.float32)
+        colour = np.zeros((n, 3), dtype=np.float32)
+        position = np.zeros((n, d), dtype=np.float32)
+        for count, offset in enumerate(_offsets(d, 2)):
+            hashed, cell_colour = _cell_points(index + offset.astype(np.int32), d, scheme)
+            point = offset + hashed * randomness[:, None]
+            to_point = _metric_distance(point, local, metric, exponent)
+            with np.errstate(all="ignore"):
+                h = np.ones(n, dtype=np.float32) if count == 0 else _smoothstep01(
+                    0.5 + 0.5 * (distance - to_point) / smoothness)
+            correction = smoothness * h * (1.0 - h)
+            distance = distance + h * (to_point - distance) - correction
+            correction = correction / (1.0 + 3.0 * smoothness)
+            colour = colour + h[:, None] * (cell_colour - colour) - correction[:, None]
+            position = position + h[:, None] * (point - position) - correction[:, None]
+        return distance, colour, cell + position
+    first = np.full(n, 8.0, dtype=np.float32)
+    second = np.full(n, 8.0, dtype=np.float32)
+    first_offset = np.zeros((n, d), dtype=np.float32)
+    second_offset = np.zeros((n, d), dtype=np.float32)
+    first_point = np.zeros((n, d), dtype=np.float32)
+    second_point = np.zeros((n, d), dtype=np.float32)
+    for offset in _offsets(d, 1):
+        hashed, _ = _cell_points(index + offset.astype(np.int32), d, scheme)
+        point = offset + hashed * randomness[:, None]
+        to_point = _metric_distance(point, local, metric, exponent)
+        closer = to_point < first
+        between = ~closer & (to_point < second)
+        second = np.where(closer, first, np.where(between, to_point, second))
+        second_offset = np.where(closer[:, None], first_offset, np.where(between[:, None], offset, second_offset))
+        second_point = np.where(closer[:, None], first_point, np.where(between[:, None], point, second_point))
+        first = np.where(closer, to_point, first)
+        first_offset = np.where(closer[:, None], offset, first_offset)
+        first_point = np.where(closer[:, None], point, first_point)
+    if feature == "F2":
+        target, offset, point = second, second_offset, second_point
+    else:
+        target, offset, point = first, first_offset, first_point
+    _, colour = _cell_points(index + offset.astype(np.int32), d, scheme)
+    return target, colour, point + cell
+
+
+def voronoi_distance_to_edge(coord, randomness, scheme="PCG"):
+    cell, index, local = _cells(coord)
+    n, d = coord.shape
+    closest = np.zeros((n, d), dtype=np.float32)
+    best = np.full(n, 8.0, dtype=np.float32)
+    vectors = []
+    for offset in _offsets(d, 1):
+        hashed, _ = _cell_points(index + offset.astype(np.int32), d, scheme)
+        to_point = offset + hashed * randomness[:, None] - local
+        vectors.append(to_point)
+        length = (to_point * to_point).sum(axis=1)
+        closer = length < best
+        best = np.where(closer, length, best)
+        closest = np.where(closer[:, None], to_point, closest)
+    edge = np.full(n, 8.0, dtype=np.float32)
+    for to_point in vectors:
+        perpendicular = to_point - closest
+        length = (perpendicular * perpendicular).sum(axis=1)
+        with np.errstate(all="ignore"):
+            unit = perpendicular / np.sqrt(length)[:, None]
+            distance = (((closest + to_point) / 2.0) * unit).sum(axis=1)
+        edge = np.where(length > 0.0001, np.minimum(edge, distance), edge)
+    return edge
+
+
+def voronoi_n_sphere_radius(coord, randomness, scheme="PCG"):
+    cell, index, local = _cells(coord)
+    n, d = coord.shape
+    closest = np.zeros((n, d), dtype=np.float32)
+    closest_offset = np.zeros((n, d), dtype=np.float32)
+    best = np.full(n, 8.0, dtype=np.float32)
+    for offset in _offsets(d, 1):
+        hashed, _ = _cell_points(index + offset.astype(np.int32), d, scheme)
+        point = offset + hashed * randomness[:, None]
+        distance = np.sqrt(((point - local) ** 2).sum(axis=1))
+        closer = distance < best
+        best = np.where(closer, distance, best)
+        closest = np.where(closer[:, None], point, closest)
+        closest_offset = np.where(closer[:, None], offset, closest_offset)
+    best = np.full(n, 8.0, dtype=np.float32)
+    neighbour = np.zeros((n, d), dtype=np.float32)
+    for offset in _offsets(d, 1):
+        if not offset.any():
+            continue
+        shifted = offset + closest_offset
+        hashed, _ = _cell_points(index + shifted.astype(np.int32), d, scheme)
+        point = shifted + hashed * randomness[:, None]
+        distance = np.sqrt(((closest - point) ** 2).sum(axis=1))
+        closer = distance < best
+        best = np.where(closer, distance, best)
+        neighbour = np.where(closer[:, None], point, neighbour)
+    return np.sqrt(((neighbour - closest) ** 2).sum(axis=1)) / 2.0
+
+
+VORONOI_FEATURES = ("F1", "F2", "SMOOTH_F1", "DISTANCE_TO_EDGE", "N_SPHERE_RADIUS")
+VORONOI_METRICS = ("EUCLIDEAN", "MANHATTAN", "CHEBYCHEV", "MINKOWSKI")
+
+
+def voronoi_texture(coord, feature, metric, scale, detail: float, roughness: float, lacunarity: float,
+                    smoothness, exponent, randomness, normalize: bool, scheme: str = "PCG"):
+    """Blender's Voronoi Texture node at ``coord (n, d)`` (d 2 or 3, not yet scaled): ``returns
+    (distance (n,), colour (n, 3), position (n, 3), radius (n,))``. Detail, Roughness and Lacunarity are
+    one value for all samples (their octave loop); the rest are ``(n,)``; ``scheme`` the cell hash
+    (Blender 5.0 and newer 'PCG', older 'LOOKUP3')."""
+    coord = (np.asarray(coord, dtype=np.float32) * scale[:, None]).astype(np.float32)
+    n, d = coord.shape
+    detail = float(np.clip(detail, 0.0, 15.0))
+    roughness = float(np.clip(roughness, 0.0, 1.0))
+    randomness = np.clip(randomness, 0.0, 1.0).astype(np.float32)
+    smoothness = np.clip(smoothness / 2.0, 0.0, 0.5).astype(np.float32)
+    zero_input = detail == 0.0 or roughness == 0.0 or lacunarity == 0.0
+    radius = np.zeros(n, dtype=np.float32)
+    if feature == "N_SPHERE_RADIUS":
+        radius = voronoi_n_sphere_radius(coord, randomness, scheme)
+        return np.zeros(n), np.zeros((n, 3)), np.zeros((n, 3)), radius
+    if feature == "DISTANCE_TO_EDGE":
+        amplitude, peak, octave_scale = 1.0, 0.5 + 0.5 * randomness, 1.0
+        distance = np.full(n, 8.0, dtype=np.float32)
+        for i in range(int(np.ceil(detail)) + 1):
+            octave = voronoi_distance_to_edge(coord * np.float32(octave_scale), randomness, scheme)
+            if zero_input:
+                distance = octave
+                break
+            if i <= detail:
+                peak = peak + amplitude * ((0.5 + 0.5 * randomness) / octave_scale - peak)
+                distance = distance + amplitude * (np.minimum(distance, octave / octave_scale) - distance)
+                octave_scale *= lacunarity
+                amplitude *= roughness
+            else:
+                remainder = detail - np.floor(detail)
+                if remainder != 0.0:
+                    lerp_peak = peak + amplitude * ((0.5 + 0.5 * randomness) / octave_scale - peak)
+                    peak = peak + remainder * (lerp_peak - peak)
+                    lerp = distance + amplitude * (np.minimum(distance, octave / octave_scale) - distance)
+                    distance = distance + remainder * (np.minimum(distance, lerp) - distance)
+        if normalize:
+            distance = distance / peak
+        return distance, np.zeros((n, 3)), np.zeros((n, 3)), radius
+    half = (0.5 + 0.5 * randomness)[:, None] * np.ones((1, d), dtype=np.float32)
+    max_distance = _metric_distance(np.zeros((n, d), dtype=np.float32), half, metric, exponent) * (
+        2.0 if feature == "F2" else 1.0)
+    amplitude, peak, octave_scale = 1.0, 0.0, 1.0
+    distance = np.zeros(n, dtype=np.float32)
+    colour = np.zeros((n, 3), dtype=np.float32)
+    position = np.zeros((n, d), dtype=np.float32)
+    for i in range(int(np.ceil(detail)) + 1):
+        o_distance, o_colour, o_position = voronoi_octave(coord * np.float32(octave_scale), feature, metric,
+                                                          exponent, randomness, smoothness, scheme)
+        if zero_input:
+            peak, distance, colour, position = 1.0, o_distance, o_colour, o_position
+            break
+        if i <= detail:
+            peak += amplitude
+            distance = distance + o_distance * amplitude
+            colour = colour + o_colour * amplitude
+            position = position + amplitude * (o_position / octave_scale - position)
+            octave_scale *= lacunarity
+            amplitude *= roughness
+        else:
+            remainder = detail - np.floor(detail)
+            if remainder != 0.0:
+                peak = peak + remainder * amplitude
+                distance = distance + remainder * o_distance * amplitude
+                colour = colour + remainder * o_colour * amplitude
+                mixed = position + amplitude * (o_position / octave_scale - position)
+                position = position + remainder * (mixed - position)
+    if normalize:
+        distance = distance / (peak * max_distance)
+        colour = colour / peak
+    with np.errstate(all="ignore"):
+        position = np.where(scale[:, None] != 0, position / scale[:, None], 0.0)
+    full = np.zeros((n, 3), dtype=np.float32)
+    full[:, :d] = position
+    return distance, colour, full, radius

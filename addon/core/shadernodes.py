@@ -670,6 +670,24 @@ def _white_noise(node, inputs, samples):
     return {"Value": value.astype(np.float64), "Color": colour.astype(np.float64)}
 
 
+def _voronoi(node, inputs, samples):
+    d = int(node.props.get("dimensions", "3D")[0])
+    vector = inputs.get("Vector", "VECTOR").astype(np.float32)[:, :d]
+    values = {name: inputs.get(name, "VALUE").astype(np.float32) for name in (
+        "Scale", "Detail", "Roughness", "Lacunarity", "Smoothness", "Exponent", "Randomness")}
+    distance, colour, position, radius = cyclesnoise.voronoi_texture(
+        vector, node.props.get("feature", "F1"), node.props.get("distance", "EUCLIDEAN"), values["Scale"],
+        float(values["Detail"][0]) if values["Detail"].size else 0.0,
+        float(values["Roughness"][0]) if values["Roughness"].size else 0.5,
+        float(values["Lacunarity"][0]) if values["Lacunarity"].size else 2.0,
+        values["Smoothness"], values["Exponent"], values["Randomness"], bool(node.props.get("normalize", False)),
+        node.props.get("cell_hash", "PCG"))
+    n = samples.count
+    return {"Distance": np.asarray(distance, dtype=np.float64), "Color": np.asarray(colour, dtype=np.float64),
+            "Position": np.asarray(position, dtype=np.float64), "W": np.zeros(n),
+            "Radius": np.asarray(radius, dtype=np.float64)}
+
+
 KERNELS = {
     "ShaderNodeMath": _math, "ShaderNodeVectorMath": _vector_math, "ShaderNodeMix": _mix,
     "ShaderNodeMapRange": _map_range, "ShaderNodeClamp": _clamp, "ShaderNodeInvert": _invert,
@@ -678,7 +696,7 @@ KERNELS = {
     "ShaderNodeRGB": _rgb, "ShaderNodeValue": _value, "ShaderNodeTexCoord": _texture_coordinate,
     "ShaderNodeUVMap": _uv_map, "ShaderNodeNewGeometry": _geometry, "ShaderNodeMapping": _mapping,
     "ShaderNodeTexChecker": _checker, "ShaderNodeTexGradient": _gradient, "ShaderNodeValToRGB": _color_ramp,
-    "ShaderNodeTexNoise": _noise, "ShaderNodeTexWhiteNoise": _white_noise,
+    "ShaderNodeTexNoise": _noise, "ShaderNodeTexWhiteNoise": _white_noise, "ShaderNodeTexVoronoi": _voronoi,
 }
 # Texture nodes whose unlinked Vector reads the Generated coordinates (Blender's implicit input).
 IMPLICIT_GENERATED = ("ShaderNodeTexNoise", "ShaderNodeTexChecker", "ShaderNodeTexGradient",
@@ -694,4 +712,7 @@ PROPERTY_CHECKS = {
     "ShaderNodeCombineColor": lambda props: props.get("mode", "RGB") in ("RGB", "HSV"),
     "ShaderNodeValToRGB": lambda props: props.get("supported", False),
     "ShaderNodeTexNoise": lambda props: props.get("noise_type", "FBM") in cyclesnoise.FRACTALS,
+    "ShaderNodeTexVoronoi": lambda props: props.get("dimensions") in ("2D", "3D") and props.get("feature") in
+    cyclesnoise.VORONOI_FEATURES and props.get("distance") in cyclesnoise.VORONOI_METRICS and props.get(
+        "octaves_constant", True),
 }
