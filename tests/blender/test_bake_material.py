@@ -481,3 +481,57 @@ def test_the_operator_wires_the_baked_normal_map_through_a_normal_map_node(scene
     copy = obj.active_material
     normal_link = node_bake.principled_of(copy).inputs["Normal"].links[0]
     assert normal_link.from_node.type == "NORMAL_MAP" and normal_link.from_node.space == "TANGENT"
+
+
+# Node kinds the random trees draw from: (type, properties, float-output choice), continuous ones (a random
+# tree with steps could put a step anywhere; the per-node cases cover those).
+RANDOM_NODES = (
+    ("ShaderNodeMath", {"operation": ("ADD", "MULTIPLY", "SINE", "COSINE", "MULTIPLY_ADD", "SMOOTH_MIN",
+                                      "ABSOLUTE", "MINIMUM", "MAXIMUM", "ARCTAN2", "TANH")}),
+    ("ShaderNodeVectorMath", {"operation": ("ADD", "SUBTRACT", "MULTIPLY", "CROSS_PRODUCT", "SCALE", "SINE",
+                                            "ABSOLUTE", "MINIMUM", "DOT_PRODUCT", "LENGTH", "DISTANCE")}),
+    ("ShaderNodeMix", {"data_type": ("FLOAT", "VECTOR", "RGBA"), "blend_type": ("MIX", "MULTIPLY", "SCREEN",
+                                                                                 "ADD", "DARKEN", "LIGHTEN",
+                                                                                 "OVERLAY", "SOFT_LIGHT")}),
+    ("ShaderNodeMapRange", {"interpolation_type": ("LINEAR", "SMOOTHSTEP", "SMOOTHERSTEP")}),
+    ("ShaderNodeClamp", {"clamp_type": ("MINMAX", "RANGE")}),
+    ("ShaderNodeInvert", {}),
+    ("ShaderNodeTexGradient", {"gradient_type": ("LINEAR", "QUADRATIC", "EASING", "DIAGONAL", "SPHERICAL")}),
+    ("ShaderNodeTexNoise", {"noise_dimensions": ("2D", "3D"), "noise_type": ("FBM", "HETERO_TERRAIN")}),
+    ("ShaderNodeSeparateXYZ", {}),
+    ("ShaderNodeCombineXYZ", {}),
+    ("ShaderNodeMapping", {"vector_type": ("POINT", "VECTOR")}),
+)
+
+
+def _random_tree(tree, feed, rng):
+    """3 to 12 nodes drawn from :data:`RANDOM_NODES`, each input linked (at random) to an earlier output
+    or left at a random value: ``returns`` the last node's first linkable output."""
+    outputs = [feed[name] for name in ("vector", "x", "y", "z", "colour_a", "colour_b")]
+    last = None
+    for _ in range(rng.randint(3, 12)):
+        kind, choices = RANDOM_NODES[rng.randrange(len(RANDOM_NODES))]
+        node = _add(tree, kind, **{key: rng.choice(values) for key, values in choices.items()})
+        for socket in node.inputs:
+            if not socket.enabled or socket.type not in ("VALUE", "VECTOR", "RGBA"):
+                continue
+            if rng.random() < 0.6:
+                tree.links.new(rng.choice(outputs), socket)
+            elif socket.type == "VALUE":
+                socket.default_value = rng.uniform(-1.5, 2.5) if socket.name not in ("Detail",) else rng.uniform(0, 3)
+        made = [socket for socket in node.outputs if socket.enabled and socket.type in ("VALUE", "VECTOR", "RGBA")]
+        outputs += made
+        last = made[0]
+    return last
+
+
+@pytest.mark.parametrize("seed", range(24))
+def test_random_trees_bake_as_cycles_bakes_them(scene, tmp_path, seed):
+    import random  # noqa: PLC0415
+
+    obj = _plane() if seed % 3 else _globe()
+    _, tree, bsdf = _material(obj)
+    socket = _random_tree(tree, _inputs(tree), random.Random(seed))
+    error, share = _compare(obj, tree, bsdf, socket, tmp_path, 1.0, steps=False)
+    assert share > 0.05, f"only {share:.0%} of the texels could be compared"
+    assert error <= 1.0, f"tree {seed}: {error:.2f} times the difference allowed"
