@@ -99,9 +99,9 @@ class _Reader:
 
     def read_node(self, node, key: str, path) -> shadernodes.Node:
         props = {name: getattr(node, name) for name in PROPS.get(node.bl_idname, ()) if hasattr(node, name)}
-        for key in ("noise_dimensions", "voronoi_dimensions"):
-            if key in props:
-                props["dimensions"] = props.pop(key)
+        for dimensions in ("noise_dimensions", "voronoi_dimensions"):
+            if dimensions in props:
+                props["dimensions"] = props.pop(dimensions)
         if node.bl_idname == "ShaderNodeRGB":
             props["color"] = tuple(node.outputs[0].default_value)
         elif node.bl_idname == "ShaderNodeValue":
@@ -239,26 +239,31 @@ def read_samples_source(obj, uv_layer: str):
 
 
 def bake_material(obj, plan: MaterialPlan, uv_layer: str, resolution, supersample: int, margin: int, folder,
-                  image_format: str, progress=None, threads=None, sample_offset=(0.5, 0.5)) -> dict:
+                  image_format: str, progress=None, threads=None, sample_offset=(0.5, 0.5),
+                  skip_unsupported: bool = False) -> dict:
     """Every supported input of ``plan`` baked over ``obj``'s UV map into ``folder``:
     ``<object>_<material>_<input><ext>`` (colour inputs sRGB, the others Non-Color; a Bump node's height
     into a tangent-space normal map, OpenGL green, ``..._normal``); ``returns`` :class:`BakedMaps` (input
     name -> path). Raises :class:`TexturyError` when an input is fed by a node Textury cannot evaluate
-    (naming each), before anything is written."""
-    if plan.unsupported:
+    (naming each), before anything is written; with ``skip_unsupported`` those inputs are left out (for
+    :func:`cycles_fallback`)."""
+    if plan.unsupported and not skip_unsupported:
         raise TexturyError(f"'{plan.material.name}' cannot be baked by Textury: {plan.problems()}")
     if not plan.targets and plan.bump is None:
+        if skip_unsupported and plan.unsupported:
+            return BakedMaps()
         raise TexturyError(f"No input of '{plan.material.name}''s Principled BSDF is fed by a node tree; "
                            "there is nothing to bake")
     source, values, names, active, matrix = read_samples_source(obj, uv_layer)
     rotation, shift = matrix[:3, :3], matrix[:3, 3]
     normal_matrix = np.linalg.inv(rotation).T
-    order = [(name, kind, word, colour) for name, kind, word, colour in INPUTS if name in plan.targets]
+    order = [(name, kind, word, colour) for name, kind, word, colour in INPUTS if name in plan.targets
+             and name not in plan.unsupported]
     widths = [3 if kind == "RGBA" else 1 for _, kind, _, _ in order]
     stem = f"{files.safe_name(obj.name)}_{files.safe_name(plan.material.name)}"
     suffix, bits = baking.FORMATS[image_format]
     paths = {name: Path(folder) / f"{stem}_{word}{suffix}" for name, _, word, _ in order}
-    if plan.bump is not None:
+    if plan.bump is not None and "Normal" not in plan.unsupported:
         paths["Normal"] = Path(folder) / f"{stem}_normal{suffix}"
     files.check_targets(list(paths.values()))
 
@@ -278,7 +283,7 @@ def bake_material(obj, plan: MaterialPlan, uv_layer: str, resolution, supersampl
                                                                                                    == "VALUE" else 3))
         return np.column_stack(columns)
 
-    share = 1.0 / (bool(order) + (plan.bump is not None))
+    share = 1.0 / max(1, bool(order) + (plan.bump is not None))
 
     def chunk_progress(done, total, first=0.0):
         return True if progress is None else progress(first + share * done / max(total, 1))
@@ -296,7 +301,7 @@ def bake_material(obj, plan: MaterialPlan, uv_layer: str, resolution, supersampl
             written[name] = images.write_image(paths[name], image[:, :, first:first + width],
                                                kind="color" if colour else "data", bits=bits)
             first += width
-    if plan.bump is not None:
+    if plan.bump is not None and "Normal" not in plan.unsupported:
         height, distance, width, sign = plan.bump
         with_normals = baking.read_bake_input(obj, uv_layer, "TANGENT")
         normals = with_normals.normal_bake(bump.BumpSettings(distance, "TANGENT", "OPENGL"))
@@ -310,6 +315,72 @@ def bake_material(obj, plan: MaterialPlan, uv_layer: str, resolution, supersampl
             progress=lambda done, total: chunk_progress(done, total, 1.0 - share))
         written.coverage = coverage if written.coverage is None else written.coverage
         written["Normal"] = images.write_image(paths["Normal"], colours, kind="data", bits=bits)
+    return written
+
+
+def cycles_fallback(obj, plan: MaterialPlan, resolution, margin: int, folder, image_format: str) -> dict:
+    """Main thread: the inputs of ``plan`` Textury cannot evaluate baked by Cycles instead (one sample: an
+    Emission bake of what feeds each, a tangent-space NORMAL bake for Normal), into the same file names;
+    the material, the scene's engine and samples are as they were afterwards. ``returns {input: path}``."""
+    from ..core import images  # noqa: PLC0415
+
+    scene = bpy.context.scene
+    tree = plan.material.node_tree
+    width, height = resolution
+    stem = f"{files.safe_name(obj.name)}_{files.safe_name(plan.material.name)}"
+    suffix, bits = baking.FORMATS[image_format]
+    kept = (scene.render.engine, scene.cycles.samples, tree.nodes.active)
+    outputs = [n for n in tree.nodes if n.type == "OUTPUT_MATERIAL"]
+    active_output = next((n for n in outputs if n.is_active_output), None)
+    written = {}
+    made = []
+    target = bpy.data.images.new(f".Textury Cycles {stem}", width, height, float_buffer=True, alpha=True)
+    try:
+        scene.render.engine = "CYCLES"
+        scene.cycles.samples = 1
+        image_node = tree.nodes.new("ShaderNodeTexImage")
+        made.append(image_node)
+        image_node.image = target
+        for name in plan.unsupported:
+            tree.nodes.active = image_node
+            socket = plan.bsdf.inputs[name]
+            if name == "Normal":
+                kind, path = "NORMAL", Path(folder) / f"{stem}_normal{suffix}"
+            else:
+                word, colour = next((w, c) for n, _, w, c in INPUTS if n == name)
+                kind, path = "EMIT", Path(folder) / f"{stem}_{word}{suffix}"
+                emission = tree.nodes.new("ShaderNodeEmission")
+                output = tree.nodes.new("ShaderNodeOutputMaterial")
+                made += [emission, output]
+                tree.links.new(socket.links[0].from_socket, emission.inputs["Color"])
+                tree.links.new(emission.outputs[0], output.inputs["Surface"])
+                output.is_active_output = True
+            for other in bpy.context.view_layer.objects:
+                other.select_set(other == obj)
+            bpy.context.view_layer.objects.active = obj
+            bpy.ops.object.bake(type=kind, margin=margin, normal_space="TANGENT", uv_layer="")
+            pixels = np.empty(width * height * 4, dtype=np.float32)
+            target.pixels.foreach_get(pixels)
+            pixels = pixels.reshape(height, width, 4)
+            channels = pixels[:, :, :3] if kind == "NORMAL" or colour else pixels[:, :, :1]
+            written[name] = images.write_image(path, channels, kind="data" if kind == "NORMAL" or not colour
+                                               else "color", bits=bits)
+            if kind == "EMIT":
+                for node in made[-2:]:
+                    tree.nodes.remove(node)
+                del made[-2:]
+                if active_output is not None:
+                    active_output.is_active_output = True
+    except RuntimeError as error:
+        raise TexturyError(f"Cycles could not bake '{plan.material.name}': {str(error).strip()}") from None
+    finally:
+        for node in made:
+            tree.nodes.remove(node)
+        if active_output is not None:
+            active_output.is_active_output = True
+        scene.render.engine, scene.cycles.samples = kept[0], kept[1]
+        tree.nodes.active = kept[2]
+        bpy.data.images.remove(target)
     return written
 
 

@@ -361,10 +361,12 @@ class TEXTURY_OT_bake_material(MaterialBakeProperties, BakeJob, bpy.types.Operat
         if not meshes:
             raise TexturyError("Select a mesh object to bake")
         plans = []
+        fallback = self.fallback == "CYCLES"
         for obj in meshes:
             plan = node_bake.read_material(node_bake.check_object(obj))
-            if plan.unsupported:
-                raise TexturyError(f"'{plan.material.name}' cannot be baked by Textury: {plan.problems()}")
+            if plan.unsupported and not fallback:
+                raise TexturyError(f"'{plan.material.name}' cannot be baked by Textury: {plan.problems()} "
+                                   "(Unsupported Nodes: Bake with Cycles bakes those inputs with Cycles)")
             plans.append((obj.name, plan))
         channels = sum(3 if kind == "RGBA" else 1 for name, kind, _, _ in node_bake.INPUTS
                        for _, plan in plans if name in plan.targets)
@@ -375,7 +377,7 @@ class TEXTURY_OT_bake_material(MaterialBakeProperties, BakeJob, bpy.types.Operat
             name, plan = entry
             return node_bake.bake_material(bpy.data.objects[name], plan, self.uv_layer, tuple(self.resolution),
                                            self.supersample, self.margin, self._folder, self.image_format, progress,
-                                           self._threads)
+                                           self._threads, skip_unsupported=fallback)
 
         return plans, self._work(plans, bake_one)
 
@@ -384,9 +386,15 @@ class TEXTURY_OT_bake_material(MaterialBakeProperties, BakeJob, bpy.types.Operat
             obj = bpy.data.objects.get(name)
             if obj is None:
                 raise TexturyError(f"'{name}' was deleted while it baked; its maps are in {self._folder}")
-            copy = node_bake.wired_copy(obj, plan, written, self.uv_layer)
-            self.report({"INFO"}, f"Baked {len(written)} maps of '{plan.material.name}' for '{name}' "
-                                  f"({', '.join(written)}) into {self._folder}; '{copy.name}' shows them")
+            by_cycles = {}
+            if plan.unsupported:
+                by_cycles = node_bake.cycles_fallback(obj, plan, tuple(self.resolution), self.margin, self._folder,
+                                                      self.image_format)
+            copy = node_bake.wired_copy(obj, plan, {**written, **by_cycles}, self.uv_layer)
+            said = f"Baked {', '.join(written) or 'nothing'} of '{plan.material.name}' for '{name}' with Textury"
+            if by_cycles:
+                said += f" and {', '.join(by_cycles)} with Cycles ({plan.problems()})"
+            self.report({"INFO"}, f"{said}, into {self._folder}; '{copy.name}' shows them")
 
 
 class TEXTURY_OT_build_cubemap(EnvironmentProperties, bpy.types.Operator):

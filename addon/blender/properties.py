@@ -316,6 +316,10 @@ class MaterialBakeProperties:
     """The options of ``textury.bake_material``: the material's own node tree to maps."""
 
     uv_layer: StringProperty(name="UV Map", default="", description="UV map to bake through. Empty: the active one")
+    fallback: EnumProperty(name="Unsupported Nodes", default="NONE", items=(
+        ("NONE", "Stop", "Stop and name every node Textury cannot evaluate, and the input it feeds"),
+        ("CYCLES", "Bake with Cycles", "Bake the inputs such nodes feed with Cycles (one sample) and the rest "
+                                        "with Textury")), description="What to do with nodes Textury cannot evaluate")
 
 
 # The same resolution, supersampling, margin and output as the solid bake.

@@ -535,3 +535,26 @@ def test_random_trees_bake_as_cycles_bakes_them(scene, tmp_path, seed):
     error, share = _compare(obj, tree, bsdf, socket, tmp_path, 1.0, steps=False)
     assert share > 0.05, f"only {share:.0%} of the texels could be compared"
     assert error <= 1.0, f"tree {seed}: {error:.2f} times the difference allowed"
+
+
+def test_unsupported_inputs_bake_with_cycles_when_asked_and_the_material_comes_back(scene, tmp_path, capsys):
+    obj = _plane()
+    material, tree, bsdf = _material(obj)
+    feed = _inputs(tree)
+    wave = tree.nodes.new("ShaderNodeTexWave")
+    tree.links.new(feed["vector"], wave.inputs["Vector"])
+    tree.links.new(wave.outputs["Fac"], bsdf.inputs["Roughness"])
+    gradient = _add(tree, "ShaderNodeTexGradient", gradient_type="DIAGONAL")
+    tree.links.new(feed["vector"], gradient.inputs["Vector"])
+    tree.links.new(gradient.outputs["Color"], bsdf.inputs["Base Color"])
+    reference, reached = _cycles_emit(obj, tree, wave.outputs["Fac"])
+    nodes_before = sorted(n.name for n in tree.nodes)
+    select_only(obj)
+    assert bpy.ops.textury.bake_material(resolution=(SIZE, SIZE), margin=0, output_folder=str(tmp_path),
+                                         image_format="EXR_FLOAT", fallback="CYCLES") == {"FINISHED"}
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["Plane_Nodes_base_color.exr", "Plane_Nodes_roughness.exr"]
+    roughness = images.read_image(tmp_path / "Plane_Nodes_roughness.exr", kind="data")[:, :, 0]
+    np.testing.assert_allclose(roughness[reached], reference[reached][:, 0], atol=1e-6)  # Cycles' own values
+    assert sorted(n.name for n in tree.nodes) == nodes_before  # the original material as it was
+    assert bsdf.inputs["Roughness"].links[0].from_node == wave
+    assert obj.active_material.name == "Nodes Baked"
