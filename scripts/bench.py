@@ -27,6 +27,8 @@ Suites:
            one's PSNR against Cycles' own panorama); building the cube with Cycles against one panorama.
   hypertexture  the fur hypertexture's density round the globe on 256^3 voxels against Geometry Nodes'
            Volume Cube with a noise density; the peak memory of a 512^3 bake.
+  material the typical node material (noise, ramp, Voronoi bump, map range) on the globe at 2048 x 2048:
+           its three maps by Textury against Cycles' three one-sample bakes; identical output run to run.
   batch    the sample job and a corpus job with 2 workers against 1 worker (this machine's 2 cores), and
            each asset's overhead (process start, Blender's import, an empty scene) beside its work.
   bump     normal maps on the globe at 2048 x 2048: marble (with its colour, one pass) and a height image
@@ -80,7 +82,8 @@ def print_table(suite: str, rows: list[dict]) -> None:
         print(f"{entry['case']:<34} {spread_ours:>22} {spread_theirs:>22} {entry['ratio']:>11.2f}  "
               f"{entry['alternative']}")
         for key, value in entry.items():
-            if key.startswith(("memory", "l2", "usage", "clean", "ratio_auto", "psnr", "speedup", "overhead")):
+            if key.startswith(("memory", "l2", "usage", "clean", "ratio_auto", "psnr", "speedup", "overhead",
+                               "identical")):
                 print(f"{'':<34} {key}: {value}")
 
 
@@ -882,9 +885,105 @@ def suite_batch(repeat: int, faces: int, corpus: Path | None = None) -> list[dic
     return rows
 
 
+def _typical_material(obj):
+    """The issue's typical material on ``obj``: Noise (Detail 5) -> Color Ramp -> Base Color; Voronoi F1 ->
+    Bump -> Normal; Noise -> Map Range -> Roughness. ``returns (material, {input: socket Cycles bakes})``."""
+    import bpy  # noqa: PLC0415
+
+    material = bpy.data.materials.new("Typical")
+    if material.node_tree is None:
+        material.use_nodes = True
+    obj.data.materials.clear()
+    obj.data.materials.append(material)
+    tree = material.node_tree
+    bsdf = next(n for n in tree.nodes if n.type == "BSDF_PRINCIPLED")
+    noise = tree.nodes.new("ShaderNodeTexNoise")
+    noise.inputs["Detail"].default_value = 5.0
+    ramp = tree.nodes.new("ShaderNodeValToRGB")
+    tree.links.new(noise.outputs["Fac"], ramp.inputs["Fac"])
+    tree.links.new(ramp.outputs["Color"], bsdf.inputs["Base Color"])
+    voronoi = tree.nodes.new("ShaderNodeTexVoronoi")
+    bump = tree.nodes.new("ShaderNodeBump")
+    bump.inputs["Distance"].default_value = 0.05
+    tree.links.new(voronoi.outputs["Distance"], bump.inputs["Height"])
+    tree.links.new(bump.outputs["Normal"], bsdf.inputs["Normal"])
+    second = tree.nodes.new("ShaderNodeTexNoise")
+    remap = tree.nodes.new("ShaderNodeMapRange")
+    remap.inputs["To Min"].default_value, remap.inputs["To Max"].default_value = 0.3, 0.8
+    tree.links.new(second.outputs["Fac"], remap.inputs["Value"])
+    tree.links.new(remap.outputs["Result"], bsdf.inputs["Roughness"])
+    return material, {"Base Color": ramp.outputs["Color"], "Roughness": remap.outputs["Result"], "Normal": None}
+
+
+def _cycles_material_bakes(obj, material, sockets, size):
+    """Cycles' three bakes of the typical material at ``size``, one sample, margin 16: an Emission bake of
+    what feeds Base Color and Roughness, a NORMAL bake."""
+    import bpy  # noqa: PLC0415
+
+    scene = bpy.context.scene
+    scene.render.engine = "CYCLES"
+    scene.cycles.device = "CPU"
+    scene.cycles.samples = 1
+    tree = material.node_tree
+    target = bpy.data.images.new("Bench Bake", size, size, float_buffer=True)
+    node = tree.nodes.new("ShaderNodeTexImage")
+    node.image = target
+    tree.nodes.active = node
+    output = next(n for n in tree.nodes if n.type == "OUTPUT_MATERIAL" and n.is_active_output)
+    for socket in sockets.values():
+        if socket is None:
+            bpy.ops.object.bake(type="NORMAL", margin=16)
+            continue
+        emission = tree.nodes.new("ShaderNodeEmission")
+        out = tree.nodes.new("ShaderNodeOutputMaterial")
+        tree.links.new(socket, emission.inputs["Color"])
+        tree.links.new(emission.outputs[0], out.inputs["Surface"])
+        out.is_active_output = True
+        bpy.ops.object.bake(type="EMIT", margin=16)
+        tree.nodes.remove(emission)
+        tree.nodes.remove(out)
+        output.is_active_output = True
+    tree.nodes.remove(node)
+    bpy.data.images.remove(target)
+
+
+def suite_material(repeat: int, faces: int, size: int = 2048) -> list[dict]:
+    """The typical material (see :func:`_typical_material`) on the globe at 2048 x 2048: its three maps by
+    Textury's node evaluation against Cycles' three one-sample bakes, in turns; and whether Textury's maps
+    come out identical run to run."""
+    import hashlib  # noqa: PLC0415
+    import tempfile  # noqa: PLC0415
+
+    import bpy  # noqa: PLC0415
+
+    from addon.blender import node_bake  # noqa: PLC0415
+
+    obj, _ = _globe_arrays()
+    for other in bpy.context.view_layer.objects:
+        other.select_set(other == obj)
+    bpy.context.view_layer.objects.active = obj
+    material, sockets = _typical_material(obj)
+    plan = node_bake.read_material(material)
+    ours_times, theirs_times, digests = [], [], set()
+    with tempfile.TemporaryDirectory() as folder:
+        for _ in range(max(1, repeat)):
+            start = time.perf_counter()
+            written = node_bake.bake_material(obj, plan, "", (size, size), 1, 16, Path(folder), "PNG8")
+            ours_times.append(time.perf_counter() - start)
+            digests.add(tuple(hashlib.sha256(Path(p).read_bytes()).hexdigest() for p in written.values()))
+            start = time.perf_counter()
+            _cycles_material_bakes(obj, material, sockets, size)
+            theirs_times.append(time.perf_counter() - start)
+    entry = row(f"typical material, 3 maps at {size}^2", _summary_of(ours_times), _summary_of(theirs_times),
+                "Cycles: EMIT (Base Color), EMIT (Roughness), NORMAL bakes, 1 sample")
+    entry["identical_runs"] = len(digests) == 1
+    return [entry]
+
+
 SUITES = {"meshio": suite_meshio, "mapping": suite_mapping, "bake": suite_bake, "unwrap": suite_unwrap,
           "corpus": suite_corpus, "memory": suite_memory, "budget": suite_budget, "bump": suite_bump,
-          "envmap": suite_envmap, "hypertexture": suite_hypertexture, "batch": suite_batch}
+          "envmap": suite_envmap, "hypertexture": suite_hypertexture, "batch": suite_batch,
+          "material": suite_material}
 
 
 def save(results: dict) -> None:

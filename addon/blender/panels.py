@@ -7,7 +7,14 @@ import bpy
 from bl_operators.presets import AddPresetBase
 
 from ..core import procedural
-from .properties import BAKE_KEYS, BUMP_KEYS, ENVIRONMENT_SETTINGS, HYPERTEXTURE_KEYS, MAPPING_KEYS
+from .properties import (
+    BAKE_KEYS,
+    BUMP_KEYS,
+    ENVIRONMENT_SETTINGS,
+    HYPERTEXTURE_KEYS,
+    MAPPING_KEYS,
+    MATERIAL_KEYS,
+)
 
 # The presets that ship with the extension, and where the ones an artist adds are kept.
 PRESET_SUBDIR = "textury"
@@ -234,6 +241,17 @@ class TEXTURY_PT_bump(TexturyPanel, bpy.types.Panel):
         _pass(self.layout.operator("textury.bake_bump", icon="RENDER_STILL"), settings, BUMP_KEYS)
 
 
+class TEXTURY_PT_material(TexturyPanel, bpy.types.Panel):
+    bl_label = "Material to Maps"
+    bl_parent_id = "TEXTURY_PT_solid"
+    bl_options = {"DEFAULT_CLOSED"}
+
+    def draw(self, context):
+        settings = context.scene.textury
+        self.layout.label(text="The active material's own nodes, one map per input, with NumPy")
+        _pass(self.layout.operator("textury.bake_material", icon="RENDER_STILL"), settings, MATERIAL_KEYS)
+
+
 def draw_environment_options(layout, props, prefix=""):
     """The cube map's options (``prefix`` 'env_' for the sidebar's copies of them)."""
     layout.use_property_split = True
@@ -349,6 +367,7 @@ class TEXTURY_MT_object(bpy.types.Menu):
         layout.operator("textury.solid_coords")
         layout.operator("textury.bake_solid", icon="RENDER_STILL")
         layout.operator("textury.bake_bump")
+        layout.operator("textury.bake_material")
         layout.operator("textury.build_cubemap", icon="WORLD")
         layout.operator("textury.bake_hypertexture")
 
@@ -366,4 +385,5 @@ def draw_object_menu(self, context):
 MENUS = ((bpy.types.VIEW3D_MT_uv_map, draw_uv_menu), (bpy.types.VIEW3D_MT_object, draw_object_menu))
 
 classes = (TEXTURY_MT_presets, TEXTURY_OT_preset_add, TEXTURY_MT_object, TEXTURY_PT_mapping, TEXTURY_PT_analyse,
-           TEXTURY_PT_solid, TEXTURY_PT_bump, TEXTURY_PT_environment, TEXTURY_PT_hypertexture, TEXTURY_PT_output)
+           TEXTURY_PT_solid, TEXTURY_PT_bump, TEXTURY_PT_material, TEXTURY_PT_environment, TEXTURY_PT_hypertexture,
+           TEXTURY_PT_output)

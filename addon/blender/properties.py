@@ -325,6 +325,8 @@ class MaterialBakeProperties:
 # The same resolution, supersampling, margin and output as the solid bake.
 MaterialBakeProperties.__annotations__.update({key: BakeProperties.__annotations__[key] for key in (
     "resolution", "supersample", "margin", "output_folder", "image_format")})
+# What the sidebar hands the button: the solid bake's resolution, supersampling, margin, folder and format.
+MATERIAL_KEYS = ("resolution", "supersample", "margin", "output_folder", "image_format")
 
 
 HYPERTEXTURE_GROUPS, TexturyHypertextureParams = _spec_groups(hypertexture.HYPERTEXTURES, "hyper_", "hypertexture")

@@ -192,7 +192,7 @@ def test_output_analyse_and_menus_draw(scene):
     menu = _check_record(_draw(panels.TEXTURY_MT_object))
     assert {button.idname for button in _buttons(menu)} == {
         "textury.map_uv", "textury.analyze", "textury.solid_coords", "textury.bake_solid", "textury.bake_bump",
-        "textury.build_cubemap", "textury.bake_hypertexture"}
+        "textury.bake_material", "textury.build_cubemap", "textury.bake_hypertexture"}
     for _, draw in panels.MENUS:
         record = Layout()
         draw(SimpleNamespace(layout=record), bpy.context)
@@ -319,7 +319,7 @@ def test_operators_refuse_contexts_they_cannot_work_in_and_say_why(scene, cls):
         assert "OpenVDB" in PollRecorder.message
     else:
         assert cls.poll.__func__(PollRecorder, _context("OBJECT", [mesh], mesh)) is True
-    if cls.bl_idname in ("textury.bake_solid", "textury.bake_bump"):
+    if cls.bl_idname in ("textury.bake_solid", "textury.bake_bump", "textury.bake_material"):
         PollRecorder.message = None
         assert cls.poll.__func__(PollRecorder, _context("EDIT_MESH", [mesh], mesh)) is False
         assert "Object Mode" in PollRecorder.message
