@@ -1,8 +1,9 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """The demo: the job ``samples/job.toml`` over every bundled sample (each gets the mapping that fits its
 shape, some a solid texture with its bump, all a preview, a UV layout, a .glb and a .blend), then a cube
-map scene and a furry monkey, and every preview, UV layout, baked colour and normal map on one contact
-sheet: ``python scripts/demo.py --out out/demo`` (``make demo``)."""
+map scene, a furry monkey and a material made of Blender's nodes baked to maps, and every preview, UV
+layout, baked colour and normal map on one contact sheet: ``python scripts/demo.py --out out/demo``
+(``make demo``)."""
 
 import argparse
 import math
@@ -47,10 +48,11 @@ def main(argv=None) -> int:
     preview = args.preview or jobfile.load(JOB).values.get("preview", 256)
     environment = environment_scene(args.out / "environment", preview)
     furry = furry_sample(args.out / "hypertexture", max(64, preview // 2))
-    sheet = write_sheet(args.out, environment, furry)
+    material = material_sample(args.out / "material", preview)
+    sheet = write_sheet(args.out, environment, furry, material)
     print(f"\nDemo outputs (each sample's folder: OBJ, .glb and .blend with the new UVs, baked marble, wood and "
           f"granite colour and normal maps, preview, UV layout, record.json; a cube map and the mirror ball that "
-          f"shows it, fur on the monkey) are in {args.out.resolve()}\n"
+          f"shows it, fur on the monkey, a node material baked to maps) are in {args.out.resolve()}\n"
           f"Batch report: {(args.out / 'report.html').resolve()}\n"
           f"Contact sheet (each sample's preview, UV layout, baked colour and normal map): {sheet.resolve()}")
     return 1 if failed else 0
@@ -129,7 +131,71 @@ def furry_sample(out: Path, preview: int):
     return render
 
 
-def write_sheet(out: Path, environment=None, furry=None) -> Path:
+def typical_material(obj):
+    """A material made of Blender's own nodes on ``obj``: Noise (Detail 5) -> Color Ramp -> Base Color;
+    Voronoi F1 -> Bump -> Normal; Noise -> Map Range -> Roughness. ``returns (material, {input: the socket
+    that feeds it, None for Normal})``."""
+    import bpy  # noqa: PLC0415
+
+    material = bpy.data.materials.new("Typical")
+    if material.node_tree is None:
+        material.use_nodes = True
+    obj.data.materials.clear()
+    obj.data.materials.append(material)
+    tree = material.node_tree
+    bsdf = next(n for n in tree.nodes if n.type == "BSDF_PRINCIPLED")
+    noise = tree.nodes.new("ShaderNodeTexNoise")
+    noise.inputs["Detail"].default_value = 5.0
+    ramp = tree.nodes.new("ShaderNodeValToRGB")
+    ramp.color_ramp.elements[0].color = (0.05, 0.12, 0.35, 1.0)
+    ramp.color_ramp.elements[1].color = (0.95, 0.75, 0.3, 1.0)
+    tree.links.new(noise.outputs["Fac"], ramp.inputs["Fac"])
+    tree.links.new(ramp.outputs["Color"], bsdf.inputs["Base Color"])
+    voronoi = tree.nodes.new("ShaderNodeTexVoronoi")
+    bump = tree.nodes.new("ShaderNodeBump")
+    bump.inputs["Distance"].default_value = 0.05
+    tree.links.new(voronoi.outputs["Distance"], bump.inputs["Height"])
+    tree.links.new(bump.outputs["Normal"], bsdf.inputs["Normal"])
+    second = tree.nodes.new("ShaderNodeTexNoise")
+    remap = tree.nodes.new("ShaderNodeMapRange")
+    remap.inputs["To Min"].default_value, remap.inputs["To Max"].default_value = 0.3, 0.8
+    tree.links.new(second.outputs["Fac"], remap.inputs["Value"])
+    tree.links.new(remap.outputs["Result"], bsdf.inputs["Roughness"])
+    return material, {"Base Color": ramp.outputs["Color"], "Roughness": remap.outputs["Result"], "Normal": None}
+
+
+def material_sample(out: Path, preview: int) -> dict:
+    """The globe with :func:`typical_material`, baked by Textury into maps (``textury.bake_material``,
+    256 texels a side), rendered by Cycles with its original node material and with the baked copy:
+    ``returns`` the paths: 'original', 'baked', 'base_color', 'normal'."""
+    import bpy  # noqa: PLC0415
+
+    import addon  # noqa: PLC0415
+    from addon.blender import pipeline  # noqa: PLC0415
+    from addon.core import files  # noqa: PLC0415
+
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    addon.register()
+    try:
+        files.ensure_folder(out)
+        (globe,) = pipeline.import_mesh_file(SAMPLES / "globe.obj")
+        globe.data.shade_smooth()
+        material, _ = typical_material(globe)
+        original = pipeline.render_preview([globe], out / "globe_original.png", preview, samples=32)
+        result = bpy.ops.textury.bake_material(resolution=(256, 256), output_folder=str(out), image_format="PNG8")
+        if result != {"FINISHED"}:
+            raise RuntimeError(f"the material bake did not finish: {result}")
+        baked = pipeline.render_preview([globe], out / "globe_baked.png", preview, samples=32)
+    finally:
+        addon.unregister()
+    stem = f"globe_{material.name}"
+    print(f"material: the globe's node material baked into maps by Textury ({out}), rendered with its nodes "
+          f"({original.name}) and with the maps ({baked.name})")
+    return {"original": original, "baked": baked, "base_color": out / f"{stem}_base_color.png",
+            "normal": out / f"{stem}_normal.png"}
+
+
+def write_sheet(out: Path, environment=None, furry=None, material=None) -> Path:
     """The contact sheet of the demo: a row per sample (its folder's preview, layout and colour and normal
     maps); with ``environment`` a last row: the mirror ball, its equirectangular map and its cube's cross."""
     from addon.core import images, sheet  # noqa: PLC0415  (after bpy has set up the process)
@@ -145,6 +211,9 @@ def write_sheet(out: Path, environment=None, furry=None) -> Path:
         rows.append((f"{name}: {says}", [_shown(p) if p is not None and p.is_file() else None for p in pictures]))
     if furry:
         rows.append(("hypertexture: fur grown on the monkey, an OpenVDB volume rendered by Cycles", [_shown(furry)]))
+    if material:
+        rows.append(("material: Blender nodes rendered by Cycles, the same baked to maps by Textury, its colour and "
+                     "normal maps", [_shown(material[key]) for key in ("original", "baked", "base_color", "normal")]))
     if environment:
         rows.append(("environment: the globe mirrors a cube map rendered from its centre (its map, its cube)",
                      [_shown(environment[key]) for key in ("render", "equirect", "cross")]))

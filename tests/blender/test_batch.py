@@ -89,7 +89,9 @@ def test_the_demo_runs_the_sample_job_and_writes_one_contact_sheet(tmp_path):
 
     furry = volumes.available() is None  # the furry monkey where Blender has OpenVDB
     assert (tmp_path / "hypertexture" / "furry_monkey.png").is_file() == furry
-    rows = len(SAYS) + 1 + furry  # a row a sample, one for the environment, one for the fur
+    for name in ("globe_original.png", "globe_baked.png", "globe_Typical_base_color.png", "globe_Typical_normal.png"):
+        assert (tmp_path / "material" / name).is_file(), name  # a node material, and its maps, rendered
+    rows = len(SAYS) + 2 + furry  # a row a sample, one for the environment, one for the material, one for fur
     assert page.shape[0] == rows * (24 + 256 + 8) + 8
 
 
