@@ -36,6 +36,9 @@ PROPS = {
     "ShaderNodeTexWhiteNoise": ("noise_dimensions",),
     "ShaderNodeBump": ("invert",),
     "ShaderNodeTexVoronoi": ("voronoi_dimensions", "feature", "distance", "normalize"),
+    "ShaderNodeTexWave": ("wave_type", "bands_direction", "rings_direction", "wave_profile"),
+    "ShaderNodeTexMagic": ("turbulence_depth",),
+    "ShaderNodeTexBrick": ("offset", "offset_frequency", "squash", "squash_frequency"),
 }
 # A texture's coordinates where its Vector is not linked: the Generated ones, as Blender reads them.
 GENERATED = shadernodes.Link("Textury Generated", "Generated", "VECTOR")
@@ -272,15 +275,16 @@ def bake_material(obj, plan: MaterialPlan, uv_layer: str, resolution, supersampl
         return shadernodes.Samples(
             generated=sampled["generated"], object=sampled["object"], normal=normal,
             position=sampled["object"] @ rotation.T + shift, world_normal=_unit(normal @ normal_matrix.T),
-            uv={name: sampled[f"uv:{name}"] for name in names}, active_uv=active)
+            uv={name: sampled[f"uv:{name}"] for name in names}, active_uv=active,
+            luminance=shadernodes.LUMINANCE_5 if bpy.app.version >= (5, 0, 0) else shadernodes.LUMINANCE)
 
     def function(sampled):
         evaluator = shadernodes.Evaluator(plan.nodes, samples_of(sampled))
         columns = []
         for name, kind, _, _ in order:
             target = plan.targets[name]
-            columns.append(shadernodes.convert(evaluator.output(target), target.kind, kind).reshape(-1, 1 if kind
-                                                                                                   == "VALUE" else 3))
+            value = shadernodes.convert(evaluator.output(target), target.kind, kind, evaluator.samples.luminance)
+            columns.append(value.reshape(-1, 1 if kind == "VALUE" else 3))
         return np.column_stack(columns)
 
     share = 1.0 / max(1, bool(order) + (plan.bump is not None))
@@ -352,7 +356,14 @@ def cycles_fallback(obj, plan: MaterialPlan, resolution, margin: int, folder, im
                 emission = tree.nodes.new("ShaderNodeEmission")
                 output = tree.nodes.new("ShaderNodeOutputMaterial")
                 made += [emission, output]
-                tree.links.new(socket.links[0].from_socket, emission.inputs["Color"])
+                feeding = socket.links[0].from_socket
+                if not colour:  # through a float socket: Blender's own conversion, as the input would get it
+                    as_float = tree.nodes.new("ShaderNodeMath")
+                    made.append(as_float)
+                    tree.links.new(feeding, as_float.inputs[0])
+                    as_float.inputs[1].default_value = 0.0
+                    feeding = as_float.outputs[0]
+                tree.links.new(feeding, emission.inputs["Color"])
                 tree.links.new(emission.outputs[0], output.inputs["Surface"])
                 output.is_active_output = True
             for other in bpy.context.view_layer.objects:
@@ -366,9 +377,9 @@ def cycles_fallback(obj, plan: MaterialPlan, resolution, margin: int, folder, im
             written[name] = images.write_image(path, channels, kind="data" if kind == "NORMAL" or not colour
                                                else "color", bits=bits)
             if kind == "EMIT":
-                for node in made[-2:]:
+                for node in made[1:]:
                     tree.nodes.remove(node)
-                del made[-2:]
+                del made[1:]
                 if active_output is not None:
                     active_output.is_active_output = True
     except RuntimeError as error:

@@ -20,8 +20,10 @@ import numpy as np
 from . import cyclesnoise
 from .errors import TexturyError
 
-# Cycles' luminance of linear Rec.709 (what a colour plugged into a float socket becomes).
+# Cycles' luminance of linear Rec.709 (what a colour plugged into a float socket becomes): Blender 4.x's
+# colour configuration gives the sRGB standard's rounded weights, 5.x's (ACES-based) the exact ones.
 LUMINANCE = np.array([0.2126729, 0.7151522, 0.0721750])
+LUMINANCE_5 = np.array([0.2126390059, 0.7151686788, 0.0721923154])
 # Cycles evaluates a Color Ramp through a table of this many entries, interpolated linearly.
 RAMP_TABLE = 257
 
@@ -61,6 +63,7 @@ class Samples:
     world_normal: np.ndarray
     uv: dict
     active_uv: str = ""
+    luminance: np.ndarray = field(default_factory=lambda: LUMINANCE)
 
     @property
     def count(self) -> int:
@@ -73,9 +76,9 @@ class Samples:
         return self.uv[name]
 
 
-def convert(value: np.ndarray, source: str, target: str) -> np.ndarray:
+def convert(value: np.ndarray, source: str, target: str, luminance=LUMINANCE) -> np.ndarray:
     """Blender's implicit conversion between socket types: a float spreads to a vector or colour, a
-    vector becomes the mean of its components, a colour its luminance; vectors and colours pass as
+    vector becomes the mean of its components, a colour its ``luminance``; vectors and colours pass as
     they are."""
     if source == target or {source, target} == {"VECTOR", "RGBA"}:
         return value
@@ -83,7 +86,7 @@ def convert(value: np.ndarray, source: str, target: str) -> np.ndarray:
         return np.repeat(value[:, None], 3, axis=1)
     if target != "VALUE":
         raise TexturyError(f"a {source} socket cannot feed a {target} socket")
-    return value @ LUMINANCE if source == "RGBA" else value.mean(axis=1)
+    return value @ luminance if source == "RGBA" else value.mean(axis=1)
 
 
 class Evaluator:
@@ -107,12 +110,12 @@ class Evaluator:
         """An input's value (a :class:`Link` or a constant of socket type ``kind``) as type ``want``."""
         n = self.samples.count
         if isinstance(source, Link):
-            return convert(self.output(source), source.kind, want)
+            return convert(self.output(source), source.kind, want, self.samples.luminance)
         if kind == "VALUE":
             constant = np.full(n, float(source))
         else:
             constant = np.broadcast_to(np.asarray(source, dtype=np.float64)[:3], (n, 3))
-        return convert(constant, kind, want)
+        return convert(constant, kind, want, self.samples.luminance)
 
 
 class _Inputs:
@@ -131,7 +134,7 @@ class _Inputs:
 
 def evaluate(nodes: dict, target: Link, samples: Samples, want: str | None = None) -> np.ndarray:
     """The output ``target`` of the tree ``nodes`` at ``samples`` (as type ``want``, default its own)."""
-    return convert(Evaluator(nodes, samples).output(target), target.kind, want or target.kind)
+    return convert(Evaluator(nodes, samples).output(target), target.kind, want or target.kind, samples.luminance)
 
 
 def unsupported(nodes: dict, target: Link) -> list[str]:
@@ -688,6 +691,112 @@ def _voronoi(node, inputs, samples):
             "Radius": np.asarray(radius, dtype=np.float64)}
 
 
+def _hue_saturation(node, inputs, samples):
+    colour = inputs.get("Color", "RGBA")
+    factor = inputs.get("Fac", "VALUE")[:, None]
+    hsv = rgb_to_hsv(colour)
+    hue = hsv[:, 0] + inputs.get("Hue", "VALUE") + 0.5
+    hsv[:, 0] = hue - np.floor(hue)
+    hsv[:, 1] = np.clip(hsv[:, 1] * inputs.get("Saturation", "VALUE"), 0.0, 1.0)
+    hsv[:, 2] = hsv[:, 2] * inputs.get("Value", "VALUE")
+    mixed = factor * hsv_to_rgb(hsv) + (1.0 - factor) * colour
+    return {"Color": np.maximum(mixed, 0.0)}
+
+
+def _wave(node, inputs, samples):
+    p = (inputs.get("Vector", "VECTOR").astype(np.float32) * inputs.get("Scale", "VALUE").astype(np.float32)[:, None])
+    p = (p + np.float32(0.000001)) * np.float32(0.999999)
+    if node.props.get("wave_type", "BANDS") == "BANDS":
+        direction = node.props.get("bands_direction", "X")
+        n = (p.sum(axis=1) * np.float32(10.0) if direction == "DIAGONAL" else
+             p[:, "XYZ".index(direction)] * np.float32(20.0))
+    else:
+        direction = node.props.get("rings_direction", "X")
+        ring = p.copy()
+        if direction != "SPHERICAL":
+            ring[:, "XYZ".index(direction)] = 0.0
+        n = np.sqrt((ring * ring).sum(axis=1)) * np.float32(20.0)
+    n = n + inputs.get("Phase Offset", "VALUE").astype(np.float32)
+    distortion = inputs.get("Distortion", "VALUE").astype(np.float32)
+    if np.any(distortion != 0):
+        scale = inputs.get("Detail Scale", "VALUE").astype(np.float32)
+        detail = inputs.get("Detail", "VALUE").astype(np.float32)
+        roughness = inputs.get("Detail Roughness", "VALUE").astype(np.float32)
+        fbm = cyclesnoise.fbm(p * scale[:, None], detail, roughness, np.full_like(detail, 2.0), True)
+        n = np.where(distortion != 0, n + distortion * (fbm * np.float32(2.0) - np.float32(1.0)), n)
+    profile = node.props.get("wave_profile", "SIN")
+    if profile == "SIN":
+        value = 0.5 + 0.5 * np.sin(n - np.float32(np.pi / 2))
+    elif profile == "SAW":
+        n = n / np.float32(2 * np.pi)
+        value = n - np.floor(n)
+    else:
+        n = n / np.float32(2 * np.pi)
+        value = np.abs(n - np.floor(n + 0.5)) * 2.0
+    value = value.astype(np.float64)
+    return {"Fac": value, "Color": np.repeat(value[:, None], 3, axis=1)}
+
+
+def _magic(node, inputs, samples):
+    p = inputs.get("Vector", "VECTOR").astype(np.float32)
+    scale = inputs.get("Scale", "VALUE").astype(np.float32)
+    distortion = inputs.get("Distortion", "VALUE").astype(np.float32)
+    depth = int(node.props.get("turbulence_depth", 2))
+    px, py, pz = (np.fmod(p[:, k], np.float32(2 * np.pi)) for k in range(3))
+    x = np.sin((px + py + pz) * 5.0 * scale)
+    y = np.cos((-px + py - pz) * 5.0 * scale)
+    z = -np.cos((-px - py + pz) * 5.0 * scale)
+    steps = (("y", lambda x, y, z: -np.cos(x - y + z)), ("x", lambda x, y, z: np.cos(x - y - z)),
+             ("z", lambda x, y, z: np.sin(-x - y - z)), ("x", lambda x, y, z: -np.cos(-x + y - z)),
+             ("y", lambda x, y, z: -np.sin(-x + y + z)), ("y", lambda x, y, z: -np.cos(-x + y + z)),
+             ("x", lambda x, y, z: np.cos(x + y + z)), ("z", lambda x, y, z: np.sin(x + y - z)),
+             ("x", lambda x, y, z: -np.cos(-x - y + z)), ("y", lambda x, y, z: -np.sin(x - y + z)))
+    if depth > 0:
+        x, y, z = x * distortion, y * distortion, z * distortion
+        for axis, step in steps[:min(depth, 10)]:
+            value = step(x, y, z) * distortion
+            x, y, z = (value if axis == "x" else x), (value if axis == "y" else y), (value if axis == "z" else z)
+    twice = np.where(distortion != 0, distortion * 2.0, 1.0)
+    colour = np.column_stack([0.5 - x / twice, 0.5 - y / twice, 0.5 - z / twice]).astype(np.float64)
+    return {"Color": colour, "Fac": colour.mean(axis=1)}
+
+
+def _brick_noise(n):
+    with np.errstate(over="ignore"):
+        n = (n.astype(np.uint32) + np.uint32(1013)) & np.uint32(0x7FFFFFFF)
+        n = (n >> np.uint32(13)) ^ n
+        nn = (n * (n * n * np.uint32(60493) + np.uint32(19990303)) + np.uint32(1376312589)) & np.uint32(0x7FFFFFFF)
+    return np.float32(0.5) * (nn.astype(np.float32) / np.float32(1073741824.0))
+
+
+def _brick(node, inputs, samples):
+    p = inputs.get("Vector", "VECTOR").astype(np.float32) * inputs.get("Scale", "VALUE").astype(np.float32)[:, None]
+    size, smooth, bias, width, height = (inputs.get(name, "VALUE").astype(np.float32) for name in (
+        "Mortar Size", "Mortar Smooth", "Bias", "Brick Width", "Row Height"))
+    offset_amount = np.float32(node.props.get("offset", 0.5))
+    offset_frequency = int(node.props.get("offset_frequency", 2))
+    squash_amount = np.float32(node.props.get("squash", 1.0))
+    squash_frequency = int(node.props.get("squash_frequency", 2))
+    row = np.floor(p[:, 1] / height).astype(np.int64)
+    offset = np.zeros_like(width)
+    if offset_frequency and squash_frequency:
+        width = np.where(row % squash_frequency != 0, width, width * squash_amount)
+        offset = np.where(row % offset_frequency != 0, np.float32(0.0), width * offset_amount)
+    brick = np.floor((p[:, 0] + offset) / width).astype(np.int64)
+    x = (p[:, 0] + offset) - width * brick
+    y = p[:, 1] - height * row
+    key = ((row << 16) + (brick & 0xFFFF)) & 0xFFFFFFFF
+    tint = np.clip(_brick_noise(key) + bias, 0.0, 1.0)
+    nearest = np.minimum(np.minimum(x, y), np.minimum(width - x, height - y))
+    with np.errstate(all="ignore"):
+        t = np.clip((1.0 - nearest / size) / smooth, 0.0, 1.0)
+    mortar = np.where(nearest >= size, 0.0, np.where(smooth == 0, 1.0, t * t * (3.0 - 2.0 * t)))
+    first, second, mortar_colour = (inputs.get(name, "RGBA") for name in ("Color1", "Color2", "Mortar"))
+    tinted = np.where((mortar != 1.0)[:, None], (1.0 - tint)[:, None] * first + tint[:, None] * second, first)
+    colour = tinted * (1.0 - mortar)[:, None] + mortar_colour * mortar[:, None]
+    return {"Color": colour, "Fac": mortar.astype(np.float64)}
+
+
 KERNELS = {
     "ShaderNodeMath": _math, "ShaderNodeVectorMath": _vector_math, "ShaderNodeMix": _mix,
     "ShaderNodeMapRange": _map_range, "ShaderNodeClamp": _clamp, "ShaderNodeInvert": _invert,
@@ -697,6 +806,8 @@ KERNELS = {
     "ShaderNodeUVMap": _uv_map, "ShaderNodeNewGeometry": _geometry, "ShaderNodeMapping": _mapping,
     "ShaderNodeTexChecker": _checker, "ShaderNodeTexGradient": _gradient, "ShaderNodeValToRGB": _color_ramp,
     "ShaderNodeTexNoise": _noise, "ShaderNodeTexWhiteNoise": _white_noise, "ShaderNodeTexVoronoi": _voronoi,
+    "ShaderNodeHueSaturation": _hue_saturation, "ShaderNodeTexWave": _wave, "ShaderNodeTexMagic": _magic,
+    "ShaderNodeTexBrick": _brick,
 }
 # Texture nodes whose unlinked Vector reads the Generated coordinates (Blender's implicit input).
 IMPLICIT_GENERATED = ("ShaderNodeTexNoise", "ShaderNodeTexChecker", "ShaderNodeTexGradient",

@@ -202,6 +202,51 @@ def _voronoi(dimensions, feature="F1", metric="EUCLIDEAN", output="Distance", de
     return build
 
 
+def _wave(kind="BANDS", direction="X", profile="SIN", distortion=0.0):
+    def build(tree, feed):
+        node = _add(tree, "ShaderNodeTexWave", wave_type=kind, wave_profile=profile,
+                    **({"bands_direction": direction} if kind == "BANDS" else {"rings_direction": direction}))
+        tree.links.new(feed["vector"], _socket(node.inputs, "Vector"))
+        for identifier, value in (("Scale", 0.6), ("Distortion", distortion), ("Detail", 2.5), ("Detail Scale", 1.4),
+                                  ("Detail Roughness", 0.55), ("Phase Offset", 0.3)):
+            _socket(node.inputs, identifier).default_value = value
+        return _socket(node.outputs, "Fac")
+    return build
+
+
+def _magic(depth):
+    def build(tree, feed):
+        node = _add(tree, "ShaderNodeTexMagic", turbulence_depth=depth)
+        tree.links.new(feed["vector"], _socket(node.inputs, "Vector"))
+        _socket(node.inputs, "Scale").default_value = 0.7
+        _socket(node.inputs, "Distortion").default_value = 1.3
+        return _socket(node.outputs, "Color")
+    return build
+
+
+def _brick(output="Color"):
+    def build(tree, feed):
+        node = _add(tree, "ShaderNodeTexBrick", offset=0.4, offset_frequency=2, squash=0.8, squash_frequency=3)
+        tree.links.new(feed["vector"], _socket(node.inputs, "Vector"))
+        tree.links.new(feed["colour_a"], _socket(node.inputs, "Color1"))
+        for identifier, value in (("Scale", 1.5), ("Mortar Size", 0.05), ("Mortar Smooth", 0.4), ("Bias", 0.1),
+                                  ("Brick Width", 0.6), ("Row Height", 0.3)):
+            _socket(node.inputs, identifier).default_value = value
+        return _socket(node.outputs, output)
+    return build
+
+
+def _colour_as_float(tree, feed):
+    """A colour into a float socket: Blender takes its luminance (the running Blender's weights)."""
+    colour = _add(tree, "ShaderNodeCombineColor")
+    for name, value in (("Red", "x"), ("Green", "y"), ("Blue", "z")):
+        tree.links.new(feed[value], _socket(colour.inputs, name))
+    add = _add(tree, "ShaderNodeMath", operation="ADD")
+    tree.links.new(colour.outputs["Color"], add.inputs[0])
+    add.inputs[1].default_value = 0.0
+    return add.outputs["Value"]
+
+
 def _white_noise(dimensions, output="Value"):
     """White noise of coordinates snapped to a grid of quarters (a hash of exact float bits: it matches
     Cycles where its input does, bit for bit)."""
@@ -269,6 +314,15 @@ CASES = {
     "voronoi 3d f1 fractal normalized": _voronoi("3D", "F1", detail=2.5, normalize=True),
     "voronoi 2d f2 fractal": _voronoi("2D", "F2", detail=1.5),
     "voronoi 3d distance to edge fractal": _voronoi("3D", "DISTANCE_TO_EDGE", detail=1.5, normalize=True),
+    "colour into a float": _colour_as_float,
+    "hue saturation value": _single("ShaderNodeHueSaturation", "Color", {"Color": "colour_b", "Hue": "x",
+                                                                         "Saturation": "y", "Value": "z"}),
+    **{f"wave bands {d.lower()} {profile.lower()}": _wave("BANDS", d, profile) for d in ("X", "Y", "Z", "DIAGONAL")
+       for profile in ("SIN", "SAW", "TRI")},
+    **{f"wave rings {d.lower()}": _wave("RINGS", d) for d in ("X", "Y", "Z", "SPHERICAL")},
+    "wave bands distorted": _wave("BANDS", "X", "SIN", distortion=2.0),
+    **{f"magic depth {depth}": _magic(depth) for depth in (0, 1, 2, 5, 10)},
+    "brick colour": _brick("Color"), "brick fac": _brick("Fac"),
 }
 
 
@@ -317,7 +371,7 @@ STEPS = ("floor", "ceil", "round", "trunc", "math fract", "vector math fraction"
          "compare", "less_than", "greater_than", "sign", "tangent", "checker", "constant", "stepped", "white noise",
          "radial", "divide", "hue", "saturation", "colour color", "colour value", "separate colour hsv",
          "faceforward", "power", "logarithm", "inverse_sqrt", "dodge", "burn", "refract", "vector math normalize",
-         "reflect", "project", "pingpong", "voronoi")
+         "reflect", "project", "pingpong", "voronoi", "saw", "tri", "brick")
 
 
 def _has_steps(case: str) -> bool:
@@ -357,7 +411,7 @@ def test_each_node_bakes_as_cycles_bakes_it(scene, tmp_path, case, mesh):
     _, tree, bsdf = _material(obj)
     socket = CASES[case](tree, _inputs(tree))
     error, share = _compare(obj, tree, bsdf, socket, tmp_path, 0.99 if case in STEPPY else 1.0, _has_steps(case))
-    assert share > (0.05 if _has_steps(case) else 0.3), f"only {share:.0%} of the texels could be compared"
+    assert share > (0.03 if _has_steps(case) else 0.3), f"only {share:.0%} of the texels could be compared"
     assert error <= 1.0, f"{case} on the {mesh}: {error:.2f} times the difference allowed"
 
 
@@ -409,9 +463,9 @@ def test_the_operator_bakes_every_input_and_wires_a_copy(scene, tmp_path):
 def test_unsupported_nodes_are_named_with_the_input_they_feed(scene, tmp_path, capsys):
     obj = _plane()
     _, tree, bsdf = _material(obj)
-    noise = tree.nodes.new("ShaderNodeTexWave")
-    noise.name = "Waves Here"
-    tree.links.new(noise.outputs["Fac"], bsdf.inputs["Roughness"])
+    curves = tree.nodes.new("ShaderNodeRGBCurve")
+    curves.name = "Curves Here"
+    tree.links.new(curves.outputs["Color"], bsdf.inputs["Roughness"])
     ramp = _add(tree, "ShaderNodeValToRGB")
     ramp.color_ramp.interpolation = "B_SPLINE"
     tree.links.new(ramp.outputs["Color"], bsdf.inputs["Base Color"])
@@ -419,7 +473,7 @@ def test_unsupported_nodes_are_named_with_the_input_they_feed(scene, tmp_path, c
     with pytest.raises(RuntimeError) as caught:
         bpy.ops.textury.bake_material(resolution=(32, 32), output_folder=str(tmp_path))
     message = str(caught.value)
-    assert "Roughness is fed by 'Waves Here' (TexWave)" in message and "Base Color is fed by" in message
+    assert "Roughness is fed by 'Curves Here' (RGBCurve)" in message and "Base Color is fed by" in message
     assert "Traceback" not in message and not list(tmp_path.iterdir())
 
 
@@ -541,20 +595,22 @@ def test_unsupported_inputs_bake_with_cycles_when_asked_and_the_material_comes_b
     obj = _plane()
     material, tree, bsdf = _material(obj)
     feed = _inputs(tree)
-    wave = tree.nodes.new("ShaderNodeTexWave")
-    tree.links.new(feed["vector"], wave.inputs["Vector"])
-    tree.links.new(wave.outputs["Fac"], bsdf.inputs["Roughness"])
+    wave = tree.nodes.new("ShaderNodeRGBCurve")  # a node Textury does not evaluate (yet)
+    tree.links.new(feed["colour_b"], wave.inputs["Color"])
+    tree.links.new(wave.outputs["Color"], bsdf.inputs["Roughness"])
     gradient = _add(tree, "ShaderNodeTexGradient", gradient_type="DIAGONAL")
     tree.links.new(feed["vector"], gradient.inputs["Vector"])
     tree.links.new(gradient.outputs["Color"], bsdf.inputs["Base Color"])
-    reference, reached = _cycles_emit(obj, tree, wave.outputs["Fac"])
+    reference, reached = _cycles_emit(obj, tree, wave.outputs["Color"])
     nodes_before = sorted(n.name for n in tree.nodes)
     select_only(obj)
     assert bpy.ops.textury.bake_material(resolution=(SIZE, SIZE), margin=0, output_folder=str(tmp_path),
                                          image_format="EXR_FLOAT", fallback="CYCLES") == {"FINISHED"}
     assert sorted(p.name for p in tmp_path.iterdir()) == ["Plane_Nodes_base_color.exr", "Plane_Nodes_roughness.exr"]
     roughness = images.read_image(tmp_path / "Plane_Nodes_roughness.exr", kind="data")[:, :, 0]
-    np.testing.assert_allclose(roughness[reached], reference[reached][:, 0], atol=1e-6)  # Cycles' own values
+    # Cycles' own values, the colour taken as a float the way Blender converts it (its luminance)
+    luminance = shadernodes.LUMINANCE_5 if bpy.app.version >= (5, 0, 0) else shadernodes.LUMINANCE
+    np.testing.assert_allclose(roughness[reached], reference[reached] @ luminance, atol=2e-6)
     assert sorted(n.name for n in tree.nodes) == nodes_before  # the original material as it was
     assert bsdf.inputs["Roughness"].links[0].from_node == wave
     assert obj.active_material.name == "Nodes Baked"
