@@ -120,6 +120,9 @@ class _Reader:
             if socket.type in SOCKET_TYPES:
                 inputs[socket.identifier] = (SOCKET_TYPES[socket.type], self.source(socket, path)
                                              if socket.enabled else _constant(socket))
+        if node.bl_idname == "ShaderNodeHueSaturation":
+            # Checked against Cycles from 5.0 on; 4.x's node computes otherwise: named as unsupported there.
+            props["supported"] = bpy.app.version >= (5, 0, 0)
         if node.bl_idname == "ShaderNodeTexVoronoi":
             # Blender 5.0 hashes Voronoi cells with PCG; 4.x with lookup3 on their float bits.
             props["cell_hash"] = "PCG" if bpy.app.version >= (5, 0, 0) else "LOOKUP3"

@@ -429,29 +429,26 @@ def voronoi_octave(coord, feature, metric, exponent, randomness, smoothness, sch
             colour = colour + h[:, None] * (cell_colour - colour) - correction[:, None]
             position = position + h[:, None] * (point - position) - correction[:, None]
         return distance, colour, cell + position
+    # The nearest and second nearest cells by index into the offsets (Cycles' loop order, strict "closer
+    # than"), then their points hashed once more: cheaper than carrying every candidate's point along.
+    offsets = _offsets(d, 1)
     first = np.full(n, 8.0, dtype=np.float32)
     second = np.full(n, 8.0, dtype=np.float32)
-    first_offset = np.zeros((n, d), dtype=np.float32)
-    second_offset = np.zeros((n, d), dtype=np.float32)
-    first_point = np.zeros((n, d), dtype=np.float32)
-    second_point = np.zeros((n, d), dtype=np.float32)
-    for offset in _offsets(d, 1):
+    first_index = np.zeros(n, dtype=np.int8)
+    second_index = np.zeros(n, dtype=np.int8)
+    for k, offset in enumerate(offsets):
         hashed, _ = _cell_points(index + offset.astype(np.int32), d, scheme)
-        point = offset + hashed * randomness[:, None]
-        to_point = _metric_distance(point, local, metric, exponent)
+        to_point = _metric_distance(offset + hashed * randomness[:, None], local, metric, exponent)
         closer = to_point < first
         between = ~closer & (to_point < second)
         second = np.where(closer, first, np.where(between, to_point, second))
-        second_offset = np.where(closer[:, None], first_offset, np.where(between[:, None], offset, second_offset))
-        second_point = np.where(closer[:, None], first_point, np.where(between[:, None], point, second_point))
+        second_index = np.where(closer, first_index, np.where(between, np.int8(k), second_index))
         first = np.where(closer, to_point, first)
-        first_offset = np.where(closer[:, None], offset, first_offset)
-        first_point = np.where(closer[:, None], point, first_point)
-    if feature == "F2":
-        target, offset, point = second, second_offset, second_point
-    else:
-        target, offset, point = first, first_offset, first_point
-    _, colour = _cell_points(index + offset.astype(np.int32), d, scheme)
+        first_index = np.where(closer, np.int8(k), first_index)
+    chosen, target = (second_index, second) if feature == "F2" else (first_index, first)
+    offset = offsets[chosen]
+    hashed, colour = _cell_points(index + offset.astype(np.int32), d, scheme)
+    point = offset + hashed * randomness[:, None]
     return target, colour, point + cell
 
 

@@ -823,6 +823,7 @@ PROPERTY_CHECKS = {
     "ShaderNodeCombineColor": lambda props: props.get("mode", "RGB") in ("RGB", "HSV"),
     "ShaderNodeValToRGB": lambda props: props.get("supported", False),
     "ShaderNodeTexNoise": lambda props: props.get("noise_type", "FBM") in cyclesnoise.FRACTALS,
+    "ShaderNodeHueSaturation": lambda props: props.get("supported", True),
     "ShaderNodeTexVoronoi": lambda props: props.get("dimensions") in ("2D", "3D") and props.get("feature") in
     cyclesnoise.VORONOI_FEATURES and props.get("distance") in cyclesnoise.VORONOI_METRICS and props.get(
         "octaves_constant", True),
