@@ -885,36 +885,6 @@ def suite_batch(repeat: int, faces: int, corpus: Path | None = None) -> list[dic
     return rows
 
 
-def _typical_material(obj):
-    """The issue's typical material on ``obj``: Noise (Detail 5) -> Color Ramp -> Base Color; Voronoi F1 ->
-    Bump -> Normal; Noise -> Map Range -> Roughness. ``returns (material, {input: socket Cycles bakes})``."""
-    import bpy  # noqa: PLC0415
-
-    material = bpy.data.materials.new("Typical")
-    if material.node_tree is None:
-        material.use_nodes = True
-    obj.data.materials.clear()
-    obj.data.materials.append(material)
-    tree = material.node_tree
-    bsdf = next(n for n in tree.nodes if n.type == "BSDF_PRINCIPLED")
-    noise = tree.nodes.new("ShaderNodeTexNoise")
-    noise.inputs["Detail"].default_value = 5.0
-    ramp = tree.nodes.new("ShaderNodeValToRGB")
-    tree.links.new(noise.outputs["Fac"], ramp.inputs["Fac"])
-    tree.links.new(ramp.outputs["Color"], bsdf.inputs["Base Color"])
-    voronoi = tree.nodes.new("ShaderNodeTexVoronoi")
-    bump = tree.nodes.new("ShaderNodeBump")
-    bump.inputs["Distance"].default_value = 0.05
-    tree.links.new(voronoi.outputs["Distance"], bump.inputs["Height"])
-    tree.links.new(bump.outputs["Normal"], bsdf.inputs["Normal"])
-    second = tree.nodes.new("ShaderNodeTexNoise")
-    remap = tree.nodes.new("ShaderNodeMapRange")
-    remap.inputs["To Min"].default_value, remap.inputs["To Max"].default_value = 0.3, 0.8
-    tree.links.new(second.outputs["Fac"], remap.inputs["Value"])
-    tree.links.new(remap.outputs["Result"], bsdf.inputs["Roughness"])
-    return material, {"Base Color": ramp.outputs["Color"], "Roughness": remap.outputs["Result"], "Normal": None}
-
-
 def _cycles_material_bakes(obj, material, sockets, size):
     """Cycles' three bakes of the typical material at ``size``, one sample, margin 16: an Emission bake of
     what feeds Base Color and Roughness, a NORMAL bake."""
@@ -948,7 +918,7 @@ def _cycles_material_bakes(obj, material, sockets, size):
 
 
 def suite_material(repeat: int, faces: int, size: int = 2048) -> list[dict]:
-    """The typical material (see :func:`_typical_material`) on the globe at 2048 x 2048: its three maps by
+    """The typical material (``scripts.demo.typical_material``) on the globe at 2048 x 2048: its three maps by
     Textury's node evaluation against Cycles' three one-sample bakes, in turns; and whether Textury's maps
     come out identical run to run."""
     import hashlib  # noqa: PLC0415
@@ -957,12 +927,13 @@ def suite_material(repeat: int, faces: int, size: int = 2048) -> list[dict]:
     import bpy  # noqa: PLC0415
 
     from addon.blender import node_bake  # noqa: PLC0415
+    from scripts.demo import typical_material  # noqa: PLC0415
 
     obj, _ = _globe_arrays()
     for other in bpy.context.view_layer.objects:
         other.select_set(other == obj)
     bpy.context.view_layer.objects.active = obj
-    material, sockets = _typical_material(obj)
+    material, sockets = typical_material(obj)
     plan = node_bake.read_material(material)
     ours_times, theirs_times, digests = [], [], set()
     with tempfile.TemporaryDirectory() as folder:

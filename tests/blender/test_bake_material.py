@@ -12,22 +12,10 @@ import pytest
 from addon.blender import node_bake
 from addon.core import images, shadernodes
 from tests.blender.helpers import load_sample, select_only
+from tests.blender.test_bump_maps import _interior
 
 SIZE = 128
 CYCLES_SAMPLES = (0.501, 0.502)  # where a Cycles bake samples each texel (BLENDER_NOTES)
-
-
-def _interior(mask, rings=2):
-    inner = mask.copy()
-    inner[[0, -1]] = inner[:, [0, -1]] = False
-    for _ in range(rings):
-        shrunk = inner.copy()
-        shrunk[1:] &= inner[:-1]
-        shrunk[:-1] &= inner[1:]
-        shrunk[:, 1:] &= inner[:, :-1]
-        shrunk[:, :-1] &= inner[:, 1:]
-        inner = shrunk
-    return inner
 
 
 def _stable(values, mask, jump=0.02):
