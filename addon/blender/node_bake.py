@@ -11,6 +11,7 @@ import bpy
 import numpy as np
 
 from ..core import bake, bump, files, shadernodes
+from ..core.colour import srgb_to_linear
 from ..core.errors import MeshError, TexturyError
 from . import baking, materials, mesh_io
 
@@ -39,6 +40,7 @@ PROPS = {
     "ShaderNodeTexWave": ("wave_type", "bands_direction", "rings_direction", "wave_profile"),
     "ShaderNodeTexMagic": ("turbulence_depth",),
     "ShaderNodeTexBrick": ("offset", "offset_frequency", "squash", "squash_frequency"),
+    "ShaderNodeTexImage": ("interpolation", "extension", "projection"),
 }
 # A texture's coordinates where its Vector is not linked: the Generated ones, as Blender reads them.
 GENERATED = shadernodes.Link("Textury Generated", "Generated", "VECTOR")
@@ -120,6 +122,8 @@ class _Reader:
             if socket.type in SOCKET_TYPES:
                 inputs[socket.identifier] = (SOCKET_TYPES[socket.type], self.source(socket, path)
                                              if socket.enabled else _constant(socket))
+        if node.bl_idname == "ShaderNodeTexImage":
+            props.update(_image_props(node))
         if node.bl_idname == "ShaderNodeHueSaturation":
             # Checked against Cycles from 5.0 on; 4.x's node computes otherwise: named as unsupported there.
             props["supported"] = bpy.app.version >= (5, 0, 0)
@@ -133,6 +137,9 @@ class _Reader:
                 inputs["Vector"][1], shadernodes.Link):
             self.nodes.setdefault(GENERATED.node, shadernodes.Node(GENERATED.node, "ShaderNodeTexCoord"))
             inputs["Vector"] = ("VECTOR", GENERATED)
+        if node.bl_idname == "ShaderNodeTexImage" and not isinstance(inputs["Vector"][1], shadernodes.Link):
+            self.nodes.setdefault(GENERATED.node, shadernodes.Node(GENERATED.node, "ShaderNodeTexCoord"))
+            inputs["Vector"] = ("VECTOR", shadernodes.Link(GENERATED.node, "UV", "VECTOR"))  # its implicit UV
         return shadernodes.Node(key, node.bl_idname if node.type != "GROUP" else "ShaderNodeGroup", props, inputs)
 
 
@@ -140,6 +147,33 @@ class BakedMaps(dict):
     """The maps written, input name -> path; ``coverage (H, W) bool``: the texels a sample reached."""
 
     coverage = None
+
+
+def _image_props(node) -> dict:
+    """What the Image Texture kernel needs of the node's image: its pixels (read here, on the main thread)
+    and how to decode them; ``supported`` False (and the node named) for what it does not compute: no
+    image, a box, sphere or tube projection, cubic or smart interpolation, transparency, a sequence or
+    a movie."""
+    image = node.image
+    usable = (image is not None and image.source in ("FILE", "GENERATED") and node.projection == "FLAT"
+              and node.interpolation in shadernodes.IMAGE_FILTERS and image.size[0] > 0 and image.size[1] > 0)
+    if not usable:
+        return {"supported": False}
+    width, height = image.size
+    pixels = np.empty(width * height * image.channels, dtype=np.float32)
+    image.pixels.foreach_get(pixels)
+    pixels = pixels.reshape(height, width, image.channels)
+    if image.channels < 4:
+        pixels = np.concatenate([pixels[:, :, :3] if image.channels >= 3 else np.repeat(pixels[:, :, :1], 3, 2),
+                                 np.ones((height, width, 1), dtype=np.float32)], axis=2)
+    if (pixels[:, :, 3] < 1.0).any():
+        return {"supported": False}  # Cycles associates alpha first; not computed yet
+    srgb = image.colorspace_settings.name == "sRGB"
+    if srgb and image.is_float:  # a float image in sRGB is made linear when it is loaded
+        pixels = np.concatenate([srgb_to_linear(pixels[:, :, :3]), pixels[:, :, 3:]], axis=2)
+    elif image.colorspace_settings.name not in ("sRGB", "Non-Color", "Linear Rec.709", "Linear"):
+        return {"supported": False}
+    return {"supported": True, "pixels": pixels, "decode_after": srgb and not image.is_float}
 
 
 def _constant(socket):

@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import cyclesnoise
+from . import colour, cyclesnoise, sampling
 from .errors import TexturyError
 
 # Cycles' luminance of linear Rec.709 (what a colour plugged into a float socket becomes): Blender 4.x's
@@ -797,6 +797,25 @@ def _brick(node, inputs, samples):
     return {"Color": colour, "Fac": mortar.astype(np.float64)}
 
 
+# An Image Texture node's extension as the sampler's wrap mode, and its interpolation as its filter.
+IMAGE_WRAPS = {"REPEAT": "REPEAT", "EXTEND": "CLAMP", "CLIP": "BLACK", "MIRROR": "MIRROR"}
+IMAGE_FILTERS = {"Linear": "BILINEAR", "Closest": "NEAREST"}
+
+
+def _image(node, inputs, samples):
+    """An Image Texture node: the image (``props['pixels']`` (H, W, 4), row 0 at the bottom) sampled with
+    the project's sampler at the UVs; an 8-bit sRGB image is interpolated as stored and decoded after,
+    as Cycles does, a float one in sRGB decoded before."""
+    pixels = node.props["pixels"]
+    uv = inputs.get("Vector", "VECTOR")[:, :2]
+    values = sampling.sample(pixels, uv, IMAGE_WRAPS[node.props.get("extension", "REPEAT")],
+                             IMAGE_FILTERS[node.props.get("interpolation", "Linear")])
+    rgb = values[:, :3]
+    if node.props.get("decode_after"):
+        rgb = colour.srgb_to_linear(rgb)
+    return {"Color": np.asarray(rgb, dtype=np.float64), "Alpha": np.asarray(values[:, 3], dtype=np.float64)}
+
+
 KERNELS = {
     "ShaderNodeMath": _math, "ShaderNodeVectorMath": _vector_math, "ShaderNodeMix": _mix,
     "ShaderNodeMapRange": _map_range, "ShaderNodeClamp": _clamp, "ShaderNodeInvert": _invert,
@@ -807,7 +826,7 @@ KERNELS = {
     "ShaderNodeTexChecker": _checker, "ShaderNodeTexGradient": _gradient, "ShaderNodeValToRGB": _color_ramp,
     "ShaderNodeTexNoise": _noise, "ShaderNodeTexWhiteNoise": _white_noise, "ShaderNodeTexVoronoi": _voronoi,
     "ShaderNodeHueSaturation": _hue_saturation, "ShaderNodeTexWave": _wave, "ShaderNodeTexMagic": _magic,
-    "ShaderNodeTexBrick": _brick,
+    "ShaderNodeTexBrick": _brick, "ShaderNodeTexImage": _image,
 }
 # Texture nodes whose unlinked Vector reads the Generated coordinates (Blender's implicit input).
 IMPLICIT_GENERATED = ("ShaderNodeTexNoise", "ShaderNodeTexChecker", "ShaderNodeTexGradient",
@@ -824,6 +843,7 @@ PROPERTY_CHECKS = {
     "ShaderNodeValToRGB": lambda props: props.get("supported", False),
     "ShaderNodeTexNoise": lambda props: props.get("noise_type", "FBM") in cyclesnoise.FRACTALS,
     "ShaderNodeHueSaturation": lambda props: props.get("supported", True),
+    "ShaderNodeTexImage": lambda props: props.get("supported", False),
     "ShaderNodeTexVoronoi": lambda props: props.get("dimensions") in ("2D", "3D") and props.get("feature") in
     cyclesnoise.VORONOI_FEATURES and props.get("distance") in cyclesnoise.VORONOI_METRICS and props.get(
         "octaves_constant", True),

@@ -235,6 +235,27 @@ def _colour_as_float(tree, feed):
     return add.outputs["Value"]
 
 
+def _image_texture(kind="BYTE", interpolation="Linear", extension="REPEAT", output="Color"):
+    """An Image Texture node on a 24 x 16 image of random texels (8-bit sRGB, or float data), read through
+    the UVs scaled and moved past the square, so that its extension shows."""
+    def build(tree, feed):
+        rng = np.random.default_rng(7)
+        image = bpy.data.images.new(f"Random {kind}", 24, 16, alpha=True, float_buffer=kind == "FLOAT")
+        pixels = rng.random((16, 24, 4), dtype=np.float32)
+        pixels[:, :, 3] = 1.0
+        image.pixels.foreach_set(pixels.ravel())
+        image.colorspace_settings.name = "sRGB" if kind == "BYTE" else "Non-Color"
+        node = _add(tree, "ShaderNodeTexImage", interpolation=interpolation, extension=extension)
+        node.image = image
+        mapping = _add(tree, "ShaderNodeMapping", vector_type="POINT")
+        tree.links.new(feed["coord"].outputs["UV"], mapping.inputs["Vector"])
+        _socket(mapping.inputs, "Scale").default_value = (1.7, 1.5, 1.0)
+        _socket(mapping.inputs, "Location").default_value = (-0.35, -0.2, 0.0)
+        tree.links.new(mapping.outputs["Vector"], _socket(node.inputs, "Vector"))
+        return _socket(node.outputs, output)
+    return build
+
+
 def _white_noise(dimensions, output="Value"):
     """White noise of coordinates snapped to a grid of quarters (a hash of exact float bits: it matches
     Cycles where its input does, bit for bit)."""
@@ -303,6 +324,11 @@ CASES = {
     "voronoi 2d f2 fractal": _voronoi("2D", "F2", detail=1.5),
     "voronoi 3d distance to edge fractal": _voronoi("3D", "DISTANCE_TO_EDGE", detail=1.5, normalize=True),
     "colour into a float": _colour_as_float,
+    **{f"image {kind.lower()} {interpolation.lower()} {extension.lower()}": _image_texture(kind, interpolation,
+                                                                                           extension)
+       for kind in ("BYTE", "FLOAT") for interpolation in ("Linear", "Closest")
+       for extension in ("REPEAT", "EXTEND", "CLIP", "MIRROR")},
+    "image alpha": _image_texture(output="Alpha"),
     "hue saturation value": _single("ShaderNodeHueSaturation", "Color", {"Color": "colour_b", "Hue": "x",
                                                                          "Saturation": "y", "Value": "z"}),
     **{f"wave bands {d.lower()} {profile.lower()}": _wave("BANDS", d, profile) for d in ("X", "Y", "Z", "DIAGONAL")
@@ -359,7 +385,7 @@ STEPS = ("floor", "ceil", "round", "trunc", "math fract", "vector math fraction"
          "compare", "less_than", "greater_than", "sign", "tangent", "checker", "constant", "stepped", "white noise",
          "radial", "divide", "hue", "saturation", "colour color", "colour value", "separate colour hsv",
          "faceforward", "power", "logarithm", "inverse_sqrt", "dodge", "burn", "refract", "vector math normalize",
-         "reflect", "project", "pingpong", "voronoi", "saw", "tri", "brick")
+         "reflect", "project", "pingpong", "voronoi", "saw", "tri", "brick", "image")
 
 
 def _has_steps(case: str) -> bool:
