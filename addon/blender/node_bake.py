@@ -36,6 +36,7 @@ PROPS = {
     "ShaderNodeTexNoise": ("noise_dimensions", "noise_type", "normalize"),
     "ShaderNodeTexWhiteNoise": ("noise_dimensions",),
     "ShaderNodeBump": ("invert",),
+    "ShaderNodeNormalMap": ("space", "uv_map"),
     "ShaderNodeTexVoronoi": ("voronoi_dimensions", "feature", "distance", "normalize"),
     "ShaderNodeTexWave": ("wave_type", "bands_direction", "rings_direction", "wave_profile"),
     "ShaderNodeTexMagic": ("turbulence_depth",),
@@ -58,6 +59,7 @@ class MaterialPlan:
     targets: dict = field(default_factory=dict)
     unsupported: dict = field(default_factory=dict)
     bump: tuple | None = None  # (height Link, distance, filter width, sign) when a Bump node feeds Normal
+    normal_map: object = None  # the Link feeding a tangent-space Normal Map node's Color, when one feeds Normal
 
     def problems(self) -> str:
         """What stops the bake, for people ('' when nothing does)."""
@@ -225,6 +227,10 @@ def read_material(material) -> MaterialPlan:
         found = shadernodes.unsupported(plan.nodes, plan.bump[0])
         if found:
             plan.unsupported["Normal"] = found
+    if plan.normal_map is not None:
+        found = shadernodes.unsupported(plan.nodes, plan.normal_map[0])
+        if found:
+            plan.unsupported["Normal"] = found
     return plan
 
 
@@ -232,6 +238,9 @@ def _read_bump(plan: MaterialPlan, reader, source) -> None:
     """The Normal input: a Bump node (Strength 1, a constant Distance, its own Normal unlinked) fed by a
     height tree is baked into a tangent-space normal map; anything else is named as unsupported."""
     node = reader.nodes.get(source.node) if isinstance(source, shadernodes.Link) else None
+    if node is not None and node.type == "ShaderNodeNormalMap":
+        _read_normal_map(plan, node)
+        return
     if node is None or node.type != "ShaderNodeBump":
         kind = node.type.removeprefix("ShaderNode") if node is not None else "a constant"
         plan.unsupported["Normal"] = [f"'{node.name if node else 'Normal'}' ({kind}; only a Bump node fed by a height "
@@ -253,6 +262,20 @@ def _read_bump(plan: MaterialPlan, reader, source) -> None:
         plan.unsupported["Normal"] = [f"'{node.name}' (Bump with a linked Filter Width)"]
         return
     plan.bump = (height, float(distance), max(float(width), 1e-3), -1.0 if node.props.get("invert") else 1.0)
+
+
+def _read_normal_map(plan: MaterialPlan, node) -> None:
+    """A tangent-space Normal Map node (Strength 1) whose UV map is the one baked through: its colour is the
+    normal in the very frame the baked map is in, so the map is that colour made a unit normal again."""
+    strength, colour = node.inputs["Strength"][1], node.inputs["Color"][1]
+    if node.props.get("space") != "TANGENT" or isinstance(strength, shadernodes.Link) or not np.isclose(
+            float(strength), 1.0):
+        plan.unsupported["Normal"] = [f"'{node.name}' (Normal Map in another space than Tangent, or with a "
+                                      "Strength other than 1)"]
+        return
+    if not isinstance(colour, shadernodes.Link):
+        return  # a constant colour: every normal the same, nothing to bake from a tree
+    plan.normal_map = (colour, node.props.get("uv_map", ""))
 
 
 def read_samples_source(obj, uv_layer: str):
@@ -289,7 +312,7 @@ def bake_material(obj, plan: MaterialPlan, uv_layer: str, resolution, supersampl
     :func:`cycles_fallback`)."""
     if plan.unsupported and not skip_unsupported:
         raise TexturyError(f"'{plan.material.name}' cannot be baked by Textury: {plan.problems()}")
-    if not plan.targets and plan.bump is None:
+    if not plan.targets and plan.bump is None and plan.normal_map is None:
         if skip_unsupported and plan.unsupported:
             return BakedMaps()
         raise TexturyError(f"No input of '{plan.material.name}''s Principled BSDF is fed by a node tree; "
@@ -303,7 +326,7 @@ def bake_material(obj, plan: MaterialPlan, uv_layer: str, resolution, supersampl
     stem = f"{files.safe_name(obj.name)}_{files.safe_name(plan.material.name)}"
     suffix, bits = baking.FORMATS[image_format]
     paths = {name: Path(folder) / f"{stem}_{word}{suffix}" for name, _, word, _ in order}
-    if plan.bump is not None and "Normal" not in plan.unsupported:
+    if (plan.bump is not None or plan.normal_map is not None) and "Normal" not in plan.unsupported:
         paths["Normal"] = Path(folder) / f"{stem}_normal{suffix}"
     files.check_targets(list(paths.values()))
 
@@ -324,7 +347,7 @@ def bake_material(obj, plan: MaterialPlan, uv_layer: str, resolution, supersampl
             columns.append(value.reshape(-1, 1 if kind == "VALUE" else 3))
         return np.column_stack(columns)
 
-    share = 1.0 / max(1, bool(order) + (plan.bump is not None))
+    share = 1.0 / max(1, bool(order) + (plan.bump is not None or plan.normal_map is not None))
 
     def chunk_progress(done, total, first=0.0):
         return True if progress is None else progress(first + share * done / max(total, 1))
@@ -353,6 +376,23 @@ def bake_material(obj, plan: MaterialPlan, uv_layer: str, resolution, supersampl
         colours, coverage = bake.bake_attribute_bump(
             source.positions, source.triangles, source.triangle_uvs, values, height_of, normals, resolution,
             supersample, margin, threads=threads, sample_offset=sample_offset, filter_width=width, sign=sign,
+            progress=lambda done, total: chunk_progress(done, total, 1.0 - share))
+        written.coverage = coverage if written.coverage is None else written.coverage
+        written["Normal"] = images.write_image(paths["Normal"], colours, kind="data", bits=bits)
+    if plan.normal_map is not None and "Normal" not in plan.unsupported:
+        link, node_uv = plan.normal_map
+        baked_uv = uv_layer or active
+        if (node_uv or active) != baked_uv:
+            raise TexturyError(f"'{plan.material.name}''s Normal Map reads the UV map '{node_uv or active}' and the "
+                               f"bake goes through '{baked_uv}': bake through the Normal Map's UV map")
+
+        def normals_of(sampled):
+            value = shadernodes.evaluate(plan.nodes, link, samples_of(sampled), "RGBA")
+            return bump.encode(bump.decode(value))
+
+        colours, coverage = bake.bake_attributes(
+            source.positions, source.triangles, source.triangle_uvs, values, normals_of, 3, resolution,
+            supersample, margin, threads=threads, sample_offset=sample_offset,
             progress=lambda done, total: chunk_progress(done, total, 1.0 - share))
         written.coverage = coverage if written.coverage is None else written.coverage
         written["Normal"] = images.write_image(paths["Normal"], colours, kind="data", bits=bits)

@@ -241,10 +241,10 @@ def _image_texture(kind="BYTE", interpolation="Linear", extension="REPEAT", outp
     def build(tree, feed):
         rng = np.random.default_rng(7)
         image = bpy.data.images.new(f"Random {kind}", 24, 16, alpha=True, float_buffer=kind == "FLOAT")
-        pixels = rng.random((16, 24, 4), dtype=np.float32)
+        image.colorspace_settings.name = "sRGB" if kind == "BYTE" else "Non-Color"  # before the pixels: it
+        pixels = rng.random((16, 24, 4), dtype=np.float32)                        # regenerates the image
         pixels[:, :, 3] = 1.0
         image.pixels.foreach_set(pixels.ravel())
-        image.colorspace_settings.name = "sRGB" if kind == "BYTE" else "Non-Color"
         node = _add(tree, "ShaderNodeTexImage", interpolation=interpolation, extension=extension)
         node.image = image
         mapping = _add(tree, "ShaderNodeMapping", vector_type="POINT")
@@ -392,7 +392,7 @@ def _has_steps(case: str) -> bool:
     return any(word in case for word in STEPS)
 
 
-def _compare(obj, tree, bsdf, socket, tmp_path, quantile=1.0, steps=True):
+def _compare(obj, tree, bsdf, socket, tmp_path, quantile=1.0, steps=True, varied=False):
     """Textury's bake of ``socket`` (through the Principled input of its type) at Cycles' sample positions
     against Cycles': ``returns (largest difference over the difference allowed, share of texels compared)``."""
     kind = node_bake.SOCKET_TYPES[socket.type]
@@ -405,6 +405,8 @@ def _compare(obj, tree, bsdf, socket, tmp_path, quantile=1.0, steps=True):
     ours = images.read_image(written[name], kind="data")
     ours = np.repeat(ours[:, :, :1], 3, axis=2) if kind == "VALUE" else ours[:, :, :3]
     reference, reached = _cycles_emit(obj, tree, socket)
+    if varied:  # a case whose every texel is alike would compare nothing worth comparing
+        assert reference[reached].std() > 0.05
     compared = _interior(reached & written.coverage)
     if steps:
         compared = _stable(reference, compared)
@@ -429,7 +431,8 @@ def test_each_node_bakes_as_cycles_bakes_it(scene, tmp_path, case, mesh):
         tree.links.new(socket, bsdf.inputs["Base Color"])
         assert "(HueSaturation)" in node_bake.read_material(obj.active_material).problems()
         return
-    error, share = _compare(obj, tree, bsdf, socket, tmp_path, 0.99 if case in STEPPY else 1.0, _has_steps(case))
+    error, share = _compare(obj, tree, bsdf, socket, tmp_path, 0.99 if case in STEPPY else 1.0, _has_steps(case),
+                            varied=case.startswith("image") and "alpha" not in case)
     assert share > (0.03 if _has_steps(case) else 0.3), f"only {share:.0%} of the texels could be compared"
     assert error <= 1.0, f"{case} on the {mesh}: {error:.2f} times the difference allowed"
 
@@ -633,3 +636,39 @@ def test_unsupported_inputs_bake_with_cycles_when_asked_and_the_material_comes_b
     assert sorted(n.name for n in tree.nodes) == nodes_before  # the original material as it was
     assert bsdf.inputs["Roughness"].links[0].from_node == wave
     assert obj.active_material.name == "Nodes Baked"
+
+
+@pytest.mark.parametrize("mesh", ["plane", "globe"])
+def test_a_normal_map_node_bakes_into_cycles_normal_map(scene, tmp_path, mesh):
+    """An image normal map through a tangent-space Normal Map node on the UV map baked through: the baked
+    map against Cycles' NORMAL bake of the material (the same normals, re-encoded)."""
+    from addon.core import bump  # noqa: PLC0415
+    from tests.blender.test_bump_maps import _cycles_normal_bake  # noqa: PLC0415
+
+    obj = _plane() if mesh == "plane" else _globe()
+    _, tree, bsdf = _material(obj)
+    side = 32
+    v, u = np.mgrid[0:side, 0:side] / side
+    tilted = np.stack([0.4 * np.sin(6.0 * u), 0.3 * np.cos(5.0 * v), np.ones_like(u)], axis=2).reshape(-1, 3)
+    colours = np.concatenate([bump.encode(tilted / np.linalg.norm(tilted, axis=1, keepdims=True)),
+                              np.ones((side * side, 1), dtype=np.float32)], axis=1)
+    image = bpy.data.images.new("Normals", side, side, float_buffer=True)
+    image.colorspace_settings.name = "Non-Color"  # before the pixels: changing it regenerates the image
+    image.pixels.foreach_set(colours.ravel())
+    texture = _add(tree, "ShaderNodeTexImage")
+    texture.image = image
+    normal_map = _add(tree, "ShaderNodeNormalMap", space="TANGENT")
+    normal_map.uv_map = obj.data.uv_layers.active.name
+    tree.links.new(texture.outputs["Color"], normal_map.inputs["Color"])
+    tree.links.new(normal_map.outputs["Normal"], bsdf.inputs["Normal"])
+    plan = node_bake.read_material(obj.active_material)
+    assert not plan.unsupported and plan.normal_map is not None
+    written = node_bake.bake_material(obj, plan, "", (SIZE, SIZE), 1, 0, tmp_path, "EXR_FLOAT",
+                                      sample_offset=CYCLES_SAMPLES)
+    ours = images.read_image(written["Normal"], kind="data")[:, :, :3]
+    reference, reached = _cycles_normal_bake(obj, obj.data.uv_layers.active.name, "TANGENT")
+    inner = _interior(reached & written.coverage)
+    a, b = bump.decode(ours[inner]), bump.decode(reference[inner])
+    angles = np.degrees(np.arccos(np.clip(np.einsum("ij,ij->i", a, b), -1.0, 1.0)))
+    assert np.degrees(np.arccos(np.clip(b[:, 2], -1, 1))).mean() > 5.0  # the map tilts them
+    assert angles.mean() < 0.05 and angles.max() < 0.5, (angles.mean(), angles.max())
