@@ -30,7 +30,7 @@ class Log:
     summary ('quiet'), or one JSON object a line and nothing else ('json': job start, each asset's start,
     stages and end, job end). Blender never prints here: each asset's printing is kept in its record."""
 
-    def __init__(self, mode: str = "text", total: int = 0):
+    def __init__(self, mode: str = "text"):
         self.mode = mode
         self.lock = threading.Lock()
         self.bar = None
@@ -318,10 +318,7 @@ def main(argv=None) -> int:
     counted = report.counts(records)
     log.emit(event="job", status="end", **counted, report=str(path), html=str(page),
              seconds=round(time.monotonic() - began, 3))
-    if args.quiet or args.json:
-        pass
-    else:
-        log.text("\n" + summary_table(records))
+    log.text("\n" + summary_table(records))  # for people only: text mode
     done = counted["ok"] + counted["skipped"]
     log.text(f"{done} of {len(tasks)} files mapped into {out}"
              + (f" ({counted['skipped']} done before and skipped)" if counted["skipped"] else "")

@@ -118,7 +118,8 @@ def run_asset(task: dict, on_event=None, stop: threading.Event | None = None) ->
                 record["status"] = "interrupted"
             log = (job.stdout() + job.stderr())[-LOG_CHARACTERS:]
     finally:
-        files.discard_abandoned_staging(asset_folder) if asset_folder.is_dir() else None
+        if asset_folder.is_dir():  # what a killed or crashed Blender left in its private folder
+            files.discard_abandoned_staging(asset_folder)
     if log.strip():
         record["log"] = log
     record["seconds"] = round(time.monotonic() - began, 3)
