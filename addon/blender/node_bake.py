@@ -115,10 +115,12 @@ class _Reader:
             props["value"] = float(node.outputs[0].default_value)
         elif node.bl_idname == "ShaderNodeValToRGB":
             ramp = node.color_ramp
-            props["supported"] = ramp.color_mode == "RGB" and ramp.interpolation in ("LINEAR", "EASE", "CONSTANT")
+            # The table Cycles reads, filled as Blender fills it: its own evaluation at i / 256, every
+            # interpolation and colour mode; read through without interpolation when Constant.
+            props["supported"] = True
             props["interpolate"] = ramp.interpolation != "CONSTANT"
-            props["table"] = shadernodes.ramp_table([(e.position, tuple(e.color)) for e in ramp.elements],
-                                                    ramp.interpolation)
+            size = shadernodes.RAMP_TABLE
+            props["table"] = np.array([ramp.evaluate(i / (size - 1)) for i in range(size)], dtype=np.float64)
         inputs = {}
         for socket in node.inputs:  # hidden ones too: a kernel reads every input it has (as Cycles does)
             if socket.type in SOCKET_TYPES:

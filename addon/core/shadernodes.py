@@ -604,33 +604,9 @@ def _gradient(node, inputs, samples):
     return {"Fac": value, "Color": np.repeat(value[:, None], 3, axis=1)}
 
 
-def ramp_table(elements, interpolation: str, size: int = RAMP_TABLE) -> np.ndarray:
-    """A Color Ramp's colours and alpha ``(size, 4)`` at ``i / (size - 1)``, as Blender fills the table
-    Cycles reads: ``elements`` ``[(position, (r, g, b, a))]``, ``interpolation`` LINEAR, EASE or CONSTANT
-    (RGB colour mode)."""
-    ordered = sorted(elements, key=lambda e: e[0])
-    positions = np.array([e[0] for e in ordered])
-    colours = np.array([e[1] for e in ordered], dtype=np.float64)
-    x = np.arange(size) / (size - 1)
-    if len(ordered) == 1:
-        return np.repeat(colours, size, axis=0)
-    if interpolation == "CONSTANT":
-        index = np.clip(np.searchsorted(positions, x, side="right") - 1, 0, len(ordered) - 1)
-        return colours[index]
-    upper = np.clip(np.searchsorted(positions, x, side="right"), 1, len(ordered) - 1)
-    lower = upper - 1
-    span = positions[upper] - positions[lower]
-    t = np.clip(_safe_divide(x - positions[lower], span), 0.0, 1.0)
-    t = np.where(span == 0, 1.0, t)
-    if interpolation == "EASE":
-        t = t * t * (3.0 - 2.0 * t)
-    table = (1.0 - t)[:, None] * colours[lower] + t[:, None] * colours[upper]
-    table[x <= positions[0]] = colours[0]
-    table[x >= positions[-1]] = colours[-1]
-    return table
-
-
 def _color_ramp(node, inputs, samples):
+    """A Color Ramp through its table (``props['table']`` (257, 4) RGBA at ``i / 256``, filled by Blender's
+    own evaluation), interpolated between entries unless Constant, as Cycles reads it."""
     table = node.props["table"]
     f = np.clip(inputs.get("Fac", "VALUE"), 0.0, 1.0) * (len(table) - 1)
     index = np.clip(f.astype(np.int64), 0, len(table) - 1)

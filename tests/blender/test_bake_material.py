@@ -146,10 +146,13 @@ def _single(kind, output, link_to=None, **props):
     return build
 
 
-def _ramp(interpolation):
+def _ramp(interpolation, colour_mode="RGB", hue="NEAR"):
     def build(tree, feed):
         node = _add(tree, "ShaderNodeValToRGB")
         ramp = node.color_ramp
+        ramp.color_mode = colour_mode
+        if colour_mode != "RGB":
+            ramp.hue_interpolation = hue
         ramp.interpolation = interpolation
         ramp.elements[0].position, ramp.elements[0].color = 0.1, (0.9, 0.2, 0.1, 1.0)
         ramp.elements[1].position, ramp.elements[1].color = 0.8, (0.1, 0.3, 1.0, 0.5)
@@ -297,7 +300,10 @@ CASES = {
     **{f"gradient {kind.lower()}": _single("ShaderNodeTexGradient", "Color", {"Vector": "vector"}, gradient_type=kind)
        for kind in ("LINEAR", "QUADRATIC", "EASING", "DIAGONAL", "RADIAL", "QUADRATIC_SPHERE", "SPHERICAL")},
     "checker": _single("ShaderNodeTexChecker", "Color", {"Vector": "vector", "Color1": "colour_a"}),
-    **{f"colour ramp {kind.lower()}": _ramp(kind) for kind in ("LINEAR", "EASE", "CONSTANT")},
+    **{f"colour ramp {kind.lower()}": _ramp(kind) for kind in ("LINEAR", "EASE", "CONSTANT", "B_SPLINE",
+                                                                "CARDINAL")},
+    **{f"colour ramp {mode.lower()} {hue.lower()}": _ramp("LINEAR", mode, hue) for mode in ("HSV", "HSL")
+       for hue in ("NEAR", "FAR", "CW", "CCW")},
     **{f"texture coordinate {out.lower()}": _texture_coordinate(out) for out in ("Generated", "Normal", "UV",
                                                                                 "Object")},
     "geometry position": _single("ShaderNodeNewGeometry", "Position"),
@@ -488,9 +494,8 @@ def test_unsupported_nodes_are_named_with_the_input_they_feed(scene, tmp_path, c
     curves = tree.nodes.new("ShaderNodeRGBCurve")
     curves.name = "Curves Here"
     tree.links.new(curves.outputs["Color"], bsdf.inputs["Roughness"])
-    ramp = _add(tree, "ShaderNodeValToRGB")
-    ramp.color_ramp.interpolation = "B_SPLINE"
-    tree.links.new(ramp.outputs["Color"], bsdf.inputs["Base Color"])
+    cells = _add(tree, "ShaderNodeTexVoronoi", voronoi_dimensions="4D")  # 2D and 3D only, so far
+    tree.links.new(cells.outputs["Color"], bsdf.inputs["Base Color"])
     select_only(obj)
     with pytest.raises(RuntimeError) as caught:
         bpy.ops.textury.bake_material(resolution=(32, 32), output_folder=str(tmp_path))
