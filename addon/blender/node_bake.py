@@ -121,6 +121,8 @@ class _Reader:
             props["interpolate"] = ramp.interpolation != "CONSTANT"
             size = shadernodes.RAMP_TABLE
             props["table"] = np.array([ramp.evaluate(i / (size - 1)) for i in range(size)], dtype=np.float64)
+        elif node.bl_idname == "ShaderNodeRGBCurve":
+            props.update(_curve_props(node.mapping))
         inputs = {}
         for socket in node.inputs:  # hidden ones too: a kernel reads every input it has (as Cycles does)
             if socket.type in SOCKET_TYPES:
@@ -151,6 +153,23 @@ class BakedMaps(dict):
     """The maps written, input name -> path; ``coverage (H, W) bool``: the texels a sample reached."""
 
     coverage = None
+
+
+def _curve_props(mapping) -> dict:
+    """The table Blender fills for Cycles from an RGB Curves node's mapping: each channel's curve after the
+    combined (C) curve, at 257 points over the clipping range, by Blender's own ``CurveMapping.evaluate``."""
+    if not mapping.use_clip:
+        return {"supported": False}
+    mapping.initialize()
+    low, high = float(mapping.clip_min_x), float(mapping.clip_max_x)
+    size = shadernodes.RAMP_TABLE
+    table = np.empty((size, 3), dtype=np.float64)
+    combined = mapping.curves[3]
+    for i in range(size):
+        t = low + i / (size - 1) * (high - low)
+        c = mapping.evaluate(combined, t)
+        table[i] = [mapping.evaluate(mapping.curves[k], c) for k in range(3)]
+    return {"supported": True, "table": table, "range": (low, high), "extrapolate": mapping.extend == "EXTRAPOLATED"}
 
 
 def _image_props(node) -> dict:

@@ -604,6 +604,37 @@ def _gradient(node, inputs, samples):
     return {"Fac": value, "Color": np.repeat(value[:, None], 3, axis=1)}
 
 
+def _ramp_lookup(table, f, interpolate: bool, extrapolate: bool):
+    """Cycles' lookup of a ramp table ``(size, k)`` at ``f (n,)``: clamped to 0..1 (or carried on along
+    the end entries' slope with ``extrapolate``), then interpolated between entries."""
+    size = len(table)
+    fc = np.clip(f, 0.0, 1.0) * (size - 1)
+    index = np.clip(np.nan_to_num(fc).astype(np.int64), 0, size - 1)
+    t = fc - index
+    result = table[index]
+    if interpolate:
+        following = table[np.minimum(index + 1, size - 1)]
+        result = np.where((t > 0)[:, None], (1.0 - t)[:, None] * result + t[:, None] * following, result)
+    if extrapolate:
+        low = table[0] + (table[0] - table[1]) * (-f * (size - 1))[:, None]
+        high = table[-1] + (table[-1] - table[-2]) * ((f - 1.0) * (size - 1))[:, None]
+        result = np.where((f < 0)[:, None], low, np.where((f > 1)[:, None], high, result))
+    return result
+
+
+def _rgb_curves(node, inputs, samples):
+    """RGB Curves through the table Blender fills for Cycles (``props['table']`` (257, 3) over
+    ``props['range']``), each channel looked up in its own column, mixed by Fac."""
+    colour = inputs.get("Color", "RGBA")
+    factor = inputs.get("Fac", "VALUE")[:, None]
+    low, high = node.props["range"]
+    relative = (colour - low) / (high - low)
+    table = node.props["table"]
+    extrapolate = bool(node.props.get("extrapolate"))
+    curved = np.column_stack([_ramp_lookup(table, relative[:, k], True, extrapolate)[:, k] for k in range(3)])
+    return {"Color": (1.0 - factor) * colour + factor * curved}
+
+
 def _color_ramp(node, inputs, samples):
     """A Color Ramp through its table (``props['table']`` (257, 4) RGBA at ``i / 256``, filled by Blender's
     own evaluation), interpolated between entries unless Constant, as Cycles reads it."""
@@ -802,7 +833,7 @@ KERNELS = {
     "ShaderNodeTexChecker": _checker, "ShaderNodeTexGradient": _gradient, "ShaderNodeValToRGB": _color_ramp,
     "ShaderNodeTexNoise": _noise, "ShaderNodeTexWhiteNoise": _white_noise, "ShaderNodeTexVoronoi": _voronoi,
     "ShaderNodeHueSaturation": _hue_saturation, "ShaderNodeTexWave": _wave, "ShaderNodeTexMagic": _magic,
-    "ShaderNodeTexBrick": _brick, "ShaderNodeTexImage": _image,
+    "ShaderNodeTexBrick": _brick, "ShaderNodeTexImage": _image, "ShaderNodeRGBCurve": _rgb_curves,
 }
 # Texture nodes whose unlinked Vector reads the Generated coordinates (Blender's implicit input).
 IMPLICIT_GENERATED = ("ShaderNodeTexNoise", "ShaderNodeTexChecker", "ShaderNodeTexGradient",
@@ -820,6 +851,7 @@ PROPERTY_CHECKS = {
     "ShaderNodeTexNoise": lambda props: props.get("noise_type", "FBM") in cyclesnoise.FRACTALS,
     "ShaderNodeHueSaturation": lambda props: props.get("supported", True),
     "ShaderNodeTexImage": lambda props: props.get("supported", False),
+    "ShaderNodeRGBCurve": lambda props: props.get("supported", False),
     "ShaderNodeTexVoronoi": lambda props: props.get("dimensions") in ("2D", "3D") and props.get("feature") in
     cyclesnoise.VORONOI_FEATURES and props.get("distance") in cyclesnoise.VORONOI_METRICS and props.get(
         "octaves_constant", True),

@@ -259,6 +259,21 @@ def _image_texture(kind="BYTE", interpolation="Linear", extension="REPEAT", outp
     return build
 
 
+def _rgb_curves(extend="EXTRAPOLATED"):
+    def build(tree, feed):
+        node = _add(tree, "ShaderNodeRGBCurve")
+        mapping = node.mapping
+        mapping.extend = extend
+        mapping.curves[0].points.new(0.3, 0.6)
+        mapping.curves[1].points.new(0.5, 0.2)
+        mapping.curves[3].points.new(0.7, 0.85)
+        mapping.update()
+        tree.links.new(feed["colour_b"], _socket(node.inputs, "Color"))
+        _socket(node.inputs, "Fac").default_value = 0.9
+        return _socket(node.outputs, "Color")
+    return build
+
+
 def _white_noise(dimensions, output="Value"):
     """White noise of coordinates snapped to a grid of quarters (a hash of exact float bits: it matches
     Cycles where its input does, bit for bit)."""
@@ -330,6 +345,7 @@ CASES = {
     "voronoi 2d f2 fractal": _voronoi("2D", "F2", detail=1.5),
     "voronoi 3d distance to edge fractal": _voronoi("3D", "DISTANCE_TO_EDGE", detail=1.5, normalize=True),
     "colour into a float": _colour_as_float,
+    "rgb curves extrapolated": _rgb_curves("EXTRAPOLATED"), "rgb curves horizontal": _rgb_curves("HORIZONTAL"),
     **{f"image {kind.lower()} {interpolation.lower()} {extension.lower()}": _image_texture(kind, interpolation,
                                                                                            extension)
        for kind in ("BYTE", "FLOAT") for interpolation in ("Linear", "Closest")
@@ -491,16 +507,16 @@ def test_the_operator_bakes_every_input_and_wires_a_copy(scene, tmp_path):
 def test_unsupported_nodes_are_named_with_the_input_they_feed(scene, tmp_path, capsys):
     obj = _plane()
     _, tree, bsdf = _material(obj)
-    curves = tree.nodes.new("ShaderNodeRGBCurve")
-    curves.name = "Curves Here"
-    tree.links.new(curves.outputs["Color"], bsdf.inputs["Roughness"])
+    magic4d = _add(tree, "ShaderNodeTexVoronoi", voronoi_dimensions="4D")
+    magic4d.name = "Cells Here"
+    tree.links.new(magic4d.outputs["Distance"], bsdf.inputs["Roughness"])
     cells = _add(tree, "ShaderNodeTexVoronoi", voronoi_dimensions="4D")  # 2D and 3D only, so far
     tree.links.new(cells.outputs["Color"], bsdf.inputs["Base Color"])
     select_only(obj)
     with pytest.raises(RuntimeError) as caught:
         bpy.ops.textury.bake_material(resolution=(32, 32), output_folder=str(tmp_path))
     message = str(caught.value)
-    assert "Roughness is fed by 'Curves Here' (RGBCurve)" in message and "Base Color is fed by" in message
+    assert "Roughness is fed by 'Cells Here' (TexVoronoi)" in message and "Base Color is fed by" in message
     assert "Traceback" not in message and not list(tmp_path.iterdir())
 
 
@@ -622,8 +638,8 @@ def test_unsupported_inputs_bake_with_cycles_when_asked_and_the_material_comes_b
     obj = _plane()
     material, tree, bsdf = _material(obj)
     feed = _inputs(tree)
-    wave = tree.nodes.new("ShaderNodeRGBCurve")  # a node Textury does not evaluate (yet)
-    tree.links.new(feed["colour_b"], wave.inputs["Color"])
+    wave = _add(tree, "ShaderNodeTexVoronoi", voronoi_dimensions="4D")  # not evaluated by Textury (yet)
+    tree.links.new(feed["vector"], wave.inputs["Vector"])
     tree.links.new(wave.outputs["Color"], bsdf.inputs["Roughness"])
     gradient = _add(tree, "ShaderNodeTexGradient", gradient_type="DIAGONAL")
     tree.links.new(feed["vector"], gradient.inputs["Vector"])

@@ -316,7 +316,9 @@ NODE_BLEND = (
     "obj.data.materials.append(material)\n"
     "tree = material.node_tree\n"
     "bsdf = next(n for n in tree.nodes if n.type == 'BSDF_PRINCIPLED')\n"
-    "source = tree.nodes.new('ShaderNodeTexGradient' if sys.argv[2] == 'good' else 'ShaderNodeRGBCurve')\n"
+    "source = tree.nodes.new('ShaderNodeTexGradient' if sys.argv[2] == 'good' else 'ShaderNodeTexVoronoi')\n"
+    "if sys.argv[2] != 'good':\n"
+    "    source.voronoi_dimensions = '4D'\n"
     "tree.links.new(source.outputs['Color'], bsdf.inputs['Base Color'])\n"
     "noise = tree.nodes.new('ShaderNodeTexNoise')\n"
     "tree.links.new(noise.outputs['Fac'], bsdf.inputs['Roughness'])\n"
@@ -326,7 +328,7 @@ NODE_BLEND = (
 
 def test_a_job_bakes_the_assets_own_materials(tmp_path):
     """bake_material in a job: a .blend whose material is made of nodes Textury evaluates gets one map per
-    input it feeds, named after the asset, and its .glb carries them; one with an RGB Curves node fails,
+    input it feeds, named after the asset, and its .glb carries them; one with a 4D Voronoi fails,
     naming the node and the input."""
     inputs = tmp_path / "in"
     inputs.mkdir()
@@ -346,4 +348,4 @@ def test_a_job_bakes_the_assets_own_materials(tmp_path):
                                                                      "good_Painted_roughness.png"]
     glb = _glb_json(out / "good" / "good.glb")
     assert len(glb["images"]) == 2
-    assert "Base Color is fed by 'RGB Curves' (RGBCurve)" in records["wavy"]["error"]
+    assert "Base Color is fed by 'Voronoi Texture' (TexVoronoi)" in records["wavy"]["error"]
