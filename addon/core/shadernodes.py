@@ -466,23 +466,32 @@ def _smootherstep(low, high, x):
     return t * t * t * (t * (t * 6.0 - 15.0) + 10.0)
 
 
-def _map_range(node, inputs, samples):
-    value = inputs.get("Value", "VALUE")
-    low, high = inputs.get("From Min", "VALUE"), inputs.get("From Max", "VALUE")
-    to_low, to_high = inputs.get("To Min", "VALUE"), inputs.get("To Max", "VALUE")
-    kind = node.props.get("interpolation_type", "LINEAR")
+def _map_range_values(kind, value, low, high, to_low, to_high, steps, clamp):
+    """Map Range's formula on arrays of one shape (floats, or vectors component by component)."""
     factor = _safe_divide(value - low, high - low)
     if kind == "STEPPED":
-        steps = inputs.get("Steps", "VALUE")
         factor = np.where(steps > 0, _safe_divide(np.floor(factor * (steps + 1.0)), steps), 0.0)
     elif kind == "SMOOTHSTEP":
         factor = np.where(low > high, 1.0 - _smoothstep(high, low, value), _smoothstep(low, high, value))
     elif kind == "SMOOTHERSTEP":
         factor = np.where(low > high, 1.0 - _smootherstep(high, low, value), _smootherstep(low, high, value))
     result = to_low + factor * (to_high - to_low)
-    if node.props.get("clamp") and kind in ("LINEAR", "STEPPED"):
+    if clamp and kind in ("LINEAR", "STEPPED"):
         result = np.where(to_low > to_high, np.clip(result, to_high, to_low), np.clip(result, to_low, to_high))
-    return {"Result": result, "Vector": np.zeros((samples.count, 3))}
+    return result
+
+
+def _map_range(node, inputs, samples):
+    kind = node.props.get("interpolation_type", "LINEAR")
+    clamp = bool(node.props.get("clamp"))
+    n = samples.count
+    if node.props.get("data_type", "FLOAT") == "FLOAT_VECTOR":
+        names = ("Vector", "From_Min_FLOAT3", "From_Max_FLOAT3", "To_Min_FLOAT3", "To_Max_FLOAT3", "Steps_FLOAT3")
+        vector = _map_range_values(kind, *(inputs.get(name, "VECTOR") for name in names), clamp)
+        return {"Result": np.zeros(n), "Vector": vector}
+    names = ("Value", "From Min", "From Max", "To Min", "To Max", "Steps")
+    result = _map_range_values(kind, *(inputs.get(name, "VALUE") for name in names), clamp)
+    return {"Result": result, "Vector": np.zeros((n, 3))}
 
 
 def _clamp(node, inputs, samples):
@@ -844,7 +853,7 @@ PROPERTY_CHECKS = {
     "ShaderNodeVectorMath": lambda props: props.get("operation") in VECTOR_MATH or props.get("operation")
     in VECTOR_MATH_VALUES,
     "ShaderNodeMix": lambda props: props.get("data_type") in ("FLOAT", "VECTOR", "RGBA"),
-    "ShaderNodeMapRange": lambda props: props.get("data_type", "FLOAT") == "FLOAT",
+    "ShaderNodeMapRange": lambda props: props.get("data_type", "FLOAT") in ("FLOAT", "FLOAT_VECTOR"),
     "ShaderNodeSeparateColor": lambda props: props.get("mode", "RGB") in ("RGB", "HSV"),
     "ShaderNodeCombineColor": lambda props: props.get("mode", "RGB") in ("RGB", "HSV"),
     "ShaderNodeValToRGB": lambda props: props.get("supported", False),

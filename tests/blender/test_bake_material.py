@@ -135,6 +135,18 @@ def _map_range(kind, clamp=True, reversed_range=False):
     return build
 
 
+def _map_range_vector(kind, clamp=True):
+    def build(tree, feed):
+        node = _add(tree, "ShaderNodeMapRange", data_type="FLOAT_VECTOR", interpolation_type=kind, clamp=clamp)
+        tree.links.new(feed["vector"], _socket(node.inputs, "Vector"))
+        for identifier, value in (("From_Min_FLOAT3", (-1.0, 2.0, -0.5)), ("From_Max_FLOAT3", (2.0, -1.0, 1.5)),
+                                  ("To_Min_FLOAT3", (0.25, 0.0, -1.0)), ("To_Max_FLOAT3", (3.0, 1.0, 2.0)),
+                                  ("Steps_FLOAT3", (5.0, 3.0, 4.0))):
+            _socket(node.inputs, identifier).default_value = value
+        return _socket(node.outputs, "Vector")
+    return build
+
+
 def _single(kind, output, link_to=None, **props):
     def build(tree, feed):
         node = _add(tree, kind, **props)
@@ -307,6 +319,8 @@ CASES = {
     **{f"map range {kind.lower()}": _map_range(kind) for kind in ("LINEAR", "STEPPED", "SMOOTHSTEP", "SMOOTHERSTEP")},
     "map range linear unclamped reversed": _map_range("LINEAR", clamp=False, reversed_range=True),
     "map range smoothstep reversed": _map_range("SMOOTHSTEP", reversed_range=True),
+    **{f"map range vector {kind.lower()}": _map_range_vector(kind) for kind in ("LINEAR", "STEPPED", "SMOOTHSTEP",
+                                                                              "SMOOTHERSTEP")},
     "clamp min max": _single("ShaderNodeClamp", "Result", {"Value": "x", "Min": "y", "Max": "z"}, clamp_type="MINMAX"),
     "clamp range": _single("ShaderNodeClamp", "Result", {"Value": "x", "Min": "y", "Max": "z"}, clamp_type="RANGE"),
     "invert": _single("ShaderNodeInvert", "Color", {"Fac": "x", "Color": "colour_a"}),
