@@ -369,6 +369,11 @@ def _cell_points(cells, d, scheme):
         if d == 2:
             point = np.column_stack([first, second])
             return point, np.column_stack([first, second, hash_floats(*columns, two)])
+        if d == 4:
+            x, y, z, w = columns
+            point = np.column_stack([hash_floats(x, y, z, w), hash_floats(w, x, y, z), hash_floats(z, w, x, y),
+                                     hash_floats(y, z, w, x)])
+            return point, np.column_stack([point[:, 0], hash_floats(z, x, w, y), hash_floats(w, z, y, x)])
         point = np.column_stack([first, second, hash_floats(*columns, two)])
         return point, point
     point = hash_cells(cells)
@@ -512,8 +517,8 @@ VORONOI_METRICS = ("EUCLIDEAN", "MANHATTAN", "CHEBYCHEV", "MINKOWSKI")
 
 def voronoi_texture(coord, feature, metric, scale, detail: float, roughness: float, lacunarity: float,
                     smoothness, exponent, randomness, normalize: bool, scheme: str = "PCG"):
-    """Blender's Voronoi Texture node at ``coord (n, d)`` (d 2 or 3, not yet scaled): ``returns
-    (distance (n,), colour (n, 3), position (n, 3), radius (n,))``. Detail, Roughness and Lacunarity are
+    """Blender's Voronoi Texture node at ``coord (n, d)`` (d 2 to 4, not yet scaled): ``returns
+    (distance (n,), colour (n, 3), position (n, d), radius (n,))``. Detail, Roughness and Lacunarity are
     one value for all samples (their octave loop); the rest are ``(n,)``; ``scheme`` the cell hash
     (Blender 5.0 and newer 'PCG', older 'LOOKUP3')."""
     coord = (np.asarray(coord, dtype=np.float32) * scale[:, None]).astype(np.float32)
@@ -526,7 +531,7 @@ def voronoi_texture(coord, feature, metric, scale, detail: float, roughness: flo
     radius = np.zeros(n, dtype=np.float32)
     if feature == "N_SPHERE_RADIUS":
         radius = voronoi_n_sphere_radius(coord, randomness, scheme)
-        return np.zeros(n), np.zeros((n, 3)), np.zeros((n, 3)), radius
+        return np.zeros(n), np.zeros((n, 3)), np.zeros((n, max(3, d))), radius
     if feature == "DISTANCE_TO_EDGE":
         amplitude, peak, octave_scale = 1.0, 0.5 + 0.5 * randomness, 1.0
         distance = np.full(n, 8.0, dtype=np.float32)
@@ -549,7 +554,7 @@ def voronoi_texture(coord, feature, metric, scale, detail: float, roughness: flo
                     distance = distance + remainder * (np.minimum(distance, lerp) - distance)
         if normalize:
             distance = distance / peak
-        return distance, np.zeros((n, 3)), np.zeros((n, 3)), radius
+        return distance, np.zeros((n, 3)), np.zeros((n, max(3, d))), radius
     half = (0.5 + 0.5 * randomness)[:, None] * np.ones((1, d), dtype=np.float32)
     max_distance = _metric_distance(np.zeros((n, d), dtype=np.float32), half, metric, exponent) * (
         2.0 if feature == "F2" else 1.0)
@@ -583,6 +588,6 @@ def voronoi_texture(coord, feature, metric, scale, detail: float, roughness: flo
         colour = colour / peak
     with np.errstate(all="ignore"):
         position = np.where(scale[:, None] != 0, position / scale[:, None], 0.0)
-    full = np.zeros((n, 3), dtype=np.float32)
+    full = np.zeros((n, max(3, d)), dtype=np.float32)
     full[:, :d] = position
     return distance, colour, full, radius

@@ -691,7 +691,10 @@ def _white_noise(node, inputs, samples):
 
 def _voronoi(node, inputs, samples):
     d = int(node.props.get("dimensions", "3D")[0])
-    vector = inputs.get("Vector", "VECTOR").astype(np.float32)[:, :d]
+    vector = inputs.get("Vector", "VECTOR").astype(np.float32)
+    if d == 4:
+        vector = np.column_stack([vector, inputs.get("W", "VALUE").astype(np.float32)])
+    vector = vector[:, :d]
     values = {name: inputs.get(name, "VALUE").astype(np.float32) for name in (
         "Scale", "Detail", "Roughness", "Lacunarity", "Smoothness", "Exponent", "Randomness")}
     distance, colour, position, radius = cyclesnoise.voronoi_texture(
@@ -702,8 +705,9 @@ def _voronoi(node, inputs, samples):
         values["Smoothness"], values["Exponent"], values["Randomness"], bool(node.props.get("normalize", False)),
         node.props.get("cell_hash", "PCG"))
     n = samples.count
+    position = np.asarray(position, dtype=np.float64)
     return {"Distance": np.asarray(distance, dtype=np.float64), "Color": np.asarray(colour, dtype=np.float64),
-            "Position": np.asarray(position, dtype=np.float64), "W": np.zeros(n),
+            "Position": position[:, :3], "W": position[:, 3] if d == 4 else np.zeros(n),
             "Radius": np.asarray(radius, dtype=np.float64)}
 
 
@@ -861,7 +865,8 @@ PROPERTY_CHECKS = {
     "ShaderNodeHueSaturation": lambda props: props.get("supported", True),
     "ShaderNodeTexImage": lambda props: props.get("supported", False),
     "ShaderNodeRGBCurve": lambda props: props.get("supported", False),
-    "ShaderNodeTexVoronoi": lambda props: props.get("dimensions") in ("2D", "3D") and props.get("feature") in
+    "ShaderNodeTexVoronoi": lambda props: (props.get("dimensions") in ("2D", "3D") or (
+        props.get("dimensions") == "4D" and props.get("cell_hash") == "PCG")) and props.get("feature") in
     cyclesnoise.VORONOI_FEATURES and props.get("distance") in cyclesnoise.VORONOI_METRICS and props.get(
         "octaves_constant", True),
 }

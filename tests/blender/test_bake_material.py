@@ -197,6 +197,7 @@ def _voronoi(dimensions, feature="F1", metric="EUCLIDEAN", output="Distance", de
         if hasattr(node, "normalize"):
             node.normalize = normalize
         tree.links.new(feed["vector"], _socket(node.inputs, "Vector"))
+        tree.links.new(feed["x"], _socket(node.inputs, "W"))
         for identifier, value in (("Scale", 1.3), ("Detail", detail), ("Roughness", 0.55), ("Lacunarity", 2.2),
                                   ("Smoothness", 0.6), ("Exponent", 1.7), ("Randomness", 0.9)):
             if any(socket.identifier == identifier for socket in node.inputs):
@@ -356,6 +357,9 @@ CASES = {
     **{f"voronoi 3d f1 {metric.lower()}": _voronoi("3D", "F1", metric) for metric in ("MANHATTAN", "CHEBYCHEV",
                                                                                       "MINKOWSKI")},
     "voronoi 3d f1 fractal normalized": _voronoi("3D", "F1", detail=2.5, normalize=True),
+    **{f"voronoi 4d {feature.lower()} {out.lower()}": _voronoi("4D", feature, output=out) for feature, out in (
+        ("F1", "Distance"), ("F1", "Color"), ("F1", "W"), ("F2", "Position"), ("SMOOTH_F1", "Distance"),
+        ("DISTANCE_TO_EDGE", "Distance"), ("N_SPHERE_RADIUS", "Radius"))},
     "voronoi 2d f2 fractal": _voronoi("2D", "F2", detail=1.5),
     "voronoi 3d distance to edge fractal": _voronoi("3D", "DISTANCE_TO_EDGE", detail=1.5, normalize=True),
     "colour into a float": _colour_as_float,
@@ -462,6 +466,11 @@ def test_each_node_bakes_as_cycles_bakes_it(scene, tmp_path, case, mesh):
     obj = _plane() if mesh == "plane" else _globe()
     _, tree, bsdf = _material(obj)
     socket = CASES[case](tree, _inputs(tree))
+    if case.startswith("voronoi 4d") and bpy.app.version < (5, 0, 0):
+        # 4.x hashes 4D cells by their float bits in a way not matched yet: named as unsupported there.
+        tree.links.new(socket, bsdf.inputs["Base Color"])
+        assert "(TexVoronoi)" in node_bake.read_material(obj.active_material).problems()
+        return
     if case == "hue saturation value" and bpy.app.version < (5, 0, 0):
         # 4.x's node computes otherwise (unverified): Textury names it as unsupported there instead.
         tree.links.new(socket, bsdf.inputs["Base Color"])
@@ -521,10 +530,10 @@ def test_the_operator_bakes_every_input_and_wires_a_copy(scene, tmp_path):
 def test_unsupported_nodes_are_named_with_the_input_they_feed(scene, tmp_path, capsys):
     obj = _plane()
     _, tree, bsdf = _material(obj)
-    magic4d = _add(tree, "ShaderNodeTexVoronoi", voronoi_dimensions="4D")
+    magic4d = _add(tree, "ShaderNodeTexVoronoi", voronoi_dimensions="1D")
     magic4d.name = "Cells Here"
     tree.links.new(magic4d.outputs["Distance"], bsdf.inputs["Roughness"])
-    cells = _add(tree, "ShaderNodeTexVoronoi", voronoi_dimensions="4D")  # 2D and 3D only, so far
+    cells = _add(tree, "ShaderNodeTexVoronoi", voronoi_dimensions="1D")  # 2D to 4D only, so far
     tree.links.new(cells.outputs["Color"], bsdf.inputs["Base Color"])
     select_only(obj)
     with pytest.raises(RuntimeError) as caught:
@@ -652,8 +661,8 @@ def test_unsupported_inputs_bake_with_cycles_when_asked_and_the_material_comes_b
     obj = _plane()
     material, tree, bsdf = _material(obj)
     feed = _inputs(tree)
-    wave = _add(tree, "ShaderNodeTexVoronoi", voronoi_dimensions="4D")  # not evaluated by Textury (yet)
-    tree.links.new(feed["vector"], wave.inputs["Vector"])
+    wave = _add(tree, "ShaderNodeTexVoronoi", voronoi_dimensions="1D")  # not evaluated by Textury (yet)
+    tree.links.new(feed["x"], _socket(wave.inputs, "W"))
     tree.links.new(wave.outputs["Color"], bsdf.inputs["Roughness"])
     gradient = _add(tree, "ShaderNodeTexGradient", gradient_type="DIAGONAL")
     tree.links.new(feed["vector"], gradient.inputs["Vector"])

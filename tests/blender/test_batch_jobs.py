@@ -318,7 +318,7 @@ NODE_BLEND = (
     "bsdf = next(n for n in tree.nodes if n.type == 'BSDF_PRINCIPLED')\n"
     "source = tree.nodes.new('ShaderNodeTexGradient' if sys.argv[2] == 'good' else 'ShaderNodeTexVoronoi')\n"
     "if sys.argv[2] != 'good':\n"
-    "    source.voronoi_dimensions = '4D'\n"
+    "    source.voronoi_dimensions = '1D'\n"
     "tree.links.new(source.outputs['Color'], bsdf.inputs['Base Color'])\n"
     "noise = tree.nodes.new('ShaderNodeTexNoise')\n"
     "tree.links.new(noise.outputs['Fac'], bsdf.inputs['Roughness'])\n"
@@ -328,7 +328,7 @@ NODE_BLEND = (
 
 def test_a_job_bakes_the_assets_own_materials(tmp_path):
     """bake_material in a job: a .blend whose material is made of nodes Textury evaluates gets one map per
-    input it feeds, named after the asset, and its .glb carries them; one with a 4D Voronoi fails,
+    input it feeds, named after the asset, and its .glb carries them; one with a 1D Voronoi fails,
     naming the node and the input."""
     inputs = tmp_path / "in"
     inputs.mkdir()
