@@ -11,6 +11,7 @@ job-file error (found before any asset starts).
 """
 
 import argparse
+import json
 import os
 import signal
 import sys
@@ -45,8 +46,6 @@ class Log:
 
     def emit(self, **event) -> None:
         if self.mode == "json":
-            import json  # noqa: PLC0415
-
             with self.lock:
                 print(json.dumps(event, ensure_ascii=False), file=self.stream, flush=True)
 
@@ -259,7 +258,7 @@ def main(argv=None) -> int:
     def on_start(task):
         state["running"] += 1
         log.emit(event="asset", status="start", input=task["shown"], id=task["id"])
-        log.progress(len(records), _failed(records), state["running"])
+        log.progress(len(records), report.counts(records)["failed"], state["running"])
 
     def on_event(kind, **fields):
         log.emit(event="asset", status=kind, **fields)
@@ -275,7 +274,7 @@ def main(argv=None) -> int:
             log.text(f"ok   {record['input']}: {record.get('message', '')}")
         else:
             log.text(f"FAIL {record['input']}: {record['error']}", always=True)
-        log.progress(len(records), _failed(records), state["running"])
+        log.progress(len(records), report.counts(records)["failed"], state["running"])
 
     if workers > 1 or args.scheduler:
         to_run.sort(key=work_estimate, reverse=True)
@@ -324,10 +323,6 @@ def main(argv=None) -> int:
              + (f" ({counted['skipped']} done before and skipped)" if counted["skipped"] else "")
              + f" (report: {page})", always=True)
     return 1 if counted["failed"] else 0
-
-
-def _failed(records) -> int:
-    return sum(record["status"] == "failed" for record in records)
 
 
 if __name__ == "__main__":

@@ -56,14 +56,16 @@ def make_task(asset, out: Path, settings, threads=None, timeout=None, memory_lim
 
 def previous_record(task: dict) -> dict | None:
     """The asset's record from an earlier run when it still stands: ok, for the same input bytes and
-    settings, every output in place (then the asset is skipped); else None."""
+    settings, every output in place (then the asset is skipped); else None. The input's hash is kept in
+    ``task['input_hash']``, so that running the asset does not read the file again to hash it."""
     try:
         record = json.loads((Path(task["folder"]) / "record.json").read_text())
     except (OSError, ValueError):
         return None
     out = Path(task["out"])
+    task["input_hash"] = file_hash(task["input"])
     if not (isinstance(record, dict) and record.get("status") == "ok"
-            and record.get("input_hash") == file_hash(task["input"])
+            and record.get("input_hash") == task["input_hash"]
             and record.get("settings_hash") == task["settings_hash"] and record.get("outputs")
             and all((out / output).is_file() for output in record["outputs"])):
         return None
@@ -76,12 +78,12 @@ def run_asset(task: dict, on_event=None, stop: threading.Event | None = None) ->
     ``on_event(kind, **fields)`` hears 'stage' as the asset goes (on a Dask worker it goes to the
     cluster's event log when not given). ``returns`` the asset's record (see the README); an ok asset's
     record is also written to its folder as record.json."""
-    on_event = on_event or _dask_events(task)
+    on_event = on_event or _dask_events()
     began = time.monotonic()
     record = {"input": task["shown"], "id": task["id"], "status": "failed", "error": None, "outputs": [],
               "seconds": 0.0}
     asset_folder = Path(task["folder"])
-    input_hash = file_hash(task["input"])
+    input_hash = task.get("input_hash") or file_hash(task["input"])
     job_folder = Path(tempfile.mkdtemp(prefix="textury-asset-"))
     (job_folder / "tmp").mkdir()
     (job_folder / "task.json").write_text(json.dumps(task), encoding="utf-8")
@@ -174,7 +176,7 @@ def _finish(record: dict, task: dict, said: dict, began: float) -> dict:
     return record
 
 
-def _dask_events(task):
+def _dask_events():
     """On a Dask worker: stages go to the cluster's event log (topic 'textury'); elsewhere None."""
     try:
         from distributed import get_worker  # noqa: PLC0415

@@ -361,21 +361,13 @@ def hash_cells(cells) -> np.ndarray:
 def _cell_points(cells, d, scheme):
     """The feature point offset in [0, 1]^d of each integer cell ``(n, d)`` int32, and its colour
     ``(n, 3)``, as Blender's Voronoi Texture hashes them: Blender 5.0 changed the cell hash from lookup3
-    on the cells' float bits (``scheme`` 'LOOKUP3') to PCG on their integers ('PCG')."""
+    on the cells' float bits (``scheme`` 'LOOKUP3', 2D and 3D only: 4.x's 4D is not matched) to PCG on
+    their integers ('PCG')."""
     if scheme == "LOOKUP3":
         columns = [cells[:, k].astype(np.float32) for k in range(d)]
         one, two = (np.full_like(columns[0], np.float32(v)) for v in (1.0, 2.0))
-        first, second = hash_floats(*columns), hash_floats(*columns, one)
-        if d == 2:
-            point = np.column_stack([first, second])
-            return point, np.column_stack([first, second, hash_floats(*columns, two)])
-        if d == 4:
-            x, y, z, w = columns
-            point = np.column_stack([hash_floats(x, y, z, w), hash_floats(w, x, y, z), hash_floats(z, w, x, y),
-                                     hash_floats(y, z, w, x)])
-            return point, np.column_stack([point[:, 0], hash_floats(z, x, w, y), hash_floats(w, z, y, x)])
-        point = np.column_stack([first, second, hash_floats(*columns, two)])
-        return point, point
+        hashed = np.column_stack([hash_floats(*columns), hash_floats(*columns, one), hash_floats(*columns, two)])
+        return hashed[:, :d], hashed
     point = hash_cells(cells)
     if d == 2:  # 2D cells take their colour from (x, y, 0)
         return point, hash_cells(np.column_stack([cells, np.zeros(len(cells), dtype=np.int32)]))

@@ -658,16 +658,18 @@ def _color_ramp(node, inputs, samples):
     return {"Color": result[:, :3], "Alpha": result[:, 3]}
 
 
-def _dimensions(node, inputs):
-    """The point a 1D to 4D texture node reads: (n, d) float32 of its Vector (and W), times Scale."""
+def _dimensions(node, inputs, scaled: bool = True):
+    """The point a 1D to 4D texture node reads: (n, d) float32 of its Vector (and W), times its Scale
+    when it has one and ``scaled``."""
     d = int(node.props.get("dimensions", "3D")[0])
-    scale = inputs.get("Scale", "VALUE").astype(np.float32) if "Scale" in node.inputs else np.float32(1.0)
     vector = inputs.get("Vector", "VECTOR").astype(np.float32)
     w = inputs.get("W", "VALUE").astype(np.float32)
     columns = {1: [w], 2: [vector[:, 0], vector[:, 1]], 3: [vector[:, 0], vector[:, 1], vector[:, 2]],
                4: [vector[:, 0], vector[:, 1], vector[:, 2], w]}[d]
     point = np.column_stack(columns).astype(np.float32)
-    return point * (scale[:, None] if np.ndim(scale) else scale)
+    if scaled and "Scale" in node.inputs:
+        point = point * inputs.get("Scale", "VALUE").astype(np.float32)[:, None]
+    return point
 
 
 def _noise(node, inputs, samples):
@@ -680,21 +682,13 @@ def _noise(node, inputs, samples):
 
 
 def _white_noise(node, inputs, samples):
-    d = int(node.props.get("dimensions", "3D")[0])
-    vector = inputs.get("Vector", "VECTOR").astype(np.float32)
-    w = inputs.get("W", "VALUE").astype(np.float32)
-    columns = {1: [w], 2: [vector[:, 0], vector[:, 1]], 3: [vector[:, i] for i in range(3)],
-               4: [vector[:, 0], vector[:, 1], vector[:, 2], w]}[d]
-    value, colour = cyclesnoise.white_noise(np.column_stack(columns))
+    value, colour = cyclesnoise.white_noise(_dimensions(node, inputs))
     return {"Value": value.astype(np.float64), "Color": colour.astype(np.float64)}
 
 
 def _voronoi(node, inputs, samples):
-    d = int(node.props.get("dimensions", "3D")[0])
-    vector = inputs.get("Vector", "VECTOR").astype(np.float32)
-    if d == 4:
-        vector = np.column_stack([vector, inputs.get("W", "VALUE").astype(np.float32)])
-    vector = vector[:, :d]
+    vector = _dimensions(node, inputs, scaled=False)  # the Voronoi scales it itself (its Position is unscaled)
+    d = vector.shape[1]
     values = {name: inputs.get(name, "VALUE").astype(np.float32) for name in (
         "Scale", "Detail", "Roughness", "Lacunarity", "Smoothness", "Exponent", "Randomness")}
     distance, colour, position, radius = cyclesnoise.voronoi_texture(
