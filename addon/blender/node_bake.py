@@ -299,15 +299,15 @@ def _read_normal_map(plan: MaterialPlan, node) -> None:
     plan.normal_map = (colour, node.props.get("uv_map", ""))
 
 
-def read_samples_source(obj, uv_layer: str):
-    """Main thread: the object's triangles, the UVs to bake into (``uv_layer`` or the active map) and the
-    corner values a tree may read (every UV map, object positions and normals, generated coordinates);
-    ``returns (positions, triangles, triangle_uvs, corner_values, uv names, active uv, matrix)``."""
-    source = baking.read_bake_input(obj, uv_layer)
+def read_samples_source(obj, uv_layer: str, normal_space: str = "OBJECT"):
+    """Main thread: the object's bake input (:func:`baking.read_bake_input` in ``normal_space``: 'TANGENT'
+    when a normal map is bumped) and the corner values a tree may read (every UV map, object positions and
+    normals, generated coordinates); ``returns (bake input, corner values, uv names, active uv, object to
+    world (4, 4))``."""
+    source = baking.read_bake_input(obj, uv_layer, normal_space)
     mesh = obj.data
     corners = mesh_io.loop_triangles(mesh)
-    corner_normals = mesh_io.read_corner_normals(mesh)[corners]
-    values = {"object": source.positions[source.triangles], "normal": corner_normals}
+    values = {"object": source.positions[source.triangles], "normal": source.corner_normals}
     names = []
     for layer in mesh.uv_layers:
         uv = mesh_io.read_uv(mesh, layer.name)
@@ -324,13 +324,13 @@ def read_samples_source(obj, uv_layer: str):
 
 def bake_material(obj, plan: MaterialPlan, uv_layer: str, resolution, supersample: int, margin: int, folder,
                   image_format: str, progress=None, threads=None, sample_offset=(0.5, 0.5),
-                  skip_unsupported: bool = False) -> dict:
+                  skip_unsupported: bool = False, named_after: str | None = None) -> dict:
     """Every supported input of ``plan`` baked over ``obj``'s UV map into ``folder``:
-    ``<object>_<material>_<input><ext>`` (colour inputs sRGB, the others Non-Color; a Bump node's height
-    into a tangent-space normal map, OpenGL green, ``..._normal``); ``returns`` :class:`BakedMaps` (input
-    name -> path). Raises :class:`TexturyError` when an input is fed by a node Textury cannot evaluate
-    (naming each), before anything is written; with ``skip_unsupported`` those inputs are left out (for
-    :func:`cycles_fallback`)."""
+    ``<named_after>_<material>_<input><ext>`` (by default the object's name; colour inputs sRGB, the
+    others Non-Color; a Bump node's height into a tangent-space normal map, OpenGL green, ``..._normal``);
+    ``returns`` :class:`BakedMaps` (input name -> path). Raises :class:`TexturyError` when an input is fed
+    by a node Textury cannot evaluate (naming each), before anything is written; with ``skip_unsupported``
+    those inputs are left out (for :func:`cycles_fallback`)."""
     if plan.unsupported and not skip_unsupported:
         raise TexturyError(f"'{plan.material.name}' cannot be baked by Textury: {plan.problems()}")
     if not plan.targets and plan.bump is None and plan.normal_map is None:
@@ -338,13 +338,14 @@ def bake_material(obj, plan: MaterialPlan, uv_layer: str, resolution, supersampl
             return BakedMaps()
         raise TexturyError(f"No input of '{plan.material.name}''s Principled BSDF is fed by a node tree; "
                            "there is nothing to bake")
-    source, values, names, active, matrix = read_samples_source(obj, uv_layer)
+    bumped = plan.bump is not None and "Normal" not in plan.unsupported
+    source, values, names, active, matrix = read_samples_source(obj, uv_layer, "TANGENT" if bumped else "OBJECT")
     rotation, shift = matrix[:3, :3], matrix[:3, 3]
     normal_matrix = np.linalg.inv(rotation).T
     order = [(name, kind, word, colour) for name, kind, word, colour in INPUTS if name in plan.targets
              and name not in plan.unsupported]
     widths = [3 if kind == "RGBA" else 1 for _, kind, _, _ in order]
-    stem = f"{files.safe_name(obj.name)}_{files.safe_name(plan.material.name)}"
+    stem = material_stem(obj, plan, named_after)
     suffix, bits = baking.FORMATS[image_format]
     paths = {name: Path(folder) / f"{stem}_{word}{suffix}" for name, _, word, _ in order}
     if (plan.bump is not None or plan.normal_map is not None) and "Normal" not in plan.unsupported:
@@ -386,10 +387,9 @@ def bake_material(obj, plan: MaterialPlan, uv_layer: str, resolution, supersampl
             written[name] = images.write_image(paths[name], image[:, :, first:first + width],
                                                kind="color" if colour else "data", bits=bits)
             first += width
-    if plan.bump is not None and "Normal" not in plan.unsupported:
+    if bumped:
         height, distance, width, sign = plan.bump
-        with_normals = baking.read_bake_input(obj, uv_layer, "TANGENT")
-        normals = with_normals.normal_bake(bump.BumpSettings(distance, "TANGENT", "OPENGL"))
+        normals = source.normal_bake(bump.BumpSettings(distance, "TANGENT", "OPENGL"))
 
         def height_of(sampled):
             return shadernodes.evaluate(plan.nodes, height, samples_of(sampled), "VALUE")
@@ -420,77 +420,88 @@ def bake_material(obj, plan: MaterialPlan, uv_layer: str, resolution, supersampl
     return written
 
 
-def cycles_fallback(obj, plan: MaterialPlan, resolution, margin: int, folder, image_format: str) -> dict:
+def material_stem(obj, plan: MaterialPlan, name: str | None = None) -> str:
+    """What a material's maps are named after: ``<name or object>_<material>``, made safe."""
+    return f"{files.safe_name(name or obj.name)}_{files.safe_name(plan.material.name)}"
+
+
+def cycles_fallback(obj, plan: MaterialPlan, resolution, margin: int, folder, image_format: str,
+                    uv_layer: str = "") -> dict:
     """Main thread: the inputs of ``plan`` Textury cannot evaluate baked by Cycles instead (one sample: an
-    Emission bake of what feeds each, a tangent-space NORMAL bake for Normal), into the same file names;
-    the material, the scene's engine and samples are as they were afterwards. ``returns {input: path}``."""
+    Emission bake of what feeds each, a tangent-space NORMAL bake for Normal) through ``uv_layer`` (empty:
+    the active one), into the same file names; the material, the scene's engine and samples and the active
+    UV map are as they were afterwards. ``returns {input: path}``."""
     from ..core import images  # noqa: PLC0415
 
     scene = bpy.context.scene
     tree = plan.material.node_tree
     width, height = resolution
-    stem = f"{files.safe_name(obj.name)}_{files.safe_name(plan.material.name)}"
+    stem = material_stem(obj, plan)
     suffix, bits = baking.FORMATS[image_format]
-    kept = (scene.render.engine, scene.cycles.samples, tree.nodes.active)
-    outputs = [n for n in tree.nodes if n.type == "OUTPUT_MATERIAL"]
-    active_output = next((n for n in outputs if n.is_active_output), None)
+    kept = (scene.render.engine, scene.cycles.samples, tree.nodes.active, obj.data.uv_layers.active)
+    active_output = next((n for n in tree.nodes if n.type == "OUTPUT_MATERIAL" and n.is_active_output), None)
     written = {}
-    made = []
     target = bpy.data.images.new(f".Textury Cycles {stem}", width, height, float_buffer=True, alpha=True)
+    image_node = tree.nodes.new("ShaderNodeTexImage")
+    image_node.image = target
     try:
         scene.render.engine = "CYCLES"
         scene.cycles.samples = 1
-        image_node = tree.nodes.new("ShaderNodeTexImage")
-        made.append(image_node)
-        image_node.image = target
+        if uv_layer:  # Cycles bakes through, and takes its tangents from, the active UV map
+            obj.data.uv_layers.active = obj.data.uv_layers[uv_layer]
+        for other in bpy.context.view_layer.objects:
+            other.select_set(other == obj)
+        bpy.context.view_layer.objects.active = obj
         for name in plan.unsupported:
-            tree.nodes.active = image_node
-            socket = plan.bsdf.inputs[name]
-            if name == "Normal":
-                kind, path = "NORMAL", Path(folder) / f"{stem}_normal{suffix}"
-            else:
-                word, colour = next((w, c) for n, _, w, c in INPUTS if n == name)
-                kind, path = "EMIT", Path(folder) / f"{stem}_{word}{suffix}"
-                emission = tree.nodes.new("ShaderNodeEmission")
-                output = tree.nodes.new("ShaderNodeOutputMaterial")
-                made += [emission, output]
-                feeding = socket.links[0].from_socket
-                if not colour:  # through a float socket: Blender's own conversion, as the input would get it
-                    as_float = tree.nodes.new("ShaderNodeMath")
-                    made.append(as_float)
-                    tree.links.new(feeding, as_float.inputs[0])
-                    as_float.inputs[1].default_value = 0.0
-                    feeding = as_float.outputs[0]
-                tree.links.new(feeding, emission.inputs["Color"])
-                tree.links.new(emission.outputs[0], output.inputs["Surface"])
-                output.is_active_output = True
-            for other in bpy.context.view_layer.objects:
-                other.select_set(other == obj)
-            bpy.context.view_layer.objects.active = obj
-            bpy.ops.object.bake(type=kind, margin=margin, normal_space="TANGENT", uv_layer="")
+            colour = name != "Normal" and next(c for n, _, _, c in INPUTS if n == name)
+            word = "normal" if name == "Normal" else next(w for n, _, w, _ in INPUTS if n == name)
+            temporary = [] if name == "Normal" else _emission_output(tree, plan.bsdf.inputs[name], colour)
+            try:
+                tree.nodes.active = image_node
+                bpy.ops.object.bake(type="NORMAL" if name == "Normal" else "EMIT", margin=margin,
+                                    normal_space="TANGENT")
+            finally:
+                for node in temporary:
+                    tree.nodes.remove(node)
+                if active_output is not None:
+                    active_output.is_active_output = True
             pixels = np.empty(width * height * 4, dtype=np.float32)
             target.pixels.foreach_get(pixels)
             pixels = pixels.reshape(height, width, 4)
-            channels = pixels[:, :, :3] if kind == "NORMAL" or colour else pixels[:, :, :1]
-            written[name] = images.write_image(path, channels, kind="data" if kind == "NORMAL" or not colour
-                                               else "color", bits=bits)
-            if kind == "EMIT":
-                for node in made[1:]:
-                    tree.nodes.remove(node)
-                del made[1:]
-                if active_output is not None:
-                    active_output.is_active_output = True
+            data = name == "Normal" or not colour
+            written[name] = images.write_image(Path(folder) / f"{stem}_{word}{suffix}",
+                                               pixels[:, :, :1] if data and name != "Normal" else pixels[:, :, :3],
+                                               kind="data" if data else "color", bits=bits)
     except RuntimeError as error:
         raise TexturyError(f"Cycles could not bake '{plan.material.name}': {str(error).strip()}") from None
     finally:
-        for node in made:
-            tree.nodes.remove(node)
-        if active_output is not None:
-            active_output.is_active_output = True
+        tree.nodes.remove(image_node)
         scene.render.engine, scene.cycles.samples = kept[0], kept[1]
         tree.nodes.active = kept[2]
+        if kept[3] is not None:
+            obj.data.uv_layers.active = kept[3]
         bpy.data.images.remove(target)
     return written
+
+
+def _emission_output(tree, socket, colour: bool) -> list:
+    """A temporary active Material Output showing what feeds ``socket`` as emission (through a float
+    socket when the input is a float, so that Blender converts it as the input would): ``returns`` the
+    nodes made."""
+    emission = tree.nodes.new("ShaderNodeEmission")
+    output = tree.nodes.new("ShaderNodeOutputMaterial")
+    made = [emission, output]
+    feeding = socket.links[0].from_socket
+    if not colour:
+        as_float = tree.nodes.new("ShaderNodeMath")
+        made.append(as_float)
+        tree.links.new(feeding, as_float.inputs[0])
+        as_float.inputs[1].default_value = 0.0
+        feeding = as_float.outputs[0]
+    tree.links.new(feeding, emission.inputs["Color"])
+    tree.links.new(emission.outputs[0], output.inputs["Surface"])
+    output.is_active_output = True
+    return made
 
 
 def _unit(vectors):

@@ -389,7 +389,7 @@ class TEXTURY_OT_bake_material(MaterialBakeProperties, BakeJob, bpy.types.Operat
             by_cycles = {}
             if plan.unsupported:
                 by_cycles = node_bake.cycles_fallback(obj, plan, tuple(self.resolution), self.margin, self._folder,
-                                                      self.image_format)
+                                                      self.image_format, self.uv_layer)
             copy = node_bake.wired_copy(obj, plan, {**written, **by_cycles}, self.uv_layer)
             said = f"Baked {', '.join(written) or 'nothing'} of '{plan.material.name}' for '{name}' with Textury"
             if by_cycles:

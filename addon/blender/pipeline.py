@@ -330,14 +330,9 @@ def bake_materials(objects, settings, folder: Path, stem: str, threads=None) -> 
             continue  # nothing in it comes from nodes: its constants need no map
         maps = node_bake.bake_material(obj, plan, settings.uv_layer, (settings.resolution, settings.resolution),
                                        settings.supersampling, settings.margin, folder, settings.format,
-                                       threads=threads)
-        named = {}
-        for name, path in maps.items():  # named after the asset, as its other files are
-            target = Path(folder) / path.name.replace(files.safe_name(obj.name), output_stem(stem, obj, objects), 1)
-            Path(path).replace(target)
-            named[name] = target
-        node_bake.wired_copy(obj, plan, named, settings.uv_layer)
-        written += list(named.values())
+                                       threads=threads, named_after=output_stem(stem, obj, objects))
+        node_bake.wired_copy(obj, plan, maps, settings.uv_layer)
+        written += list(maps.values())
     return written
 
 

@@ -12,7 +12,7 @@ import pytest
 from addon.blender import node_bake
 from addon.core import images, shadernodes
 from tests.blender.helpers import load_sample, select_only
-from tests.blender.test_bump_maps import _interior
+from tests.blender.test_bump_maps import _cycles_normal_bake, _interior, _plane
 
 SIZE = 128
 CYCLES_SAMPLES = (0.501, 0.502)  # where a Cycles bake samples each texel (BLENDER_NOTES)
@@ -28,13 +28,6 @@ def _stable(values, mask, jump=0.02):
     down = np.abs(padded[:-2, 1:-1] - 2 * centre + padded[2:, 1:-1])
     size = np.maximum(1.0, np.abs(centre))
     return mask & ((np.maximum(across, down) / size).max(axis=2) < jump)
-
-
-def _plane():
-    bpy.ops.mesh.primitive_plane_add(size=2.0)
-    obj = bpy.context.active_object
-    obj.name = "Plane"
-    return obj
 
 
 def _globe():
@@ -555,6 +548,21 @@ def test_a_material_without_a_tree_or_a_principled_bsdf_is_refused(scene, tmp_pa
     assert math.isfinite(0.0) and not list(tmp_path.iterdir())
 
 
+def _normal_angles(obj, plan, tmp_path):
+    """``plan``'s normal map baked at Cycles' sample positions against Cycles' NORMAL bake of the material:
+    ``returns (angles (k,) degrees, Cycles' normals (k, 3))`` on the texels both reach, away from the
+    islands' borders."""
+    from addon.core import bump  # noqa: PLC0415
+
+    written = node_bake.bake_material(obj, plan, "", (SIZE, SIZE), 1, 0, tmp_path, "EXR_FLOAT",
+                                      sample_offset=CYCLES_SAMPLES)
+    ours = images.read_image(written["Normal"], kind="data")[:, :, :3]
+    reference, reached = _cycles_normal_bake(obj, obj.data.uv_layers.active.name, "TANGENT")
+    inner = _interior(reached & written.coverage)
+    a, b = bump.decode(ours[inner]), bump.decode(reference[inner])
+    return np.degrees(np.arccos(np.clip(np.einsum("ij,ij->i", a, b), -1.0, 1.0))), b
+
+
 def _bumped(tree, bsdf, feed, source: str, invert=False):
     bump_node = _add(tree, "ShaderNodeBump", invert=invert)
     _socket(bump_node.inputs, "Distance").default_value = 0.1
@@ -571,21 +579,12 @@ def _bumped(tree, bsdf, feed, source: str, invert=False):
 def test_a_bump_node_fed_by_a_tree_bakes_into_cycles_normal_map(scene, tmp_path, mesh, source, invert):
     """The Normal input fed by a Bump node whose height is a node tree: Textury's tangent-space normal map
     against Cycles' NORMAL bake of the material, texel by texel (mean angle under half a degree)."""
-    from addon.core import bump  # noqa: PLC0415
-    from tests.blender.test_bump_maps import _cycles_normal_bake  # noqa: PLC0415
-
     obj = _plane() if mesh == "plane" else _globe()
     _, tree, bsdf = _material(obj)
     _bumped(tree, bsdf, _inputs(tree), source, invert)
     plan = node_bake.read_material(obj.active_material)
     assert not plan.unsupported and plan.bump is not None and not plan.targets
-    written = node_bake.bake_material(obj, plan, "", (SIZE, SIZE), 1, 0, tmp_path, "EXR_FLOAT",
-                                      sample_offset=CYCLES_SAMPLES)
-    ours = images.read_image(written["Normal"], kind="data")[:, :, :3]
-    reference, reached = _cycles_normal_bake(obj, obj.data.uv_layers.active.name, "TANGENT")
-    inner = _interior(reached & written.coverage)
-    a, b = bump.decode(ours[inner]), bump.decode(reference[inner])
-    angles = np.degrees(np.arccos(np.clip(np.einsum("ij,ij->i", a, b), -1.0, 1.0)))
+    angles, b = _normal_angles(obj, plan, tmp_path)
     tilt = np.degrees(np.arccos(np.clip(b[:, 2], -1.0, 1.0)))
     assert tilt.mean() > 1.0  # the bump is there to be matched
     assert angles.mean() < 0.5 and np.quantile(angles, 0.99) < 3.0, (angles.mean(), np.quantile(angles, 0.99))
@@ -687,7 +686,6 @@ def test_a_normal_map_node_bakes_into_cycles_normal_map(scene, tmp_path, mesh):
     """An image normal map through a tangent-space Normal Map node on the UV map baked through: the baked
     map against Cycles' NORMAL bake of the material (the same normals, re-encoded)."""
     from addon.core import bump  # noqa: PLC0415
-    from tests.blender.test_bump_maps import _cycles_normal_bake  # noqa: PLC0415
 
     obj = _plane() if mesh == "plane" else _globe()
     _, tree, bsdf = _material(obj)
@@ -707,12 +705,27 @@ def test_a_normal_map_node_bakes_into_cycles_normal_map(scene, tmp_path, mesh):
     tree.links.new(normal_map.outputs["Normal"], bsdf.inputs["Normal"])
     plan = node_bake.read_material(obj.active_material)
     assert not plan.unsupported and plan.normal_map is not None
-    written = node_bake.bake_material(obj, plan, "", (SIZE, SIZE), 1, 0, tmp_path, "EXR_FLOAT",
-                                      sample_offset=CYCLES_SAMPLES)
-    ours = images.read_image(written["Normal"], kind="data")[:, :, :3]
-    reference, reached = _cycles_normal_bake(obj, obj.data.uv_layers.active.name, "TANGENT")
-    inner = _interior(reached & written.coverage)
-    a, b = bump.decode(ours[inner]), bump.decode(reference[inner])
-    angles = np.degrees(np.arccos(np.clip(np.einsum("ij,ij->i", a, b), -1.0, 1.0)))
+    angles, b = _normal_angles(obj, plan, tmp_path)
     assert np.degrees(np.arccos(np.clip(b[:, 2], -1, 1))).mean() > 5.0  # the map tilts them
     assert angles.mean() < 0.05 and angles.max() < 0.5, (angles.mean(), angles.max())
+
+
+def test_the_cycles_fallback_bakes_through_the_uv_map_asked_for(scene, tmp_path):
+    """With a UV map that is not the active one, the inputs Cycles bakes land in that map's layout too (as
+    Textury's do), and the active UV map is the same afterwards."""
+    obj = _plane()
+    other = obj.data.uv_layers.new(name="Half")
+    uv = np.empty(len(obj.data.loops) * 2, dtype=np.float32)
+    obj.data.uv_layers["UVMap"].data.foreach_get("uv", uv)
+    other.data.foreach_set("uv", uv * 0.5)  # the same layout in the lower left quarter
+    obj.data.uv_layers.active = obj.data.uv_layers["UVMap"]
+    _, tree, bsdf = _material(obj)
+    cells = _add(tree, "ShaderNodeTexVoronoi", voronoi_dimensions="1D")  # baked by Cycles
+    tree.links.new(_inputs(tree)["x"], _socket(cells.inputs, "W"))
+    tree.links.new(cells.outputs["Distance"], bsdf.inputs["Roughness"])
+    select_only(obj)
+    assert bpy.ops.textury.bake_material(resolution=(32, 32), margin=0, output_folder=str(tmp_path),
+                                         image_format="EXR_FLOAT", fallback="CYCLES", uv_layer="Half") == {"FINISHED"}
+    roughness = images.read_image(tmp_path / "Plane_Nodes_roughness.exr", kind="data")[:, :, 0]
+    assert np.abs(roughness[:16, :16]).max() > 0 and not roughness[20:, 20:].any()  # only the quarter
+    assert obj.data.uv_layers.active.name == "UVMap"
