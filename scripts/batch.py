@@ -233,9 +233,12 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     log = Log("json" if args.json else "quiet" if args.quiet else "text")
     out, workers, tasks = plan(args, parser)
-    for folder in {Path(task["folder"]) for task in tasks}:  # what runs killed outright left behind
+    for path in (out / "report.json", out / "report.html"):  # what runs killed outright left behind
+        files.discard_abandoned_writes(path)
+    for folder in {Path(task["folder"]) for task in tasks}:
         if folder.is_dir():
             files.discard_abandoned_staging(folder)
+            files.discard_abandoned_writes(folder / "record.json")
     records = []
     order = {task["id"]: index for index, task in enumerate(tasks)}
     state = {"running": 0}

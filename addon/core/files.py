@@ -100,7 +100,7 @@ def atomic_write(path):
     check_targets([path])
     temporary = None
     try:
-        handle, temporary = tempfile.mkstemp(prefix=f".{path.stem}-", suffix=path.suffix, dir=path.parent)
+        handle, temporary = tempfile.mkstemp(prefix=_temporary_prefix(path), suffix=path.suffix, dir=path.parent)
         os.close(handle)
     except OSError as error:
         raise explain(error, path) from None
@@ -119,6 +119,23 @@ def atomic_write(path):
     finally:
         if os.path.exists(temporary):
             os.remove(temporary)
+
+
+def _temporary_prefix(path: Path) -> str:
+    return f".{path.stem}-"
+
+
+def discard_abandoned_writes(path) -> list:
+    """Remove the temporary files that :func:`atomic_write` of ``path`` left when its process was killed
+    outright in the middle of writing (call it only where nothing is writing ``path`` now): ``returns``
+    them."""
+    path = Path(path)
+    removed = []
+    for temporary in path.parent.glob(f"{_temporary_prefix(path)}*{path.suffix}"):
+        if temporary.is_file() and len(temporary.name) == len(_temporary_prefix(path)) + 8 + len(path.suffix):
+            temporary.unlink(missing_ok=True)
+            removed.append(temporary)
+    return removed
 
 
 # The folders where this process makes its jobs' private folders (see :func:`staging`,
