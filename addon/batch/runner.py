@@ -6,6 +6,7 @@ hang fails that asset alone, as its record says; nothing of a failed asset is ke
 :func:`run_asset` is the task both run (importable on Dask workers): a task dict in, a record dict out.
 """
 
+import atexit
 import hashlib
 import json
 import os
@@ -22,6 +23,7 @@ from ..core import child, files
 from ..core.errors import TexturyError
 
 ROOT = Path(__file__).resolve().parents[2]
+_LOCK = threading.Lock()
 # How many lines of an asset's own printing its record keeps.
 LOG_CHARACTERS = 2000
 
@@ -43,6 +45,25 @@ def file_hash(path) -> str:
     except OSError:
         return ""
     return digest.hexdigest()
+
+
+_BYTECODE = {}
+
+
+def bytecode_folder() -> str:
+    """A private folder where the assets' Blender processes keep the bytecode of Textury's modules (made
+    once per process that runs assets, mode 0700), so that each worker compiles them once instead of every
+    asset's Blender again when the source tree gets no ``__pycache__`` (read-only, or
+    ``PYTHONDONTWRITEBYTECODE`` set); see :func:`addon.blender.asset_process.cached_bytecode`. A supervisor
+    (:class:`child.Supervised`, with a worker that has nothing to do) holds it: it is removed when this
+    process exits or dies, however it dies."""
+    with _LOCK:
+        if "folder" not in _BYTECODE:
+            folder = tempfile.mkdtemp(prefix="textury-bytecode-")
+            holder = child.Supervised([sys.executable, "-c", ""], folder)
+            atexit.register(holder.close)
+            _BYTECODE["folder"] = folder
+    return _BYTECODE["folder"]
 
 
 def make_task(asset, out: Path, settings, threads=None, timeout=None, memory_limit=None) -> dict:
@@ -89,6 +110,7 @@ def run_asset(task: dict, on_event=None, stop: threading.Event | None = None) ->
     (job_folder / "task.json").write_text(json.dumps(task), encoding="utf-8")
     env = dict(os.environ, TMPDIR=str(job_folder / "tmp"),  # Blender's own temporary files go with the folder
                PYTHONPATH=os.pathsep.join([str(ROOT), *filter(None, [os.environ.get("PYTHONPATH")])]))
+    env["TEXTURY_BYTECODE"] = bytecode_folder()
     if task.get("threads"):
         env["OMP_NUM_THREADS"] = str(task["threads"])
     messages = child.Messages(job_folder)

@@ -11,9 +11,12 @@ import bpy
 import numpy as np
 from mathutils import Vector
 
-from ..core import bump, distortion, files, hypertexture, images, sheet
+from ..core import bump, distortion, files, images, sheet
 from ..core.errors import TexturyError
-from . import baking, cubemap, materials, mesh_io, node_bake, uvmap, volumes
+from . import baking, materials, mesh_io, uvmap
+
+# Material baking, cube maps and hypertextures (node_bake, cubemap, volumes, core.hypertexture) are
+# imported where they are used: a batch asset that asks for none of them starts sooner without them.
 
 IMPORTERS = {".obj": "obj", ".glb": "gltf", ".gltf": "gltf", ".fbx": "fbx", ".ply": "ply", ".stl": "stl",
              ".blend": "blend"}
@@ -321,6 +324,8 @@ def bake_materials(objects, settings, folder: Path, stem: str, threads=None) -> 
     """Each object's active material, its own node tree, baked into one map per Principled BSDF input it
     feeds (:mod:`node_bake`) and a copy of it wired to them: ``returns`` the paths. An object without a
     material is left as it is; a material with a node Textury cannot evaluate fails the asset, naming it."""
+    from . import node_bake  # noqa: PLC0415
+
     written = []
     for obj in objects:
         if obj.active_material is None:
@@ -389,6 +394,9 @@ def bake_hypertexture(obj, name: str, folder: Path, stem: str, voxel_size=None) 
     """The hypertexture ``name`` (its default parameters, in object units) round ``obj`` as
     ``<stem>_<name>.vdb``, shown by a Volume object beside it (so the preview renders it): ``returns`` the
     paths. ``voxel_size`` defaults to the object's longest side over :data:`HYPERTEXTURE_VOXELS`."""
+    from ..core import hypertexture  # noqa: PLC0415
+    from . import volumes  # noqa: PLC0415
+
     spec = hypertexture.hypertexture_spec(name)
     values = spec.resolve()
     shell = float(values[spec.shell])
@@ -409,6 +417,8 @@ def build_cubemap(objects, folder: Path, stem: str, size: int, samples: int = 16
     rendered by Cycles on the CPU at ``samples``, not denoised, under a soft grey sky when the file brings
     no World.
     ``returns`` the paths."""
+    from . import cubemap  # noqa: PLC0415
+
     scene = bpy.context.scene
     largest = around or max(objects, key=lambda obj: len(obj.data.polygons))
     if scene.world is None:

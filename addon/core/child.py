@@ -28,7 +28,7 @@ import threading
 import time
 from pathlib import Path
 
-POLL_SECONDS = 0.05
+POLL_SECONDS = 0.02
 # How long the parent waits for the supervisor to tidy up before it kills the whole process group.
 TIDY_SECONDS = 5.0
 

@@ -381,3 +381,32 @@ def test_a_blend_is_mapped_and_nothing_in_it_runs(tmp_path):
                               "use_scripts=True); bpy.context.view_layer.update()", str(blend)],
                              capture_output=True, text=True, timeout=300, env={**os.environ, "TEXTURY_MARK": str(mark)})
     assert list(tmp_path.glob("ran*")), trusted.stderr[-2000:]
+
+
+def test_assets_share_the_bytecode_of_textury_modules_and_nothing_else_is_written(tmp_path):
+    """With ``PYTHONDONTWRITEBYTECODE`` set (or a read-only tree), each asset's process keeps the bytecode
+    of Textury's modules in the batch's private cache: the first process writes it, the next one finds it
+    unchanged; outside the block nothing is written and the user's setting stands."""
+    import os  # noqa: PLC0415
+
+    cache = tmp_path / "cache"
+    cache.mkdir()
+    code = ("import sys\n"
+            "from addon.blender.asset_process import cached_bytecode\n"
+            "with cached_bytecode(sys.argv[1]):\n"
+            "    import addon.core.raster as module\n"
+            "import addon.core.charts as outside\n"
+            "print(module.__cached__, outside.__cached__, sys.dont_write_bytecode, sys.pycache_prefix)\n")
+    env = {**os.environ, "PYTHONDONTWRITEBYTECODE": "1", "PYTHONPATH": str(ROOT)}
+    env.pop("PYTHONPYCACHEPREFIX", None)
+
+    def run():
+        done = subprocess.run([sys.executable, "-c", code, str(cache)], cwd=tmp_path, env=env, capture_output=True,
+                              text=True, check=True)
+        return done.stdout.split()
+
+    inside, outside, flag, prefix = run()
+    assert Path(inside).is_file() and Path(inside).is_relative_to(cache)
+    assert (flag, prefix) == ("True", "None") and not Path(outside).is_relative_to(cache)
+    stamp = Path(inside).stat().st_mtime_ns
+    assert run()[0] == inside and Path(inside).stat().st_mtime_ns == stamp  # read, not compiled again
