@@ -96,62 +96,119 @@ def _fade(t):
     return t * t * t * (t * (t * np.float32(6.0) - np.float32(15.0)) + np.float32(10.0))
 
 
-def _negate(value, condition):
-    return np.where(condition != 0, -value, value)
-
-
-def _grad(h, f):
-    """Cycles' gradient of the hashed corner ``h`` for the offset ``f`` ((n, d) float32)."""
-    d = f.shape[1]
+# Perlin's gradient at a corner hashed to h, as coefficients (-1, 0 or 1, or 1..8 in 1D) of the corner
+# offset's components: Cycles' branches pick two components (three in 4D), negate them by h's low bits and
+# add them in axis order, so the products with these coefficients, added in axis order, give its sums
+# exactly (the left-out component adds a zero).
+def _gradient_table(d: int) -> np.ndarray:
+    h = np.arange({1: 16, 2: 8, 3: 16, 4: 32}[d])
+    sign = lambda bit: np.where(h & bit, -1.0, 1.0)  # noqa: E731
+    table = np.zeros((len(h), d), dtype=np.float32)
     if d == 1:
-        h = h & 15
-        g = (1 + (h & 7)).astype(np.float32)
-        return _negate(g, h & 8) * f[:, 0]
-    if d == 2:
-        h = h & 7
-        u = np.where(h < 4, f[:, 0], f[:, 1])
-        v = np.float32(2.0) * np.where(h < 4, f[:, 1], f[:, 0])
-        return _negate(u, h & 1) + _negate(v, h & 2)
-    if d == 3:
-        h = h & 15
-        u = np.where(h < 8, f[:, 0], f[:, 1])
-        vt = np.where((h == 12) | (h == 14), f[:, 0], f[:, 2])
-        v = np.where(h < 4, f[:, 1], vt)
-        return _negate(u, h & 1) + _negate(v, h & 2)
-    h = h & 31
-    u = np.where(h < 24, f[:, 0], f[:, 1])
-    v = np.where(h < 16, f[:, 1], f[:, 2])
-    s = np.where(h < 8, f[:, 2], f[:, 3])
-    return _negate(u, h & 1) + _negate(v, h & 2) + _negate(s, h & 4)
+        table[:, 0] = sign(8) * (1 + (h & 7))
+    elif d == 2:
+        first = h < 4
+        table[:, 0] = np.where(first, sign(1), 2.0 * sign(2))
+        table[:, 1] = np.where(first, 2.0 * sign(2), sign(1))
+    elif d == 3:
+        u = np.where(h < 8, 0, 1)
+        v = np.where(h < 4, 1, np.where((h == 12) | (h == 14), 0, 2))
+        table[h, u] += sign(1)
+        table[h, v] += sign(2)
+    else:
+        for axis_of, bit in ((np.where(h < 24, 0, 1), 1), (np.where(h < 16, 1, 2), 2), (np.where(h < 8, 2, 3), 4)):
+            table[h, axis_of] += sign(bit)
+    return table
+
+
+_GRADIENTS = {d: _gradient_table(d) for d in (1, 2, 3, 4)}
+_GRADIENT_MASKS = {1: 15, 2: 7, 3: 15, 4: 31}
+# A hashed lattice is tabulated (each cell hashed once, then gathered per sample) when the box of cells a
+# point set reaches holds at most this many cells per point, or this many in all.
+TABLE_CELLS_PER_POINT = 2
+TABLE_CELLS_AT_LEAST = 4096
+
+
+class Lattice:
+    """The integer cells a point set reaches: from ``low`` below to ``high`` above each point's cell
+    (``columns``: d int arrays of length n) along every axis. :meth:`around` gives one when their box is
+    small enough to hash each cell once (:attr:`cells`, d int64 arrays over the box) and gather per point
+    (:meth:`at`)."""
+
+    def __init__(self, origin, extent, columns):
+        self.origin, self.extent = origin, extent
+        self.strides = [int(np.prod(extent[:k])) for k in range(len(extent))]  # x fastest
+        base = np.zeros(len(columns[0]), dtype=np.int64)
+        for column, start, stride in zip(columns, origin, self.strides, strict=True):
+            base += (column - start) * stride if stride != 1 else column - start
+        self.base = base
+
+    @classmethod
+    def around(cls, columns, low: int, high: int):
+        n = len(columns[0])
+        if n == 0:
+            return None
+        origin = [int(column.min()) - low for column in columns]
+        extent = [int(column.max()) + high - start + 1 for column, start in zip(columns, origin, strict=True)]
+        if float(np.prod(np.asarray(extent, dtype=np.float64))) > max(TABLE_CELLS_PER_POINT * n,
+                                                                      TABLE_CELLS_AT_LEAST):
+            return None
+        return cls(origin, extent, columns)
+
+    @property
+    def cells(self) -> list:
+        grids = np.meshgrid(*[np.arange(e, dtype=np.int64) for e in self.extent[::-1]], indexing="ij")
+        return [g.ravel() + start for g, start in zip(reversed(grids), self.origin, strict=True)]
+
+    def at(self, offset) -> np.ndarray:
+        """The flat index into :attr:`cells` of each point's cell plus ``offset`` (d integers)."""
+        shift = sum(int(o) * stride for o, stride in zip(offset, self.strides, strict=True))
+        return self.base + shift if shift else self.base
 
 
 def perlin(points) -> np.ndarray:
     """Cycles' Perlin noise at ``points (n, d)`` (unscaled, about -1..1 times a dimension's factor)."""
     points = np.asarray(points, dtype=np.float32)
-    cell = np.floor(points)
-    frac = (points - cell).astype(np.float32)
-    corner0 = cell.astype(np.int64).astype(np.uint32)  # two's complement wrap, as C's int to uint
     d = points.shape[1]
-    weights = _fade(frac)
+    columns = [np.ascontiguousarray(points[:, k]) for k in range(d)]
+    cells = [np.floor(column) for column in columns]
+    near = [column - cell for column, cell in zip(columns, cells, strict=True)]
+    far = [f - np.float32(1.0) for f in near]
+    index = [cell.astype(np.int64) for cell in cells]
+    table, mask = _GRADIENTS[d], np.uint32(_GRADIENT_MASKS[d])
+    lattice = Lattice.around(index, 0, 1)
+    if lattice is not None:  # each lattice point's gradient once, then gathered
+        hashed = hash_uint(*(cell.astype(np.uint32) for cell in lattice.cells)) & mask  # C's int to uint wrap
+        gradients = [np.ascontiguousarray(table[hashed, k]) for k in range(d)]
+    else:
+        corner0 = [cell.astype(np.uint32) for cell in index]
+        gradients = [np.ascontiguousarray(table[:, k]) for k in range(d)]
     # Corner values, corner c's bit k set = +1 along axis k; then mixed axis by axis, x first.
     values = []
     for c in range(1 << d):
         offsets = [(c >> k) & 1 for k in range(d)]
-        keys = [corner0[:, k] + np.uint32(offsets[k]) for k in range(d)]
-        shifted = frac - np.asarray(offsets, dtype=np.float32)
-        values.append(_grad(hash_uint(*keys), shifted))
+        if lattice is not None:
+            at = lattice.at(offsets)
+        else:
+            at = hash_uint(*(corner0[k] + np.uint32(offsets[k]) for k in range(d))) & mask
+        value = np.take(gradients[0], at) * (far[0] if offsets[0] else near[0])
+        for k in range(1, d):
+            value = value + np.take(gradients[k], at) * (far[k] if offsets[k] else near[k])
+        values.append(value)
     for k in range(d):
-        w = weights[:, k]
+        w = _fade(near[k])
         one = np.float32(1.0) - w
         values = [values[i] * one + values[i + 1] * w for i in range(0, len(values), 2)]
-    return values[0].astype(np.float32)
+    return values[0].astype(np.float32, copy=False)
 
 
 def snoise(points) -> np.ndarray:
     """Signed noise about -1..1: Perlin repeated every 100000 units (as Cycles does, for precision) and
     scaled by the dimension's factor."""
-    points = np.fmod(np.asarray(points, dtype=np.float32), np.float32(100000.0))
-    return (np.float32(_SCALES[points.shape[1]]) * perlin(points)).astype(np.float32)
+    points = np.asarray(points, dtype=np.float32)
+    if not np.abs(points).max(initial=0.0) < 100000.0:  # fmod leaves smaller values as they are
+        points = np.fmod(points, np.float32(100000.0))
+    return np.float32(_SCALES[points.shape[1]]) * perlin(points)
 
 
 def random_offset(seed: float, dimensions: int) -> np.ndarray:
@@ -374,6 +431,62 @@ def _cell_points(cells, d, scheme):
     return point, point[:, :3]
 
 
+class _Cells:
+    """The feature points (and colours) of the cells within ``reach`` of each point's cell ``index (n, d)``
+    int32: hashed once per cell of their box when it is small (:class:`Lattice`) and gathered, else hashed
+    per point."""
+
+    def __init__(self, index, d: int, scheme: str, reach: int):
+        self.index, self.d, self.scheme = index, d, scheme
+        self.lattice = Lattice.around([index[:, k] for k in range(d)], reach, reach)
+        if self.lattice is not None:
+            point, self.colours = _cell_points(np.column_stack(self.lattice.cells).astype(np.int32), d, scheme)
+            self.table = [np.ascontiguousarray(point[:, k]) for k in range(d)]
+
+    def point_columns(self, offset) -> list:
+        """The feature point offsets of each point's cell plus ``offset`` (d integers), as d columns."""
+        if self.lattice is not None:
+            at = self.lattice.at(offset)
+            return [np.take(column, at) for column in self.table]
+        hashed, _ = _cell_points(self.index + np.asarray(offset, dtype=np.int32), self.d, self.scheme)
+        return [hashed[:, k] for k in range(self.d)]
+
+    def points(self, offset) -> np.ndarray:
+        return np.column_stack(self.point_columns(offset))
+
+    def points_and_colours(self, offsets):
+        """Feature point offsets ``(n, d)`` and colours ``(n, 3)`` of each point's cell plus its own row
+        of ``offsets (n, d)`` int."""
+        if self.lattice is None:
+            return _cell_points(self.index + offsets.astype(np.int32), self.d, self.scheme)
+        at = self.lattice.base + offsets.astype(np.int64) @ np.asarray(self.lattice.strides, dtype=np.int64)
+        return np.column_stack([np.take(column, at) for column in self.table]), np.take(self.colours, at, axis=0)
+
+
+def _metric_columns(difference, metric, exponent):
+    """The distance of the absolute differences ``difference`` (d columns), summed in axis order."""
+    if metric == "CHEBYCHEV":
+        total = difference[0]
+        for column in difference[1:]:
+            total = np.maximum(total, column)
+        return total
+    if metric == "MINKOWSKI":
+        with np.errstate(all="ignore"):
+            total = difference[0] ** exponent
+            for column in difference[1:]:
+                total = total + column ** exponent
+            return total ** (1.0 / exponent)
+    if metric == "MANHATTAN":
+        total = difference[0]
+        for column in difference[1:]:
+            total = total + column
+        return total
+    total = difference[0] * difference[0]
+    for column in difference[1:]:
+        total = total + column * column
+    return np.sqrt(total)
+
+
 def _metric_distance(a, b, metric, exponent):
     difference = np.abs(a - b)
     if metric == "MANHATTAN":
@@ -413,8 +526,10 @@ def voronoi_octave(coord, feature, metric, exponent, randomness, smoothness, sch
         distance = np.full(n, 8.0, dtype=np.float32)
         colour = np.zeros((n, 3), dtype=np.float32)
         position = np.zeros((n, d), dtype=np.float32)
-        for count, offset in enumerate(_offsets(d, 2)):
-            hashed, cell_colour = _cell_points(index + offset.astype(np.int32), d, scheme)
+        cells = _Cells(index, d, scheme, 2)
+        offsets = _offsets(d, 2)
+        for count, offset in enumerate(offsets):
+            hashed, cell_colour = cells.points_and_colours(np.broadcast_to(offset, (n, d)))
             point = offset + hashed * randomness[:, None]
             to_point = _metric_distance(point, local, metric, exponent)
             with np.errstate(all="ignore"):
@@ -427,24 +542,28 @@ def voronoi_octave(coord, feature, metric, exponent, randomness, smoothness, sch
             position = position + h[:, None] * (point - position) - correction[:, None]
         return distance, colour, cell + position
     # The nearest and second nearest cells by index into the offsets (Cycles' loop order, strict "closer
-    # than"), then their points hashed once more: cheaper than carrying every candidate's point along.
+    # than"), then their points gathered once more: cheaper than carrying every candidate's point along.
     offsets = _offsets(d, 1)
+    cells = _Cells(index, d, scheme, 1)
+    locals_ = [np.ascontiguousarray(local[:, k]) for k in range(d)]
     first = np.full(n, 8.0, dtype=np.float32)
     second = np.full(n, 8.0, dtype=np.float32)
     first_index = np.zeros(n, dtype=np.int8)
     second_index = np.zeros(n, dtype=np.int8)
     for k, offset in enumerate(offsets):
-        hashed, _ = _cell_points(index + offset.astype(np.int32), d, scheme)
-        to_point = _metric_distance(offset + hashed * randomness[:, None], local, metric, exponent)
+        hashed = cells.point_columns(offset.astype(np.int32))
+        to_point = _metric_columns([np.abs((offset[j] + hashed[j] * randomness) - locals_[j]) for j in range(d)],
+                                   metric, exponent)
         closer = to_point < first
-        between = ~closer & (to_point < second)
-        second = np.where(closer, first, np.where(between, to_point, second))
-        second_index = np.where(closer, first_index, np.where(between, np.int8(k), second_index))
+        if feature == "F2":
+            between = ~closer & (to_point < second)
+            second = np.where(closer, first, np.where(between, to_point, second))
+            second_index = np.where(closer, first_index, np.where(between, np.int8(k), second_index))
         first = np.where(closer, to_point, first)
         first_index = np.where(closer, np.int8(k), first_index)
     chosen, target = (second_index, second) if feature == "F2" else (first_index, first)
     offset = offsets[chosen]
-    hashed, colour = _cell_points(index + offset.astype(np.int32), d, scheme)
+    hashed, colour = cells.points_and_colours(offset)
     point = offset + hashed * randomness[:, None]
     return target, colour, point + cell
 
@@ -455,8 +574,9 @@ def voronoi_distance_to_edge(coord, randomness, scheme="PCG"):
     closest = np.zeros((n, d), dtype=np.float32)
     best = np.full(n, 8.0, dtype=np.float32)
     vectors = []
+    cells = _Cells(index, d, scheme, 1)
     for offset in _offsets(d, 1):
-        hashed, _ = _cell_points(index + offset.astype(np.int32), d, scheme)
+        hashed = cells.points(offset.astype(np.int32))
         to_point = offset + hashed * randomness[:, None] - local
         vectors.append(to_point)
         length = (to_point * to_point).sum(axis=1)
@@ -480,8 +600,9 @@ def voronoi_n_sphere_radius(coord, randomness, scheme="PCG"):
     closest = np.zeros((n, d), dtype=np.float32)
     closest_offset = np.zeros((n, d), dtype=np.float32)
     best = np.full(n, 8.0, dtype=np.float32)
+    cells = _Cells(index, d, scheme, 2)
     for offset in _offsets(d, 1):
-        hashed, _ = _cell_points(index + offset.astype(np.int32), d, scheme)
+        hashed = cells.points(offset.astype(np.int32))
         point = offset + hashed * randomness[:, None]
         distance = np.sqrt(((point - local) ** 2).sum(axis=1))
         closer = distance < best
@@ -494,7 +615,7 @@ def voronoi_n_sphere_radius(coord, randomness, scheme="PCG"):
         if not offset.any():
             continue
         shifted = offset + closest_offset
-        hashed, _ = _cell_points(index + shifted.astype(np.int32), d, scheme)
+        hashed, _ = cells.points_and_colours(shifted)
         point = shifted + hashed * randomness[:, None]
         distance = np.sqrt(((closest - point) ** 2).sum(axis=1))
         closer = distance < best
