@@ -885,9 +885,10 @@ def suite_batch(repeat: int, faces: int, corpus: Path | None = None) -> list[dic
     return rows
 
 
-def _cycles_material_bakes(obj, material, sockets, size):
+def _cycles_material_bakes(obj, material, sockets, size, folder: Path):
     """Cycles' three bakes of the typical material at ``size``, one sample, margin 16: an Emission bake of
-    what feeds Base Color and Roughness, a NORMAL bake."""
+    what feeds Base Color and Roughness, a NORMAL bake; each saved as an 8-bit PNG in ``folder``, as a user
+    must to have the map (Textury's side writes its three PNGs too)."""
     import bpy  # noqa: PLC0415
 
     scene = bpy.context.scene
@@ -900,9 +901,16 @@ def _cycles_material_bakes(obj, material, sockets, size):
     node.image = target
     tree.nodes.active = node
     output = next(n for n in tree.nodes if n.type == "OUTPUT_MATERIAL" and n.is_active_output)
-    for socket in sockets.values():
+    target.file_format = "PNG"
+
+    def save(name):
+        target.filepath_raw = str(Path(folder) / f"cycles_{name}.png")
+        target.save()
+
+    for name, socket in sockets.items():
         if socket is None:
             bpy.ops.object.bake(type="NORMAL", margin=16)
+            save(name)
             continue
         emission = tree.nodes.new("ShaderNodeEmission")
         out = tree.nodes.new("ShaderNodeOutputMaterial")
@@ -910,6 +918,7 @@ def _cycles_material_bakes(obj, material, sockets, size):
         tree.links.new(emission.outputs[0], out.inputs["Surface"])
         out.is_active_output = True
         bpy.ops.object.bake(type="EMIT", margin=16)
+        save(name)
         tree.nodes.remove(emission)
         tree.nodes.remove(out)
         output.is_active_output = True
@@ -943,10 +952,10 @@ def suite_material(repeat: int, faces: int, size: int = 2048) -> list[dict]:
             ours_times.append(time.perf_counter() - start)
             digests.add(tuple(hashlib.sha256(Path(p).read_bytes()).hexdigest() for p in written.values()))
             start = time.perf_counter()
-            _cycles_material_bakes(obj, material, sockets, size)
+            _cycles_material_bakes(obj, material, sockets, size, Path(folder))
             theirs_times.append(time.perf_counter() - start)
     entry = row(f"typical material, 3 maps at {size}^2", _summary_of(ours_times), _summary_of(theirs_times),
-                "Cycles: EMIT (Base Color), EMIT (Roughness), NORMAL bakes, 1 sample")
+                "Cycles: EMIT (Base Color), EMIT (Roughness), NORMAL bakes, 1 sample, each saved as PNG")
     entry["identical_runs"] = len(digests) == 1
     return [entry]
 

@@ -464,7 +464,8 @@ class _Cells:
 
 
 def _metric_columns(difference, metric, exponent):
-    """The distance of the absolute differences ``difference`` (d columns), summed in axis order."""
+    """The distance of the absolute differences ``difference`` (d columns; for EUCLIDEAN the signed ones
+    do, squared), summed in axis order."""
     if metric == "CHEBYCHEV":
         total = difference[0]
         for column in difference[1:]:
@@ -550,9 +551,11 @@ def voronoi_octave(coord, feature, metric, exponent, randomness, smoothness, sch
     second = np.full(n, 8.0, dtype=np.float32)
     first_index = np.zeros(n, dtype=np.int8)
     second_index = np.zeros(n, dtype=np.int8)
+    scaled = not np.all(randomness == 1.0)  # times one leaves the hashed points as they are
     for k, offset in enumerate(offsets):
         hashed = cells.point_columns(offset.astype(np.int32))
-        to_point = _metric_columns([np.abs((offset[j] + hashed[j] * randomness) - locals_[j]) for j in range(d)],
+        difference = [(offset[j] + (hashed[j] * randomness if scaled else hashed[j])) - locals_[j] for j in range(d)]
+        to_point = _metric_columns(difference if metric == "EUCLIDEAN" else [np.abs(v) for v in difference],
                                    metric, exponent)
         closer = to_point < first
         if feature == "F2":

@@ -96,15 +96,22 @@ class Evaluator:
         self.nodes = nodes
         self.samples = samples
         self.done = {}
+        # The outputs some node reads: a kernel may leave out the others (a Noise's Color when only its Fac
+        # is read); one asked for later (a bake target) has its node run again with it.
+        self.read = {(source.node, source.socket) for node in nodes.values()
+                     for _, source in node.inputs.values() if isinstance(source, Link)}
 
     def output(self, link: Link) -> np.ndarray:
-        if link.node not in self.done:
+        done = self.done.get(link.node)
+        if done is None or link.socket not in done:
             node = self.nodes[link.node]
             kernel = KERNELS.get(node.type)
             if kernel is None:
                 raise TexturyError(f"Textury cannot evaluate the node '{node.name}' ({node.type})")
-            self.done[link.node] = kernel(node, _Inputs(self, node), self.samples)
-        return self.done[link.node][link.socket]
+            if done is not None:
+                self.read.add((link.node, link.socket))
+            self.done[link.node] = done = kernel(node, _Inputs(self, node), self.samples)
+        return done[link.socket]
 
     def value(self, source, kind: str, want: str) -> np.ndarray:
         """An input's value (a :class:`Link` or a constant of socket type ``kind``) as type ``want``."""
@@ -127,6 +134,10 @@ class _Inputs:
     def get(self, identifier: str, want: str) -> np.ndarray:
         kind, source = self.node.inputs[identifier]
         return self.evaluator.value(source, kind, want)
+
+    def read(self, socket: str) -> bool:
+        """Whether the node's output ``socket`` is read by some node of the tree (or was asked for)."""
+        return (self.node.name, socket) in self.evaluator.read
 
     def linked(self, identifier: str) -> bool:
         return isinstance(self.node.inputs.get(identifier, (None, None))[1], Link)
@@ -676,8 +687,11 @@ def _noise(node, inputs, samples):
     point = _dimensions(node, inputs)
     parameters = [inputs.get(name, "VALUE").astype(np.float32) for name in (
         "Detail", "Roughness", "Lacunarity", "Offset", "Gain", "Distortion")]
+    colour_read = inputs.read("Color")
     value, colour = cyclesnoise.noise_texture(point, node.props.get("noise_type", "FBM"), *parameters,
-                                              normalize=bool(node.props.get("normalize", True)))
+                                              normalize=bool(node.props.get("normalize", True)), color=colour_read)
+    if not colour_read:  # its two more fractals are left out
+        return {"Fac": value.astype(np.float64)}
     return {"Fac": value.astype(np.float64), "Color": colour.astype(np.float64)}
 
 
