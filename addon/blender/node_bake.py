@@ -4,6 +4,7 @@
 connected input of its Principled BSDF evaluated at every bake sample, one map per input, and a copy of
 the material wired to the maps."""
 
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -376,47 +377,54 @@ def bake_material(obj, plan: MaterialPlan, uv_layer: str, resolution, supersampl
 
     from ..core import images  # noqa: PLC0415
 
-    written = BakedMaps()
-    if order:
-        image, coverage = bake.bake_attributes(source.positions, source.triangles, source.triangle_uvs, values,
-                                               function, sum(widths), resolution, supersample, margin,
-                                               threads=threads, progress=chunk_progress, sample_offset=sample_offset)
-        written.coverage = coverage
-        first = 0
-        for (name, _, _, colour), width in zip(order, widths, strict=True):
-            written[name] = images.write_image(paths[name], image[:, :, first:first + width],
-                                               kind="color" if colour else "data", bits=bits)
-            first += width
-    if bumped:
-        height, distance, width, sign = plan.bump
-        normals = source.normal_bake(bump.BumpSettings(distance, "TANGENT", "OPENGL"))
-
-        def height_of(sampled):
-            return shadernodes.evaluate(plan.nodes, height, samples_of(sampled), "VALUE")
-
-        colours, coverage = bake.bake_attribute_bump(
-            source.positions, source.triangles, source.triangle_uvs, values, height_of, normals, resolution,
-            supersample, margin, threads=threads, sample_offset=sample_offset, filter_width=width, sign=sign,
-            progress=lambda done, total: chunk_progress(done, total, 1.0 - share))
-        written.coverage = coverage if written.coverage is None else written.coverage
-        written["Normal"] = images.write_image(paths["Normal"], colours, kind="data", bits=bits)
     if plan.normal_map is not None and "Normal" not in plan.unsupported:
-        link, node_uv = plan.normal_map
-        baked_uv = uv_layer or active
-        if (node_uv or active) != baked_uv:
-            raise TexturyError(f"'{plan.material.name}''s Normal Map reads the UV map '{node_uv or active}' and the "
-                               f"bake goes through '{baked_uv}': bake through the Normal Map's UV map")
+        node_uv, baked_uv = plan.normal_map[1] or active, uv_layer or active
+        if node_uv != baked_uv:  # before any map is written
+            raise TexturyError(f"'{plan.material.name}''s Normal Map reads the UV map '{node_uv}' and the bake goes "
+                               f"through '{baked_uv}': bake through the Normal Map's UV map")
+    written = BakedMaps()
+    # Each map is encoded and written on a thread of its own while the next one bakes (OpenImageIO lets go
+    # of Python's lock as it encodes); every map is written, or the first error raised, before this returns.
+    with ThreadPoolExecutor(1, thread_name_prefix="textury-write") as writer:
+        pending = {}
+        if order:
+            image, coverage = bake.bake_attributes(
+                source.positions, source.triangles, source.triangle_uvs, values, function, sum(widths), resolution,
+                supersample, margin, threads=threads, progress=chunk_progress, sample_offset=sample_offset)
+            written.coverage = coverage
+            first = 0
+            for (name, _, _, colour), width in zip(order, widths, strict=True):
+                pending[name] = writer.submit(images.write_image, paths[name], image[:, :, first:first + width],
+                                              kind="color" if colour else "data", bits=bits)
+                first += width
+        if bumped:
+            height, distance, width, sign = plan.bump
+            normals = source.normal_bake(bump.BumpSettings(distance, "TANGENT", "OPENGL"))
 
-        def normals_of(sampled):
-            value = shadernodes.evaluate(plan.nodes, link, samples_of(sampled), "RGBA")
-            return bump.encode(bump.decode(value))
+            def height_of(sampled):
+                return shadernodes.evaluate(plan.nodes, height, samples_of(sampled), "VALUE")
 
-        colours, coverage = bake.bake_attributes(
-            source.positions, source.triangles, source.triangle_uvs, values, normals_of, 3, resolution,
-            supersample, margin, threads=threads, sample_offset=sample_offset,
-            progress=lambda done, total: chunk_progress(done, total, 1.0 - share))
-        written.coverage = coverage if written.coverage is None else written.coverage
-        written["Normal"] = images.write_image(paths["Normal"], colours, kind="data", bits=bits)
+            colours, coverage = bake.bake_attribute_bump(
+                source.positions, source.triangles, source.triangle_uvs, values, height_of, normals, resolution,
+                supersample, margin, threads=threads, sample_offset=sample_offset, filter_width=width, sign=sign,
+                progress=lambda done, total: chunk_progress(done, total, 1.0 - share))
+            written.coverage = coverage if written.coverage is None else written.coverage
+            pending["Normal"] = writer.submit(images.write_image, paths["Normal"], colours, kind="data", bits=bits)
+        if plan.normal_map is not None and "Normal" not in plan.unsupported:
+            link, _ = plan.normal_map
+
+            def normals_of(sampled):
+                value = shadernodes.evaluate(plan.nodes, link, samples_of(sampled), "RGBA")
+                return bump.encode(bump.decode(value))
+
+            colours, coverage = bake.bake_attributes(
+                source.positions, source.triangles, source.triangle_uvs, values, normals_of, 3, resolution,
+                supersample, margin, threads=threads, sample_offset=sample_offset,
+                progress=lambda done, total: chunk_progress(done, total, 1.0 - share))
+            written.coverage = coverage if written.coverage is None else written.coverage
+            pending["Normal"] = writer.submit(images.write_image, paths["Normal"], colours, kind="data", bits=bits)
+        for name, future in pending.items():
+            written[name] = future.result()
     return written
 
 

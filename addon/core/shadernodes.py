@@ -108,8 +108,7 @@ class Evaluator:
             kernel = KERNELS.get(node.type)
             if kernel is None:
                 raise TexturyError(f"Textury cannot evaluate the node '{node.name}' ({node.type})")
-            if done is not None:
-                self.read.add((link.node, link.socket))
+            self.read.add((link.node, link.socket))
             self.done[link.node] = done = kernel(node, _Inputs(self, node), self.samples)
         return done[link.socket]
 
