@@ -4,6 +4,7 @@
 connected input of its Principled BSDF evaluated at every bake sample, one map per input, and a copy of
 the material wired to the maps."""
 
+import dataclasses
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -257,7 +258,7 @@ def read_material(material) -> MaterialPlan:
 
 
 def _read_bump(plan: MaterialPlan, reader, source) -> None:
-    """The Normal input: a Bump node (Strength 1, a constant Distance, its own Normal unlinked) fed by a
+    """The Normal input: a Bump node (a constant Strength and Distance, its own Normal unlinked) fed by a
     height tree is baked into a tangent-space normal map; anything else is named as unsupported."""
     node = reader.nodes.get(source.node) if isinstance(source, shadernodes.Link) else None
     if node is not None and node.type == "ShaderNodeNormalMap":
@@ -271,9 +272,8 @@ def _read_bump(plan: MaterialPlan, reader, source) -> None:
     strength, distance, normal = (node.inputs.get(name, ("VALUE", None))[1] for name in ("Strength", "Distance",
                                                                                          "Normal"))
     if isinstance(strength, shadernodes.Link) or isinstance(distance, shadernodes.Link) or isinstance(
-            normal, shadernodes.Link) or not np.isclose(float(strength), 1.0):
-        plan.unsupported["Normal"] = [f"'{node.name}' (Bump with a Strength other than 1, or a linked Distance or "
-                                      "Normal)"]
+            normal, shadernodes.Link):
+        plan.unsupported["Normal"] = [f"'{node.name}' (Bump with a linked Strength, Distance or Normal)"]
         return
     height = node.inputs["Height"][1]
     if not isinstance(height, shadernodes.Link):
@@ -283,7 +283,8 @@ def _read_bump(plan: MaterialPlan, reader, source) -> None:
     if isinstance(width, shadernodes.Link):
         plan.unsupported["Normal"] = [f"'{node.name}' (Bump with a linked Filter Width)"]
         return
-    plan.bump = (height, float(distance), max(float(width), 1e-3), -1.0 if node.props.get("invert") else 1.0)
+    plan.bump = (height, float(distance), max(float(width), 1e-3), -1.0 if node.props.get("invert") else 1.0,
+                 max(float(strength if strength is not None else 1.0), 0.0))
 
 
 def _read_normal_map(plan: MaterialPlan, node) -> None:
@@ -398,8 +399,9 @@ def bake_material(obj, plan: MaterialPlan, uv_layer: str, resolution, supersampl
                                               kind="color" if colour else "data", bits=bits)
                 first += width
         if bumped:
-            height, distance, width, sign = plan.bump
-            normals = source.normal_bake(bump.BumpSettings(distance, "TANGENT", "OPENGL"))
+            height, distance, width, sign, strength = plan.bump
+            normals = dataclasses.replace(source.normal_bake(bump.BumpSettings(distance, "TANGENT", "OPENGL")),
+                                          strength=strength)
 
             def height_of(sampled):
                 return shadernodes.evaluate(plan.nodes, height, samples_of(sampled), "VALUE")

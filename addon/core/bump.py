@@ -13,6 +13,7 @@ Normal maps: tangent space in Blender's MikkTSpace frame (``B = sign (N x T)``),
 down (DirectX), or object space; ``rgb = n / 2 + 1 / 2``, stored as Non-Color.
 """
 
+import math
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -139,6 +140,15 @@ def _perturb(normal, su, sv, bu, bv):
     return tuple(n + weight_v * v - weight_u * u for n, v, u in zip(normal, along_v, along_u, strict=True))
 
 
+def _weaken(bumped, normal, strength: float):
+    """The Bump node's Strength: the bumped normal made unit, blended with the unit shading ``normal`` by
+    ``strength`` and made unit again (Strength 1: ``bumped`` as it is)."""
+    if strength == 1.0:
+        return bumped
+    keep = np.float32(1.0 - strength)
+    return _unit(tuple(np.float32(strength) * b + keep * n for b, n in zip(_unit(bumped), normal, strict=True)))
+
+
 def _tangent_coordinates(target, tangent, sign, frame_normal):
     """``target`` in the frame (T, B = sign (N x T), N): unit coordinates, flat where degenerate."""
     flip = np.where(sign < 0, -1.0, 1.0).astype(tangent[0].dtype)
@@ -211,7 +221,8 @@ class NormalBake:
     ``corner_signs : (m, 3)`` the MikkTSpace tangents and bitangent signs of the UV map (tangent space
     only); ``matrix : (3, 3)`` the object's linear transform to world space (the bump's distance is in
     world units); ``distance`` the Bump node's Distance; ``space`` one of :data:`NORMAL_SPACES`;
-    ``green`` one of :data:`GREENS`."""
+    ``green`` one of :data:`GREENS`; ``strength`` the Bump node's Strength (0: the shading normal, 1: the
+    bumped one; between, their blend made a unit vector again, in world space as Cycles does)."""
 
     corner_normals: np.ndarray
     corner_tangents: np.ndarray | None = None
@@ -220,10 +231,13 @@ class NormalBake:
     distance: float = 0.1
     space: str = "TANGENT"
     green: str = "OPENGL"
+    strength: float = 1.0
 
     def check(self, triangles: int) -> "NormalBake":
         """Raise :class:`OptionError` for inconsistent inputs; ``returns`` self."""
         BumpSettings(self.distance, self.space, self.green).check()
+        if not (math.isfinite(self.strength) and self.strength >= 0):
+            raise OptionError(f"the bump's strength must be 0 or more, not {self.strength!r}")
         if np.shape(self.corner_normals) != (triangles, 3, 3):
             raise OptionError("corner normals must be (m, 3, 3), one per triangle corner")
         if self.space == "TANGENT" and (np.shape(self.corner_tangents) != (triangles, 3, 3)
@@ -266,14 +280,14 @@ def bumped_colours(spec: NormalBake, triangle, bary, su, sv, slope_u, slope_v) -
     slope_u = (spec.distance * slope_u).astype(single)
     slope_v = (spec.distance * slope_v).astype(single)
     if spec.matrix is None:
-        bumped = _perturb(_unit(shading), su, sv, slope_u, slope_v)
+        bumped = _weaken(_perturb(_unit(shading), su, sv, slope_u, slope_v), _unit(shading), spec.strength)
     else:
         linear = spec.linear
         inverse_transpose = np.linalg.inv(linear).T.astype(single)
         world_normal = _unit(_transform(inverse_transpose, shading))
         world = _perturb(world_normal, _transform(linear.astype(single), su), _transform(linear.astype(single), sv),
                          slope_u, slope_v)
-        bumped = _transform(linear.T.astype(single), world)  # n_o ~ M^T N_w
+        bumped = _transform(linear.T.astype(single), _weaken(world, world_normal, spec.strength))  # n_o ~ M^T N_w
     if spec.space == "OBJECT":
         vector = _unit(bumped)
     else:

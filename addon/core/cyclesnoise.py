@@ -241,13 +241,14 @@ def fbm(p, detail, roughness, lacunarity, normalize: bool):
         amp = np.where(active, amp * roughness, amp)
         fscale = np.where(active, fscale * lacunarity, fscale)
     rmd = detail - whole
+    plain = np.float32(0.5) * total / maxamp + np.float32(0.5) if normalize else total
+    if not np.any(rmd != 0):  # a whole Detail: no blend into a next octave
+        return plain
     t = snoise(fscale[:, None] * p)
     total2 = total + t * amp
     if normalize:
-        plain = np.float32(0.5) * total / maxamp + np.float32(0.5)
         blended = plain + rmd * (np.float32(0.5) * total2 / (maxamp + amp) + np.float32(0.5) - plain)
     else:
-        plain = total
         blended = total + rmd * (total2 - total)
     return np.where(rmd != 0, blended, plain)
 
@@ -263,6 +264,8 @@ def multi_fractal(p, detail, roughness, lacunarity):
         power = np.where(active, power * roughness, power)
         p = np.where(active[:, None], p * lacunarity[:, None], p)
     rmd = detail - whole
+    if not np.any(rmd != 0):
+        return value
     return np.where(rmd != 0, value * (rmd * power * snoise(p) + 1.0), value)
 
 
@@ -278,6 +281,8 @@ def hetero_terrain(p, detail, roughness, lacunarity, offset):
         power = np.where(active, power * roughness, power)
         p = np.where(active[:, None], p * lacunarity[:, None], p)
     rmd = detail - whole
+    if not np.any(rmd != 0):
+        return value
     increment = (snoise(p) + offset) * power * value
     return np.where(rmd != 0, value + rmd * increment, value)
 
@@ -298,6 +303,8 @@ def hybrid_multi_fractal(p, detail, roughness, lacunarity, offset, gain):
         p = np.where(active[:, None], p * lacunarity[:, None], p)
     rmd = detail - whole
     last = (rmd != 0) & (weight > 0.001)
+    if not np.any(last):
+        return value
     signal = (snoise(p) + offset) * power
     return np.where(last, value + rmd * np.minimum(weight, 1.0) * signal, value)
 

@@ -563,9 +563,10 @@ def _normal_angles(obj, plan, tmp_path):
     return np.degrees(np.arccos(np.clip(np.einsum("ij,ij->i", a, b), -1.0, 1.0))), b
 
 
-def _bumped(tree, bsdf, feed, source: str, invert=False):
+def _bumped(tree, bsdf, feed, source: str, invert=False, strength=1.0):
     bump_node = _add(tree, "ShaderNodeBump", invert=invert)
     _socket(bump_node.inputs, "Distance").default_value = 0.1
+    _socket(bump_node.inputs, "Strength").default_value = strength
     if source == "noise":  # features tens of texels across: what a bake at this resolution resolves
         height = _noise("3D", scale=0.35, detail=1.5)(tree, feed)
     else:  # a smooth ramp through Math: h = sin(x)
@@ -588,6 +589,29 @@ def test_a_bump_node_fed_by_a_tree_bakes_into_cycles_normal_map(scene, tmp_path,
     tilt = np.degrees(np.arccos(np.clip(b[:, 2], -1.0, 1.0)))
     assert tilt.mean() > 1.0  # the bump is there to be matched
     assert angles.mean() < 0.5 and np.quantile(angles, 0.99) < 3.0, (angles.mean(), np.quantile(angles, 0.99))
+
+
+@pytest.mark.parametrize(("mesh", "source", "strength"), [("globe", "noise", 0.5), ("plane", "sine", 0.25),
+                                                           ("globe", "sine", 0.0)])
+def test_a_bump_node_s_strength_blends_as_cycles_blends_it(scene, tmp_path, mesh, source, strength):
+    """A Bump node's Strength between 0 and 1 blends the bumped normal with the shading one: Textury's
+    map against Cycles' NORMAL bake (mean angle under half a degree), tilted less than at Strength 1."""
+    obj = _plane() if mesh == "plane" else _globe()
+    _, tree, bsdf = _material(obj)
+    _bumped(tree, bsdf, _inputs(tree), source, strength=strength)
+    plan = node_bake.read_material(obj.active_material)
+    assert not plan.unsupported and plan.bump[-1] == pytest.approx(strength)
+    angles, b = _normal_angles(obj, plan, tmp_path)
+    tilt = np.degrees(np.arccos(np.clip(b[:, 2], -1.0, 1.0)))
+    assert angles.mean() < 0.5 and np.quantile(angles, 0.99) < 3.0, (angles.mean(), np.quantile(angles, 0.99))
+    if strength == 0.0:
+        assert tilt.mean() < 0.5  # the shading normal alone: a flat map
+    else:
+        bump_node = next(n for n in tree.nodes if n.bl_idname == "ShaderNodeBump")
+        _socket(bump_node.inputs, "Strength").default_value = 1.0
+        full = node_bake.read_material(obj.active_material)
+        _, stronger = _normal_angles(obj, full, tmp_path / "full")
+        assert tilt.mean() < np.degrees(np.arccos(np.clip(stronger[:, 2], -1.0, 1.0))).mean()
 
 
 def test_the_operator_wires_the_baked_normal_map_through_a_normal_map_node(scene, tmp_path):
