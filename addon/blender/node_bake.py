@@ -288,17 +288,19 @@ def _read_bump(plan: MaterialPlan, reader, source) -> None:
 
 
 def _read_normal_map(plan: MaterialPlan, node) -> None:
-    """A tangent-space Normal Map node (Strength 1) whose UV map is the one baked through: its colour is the
-    normal in the very frame the baked map is in, so the map is that colour made a unit normal again."""
+    """A tangent-space Normal Map node (a constant Strength from 0 to 1) whose UV map is the one baked through: at
+    Strength 1 its colour is the normal in the very frame the baked map is in, so the map is that colour
+    made a unit normal again; at another Strength the normal is blended with the shading one as Cycles does
+    (:func:`bump.normal_map_colours`)."""
     strength, colour = node.inputs["Strength"][1], node.inputs["Color"][1]
-    if node.props.get("space") != "TANGENT" or isinstance(strength, shadernodes.Link) or not np.isclose(
-            float(strength), 1.0):
+    if node.props.get("space") != "TANGENT" or isinstance(strength, shadernodes.Link) or float(strength) > 1.0:
+        # Above 1 the blend overshoots and Cycles bends what then faces away from the view: not matched.
         plan.unsupported["Normal"] = [f"'{node.name}' (Normal Map in another space than Tangent, or with a "
-                                      "Strength other than 1)"]
+                                      "linked Strength or one above 1)"]
         return
     if not isinstance(colour, shadernodes.Link):
         return  # a constant colour: every normal the same, nothing to bake from a tree
-    plan.normal_map = (colour, node.props.get("uv_map", ""))
+    plan.normal_map = (colour, node.props.get("uv_map", ""), max(float(strength), 0.0))
 
 
 def read_samples_source(obj, uv_layer: str, normal_space: str = "OBJECT"):
@@ -341,7 +343,9 @@ def bake_material(obj, plan: MaterialPlan, uv_layer: str, resolution, supersampl
         raise TexturyError(f"No input of '{plan.material.name}''s Principled BSDF is fed by a node tree; "
                            "there is nothing to bake")
     bumped = plan.bump is not None and "Normal" not in plan.unsupported
-    source, values, names, active, matrix = read_samples_source(obj, uv_layer, "TANGENT" if bumped else "OBJECT")
+    weakened = plan.normal_map is not None and "Normal" not in plan.unsupported and plan.normal_map[2] != 1.0
+    source, values, names, active, matrix = read_samples_source(obj, uv_layer, "TANGENT" if bumped or weakened
+                                                                else "OBJECT")
     rotation, shift = matrix[:3, :3], matrix[:3, 3]
     normal_matrix = np.linalg.inv(rotation).T
     order = [(name, kind, word, colour) for name, kind, word, colour in INPUTS if name in plan.targets
@@ -413,16 +417,23 @@ def bake_material(obj, plan: MaterialPlan, uv_layer: str, resolution, supersampl
             written.coverage = coverage if written.coverage is None else written.coverage
             pending["Normal"] = writer.submit(images.write_image, paths["Normal"], colours, kind="data", bits=bits)
         if plan.normal_map is not None and "Normal" not in plan.unsupported:
-            link, _ = plan.normal_map
+            link, _, strength = plan.normal_map
 
-            def normals_of(sampled):
-                value = shadernodes.evaluate(plan.nodes, link, samples_of(sampled), "RGBA")
-                return bump.encode(bump.decode(value))
+            def colour_of(sampled):
+                return shadernodes.evaluate(plan.nodes, link, samples_of(sampled), "RGBA")
 
-            colours, coverage = bake.bake_attributes(
-                source.positions, source.triangles, source.triangle_uvs, values, normals_of, 3, resolution,
-                supersample, margin, threads=threads, sample_offset=sample_offset,
-                progress=lambda done, total: chunk_progress(done, total, 1.0 - share))
+            if weakened:
+                colours, coverage = bake.bake_attribute_normal_map(
+                    source.positions, source.triangles, source.triangle_uvs, values, colour_of,
+                    source.normal_bake(bump.BumpSettings(1.0, "TANGENT", "OPENGL")), strength, resolution,
+                    supersample, margin, threads=threads, sample_offset=sample_offset,
+                    progress=lambda done, total: chunk_progress(done, total, 1.0 - share))
+            else:
+                colours, coverage = bake.bake_attributes(
+                    source.positions, source.triangles, source.triangle_uvs, values,
+                    lambda sampled: bump.encode(bump.decode(colour_of(sampled))), 3, resolution, supersample,
+                    margin, threads=threads, sample_offset=sample_offset,
+                    progress=lambda done, total: chunk_progress(done, total, 1.0 - share))
             written.coverage = coverage if written.coverage is None else written.coverage
             pending["Normal"] = writer.submit(images.write_image, paths["Normal"], colours, kind="data", bits=bits)
         for name, future in pending.items():

@@ -244,6 +244,28 @@ def bake_attribute_bump(positions, triangles, triangle_uvs, corner_values: dict,
     return job.run(evaluate, progress)
 
 
+def bake_attribute_normal_map(positions, triangles, triangle_uvs, corner_values: dict, colour_function, normals,
+                              strength: float, resolution=(1024, 1024), supersample=1, margin=16, threads=None,
+                              progress=None, memory_limit=None, repeat=True, sample_offset=(0.5, 0.5)):
+    """A normal map of what a tangent-space Normal Map node at ``strength`` makes of a colour that is any
+    function of interpolated corner values (:func:`bump.normal_map_colours`); ``colour_function(values) ->
+    (s, 3)``, ``normals`` a :class:`bump.NormalBake` (tangent space); the rest as for
+    :func:`bake_attributes`. ``returns (colours (H, W, 3) float32, coverage (H, W))``."""
+    job = _Job.make(positions, triangles, triangle_uvs, resolution, supersample, margin, memory_limit, threads,
+                    len(NORMAL_CHANNELS), repeat, normals)
+    job.sample_offset = sample_offset
+    corner_values = {name: np.asarray(values, dtype=np.float64) for name, values in corner_values.items()}
+
+    def evaluate(fragments):
+        source = job.source[fragments.triangle]
+        values = {name: np.einsum("fc,fck->fk", fragments.bary, corners[source])
+                  for name, corners in corner_values.items()}
+        colour = np.asarray(colour_function(values), dtype=np.float32).reshape(-1, 3)
+        return bump.normal_map_colours(normals, source, fragments.bary, colour, strength)
+
+    return job.run(evaluate, progress)
+
+
 def texture_frame(points, scale_mode: str = "OBJECT") -> tuple[np.ndarray, float]:
     """Where a solid texture is evaluated: ``returns (low (3,), factor)`` with the texture's point
     ``(p - low) * factor``: the object's own coordinates (OBJECT), or its box moved to the origin and its

@@ -705,10 +705,12 @@ def test_unsupported_inputs_bake_with_cycles_when_asked_and_the_material_comes_b
     assert obj.active_material.name == "Nodes Baked"
 
 
-@pytest.mark.parametrize("mesh", ["plane", "globe"])
-def test_a_normal_map_node_bakes_into_cycles_normal_map(scene, tmp_path, mesh):
+@pytest.mark.parametrize(("mesh", "strength"), [("plane", 1.0), ("globe", 1.0), ("plane", 0.5), ("globe", 0.3),
+                                               ("globe", 1.6)])
+def test_a_normal_map_node_bakes_into_cycles_normal_map(scene, tmp_path, mesh, strength):
     """An image normal map through a tangent-space Normal Map node on the UV map baked through: the baked
-    map against Cycles' NORMAL bake of the material (the same normals, re-encoded)."""
+    map against Cycles' NORMAL bake of the material (at Strength 1 the same normals, re-encoded; at
+    another the blend with the shading normal)."""
     from addon.core import bump  # noqa: PLC0415
 
     obj = _plane() if mesh == "plane" else _globe()
@@ -725,13 +727,28 @@ def test_a_normal_map_node_bakes_into_cycles_normal_map(scene, tmp_path, mesh):
     texture.image = image
     normal_map = _add(tree, "ShaderNodeNormalMap", space="TANGENT")
     normal_map.uv_map = obj.data.uv_layers.active.name
+    normal_map.inputs["Strength"].default_value = strength
     tree.links.new(texture.outputs["Color"], normal_map.inputs["Color"])
     tree.links.new(normal_map.outputs["Normal"], bsdf.inputs["Normal"])
     plan = node_bake.read_material(obj.active_material)
+    if strength > 1.0:  # Cycles bends the overshooting normals by the view: named, not guessed
+        assert "Strength or one above 1" in plan.problems()
+        return
     assert not plan.unsupported and plan.normal_map is not None
     angles, b = _normal_angles(obj, plan, tmp_path)
-    assert np.degrees(np.arccos(np.clip(b[:, 2], -1, 1))).mean() > 5.0  # the map tilts them
+    tilt = np.degrees(np.arccos(np.clip(b[:, 2], -1, 1))).mean()
+    assert tilt > 5.0 * min(strength, 1.0)  # the map tilts them
     assert angles.mean() < 0.05 and angles.max() < 0.5, (angles.mean(), angles.max())
+    if strength != 1.0:  # the Strength changed them: the map made at Strength 1 is another
+        full = images.read_image(node_bake.bake_material(obj, node_bake.read_material(obj.active_material), "",
+                                                         (SIZE, SIZE), 1, 0, tmp_path / "one", "EXR_FLOAT")["Normal"],
+                                 kind="data")
+        assert full.shape[:2] == (SIZE, SIZE)
+        normal_map.inputs["Strength"].default_value = 1.0
+        one = images.read_image(node_bake.bake_material(obj, node_bake.read_material(obj.active_material), "",
+                                                        (SIZE, SIZE), 1, 0, tmp_path / "two", "EXR_FLOAT")["Normal"],
+                                kind="data")
+        assert np.abs(one - full).max() > 0.05
 
 
 def test_the_cycles_fallback_bakes_through_the_uv_map_asked_for(scene, tmp_path):
