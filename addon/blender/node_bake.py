@@ -133,8 +133,7 @@ class _Reader:
         if node.bl_idname == "ShaderNodeTexImage":
             props.update(_image_props(node))
         if node.bl_idname == "ShaderNodeHueSaturation":
-            # Checked against Cycles from 5.0 on; 4.x's node computes otherwise: named as unsupported there.
-            props["supported"] = bpy.app.version >= (5, 0, 0)
+            props["hue_wrap"] = "FRACT" if bpy.app.version >= (5, 0, 0) else "FMOD"
         if node.bl_idname == "ShaderNodeTexVoronoi":
             # Blender 5.0 hashes Voronoi cells with PCG; 4.x with lookup3 on their float bits.
             props["cell_hash"] = "PCG" if bpy.app.version >= (5, 0, 0) else "LOOKUP3"

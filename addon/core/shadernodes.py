@@ -370,7 +370,7 @@ def hsv_to_rgb(hsv):
     p, q, t = v * (1 - s), v * (1 - s * f), v * (1 - s * (1 - f))
     choices = [np.column_stack(parts) for parts in ((v, t, p), (q, v, p), (p, v, t), (p, q, v), (t, p, v),
                                                      (v, p, q))]
-    index = np.clip(i, 0, 5).astype(np.int64)
+    index = np.where((i >= 0) & (i <= 4), i, 5).astype(np.int64)  # Cycles' last branch takes the rest
     rgb = np.choose(index[:, None], choices)
     return np.where((s == 0)[:, None], np.column_stack([v, v, v]), rgb)
 
@@ -723,7 +723,9 @@ def _hue_saturation(node, inputs, samples):
     factor = inputs.get("Fac", "VALUE")[:, None]
     hsv = rgb_to_hsv(colour)
     hue = hsv[:, 0] + inputs.get("Hue", "VALUE") + 0.5
-    hsv[:, 0] = hue - np.floor(hue)
+    # Blender 5.0 wraps the hue into [0, 1); 4.x takes C's fmod, negative below 0 (then the conversion
+    # back puts it in its last sector).
+    hsv[:, 0] = np.fmod(hue, 1.0) if node.props.get("hue_wrap") == "FMOD" else hue - np.floor(hue)
     hsv[:, 1] = np.clip(hsv[:, 1] * inputs.get("Saturation", "VALUE"), 0.0, 1.0)
     hsv[:, 2] = hsv[:, 2] * inputs.get("Value", "VALUE")
     mixed = factor * hsv_to_rgb(hsv) + (1.0 - factor) * colour
@@ -869,7 +871,6 @@ PROPERTY_CHECKS = {
     "ShaderNodeCombineColor": lambda props: props.get("mode", "RGB") in ("RGB", "HSV"),
     "ShaderNodeValToRGB": lambda props: props.get("supported", False),
     "ShaderNodeTexNoise": lambda props: props.get("noise_type", "FBM") in cyclesnoise.FRACTALS,
-    "ShaderNodeHueSaturation": lambda props: props.get("supported", True),
     "ShaderNodeTexImage": lambda props: props.get("supported", False),
     "ShaderNodeRGBCurve": lambda props: props.get("supported", False),
     "ShaderNodeTexVoronoi": lambda props: (props.get("dimensions") in ("2D", "3D") or (

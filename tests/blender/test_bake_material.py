@@ -320,6 +320,9 @@ CASES = {
     "invert": _single("ShaderNodeInvert", "Color", {"Fac": "x", "Color": "colour_a"}),
     "separate colour hsv": _single("ShaderNodeSeparateColor", "Red", {"Color": "colour_b"}, mode="HSV"),
     "combine colour hsv": _single("ShaderNodeCombineColor", "Color", {"Green": "x"}, mode="HSV"),
+    # a hue below 0 and above 1: Cycles' conversion puts it in its last sector
+    "combine colour hsv any hue": _single("ShaderNodeCombineColor", "Color", {"Red": "x", "Green": "z"},
+                                          mode="HSV"),
     **{f"gradient {kind.lower()}": _single("ShaderNodeTexGradient", "Color", {"Vector": "vector"}, gradient_type=kind)
        for kind in ("LINEAR", "QUADRATIC", "EASING", "DIAGONAL", "RADIAL", "QUADRATIC_SPHERE", "SPHERICAL")},
     "checker": _single("ShaderNodeTexChecker", "Color", {"Vector": "vector", "Color1": "colour_a"}),
@@ -463,11 +466,6 @@ def test_each_node_bakes_as_cycles_bakes_it(scene, tmp_path, case, mesh):
         # 4.x hashes 4D cells by their float bits in a way not matched yet: named as unsupported there.
         tree.links.new(socket, bsdf.inputs["Base Color"])
         assert "(TexVoronoi)" in node_bake.read_material(obj.active_material).problems()
-        return
-    if case == "hue saturation value" and bpy.app.version < (5, 0, 0):
-        # 4.x's node computes otherwise (unverified): Textury names it as unsupported there instead.
-        tree.links.new(socket, bsdf.inputs["Base Color"])
-        assert "(HueSaturation)" in node_bake.read_material(obj.active_material).problems()
         return
     error, share = _compare(obj, tree, bsdf, socket, tmp_path, 0.99 if case in STEPPY else 1.0, _has_steps(case),
                             varied=case.startswith("image") and "alpha" not in case)
