@@ -18,7 +18,7 @@ import numpy as np
 from .errors import OptionError
 
 WRAP_MODES = ("REPEAT", "CLAMP", "MIRROR", "BLACK")
-FILTERS = ("BILINEAR", "NEAREST")
+FILTERS = ("BILINEAR", "NEAREST", "BICUBIC")
 
 
 def wrap_index(index: np.ndarray, size: int, mode: str) -> tuple[np.ndarray, np.ndarray | None]:
@@ -92,10 +92,38 @@ def bilinear(texture, u, v, wrap="REPEAT") -> np.ndarray:
     return out[..., 0] if squeeze else out
 
 
+def _bspline_weights(t):
+    """The uniform cubic B-spline's weights of the four texels round a point ``t`` in [0, 1) past the
+    second one: ``(1 - t)³/6, (3t³ - 6t² + 4)/6, (-3t³ + 3t² + 3t + 1)/6, t³/6`` (they sum to 1)."""
+    t2, t3 = t * t, t * t * t
+    return ((1 - t) ** 3 / 6, (3 * t3 - 6 * t2 + 4) / 6, (-3 * t3 + 3 * t2 + 3 * t + 1) / 6, t3 / 6)
+
+
+def bicubic(texture, u, v, wrap="REPEAT") -> np.ndarray:
+    """Cubic B-spline interpolation in index space over the 4 x 4 texels round (u, v) (Cycles' Cubic
+    image interpolation: smooth, and softer than the texels, since a B-spline does not pass through
+    them). ``texture : (H, W[, C])``, ``u, v`` arrays of one shape S; ``returns S + (C,)`` (or S)."""
+    table, squeeze = _channels_last(texture, 2)
+    height, width = table.shape[:2]
+    u, v = np.broadcast_arrays(np.asarray(u, dtype=np.float64), np.asarray(v, dtype=np.float64))
+    iu, iv = np.floor(u), np.floor(v)
+    wu, wv = _bspline_weights(u - iu), _bspline_weights(v - iv)
+    iu, iv = iu.astype(np.int64), iv.astype(np.int64)
+    columns = [wrap_index(iu + k - 1, width, wrap) for k in range(4)]
+    rows = [wrap_index(iv + k - 1, height, wrap) for k in range(4)]
+    out = 0.0
+    for (j, valid_j), weight_v in zip(rows, wv, strict=True):
+        across = 0.0
+        for (i, valid_i), weight_u in zip(columns, wu, strict=True):
+            across = across + weight_u[..., None] * _fetch(table, (j, i), _and(valid_i, valid_j))
+        out = out + weight_v[..., None] * across
+    return out[..., 0] if squeeze else out
+
+
 def sample(texture, uv, wrap="REPEAT", filter="BILINEAR") -> np.ndarray:
     """Sample in normalised space, texel centres at ((i + 0.5) / W, (j + 0.5) / H).
 
-    ``texture : (H, W[, C])``, ``uv : (..., 2)``; ``filter`` 'BILINEAR' or 'NEAREST';
+    ``texture : (H, W[, C])``, ``uv : (..., 2)``; ``filter`` 'BILINEAR', 'NEAREST' or 'BICUBIC';
     ``returns (..., C)`` (or ``(...)``) float64.
     """
     table, squeeze = _channels_last(texture, 2)
@@ -103,6 +131,8 @@ def sample(texture, uv, wrap="REPEAT", filter="BILINEAR") -> np.ndarray:
     uv = np.asarray(uv, dtype=np.float64)
     if filter == "BILINEAR":
         out = bilinear(table, uv[..., 0] * width - 0.5, uv[..., 1] * height - 0.5, wrap)
+    elif filter == "BICUBIC":
+        out = bicubic(table, uv[..., 0] * width - 0.5, uv[..., 1] * height - 0.5, wrap)
     elif filter == "NEAREST":
         i, valid_i = wrap_index(np.floor(uv[..., 0] * width).astype(np.int64), width, wrap)
         j, valid_j = wrap_index(np.floor(uv[..., 1] * height).astype(np.int64), height, wrap)

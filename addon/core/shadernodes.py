@@ -828,7 +828,8 @@ def _brick(node, inputs, samples):
 
 # An Image Texture node's extension as the sampler's wrap mode, and its interpolation as its filter.
 IMAGE_WRAPS = {"REPEAT": "REPEAT", "EXTEND": "CLAMP", "CLIP": "BLACK", "MIRROR": "MIRROR"}
-IMAGE_FILTERS = {"Linear": "BILINEAR", "Closest": "NEAREST"}
+# Cycles interpolates Smart as Cubic (a cubic B-spline).
+IMAGE_FILTERS = {"Linear": "BILINEAR", "Closest": "NEAREST", "Cubic": "BICUBIC", "Smart": "BICUBIC"}
 
 
 def _image(node, inputs, samples):

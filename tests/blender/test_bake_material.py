@@ -362,8 +362,9 @@ CASES = {
     "rgb curves extrapolated": _rgb_curves("EXTRAPOLATED"), "rgb curves horizontal": _rgb_curves("HORIZONTAL"),
     **{f"image {kind.lower()} {interpolation.lower()} {extension.lower()}": _image_texture(kind, interpolation,
                                                                                            extension)
-       for kind in ("BYTE", "FLOAT") for interpolation in ("Linear", "Closest")
+       for kind in ("BYTE", "FLOAT") for interpolation in ("Linear", "Closest", "Cubic")
        for extension in ("REPEAT", "EXTEND", "CLIP", "MIRROR")},
+    "image byte smart repeat": _image_texture("BYTE", "Smart", "REPEAT"),
     "image alpha": _image_texture(output="Alpha"),
     "hue saturation value": _single("ShaderNodeHueSaturation", "Color", {"Color": "colour_b", "Hue": "x",
                                                                          "Saturation": "y", "Value": "z"}),

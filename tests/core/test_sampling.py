@@ -83,3 +83,18 @@ def test_bilinear_matches_openimageio(tmp_path, wrap, oiio_wrap):
     # OpenImageIO's t runs from the file's top row; our v from the bottom row.
     reference = np.array([system.texture(str(path), options, s, 1.0 - t, 0, 0, 0, 0, 3) for s, t in uv])
     np.testing.assert_allclose(ours, reference, atol=1e-5)
+
+
+def test_bicubic_is_the_cubic_b_spline():
+    """The B-spline keeps constants and reproduces a linear ramp exactly (away from the edges), and at a
+    texel smooths it with weights 1/6, 4/6, 1/6 of its neighbours: a lone bright texel reads 4/6 there."""
+    ramp = np.tile(np.arange(8, dtype=np.float64), (6, 1))  # value = column index
+    u = np.linspace(1.0, 6.0, 23)
+    np.testing.assert_allclose(sampling.bicubic(ramp, u, np.full_like(u, 2.5), "CLAMP"), u, atol=1e-12)
+    np.testing.assert_allclose(sampling.bicubic(np.full((5, 5, 2), 0.3), u / 2, u / 3, "REPEAT"), 0.3, atol=1e-12)
+    spike = np.zeros((5, 5))
+    spike[2, 2] = 1.0
+    assert sampling.bicubic(spike, np.array([2.0]), np.array([2.0]), "BLACK")[0] == pytest.approx((4 / 6) ** 2)
+    assert sampling.bicubic(spike, np.array([3.0]), np.array([2.0]), "BLACK")[0] == pytest.approx(4 / 36)
+    centre = sampling.sample(spike, np.array([[0.5, 0.5]]), "BLACK", "BICUBIC")  # texel (2, 2)'s centre
+    assert centre[0] == pytest.approx((4 / 6) ** 2)
