@@ -554,6 +554,11 @@ def voronoi_octave(coord, feature, metric, exponent, randomness, smoothness, sch
     offsets = _offsets(d, 1)
     cells = _Cells(index, d, scheme, 1)
     locals_ = [np.ascontiguousarray(local[:, k]) for k in range(d)]
+    if feature == "F1" and metric == "EUCLIDEAN" and cells.lattice is not None:
+        first, first_index = _nearest_euclidean(cells, offsets, locals_, randomness)
+        offset = offsets[first_index]
+        hashed, colour = cells.points_and_colours(offset)
+        return first, colour, offset + hashed * randomness[:, None] + cell
     first = np.full(n, 8.0, dtype=np.float32)
     second = np.full(n, 8.0, dtype=np.float32)
     first_index = np.zeros(n, dtype=np.int8)
@@ -576,6 +581,56 @@ def voronoi_octave(coord, feature, metric, exponent, randomness, smoothness, sch
     hashed, colour = cells.points_and_colours(offset)
     point = offset + hashed * randomness[:, None]
     return target, colour, point + cell
+
+
+def _nearest_euclidean(cells, offsets, locals_, randomness):
+    """F1 by Euclidean distance over ``offsets`` (Cycles' loop order, strict "closer than"), each cell's
+    point tried only at the samples it could win at: a cell whose box lies farther from the sample than
+    the sample's own cell's point (its squared distance over 1.00001 times that one's, so that even after
+    the square root it is strictly farther) cannot be the nearest, nor tie with it. The gaps to a box are
+    lower bounds of the distances in floating point too (rounding is monotonic), so the result is the full
+    search's. ``returns (distance (n,), index into offsets (n,) int8)``."""
+    n, d = len(locals_[0]), len(locals_)
+    scaled = not np.all(randomness == 1.0)
+
+    def squared(hashed, offset, rows=None):
+        total = None
+        for j in range(d):
+            h = hashed[j] * (randomness if rows is None else randomness[rows]) if scaled else hashed[j]
+            v = (offset[j] + h) - (locals_[j] if rows is None else locals_[j][rows])
+            total = v * v if total is None else total + v * v
+        return total
+
+    own = offsets[(len(offsets) - 1) // 2]
+    limit = squared(cells.point_columns(own.astype(np.int32)), own) * np.float32(1.00001)
+    below = [l * l for l in locals_]  # the squared gap to the cell below along each axis, and above
+    above = [(np.float32(1.0) - l) * (np.float32(1.0) - l) for l in locals_]
+    first = np.full(n, 8.0, dtype=np.float32)
+    first_index = np.zeros(n, dtype=np.int8)
+    for k, offset in enumerate(offsets):
+        bound = None
+        for j in range(d):
+            if offset[j]:
+                gap = below[j] if offset[j] < 0 else above[j]
+                bound = gap if bound is None else bound + gap
+        rows = None if bound is None else np.flatnonzero(bound <= limit)
+        if rows is not None and rows.size == 0:
+            continue
+        at = cells.lattice.at(offset.astype(np.int32))
+        if rows is not None:
+            at = at[rows]
+        hashed = [np.take(column, at) for column in cells.table]
+        to_point = np.sqrt(squared(hashed, offset, rows))
+        if rows is None:
+            closer = to_point < first
+            first = np.where(closer, to_point, first)
+            first_index = np.where(closer, np.int8(k), first_index)
+        else:
+            closer = to_point < first[rows]
+            won = rows[closer]
+            first[won] = to_point[closer]
+            first_index[won] = k
+    return first, first_index
 
 
 def voronoi_distance_to_edge(coord, randomness, scheme="PCG"):
