@@ -5,6 +5,7 @@ connected input of its Principled BSDF evaluated at every bake sample, one map p
 the material wired to the maps."""
 
 import dataclasses
+from collections.abc import Mapping
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -357,11 +358,16 @@ def bake_material(obj, plan: MaterialPlan, uv_layer: str, resolution, supersampl
     files.check_targets(list(paths.values()))
 
     def samples_of(sampled):
-        normal = _unit(sampled["normal"])
+        def derive(name):  # each read (interpolated, transformed) only when a node of the tree reads it
+            if name in ("generated", "object"):
+                return sampled[name]
+            if name == "position":
+                return sampled["object"] @ rotation.T + shift
+            normal = _unit(sampled["normal"])
+            return normal if name == "normal" else _unit(normal @ normal_matrix.T)
+
         return shadernodes.Samples(
-            generated=sampled["generated"], object=sampled["object"], normal=normal,
-            position=sampled["object"] @ rotation.T + shift, world_normal=_unit(normal @ normal_matrix.T),
-            uv={name: sampled[f"uv:{name}"] for name in names}, active_uv=active,
+            derive=derive, count=len(sampled.bary), uv=_UVMaps(sampled, names), active_uv=active,
             luminance=shadernodes.LUMINANCE_5 if bpy.app.version >= (5, 0, 0) else shadernodes.LUMINANCE)
 
     def function(sampled):
@@ -521,6 +527,24 @@ def _emission_output(tree, socket, colour: bool) -> list:
     tree.links.new(emission.outputs[0], output.inputs["Surface"])
     output.is_active_output = True
     return made
+
+
+class _UVMaps(Mapping):
+    """The bake's interpolated UV maps by name (``uv:<name>`` of its samples), each read when a node does."""
+
+    def __init__(self, sampled, names):
+        self.sampled, self.names = sampled, list(names)
+
+    def __getitem__(self, name):
+        if name not in self.names:
+            raise KeyError(name)
+        return self.sampled[f"uv:{name}"]
+
+    def __iter__(self):
+        return iter(self.names)
+
+    def __len__(self):
+        return len(self.names)
 
 
 def _unit(vectors):

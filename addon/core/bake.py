@@ -9,6 +9,7 @@ island outward by ``margin`` texels without ever mixing two islands or touching 
 
 import os
 import sys
+from collections.abc import Mapping
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
@@ -182,6 +183,31 @@ def bake_height_image(positions, triangles, triangle_uvs, height, normals, resol
     return job.run(evaluate, progress)
 
 
+class Interpolated(Mapping):
+    """The corner values (name -> ``(m, 3, k)``) of each fragment's ``source`` triangle blended by its
+    weights ``bary (s, 3)``: ``(s, k)`` float64 per name, each computed when first read (a node tree that
+    reads no normal interpolates none). With ``shift(name, value)`` and ``base`` (another
+    :class:`Interpolated`), each value is ``shift`` of ``base``'s."""
+
+    def __init__(self, corner_values: dict, source, bary, shift=None, base=None):
+        self.corner_values, self.source, self.bary = corner_values, source, bary
+        self.shift, self.base, self.done = shift, base, {}
+
+    def __getitem__(self, name):
+        if name not in self.done:
+            if self.shift is not None:
+                self.done[name] = self.shift(name, self.base[name])
+            else:
+                self.done[name] = np.einsum("fc,fck->fk", self.bary, self.corner_values[name][self.source])
+        return self.done[name]
+
+    def __iter__(self):
+        return iter(self.corner_values)
+
+    def __len__(self):
+        return len(self.corner_values)
+
+
 def bake_attributes(positions, triangles, triangle_uvs, corner_values: dict, function, channels: int,
                     resolution=(1024, 1024), supersample=1, margin=16, threads=None, progress=None,
                     memory_limit=None, repeat=True, sample_offset=(0.5, 0.5)):
@@ -200,9 +226,7 @@ def bake_attributes(positions, triangles, triangle_uvs, corner_values: dict, fun
     corner_values = {name: np.asarray(values, dtype=np.float64) for name, values in corner_values.items()}
 
     def evaluate(fragments):
-        source = job.source[fragments.triangle]
-        values = {name: np.einsum("fc,fck->fk", fragments.bary, corners[source])
-                  for name, corners in corner_values.items()}
+        values = Interpolated(corner_values, job.source[fragments.triangle], fragments.bary)
         return np.asarray(function(values), dtype=np.float32).reshape(-1, channels)
 
     return job.run(evaluate, progress)
@@ -231,12 +255,13 @@ def bake_attribute_bump(positions, triangles, triangle_uvs, corner_values: dict,
 
     def evaluate(fragments):
         source = job.source[fragments.triangle]
-        values = {name: np.einsum("fc,fck->fk", fragments.bary, corners[source])
-                  for name, corners in corner_values.items()}
+        values = Interpolated(corner_values, source, fragments.bary)
         here = np.asarray(height_function(values), dtype=np.float64)
         derivatives = []
         for axis, step in enumerate(steps):
-            ahead = {name: values[name] + step * slopes[name][axis][source] for name in values}
+            ahead = Interpolated(corner_values, source, fragments.bary,
+                                 lambda name, value, axis=axis, step=step: value + step * slopes[name][axis][source],
+                                 values)
             derivatives.append(sign * (np.asarray(height_function(ahead), dtype=np.float64) - here) / step)
         return bump.bumped_colours(normals, source, fragments.bary, job.su[fragments.triangle],
                                    job.sv[fragments.triangle], derivatives[0], derivatives[1])
@@ -258,9 +283,8 @@ def bake_attribute_normal_map(positions, triangles, triangle_uvs, corner_values:
 
     def evaluate(fragments):
         source = job.source[fragments.triangle]
-        values = {name: np.einsum("fc,fck->fk", fragments.bary, corners[source])
-                  for name, corners in corner_values.items()}
-        colour = np.asarray(colour_function(values), dtype=np.float32).reshape(-1, 3)
+        colour = np.asarray(colour_function(Interpolated(corner_values, source, fragments.bary)),
+                            dtype=np.float32).reshape(-1, 3)
         return bump.normal_map_colours(normals, source, fragments.bary, colour, strength)
 
     return job.run(evaluate, progress)

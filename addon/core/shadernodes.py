@@ -49,25 +49,36 @@ class Node:
     inputs: dict = field(default_factory=dict)
 
 
-@dataclass
 class Samples:
     """What a bake point knows, ``(n, 3)`` float64 each: ``generated`` (the object's box mapped to 0..1),
     ``object`` (object-space position), ``normal`` (object-space shading normal), ``position`` and
     ``world_normal`` (world space), ``uv`` (UV map name -> ``(n, 3)``, z = 0) and ``active_uv`` (the name
-    an empty UV map name means)."""
+    an empty UV map name means; a mapping). Any of the arrays may be left out and given by ``derive(name)``
+    when a node first reads it (a tree without Geometry or a normal computes none); ``count`` is then the
+    number of samples."""
 
-    generated: np.ndarray
-    object: np.ndarray
-    normal: np.ndarray
-    position: np.ndarray
-    world_normal: np.ndarray
-    uv: dict
-    active_uv: str = ""
-    luminance: np.ndarray = field(default_factory=lambda: LUMINANCE)
+    def __init__(self, generated=None, object=None, normal=None, position=None, world_normal=None, uv=None,
+                 active_uv: str = "", luminance=LUMINANCE, derive=None, count=None):
+        self.uv, self.active_uv = uv if uv is not None else {}, active_uv
+        self.luminance, self._derive = luminance, derive
+        self._given = {"generated": generated, "object": object, "normal": normal, "position": position,
+                       "world_normal": world_normal}
+        self._count = count
+
+    def _get(self, name: str) -> np.ndarray:
+        if self._given[name] is None and self._derive is not None:
+            self._given[name] = self._derive(name)
+        return self._given[name]
+
+    generated = property(lambda self: self._get("generated"))
+    object = property(lambda self: self._get("object"))
+    normal = property(lambda self: self._get("normal"))
+    position = property(lambda self: self._get("position"))
+    world_normal = property(lambda self: self._get("world_normal"))
 
     @property
     def count(self) -> int:
-        return self.object.shape[0]
+        return self._count if self._count is not None else self.object.shape[0]
 
     def uv_map(self, name: str) -> np.ndarray:
         name = name or self.active_uv
@@ -548,11 +559,17 @@ def _value(node, inputs, samples):
     return {"Value": np.full(samples.count, float(node.props["value"]))}
 
 
+def _read_outputs(inputs, outputs: dict) -> dict:
+    """The outputs (name -> function giving the array) some node reads, computed; the others left out."""
+    return {name: make() for name, make in outputs.items() if inputs.read(name)}
+
+
 def _texture_coordinate(node, inputs, samples):
-    n = samples.count
-    zeros = np.zeros((n, 3))
-    return {"Generated": samples.generated, "Normal": samples.normal, "UV": samples.uv_map(""),
-            "Object": samples.object, "Camera": zeros, "Window": zeros, "Reflection": zeros}
+    zeros = lambda: np.zeros((samples.count, 3))  # noqa: E731
+    return _read_outputs(inputs, {
+        "Generated": lambda: samples.generated, "Normal": lambda: samples.normal,
+        "UV": lambda: samples.uv_map(""), "Object": lambda: samples.object, "Camera": zeros, "Window": zeros,
+        "Reflection": zeros})
 
 
 def _uv_map(node, inputs, samples):
@@ -560,11 +577,12 @@ def _uv_map(node, inputs, samples):
 
 
 def _geometry(node, inputs, samples):
-    n = samples.count
-    zeros = np.zeros((n, 3))
-    return {"Position": samples.position, "Normal": samples.world_normal, "Tangent": zeros,
-            "True Normal": samples.world_normal, "Incoming": zeros, "Parametric": zeros,
-            "Backfacing": np.zeros(n), "Pointiness": np.zeros(n), "Random Per Island": np.zeros(n)}
+    vectors = lambda: np.zeros((samples.count, 3))  # noqa: E731
+    values = lambda: np.zeros(samples.count)  # noqa: E731
+    return _read_outputs(inputs, {
+        "Position": lambda: samples.position, "Normal": lambda: samples.world_normal, "Tangent": vectors,
+        "True Normal": lambda: samples.world_normal, "Incoming": vectors, "Parametric": vectors,
+        "Backfacing": values, "Pointiness": values, "Random Per Island": values})
 
 
 def euler_matrix(rotation):
