@@ -162,10 +162,15 @@ def normal_map_colours(spec: "NormalBake", triangle, bary, colour, strength: flo
     world_shading = _unit(_transform(inverse_transpose, shading))
     blended = _unit(tuple(ns + (n - ns) * single(strength) for n, ns in zip(world, world_shading, strict=True)))
     vector = _tangent_coordinates(_transform(linear.T.astype(single), blended), tangents, signs, shading)
-    colours = np.empty((bary.shape[0], 3), dtype=single)
+    return _colours(vector, spec.green)
+
+
+def _colours(vector, green: str) -> np.ndarray:
+    """Unit vector columns as a normal map's ``(k, 3)`` float32 colours, green flipped for 'DIRECTX'."""
+    colours = np.empty((vector[0].shape[0], 3), dtype=np.float32)
     for j, component in enumerate(vector):
         colours[:, j] = component * 0.5 + 0.5
-    if spec.green == "DIRECTX":
+    if green == "DIRECTX":
         colours[:, 1] = 1.0 - colours[:, 1]
     return colours
 
@@ -324,9 +329,4 @@ def bumped_colours(spec: NormalBake, triangle, bary, su, sv, slope_u, slope_v) -
         tangents = _interpolate(bary, spec.single_tangents[triangle])
         signs = np.einsum("kc,kc->k", bary, spec.single_signs[triangle])
         vector = _tangent_coordinates(bumped, tangents, signs, shading)
-    colours = np.empty((bary.shape[0], 3), dtype=single)
-    for j, component in enumerate(vector):
-        colours[:, j] = component * 0.5 + 0.5
-    if spec.green == "DIRECTX":
-        colours[:, 1] = 1.0 - colours[:, 1]
-    return colours
+    return _colours(vector, spec.green)
