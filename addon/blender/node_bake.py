@@ -394,19 +394,17 @@ def bake_material(obj, plan: MaterialPlan, uv_layer: str, resolution, supersampl
     written = BakedMaps()
     # Each map is encoded and written on a thread of its own while the next one bakes (OpenImageIO lets go
     # of Python's lock as it encodes); every map is written, or the first error raised, before this returns.
-    with ThreadPoolExecutor(1, thread_name_prefix="textury-write") as writer:
+    with ThreadPoolExecutor(len(paths) or 1, thread_name_prefix="textury-write") as writer:
         pending = {}
-        if order:
-            image, coverage = bake.bake_attributes(
-                source.positions, source.triangles, source.triangle_uvs, values, function, sum(widths), resolution,
-                supersample, margin, threads=threads, progress=chunk_progress, sample_offset=sample_offset)
-            written.coverage = coverage
+
+        def write_maps(image):  # the input maps' channels, first in ``image``
             first = 0
             for (name, _, _, colour), width in zip(order, widths, strict=True):
                 pending[name] = writer.submit(images.write_image, paths[name], image[:, :, first:first + width],
                                               kind="color" if colour else "data", bits=bits)
                 first += width
-        if bumped:
+
+        if bumped:  # with the other maps, when there are any, in one pass
             height, distance, width, sign, strength = plan.bump
             normals = dataclasses.replace(source.normal_bake(bump.BumpSettings(distance, "TANGENT", "OPENGL")),
                                           strength=strength)
@@ -414,12 +412,21 @@ def bake_material(obj, plan: MaterialPlan, uv_layer: str, resolution, supersampl
             def height_of(sampled):
                 return shadernodes.evaluate(plan.nodes, height, samples_of(sampled), "VALUE")
 
-            colours, coverage = bake.bake_attribute_bump(
+            image, coverage = bake.bake_attribute_bump(
                 source.positions, source.triangles, source.triangle_uvs, values, height_of, normals, resolution,
                 supersample, margin, threads=threads, sample_offset=sample_offset, filter_width=width, sign=sign,
-                progress=lambda done, total: chunk_progress(done, total, 1.0 - share))
-            written.coverage = coverage if written.coverage is None else written.coverage
-            pending["Normal"] = writer.submit(images.write_image, paths["Normal"], colours, kind="data", bits=bits)
+                progress=lambda done, total: progress is None or progress(done / max(total, 1)),
+                attributes=function if order else None, attribute_channels=sum(widths) if order else 0)
+            written.coverage = coverage
+            write_maps(image)
+            pending["Normal"] = writer.submit(images.write_image, paths["Normal"], image[:, :, -3:], kind="data",
+                                              bits=bits)
+        elif order:
+            image, coverage = bake.bake_attributes(
+                source.positions, source.triangles, source.triangle_uvs, values, function, sum(widths), resolution,
+                supersample, margin, threads=threads, progress=chunk_progress, sample_offset=sample_offset)
+            written.coverage = coverage
+            write_maps(image)
         if plan.normal_map is not None and "Normal" not in plan.unsupported:
             link, _, strength = plan.normal_map
 

@@ -235,17 +235,18 @@ def bake_attributes(positions, triangles, triangle_uvs, corner_values: dict, fun
 def bake_attribute_bump(positions, triangles, triangle_uvs, corner_values: dict, height_function, normals,
                         resolution=(1024, 1024), supersample=1, margin=16, threads=None, progress=None,
                         memory_limit=None, repeat=True, sample_offset=(0.5, 0.5), filter_width=1.0,
-                        sign=1.0):
+                        sign=1.0, attributes=None, attribute_channels: int = 0):
     """A normal map of a height that is any function of interpolated corner values (a node tree feeding
     a Bump node): the height is differentiated along the surface as Blender's Bump node does, one-sided
     over ``filter_width`` of a texel in u and in v (every corner value moved as it changes across its
     triangle), times ``sign`` (-1: inverted), and bumped as :func:`bump.bumped_colours` says.
     ``corner_values``: name -> ``(m, 3, 3)`` (the bake's UV map included as ``'uv'``),
     ``height_function(values) -> (s,)``; ``normals`` a :class:`bump.NormalBake`; the rest as for
-    :func:`bake_attributes`. ``returns (colours (H, W, 3)
-    float32, coverage (H, W))``."""
+    :func:`bake_attributes`. With ``attributes(values) -> (s, attribute_channels)`` other maps are baked in
+    the same pass (one rasterising, padding and interpolation for all), their channels first.
+    ``returns (colours (H, W, attribute_channels + 3) float32, coverage (H, W))``."""
     job = _Job.make(positions, triangles, triangle_uvs, resolution, supersample, margin, memory_limit, threads,
-                    len(NORMAL_CHANNELS), repeat, normals)
+                    attribute_channels + len(NORMAL_CHANNELS), repeat, normals)
     job.sample_offset = sample_offset
     corner_values = {name: np.asarray(values, dtype=np.float64) for name, values in corner_values.items()}
     # How each value changes per unit of u and of v across its triangle (the UVs before any tile copy).
@@ -263,8 +264,12 @@ def bake_attribute_bump(positions, triangles, triangle_uvs, corner_values: dict,
                                  lambda name, value, axis=axis, step=step: value + step * slopes[name][axis][source],
                                  values)
             derivatives.append(sign * (np.asarray(height_function(ahead), dtype=np.float64) - here) / step)
-        return bump.bumped_colours(normals, source, fragments.bary, job.su[fragments.triangle],
-                                   job.sv[fragments.triangle], derivatives[0], derivatives[1])
+        colours = bump.bumped_colours(normals, source, fragments.bary, job.su[fragments.triangle],
+                                      job.sv[fragments.triangle], derivatives[0], derivatives[1])
+        if attributes is None:
+            return colours
+        others = np.asarray(attributes(values), dtype=np.float32).reshape(-1, attribute_channels)
+        return np.concatenate([others, colours], axis=1)
 
     return job.run(evaluate, progress)
 
