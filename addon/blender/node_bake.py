@@ -174,12 +174,16 @@ def _curve_props(mapping) -> dict:
     return {"supported": True, "table": table, "range": (low, high), "extrapolate": mapping.extend == "EXTRAPOLATED"}
 
 
+# The Image Texture projections evaluated (Box blends three by the normal: not yet).
+PROJECTIONS = ("FLAT", "SPHERE", "TUBE")
+
+
 def _image_props(node) -> dict:
     """What the Image Texture kernel needs of the node's image: its pixels (read here, on the main thread)
     and how to decode them; ``supported`` False (and the node named) for what it does not compute: no
-    image, a box, sphere or tube projection, transparency, a sequence or a movie."""
+    image, a box projection, transparency, a sequence or a movie."""
     image = node.image
-    usable = (image is not None and image.source in ("FILE", "GENERATED") and node.projection == "FLAT"
+    usable = (image is not None and image.source in ("FILE", "GENERATED") and node.projection in PROJECTIONS
               and node.interpolation in shadernodes.IMAGE_FILTERS and image.size[0] > 0 and image.size[1] > 0)
     if not usable:
         return {"supported": False}

@@ -850,12 +850,36 @@ IMAGE_WRAPS = {"REPEAT": "REPEAT", "EXTEND": "CLAMP", "CLIP": "BLACK", "MIRROR":
 IMAGE_FILTERS = {"Linear": "BILINEAR", "Closest": "NEAREST", "Cubic": "BICUBIC", "Smart": "BICUBIC"}
 
 
+def _image_projection(vector, projection: str) -> np.ndarray:
+    """An Image Texture's UVs from its Vector: Flat takes x and y; Sphere and Tube first remap the vector's
+    0..1 box to -1..1, then take the longitude ``u = 1/2 - atan2(x, y) / 2π`` (Sphere) or
+    ``(1 - atan2(x/r, y/r)/π) / 2`` with ``r = |(x, y)|`` (Tube) and the latitude ``v = 1 - acos(z/|p|)/π``
+    (Sphere) or ``(z + 1)/2`` (Tube); 0 where the vector is on the axis. Single precision, as Cycles."""
+    if projection == "FLAT":
+        return vector[:, :2]
+    co = (vector.astype(np.float32) - np.float32(0.5)) * np.float32(2.0)
+    x, y, z = co[:, 0], co[:, 1], co[:, 2]
+    with np.errstate(all="ignore"):
+        if projection == "SPHERE":
+            length = x * x + y * y + z * z
+            u = np.where((x == 0) & (y == 0), np.float32(0.0),
+                         np.float32(0.5) - np.arctan2(x, y) * np.float32(1.0 / (2.0 * np.pi)))
+            v = np.float32(1.0) - np.arccos(np.clip(z / np.sqrt(length), -1.0, 1.0)) * np.float32(1.0 / np.pi)
+            on = length > 0
+        else:
+            radius = np.sqrt(x * x + y * y)
+            u = (np.float32(1.0) - np.arctan2(x / radius, y / radius) * np.float32(1.0 / np.pi)) * np.float32(0.5)
+            v = (z + np.float32(1.0)) * np.float32(0.5)
+            on = radius > 0
+    return np.column_stack([np.where(on, u, 0.0), np.where(on, v, 0.0)]).astype(np.float64)
+
+
 def _image(node, inputs, samples):
     """An Image Texture node: the image (``props['pixels']`` (H, W, 4), row 0 at the bottom) sampled with
     the project's sampler at the UVs; an 8-bit sRGB image is interpolated as stored and decoded after,
     as Cycles does, a float one in sRGB decoded before."""
     pixels = node.props["pixels"]
-    uv = inputs.get("Vector", "VECTOR")[:, :2]
+    uv = _image_projection(inputs.get("Vector", "VECTOR"), node.props.get("projection", "FLAT"))
     values = sampling.sample(pixels, uv, IMAGE_WRAPS[node.props.get("extension", "REPEAT")],
                              IMAGE_FILTERS[node.props.get("interpolation", "Linear")])
     rgb = values[:, :3]

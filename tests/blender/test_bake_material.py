@@ -244,7 +244,7 @@ def _colour_as_float(tree, feed):
     return add.outputs["Value"]
 
 
-def _image_texture(kind="BYTE", interpolation="Linear", extension="REPEAT", output="Color"):
+def _image_texture(kind="BYTE", interpolation="Linear", extension="REPEAT", output="Color", projection="FLAT"):
     """An Image Texture node on a 24 x 16 image of random texels (8-bit sRGB, or float data), read through
     the UVs scaled and moved past the square, so that its extension shows."""
     def build(tree, feed):
@@ -254,8 +254,12 @@ def _image_texture(kind="BYTE", interpolation="Linear", extension="REPEAT", outp
         pixels = rng.random((16, 24, 4), dtype=np.float32)                        # regenerates the image
         pixels[:, :, 3] = 1.0
         image.pixels.foreach_set(pixels.ravel())
-        node = _add(tree, "ShaderNodeTexImage", interpolation=interpolation, extension=extension)
+        node = _add(tree, "ShaderNodeTexImage", interpolation=interpolation, extension=extension,
+                    projection=projection)
         node.image = image
+        if projection != "FLAT":  # round the object's box centre
+            tree.links.new(feed["coord"].outputs["Generated"], _socket(node.inputs, "Vector"))
+            return _socket(node.outputs, output)
         mapping = _add(tree, "ShaderNodeMapping", vector_type="POINT")
         tree.links.new(feed["coord"].outputs["UV"], mapping.inputs["Vector"])
         _socket(mapping.inputs, "Scale").default_value = (1.7, 1.5, 1.0)
@@ -365,6 +369,8 @@ CASES = {
        for kind in ("BYTE", "FLOAT") for interpolation in ("Linear", "Closest", "Cubic")
        for extension in ("REPEAT", "EXTEND", "CLIP", "MIRROR")},
     "image byte smart repeat": _image_texture("BYTE", "Smart", "REPEAT"),
+    **{f"image {projection.lower()} projection": _image_texture("FLOAT", projection=projection)
+       for projection in ("SPHERE", "TUBE")},
     "image alpha": _image_texture(output="Alpha"),
     "hue saturation value": _single("ShaderNodeHueSaturation", "Color", {"Color": "colour_b", "Hue": "x",
                                                                          "Saturation": "y", "Value": "z"}),
