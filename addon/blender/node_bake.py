@@ -14,7 +14,6 @@ import bpy
 import numpy as np
 
 from ..core import bake, bump, files, shadernodes
-from ..core.colour import srgb_to_linear
 from ..core.errors import MeshError, TexturyError
 from . import baking, materials, mesh_io
 
@@ -181,7 +180,8 @@ PROJECTIONS = ("FLAT", "SPHERE", "TUBE")
 def _image_props(node) -> dict:
     """What the Image Texture kernel needs of the node's image: its pixels (read here, on the main thread)
     and how to decode them; ``supported`` False (and the node named) for what it does not compute: no
-    image, a box projection, transparency, a sequence or a movie."""
+    image, a box projection, a byte image in a colour space other than sRGB, linear or data (or a
+    translucent linear one), premultiplied or channel-packed alpha, a sequence or a movie."""
     image = node.image
     usable = (image is not None and image.source in ("FILE", "GENERATED") and node.projection in PROJECTIONS
               and node.interpolation in shadernodes.IMAGE_FILTERS and image.size[0] > 0 and image.size[1] > 0)
@@ -194,14 +194,25 @@ def _image_props(node) -> dict:
     if image.channels < 4:
         pixels = np.concatenate([pixels[:, :, :3] if image.channels >= 3 else np.repeat(pixels[:, :, :1], 3, 2),
                                  np.ones((height, width, 1), dtype=np.float32)], axis=2)
-    if (pixels[:, :, 3] < 1.0).any():
-        return {"supported": False}  # Cycles associates alpha first; not computed yet
-    srgb = image.colorspace_settings.name == "sRGB"
-    if srgb and image.is_float:  # a float image in sRGB is made linear when it is loaded
-        pixels = np.concatenate([srgb_to_linear(pixels[:, :, :3]), pixels[:, :, 3:]], axis=2)
-    elif image.colorspace_settings.name not in ("sRGB", "Non-Color", "Linear Rec.709", "Linear"):
-        return {"supported": False}
-    return {"supported": True, "pixels": pixels, "decode_after": srgb and not image.is_float}
+    settings = image.colorspace_settings
+    data, srgb = bool(settings.is_data), settings.name == "sRGB"
+    translucent = bool((pixels[:, :, 3] < 1.0).any())
+    linear = settings.name in ("Linear Rec.709", "Linear")
+    if (not (image.is_float or srgb or data or linear) or (translucent and image.alpha_mode != "STRAIGHT")
+            or (translucent and linear and not image.is_float)):
+        return {"supported": False}  # a byte image in another colour space; premultiplied or packed alpha
+    if translucent and not data:
+        # Cycles associates a colour image's alpha as it loads it: a byte one in its 8 bits, encoded and
+        # rounded down; a float one (Blender keeps float images linear) in floats from Blender 5.0 on,
+        # where 4.x takes its float buffer as associated already.
+        if image.is_float:
+            if bpy.app.version >= (5, 0, 0):
+                pixels[:, :, :3] *= pixels[:, :, 3:]
+        else:
+            eight = np.round(pixels * 255.0)
+            pixels[:, :, :3] = np.floor(eight[:, :, :3] * eight[:, :, 3:] / 255.0) / 255.0
+    return {"supported": True, "pixels": pixels, "decode_after": srgb and not image.is_float,
+            "unassociate": translucent and not data}
 
 
 def _constant(socket):

@@ -875,14 +875,19 @@ def _image_projection(vector, projection: str) -> np.ndarray:
 
 
 def _image(node, inputs, samples):
-    """An Image Texture node: the image (``props['pixels']`` (H, W, 4), row 0 at the bottom) sampled with
-    the project's sampler at the UVs; an 8-bit sRGB image is interpolated as stored and decoded after,
-    as Cycles does, a float one in sRGB decoded before."""
+    """An Image Texture node: the image (``props['pixels']`` (H, W, 4), row 0 at the bottom, a colour
+    image's alpha already associated) sampled with the project's sampler at the UVs; an 8-bit sRGB image
+    is interpolated as stored and decoded after, as Cycles does (a float image is linear already); the
+    colour divided by the alpha again where the Alpha output is read."""
     pixels = node.props["pixels"]
     uv = _image_projection(inputs.get("Vector", "VECTOR"), node.props.get("projection", "FLAT"))
     values = sampling.sample(pixels, uv, IMAGE_WRAPS[node.props.get("extension", "REPEAT")],
                              IMAGE_FILTERS[node.props.get("interpolation", "Linear")])
     rgb = values[:, :3]
+    if node.props.get("unassociate") and inputs.read("Alpha"):
+        # Where the Alpha output is read, Cycles divides the (associated) colour by it, as a straight one.
+        alpha = values[:, 3:4]
+        rgb = np.where((alpha != 0) & (alpha != 1), rgb / np.where(alpha != 0, alpha, 1.0), rgb)
     if node.props.get("decode_after"):
         rgb = colour.srgb_to_linear(rgb)
     return {"Color": np.asarray(rgb, dtype=np.float64), "Alpha": np.asarray(values[:, 3], dtype=np.float64)}

@@ -269,6 +269,31 @@ def _image_texture(kind="BYTE", interpolation="Linear", extension="REPEAT", outp
     return build
 
 
+def _translucent_image(kind, read_alpha: bool):
+    """An Image Texture node on a 24 x 16 image of random texels with random alpha (a row fully transparent,
+    one opaque): ``kind`` 'BYTE' (8-bit sRGB), 'BYTE_DATA', 'FLOAT' (linear colour) or 'FLOAT_DATA'. Its
+    Color alone, or (``read_alpha``) mixed half and half with its Alpha, which Cycles then reads, so that
+    it divides the colour by the alpha."""
+    def build(tree, feed):
+        rng = np.random.default_rng(11)
+        image = bpy.data.images.new(f"Translucent {kind}", 24, 16, alpha=True, float_buffer=kind.startswith("FLOAT"))
+        image.colorspace_settings.name = "Non-Color" if kind.endswith("DATA") else "sRGB"  # before the pixels
+        pixels = rng.random((16, 24, 4), dtype=np.float32)
+        pixels[0, :, 3], pixels[1, :, 3] = 0.0, 1.0
+        image.pixels.foreach_set(pixels.ravel())
+        node = _add(tree, "ShaderNodeTexImage", interpolation="Linear", extension="REPEAT")
+        node.image = image
+        tree.links.new(feed["coord"].outputs["UV"], _socket(node.inputs, "Vector"))
+        if not read_alpha:
+            return node.outputs["Color"]
+        mix = _add(tree, "ShaderNodeMix", data_type="RGBA", blend_type="MIX")
+        _socket(mix.inputs, "Factor_Float").default_value = 0.5
+        tree.links.new(node.outputs["Color"], mix.inputs[6])
+        tree.links.new(node.outputs["Alpha"], mix.inputs[7])
+        return mix.outputs[2]
+    return build
+
+
 def _rgb_curves(extend="EXTRAPOLATED"):
     def build(tree, feed):
         node = _add(tree, "ShaderNodeRGBCurve")
@@ -369,6 +394,8 @@ CASES = {
        for kind in ("BYTE", "FLOAT") for interpolation in ("Linear", "Closest", "Cubic")
        for extension in ("REPEAT", "EXTEND", "CLIP", "MIRROR")},
     "image byte smart repeat": _image_texture("BYTE", "Smart", "REPEAT"),
+    **{f"image translucent {kind.lower()}{' with its alpha' if read else ''}": _translucent_image(kind, read)
+       for kind in ("BYTE", "BYTE_DATA", "FLOAT", "FLOAT_DATA") for read in (False, True)},
     **{f"image {projection.lower()} projection": _image_texture("FLOAT", projection=projection)
        for projection in ("SPHERE", "TUBE")},
     "image alpha": _image_texture(output="Alpha"),
