@@ -43,7 +43,7 @@ PROPS = {
     "ShaderNodeTexWave": ("wave_type", "bands_direction", "rings_direction", "wave_profile"),
     "ShaderNodeTexMagic": ("turbulence_depth",),
     "ShaderNodeTexBrick": ("offset", "offset_frequency", "squash", "squash_frequency"),
-    "ShaderNodeTexImage": ("interpolation", "extension", "projection"),
+    "ShaderNodeTexImage": ("interpolation", "extension", "projection", "projection_blend"),
 }
 # A texture's coordinates where its Vector is not linked: the Generated ones, as Blender reads them.
 GENERATED = shadernodes.Link("Textury Generated", "Generated", "VECTOR")
@@ -173,14 +173,14 @@ def _curve_props(mapping) -> dict:
     return {"supported": True, "table": table, "range": (low, high), "extrapolate": mapping.extend == "EXTRAPOLATED"}
 
 
-# The Image Texture projections evaluated (Box blends three by the normal: not yet).
-PROJECTIONS = ("FLAT", "SPHERE", "TUBE")
+# The Image Texture projections evaluated.
+PROJECTIONS = ("FLAT", "SPHERE", "TUBE", "BOX")
 
 
 def _image_props(node) -> dict:
     """What the Image Texture kernel needs of the node's image: its pixels (read here, on the main thread)
     and how to decode them; ``supported`` False (and the node named) for what it does not compute: no
-    image, a box projection, a byte image in a colour space other than sRGB, linear or data (or a
+    image, a byte image in a colour space other than sRGB, linear or data (or a
     translucent linear one), premultiplied or channel-packed alpha, a sequence or a movie."""
     image = node.image
     usable = (image is not None and image.source in ("FILE", "GENERATED") and node.projection in PROJECTIONS

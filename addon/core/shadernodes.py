@@ -874,23 +874,81 @@ def _image_projection(vector, projection: str) -> np.ndarray:
     return np.column_stack([np.where(on, u, 0.0), np.where(on, v, 0.0)]).astype(np.float64)
 
 
-def _image(node, inputs, samples):
-    """An Image Texture node: the image (``props['pixels']`` (H, W, 4), row 0 at the bottom, a colour
-    image's alpha already associated) sampled with the project's sampler at the UVs; an 8-bit sRGB image
-    is interpolated as stored and decoded after, as Cycles does (a float image is linear already); the
-    colour divided by the alpha again where the Alpha output is read."""
-    pixels = node.props["pixels"]
-    uv = _image_projection(inputs.get("Vector", "VECTOR"), node.props.get("projection", "FLAT"))
-    values = sampling.sample(pixels, uv, IMAGE_WRAPS[node.props.get("extension", "REPEAT")],
+def _image_lookup(node, uv, alpha_read: bool):
+    """One lookup of an Image Texture's image at ``uv``: ``returns (colour (n, 3), alpha (n,))``, the colour
+    divided by the alpha again where the node's Alpha output is read, then an 8-bit sRGB image decoded."""
+    values = sampling.sample(node.props["pixels"], uv, IMAGE_WRAPS[node.props.get("extension", "REPEAT")],
                              IMAGE_FILTERS[node.props.get("interpolation", "Linear")])
     rgb = values[:, :3]
-    if node.props.get("unassociate") and inputs.read("Alpha"):
+    if node.props.get("unassociate") and alpha_read:
         # Where the Alpha output is read, Cycles divides the (associated) colour by it, as a straight one.
         alpha = values[:, 3:4]
         rgb = np.where((alpha != 0) & (alpha != 1), rgb / np.where(alpha != 0, alpha, 1.0), rgb)
     if node.props.get("decode_after"):
         rgb = colour.srgb_to_linear(rgb)
-    return {"Color": np.asarray(rgb, dtype=np.float64), "Alpha": np.asarray(values[:, 3], dtype=np.float64)}
+    return rgb, values[:, 3]
+
+
+def _box_weights(normal, blend: float) -> np.ndarray:
+    """Box projection: how much each of the X, Y and Z faces' lookups counts, ``(n, 3)``, from the
+    object-space ``normal``'s absolute components made to sum to 1 (a point of a triangle whose corners
+    are the faces): a face alone near its corner, two blended along an edge, three in the middle, over
+    ``blend``; Cycles' zones and formulas."""
+    with np.errstate(all="ignore"):
+        n = np.abs(normal)
+        n = n / n.sum(axis=1, keepdims=True)
+    x, y, z = n.T
+    limit = 0.5 * (1.0 + blend)
+    weight = np.zeros_like(n)
+    single = [(x > limit * (x + y)) & (x > limit * (x + z))]
+    single.append(~single[0] & (y > limit * (x + y)) & (y > limit * (y + z)))
+    single.append(~single[0] & ~single[1] & (z > limit * (x + z)) & (z > limit * (y + z)))
+    rest = ~(single[0] | single[1] | single[2])
+    for axis, chosen in enumerate(single):
+        weight[chosen, axis] = 1.0
+    if blend <= 0.0:
+        weight[rest, 0] = 1.0  # no valid choice: one side
+        return weight
+    with np.errstate(all="ignore"):
+        xy = rest & (z < (1.0 - limit) * (y + x))
+        yz = rest & ~xy & (x < (1.0 - limit) * (y + z))
+        xz = rest & ~xy & ~yz & (y < (1.0 - limit) * (x + z))
+        three = rest & ~xy & ~yz & ~xz
+        share = lambda a, b: np.clip((a / (a + b) - 0.5 * (1.0 - blend)) / blend, 0.0, 1.0)  # noqa: E731
+        for mask, (first, second) in ((xy, (0, 1)), (yz, (1, 2)), (xz, (0, 2))):
+            w = share(n[mask, first], n[mask, second])
+            weight[mask, first], weight[mask, second] = w, 1.0 - w
+        weight[three] = ((2.0 - limit) * n[three] + (limit - 1.0)) / (2.0 * limit - 1.0)
+    return weight
+
+
+def _image(node, inputs, samples):
+    """An Image Texture node: the image (``props['pixels']`` (H, W, 4), row 0 at the bottom, a colour
+    image's alpha already associated) sampled with the project's sampler at the UVs; an 8-bit sRGB image
+    is interpolated as stored and decoded after, as Cycles does (a float image is linear already); the
+    colour divided by the alpha again where the Alpha output is read. Box projection blends up to three
+    lookups by the object-space normal (:func:`_box_weights`)."""
+    vector = inputs.get("Vector", "VECTOR")
+    alpha_read = inputs.read("Alpha")
+    projection = node.props.get("projection", "FLAT")
+    if projection != "BOX":
+        rgb, alpha = _image_lookup(node, _image_projection(vector, projection), alpha_read)
+    else:
+        normal = samples.normal
+        weights = _box_weights(normal, float(node.props.get("projection_blend", 0.0)))
+        x, y, z = vector.T
+        # Each face's UVs, mirrored so that no face's image is flipped (Cycles' choice).
+        faces = (np.column_stack([np.where(normal[:, 0] < 0, 1.0 - y, y), z]),
+                 np.column_stack([np.where(normal[:, 1] > 0, 1.0 - x, x), z]),
+                 np.column_stack([np.where(normal[:, 2] > 0, 1.0 - y, y), x]))
+        rgb, alpha = np.zeros((len(vector), 3)), np.zeros(len(vector))
+        for axis, uv in enumerate(faces):
+            used = weights[:, axis] > 0
+            if used.any():
+                face_rgb, face_alpha = _image_lookup(node, uv[used], alpha_read)
+                rgb[used] += weights[used, axis, None] * face_rgb
+                alpha[used] += weights[used, axis] * face_alpha
+    return {"Color": np.asarray(rgb, dtype=np.float64), "Alpha": np.asarray(alpha, dtype=np.float64)}
 
 
 KERNELS = {

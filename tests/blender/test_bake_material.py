@@ -244,7 +244,8 @@ def _colour_as_float(tree, feed):
     return add.outputs["Value"]
 
 
-def _image_texture(kind="BYTE", interpolation="Linear", extension="REPEAT", output="Color", projection="FLAT"):
+def _image_texture(kind="BYTE", interpolation="Linear", extension="REPEAT", output="Color", projection="FLAT",
+                   blend=0.0, smooth=False):
     """An Image Texture node on a 24 x 16 image of random texels (8-bit sRGB, or float data), read through
     the UVs scaled and moved past the square, so that its extension shows."""
     def build(tree, feed):
@@ -252,10 +253,13 @@ def _image_texture(kind="BYTE", interpolation="Linear", extension="REPEAT", outp
         image = bpy.data.images.new(f"Random {kind}", 24, 16, alpha=True, float_buffer=kind == "FLOAT")
         image.colorspace_settings.name = "sRGB" if kind == "BYTE" else "Non-Color"  # before the pixels: it
         pixels = rng.random((16, 24, 4), dtype=np.float32)                        # regenerates the image
+        if smooth:  # waves a few texels long: what a blend of three lookups can be compared on
+            v, u = np.mgrid[0:16, 0:24] / 4.0
+            pixels[:, :, :3] = np.stack([0.5 + 0.4 * np.sin(u), 0.5 + 0.4 * np.cos(v), 0.5 + 0.3 * np.sin(u + v)], 2)
         pixels[:, :, 3] = 1.0
         image.pixels.foreach_set(pixels.ravel())
         node = _add(tree, "ShaderNodeTexImage", interpolation=interpolation, extension=extension,
-                    projection=projection)
+                    projection=projection, projection_blend=blend)
         node.image = image
         if projection != "FLAT":  # round the object's box centre
             tree.links.new(feed["coord"].outputs["Generated"], _socket(node.inputs, "Vector"))
@@ -397,7 +401,9 @@ CASES = {
     **{f"image translucent {kind.lower()}{' with its alpha' if read else ''}": _translucent_image(kind, read)
        for kind in ("BYTE", "BYTE_DATA", "FLOAT", "FLOAT_DATA") for read in (False, True)},
     **{f"image {projection.lower()} projection": _image_texture("FLOAT", projection=projection)
-       for projection in ("SPHERE", "TUBE")},
+       for projection in ("SPHERE", "TUBE", "BOX")},
+    **{f"image box projection blend {blend}": _image_texture("FLOAT", projection="BOX", blend=blend, smooth=True)
+       for blend in (0.2, 0.7)},
     "image alpha": _image_texture(output="Alpha"),
     "hue saturation value": _single("ShaderNodeHueSaturation", "Color", {"Color": "colour_b", "Hue": "x",
                                                                          "Saturation": "y", "Value": "z"}),
