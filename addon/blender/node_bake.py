@@ -302,19 +302,19 @@ def _read_bump(plan: MaterialPlan, reader, source) -> None:
 
 
 def _read_normal_map(plan: MaterialPlan, node) -> None:
-    """A tangent-space Normal Map node (a constant Strength from 0 to 1) whose UV map is the one baked through: at
-    Strength 1 its colour is the normal in the very frame the baked map is in, so the map is that colour
-    made a unit normal again; at another Strength the normal is blended with the shading one as Cycles does
-    (:func:`bump.normal_map_colours`)."""
+    """A Normal Map node (a constant Strength from 0 to 1), a tangent-space one on the UV map baked
+    through: at Strength 1 its colour is the normal in the very frame the baked map is in, so the map is
+    that colour made a unit normal again; at another Strength, or in object or world space, the normal is
+    read and blended with the shading one as Cycles does (:func:`bump.normal_map_colours`)."""
     strength, colour = node.inputs["Strength"][1], node.inputs["Color"][1]
-    if node.props.get("space") != "TANGENT" or isinstance(strength, shadernodes.Link) or float(strength) > 1.0:
+    if isinstance(strength, shadernodes.Link) or float(strength) > 1.0:
         # Above 1 the blend overshoots and Cycles bends what then faces away from the view: not matched.
-        plan.unsupported["Normal"] = [f"'{node.name}' (Normal Map in another space than Tangent, or with a "
-                                      "linked Strength or one above 1)"]
+        plan.unsupported["Normal"] = [f"'{node.name}' (Normal Map with a linked Strength or one above 1)"]
         return
     if not isinstance(colour, shadernodes.Link):
         return  # a constant colour: every normal the same, nothing to bake from a tree
-    plan.normal_map = (colour, node.props.get("uv_map", ""), max(float(strength), 0.0))
+    plan.normal_map = (colour, node.props.get("uv_map", ""), max(float(strength), 0.0),
+                       node.props.get("space", "TANGENT"))
 
 
 def read_samples_source(obj, uv_layer: str, normal_space: str = "OBJECT"):
@@ -357,7 +357,9 @@ def bake_material(obj, plan: MaterialPlan, uv_layer: str, resolution, supersampl
         raise TexturyError(f"No input of '{plan.material.name}''s Principled BSDF is fed by a node tree; "
                            "there is nothing to bake")
     bumped = plan.bump is not None and "Normal" not in plan.unsupported
-    weakened = plan.normal_map is not None and "Normal" not in plan.unsupported and plan.normal_map[2] != 1.0
+    # A Normal Map other than a tangent-space one at Strength 1 is read through the frames.
+    weakened = plan.normal_map is not None and "Normal" not in plan.unsupported and (
+        plan.normal_map[2] != 1.0 or plan.normal_map[3] != "TANGENT")
     source, values, names, active, matrix = read_samples_source(obj, uv_layer, "TANGENT" if bumped or weakened
                                                                 else "OBJECT")
     rotation, shift = matrix[:3, :3], matrix[:3, 3]
@@ -401,7 +403,7 @@ def bake_material(obj, plan: MaterialPlan, uv_layer: str, resolution, supersampl
 
     from ..core import images  # noqa: PLC0415
 
-    if plan.normal_map is not None and "Normal" not in plan.unsupported:
+    if plan.normal_map is not None and "Normal" not in plan.unsupported and plan.normal_map[3] == "TANGENT":
         node_uv, baked_uv = plan.normal_map[1] or active, uv_layer or active
         if node_uv != baked_uv:  # before any map is written
             raise TexturyError(f"'{plan.material.name}''s Normal Map reads the UV map '{node_uv}' and the bake goes "
@@ -443,7 +445,7 @@ def bake_material(obj, plan: MaterialPlan, uv_layer: str, resolution, supersampl
             written.coverage = coverage
             write_maps(image)
         if plan.normal_map is not None and "Normal" not in plan.unsupported:
-            link, _, strength = plan.normal_map
+            link, _, strength, space = plan.normal_map
 
             def colour_of(sampled):
                 return shadernodes.evaluate(plan.nodes, link, samples_of(sampled), "RGBA")
@@ -452,7 +454,7 @@ def bake_material(obj, plan: MaterialPlan, uv_layer: str, resolution, supersampl
                 colours, coverage = bake.bake_attribute_normal_map(
                     source.positions, source.triangles, source.triangle_uvs, values, colour_of,
                     source.normal_bake(bump.BumpSettings(1.0, "TANGENT", "OPENGL")), strength, resolution,
-                    supersample, margin, threads=threads, sample_offset=sample_offset,
+                    supersample, margin, threads=threads, sample_offset=sample_offset, space=space,
                     progress=lambda done, total: chunk_progress(done, total, 1.0 - share))
             else:
                 colours, coverage = bake.bake_attributes(

@@ -276,8 +276,9 @@ def bake_attribute_bump(positions, triangles, triangle_uvs, corner_values: dict,
 
 def bake_attribute_normal_map(positions, triangles, triangle_uvs, corner_values: dict, colour_function, normals,
                               strength: float, resolution=(1024, 1024), supersample=1, margin=16, threads=None,
-                              progress=None, memory_limit=None, repeat=True, sample_offset=(0.5, 0.5)):
-    """A normal map of what a tangent-space Normal Map node at ``strength`` makes of a colour that is any
+                              progress=None, memory_limit=None, repeat=True, sample_offset=(0.5, 0.5),
+                              space: str = "TANGENT"):
+    """A normal map of what a Normal Map node in ``space`` at ``strength`` makes of a colour that is any
     function of interpolated corner values (:func:`bump.normal_map_colours`); ``colour_function(values) ->
     (s, 3)``, ``normals`` a :class:`bump.NormalBake` (tangent space); the rest as for
     :func:`bake_attributes`. ``returns (colours (H, W, 3) float32, coverage (H, W))``."""
@@ -290,7 +291,7 @@ def bake_attribute_normal_map(positions, triangles, triangle_uvs, corner_values:
         source = job.source[fragments.triangle]
         colour = np.asarray(colour_function(Interpolated(corner_values, source, fragments.bary)),
                             dtype=np.float32).reshape(-1, 3)
-        return bump.normal_map_colours(normals, source, fragments.bary, colour, strength)
+        return bump.normal_map_colours(normals, source, fragments.bary, colour, strength, space)
 
     return job.run(evaluate, progress)
 

@@ -140,25 +140,40 @@ def _perturb(normal, su, sv, bu, bv):
     return tuple(n + weight_v * v - weight_u * u for n, v, u in zip(normal, along_v, along_u, strict=True))
 
 
-def normal_map_colours(spec: "NormalBake", triangle, bary, colour, strength: float) -> np.ndarray:
-    """What a tangent-space Normal Map node makes of ``colour (k, 3)`` (its Color input at fragments of
+# The Normal Map node's spaces: what its colour is read in ('BLENDER_' ones with y and z negated).
+NORMAL_MAP_SPACES = ("TANGENT", "OBJECT", "WORLD", "BLENDER_OBJECT", "BLENDER_WORLD")
+
+
+def normal_map_colours(spec: "NormalBake", triangle, bary, colour, strength: float,
+                       space: str = "TANGENT") -> np.ndarray:
+    """What a Normal Map node in ``space`` makes of ``colour (k, 3)`` (its Color input at fragments of
     ``triangle (k,)`` with weights ``bary (k, 3)``) at ``strength``, as the normal map's colours in
-    ``spec``'s frame, following Cycles: the colour ``2 c - 1`` read in the interpolated frame (T, sign N x
-    T, N; none renormalised), made unit and taken to world space, blended with the unit shading normal by
+    ``spec``'s frame, following Cycles: the colour read as ``2 c - 1`` in the interpolated tangent frame
+    (T, sign N x T, N; none renormalised; tangent space), in object space or in world space (the Blender
+    ones with y and z negated), made unit and taken to world space, blended with the unit shading normal by
     the Strength (``normalize(N_s + s (N - N_s))``), then expressed in the bake's frame.
     ``returns (k, 3) float32`` colours."""
+    if space not in NORMAL_MAP_SPACES:
+        raise OptionError(f"The Normal Map's space must be one of {NORMAL_MAP_SPACES}, not {space!r}")
     single = np.float32
     bary = bary.astype(single)
     shading = _interpolate(bary, spec.single_normals[triangle])
     tangents = _interpolate(bary, spec.single_tangents[triangle])
     signs = np.einsum("kc,kc->k", bary, spec.single_signs[triangle])
     read = [single(2.0) * (np.asarray(colour[:, j], dtype=single) - single(0.5)) for j in range(3)]
-    bitangent = tuple(signs * component for component in _cross(shading, tangents))
-    normal = _unit(tuple(read[0] * t + read[1] * b + read[2] * n
-                         for t, b, n in zip(tangents, bitangent, shading, strict=True)))
+    if space.startswith("BLENDER_"):
+        read = [read[0], -read[1], -read[2]]
     linear = spec.linear
     inverse_transpose = np.linalg.inv(linear).T.astype(single)
-    world = _unit(_transform(inverse_transpose, normal))
+    if space == "TANGENT":
+        bitangent = tuple(signs * component for component in _cross(shading, tangents))
+        normal = _unit(tuple(read[0] * t + read[1] * b + read[2] * n
+                             for t, b, n in zip(tangents, bitangent, shading, strict=True)))
+        world = _unit(_transform(inverse_transpose, normal))
+    elif space.endswith("OBJECT"):
+        world = _unit(_transform(inverse_transpose, tuple(read)))
+    else:
+        world = _unit(tuple(read))
     world_shading = _unit(_transform(inverse_transpose, shading))
     blended = _unit(tuple(ns + (n - ns) * single(strength) for n, ns in zip(world, world_shading, strict=True)))
     vector = _tangent_coordinates(_transform(linear.T.astype(single), blended), tangents, signs, shading)

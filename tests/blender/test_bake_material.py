@@ -743,19 +743,28 @@ def test_unsupported_inputs_bake_with_cycles_when_asked_and_the_material_comes_b
     assert obj.active_material.name == "Nodes Baked"
 
 
-@pytest.mark.parametrize(("mesh", "strength"), [("plane", 1.0), ("globe", 1.0), ("plane", 0.5), ("globe", 0.3),
-                                               ("globe", 1.6)])
-def test_a_normal_map_node_bakes_into_cycles_normal_map(scene, tmp_path, mesh, strength):
-    """An image normal map through a tangent-space Normal Map node on the UV map baked through: the baked
-    map against Cycles' NORMAL bake of the material (at Strength 1 the same normals, re-encoded; at
-    another the blend with the shading normal)."""
+@pytest.mark.parametrize(("mesh", "strength", "space"), [
+    ("plane", 1.0, "TANGENT"), ("globe", 1.0, "TANGENT"), ("plane", 0.5, "TANGENT"), ("globe", 0.3, "TANGENT"),
+    ("globe", 1.6, "TANGENT"), ("plane", 1.0, "OBJECT"), ("plane", 0.5, "WORLD"), ("plane", 1.0, "BLENDER_OBJECT"),
+    ("plane", 0.7, "BLENDER_WORLD")])
+def test_a_normal_map_node_bakes_into_cycles_normal_map(scene, tmp_path, mesh, strength, space):
+    """An image normal map through a Normal Map node (tangent space on the UV map baked through, or object
+    or world space on a turned plane): the baked map against Cycles' NORMAL bake of the material (at
+    Strength 1 in tangent space the same normals, re-encoded; otherwise read and blended as Cycles does)."""
     from addon.core import bump  # noqa: PLC0415
 
     obj = _plane() if mesh == "plane" else _globe()
+    if space != "TANGENT":  # object and world space differ on a turned object
+        obj.rotation_euler = (0.5, 0.0, 0.3)
+        bpy.context.view_layer.update()
     _, tree, bsdf = _material(obj)
     side = 32
     v, u = np.mgrid[0:side, 0:side] / side
     tilted = np.stack([0.4 * np.sin(6.0 * u), 0.3 * np.cos(5.0 * v), np.ones_like(u)], axis=2).reshape(-1, 3)
+    if space == "WORLD" or space == "BLENDER_WORLD":  # about the turned plane's own normal, in world space
+        tilted = tilted @ np.asarray(obj.matrix_world.to_3x3()).T
+    if space.startswith("BLENDER_"):  # Blender's own convention stores y and z negated
+        tilted = tilted * np.array([1.0, -1.0, -1.0])
     colours = np.concatenate([bump.encode(tilted / np.linalg.norm(tilted, axis=1, keepdims=True)),
                               np.ones((side * side, 1), dtype=np.float32)], axis=1)
     image = bpy.data.images.new("Normals", side, side, float_buffer=True)
@@ -763,7 +772,7 @@ def test_a_normal_map_node_bakes_into_cycles_normal_map(scene, tmp_path, mesh, s
     image.pixels.foreach_set(colours.ravel())
     texture = _add(tree, "ShaderNodeTexImage")
     texture.image = image
-    normal_map = _add(tree, "ShaderNodeNormalMap", space="TANGENT")
+    normal_map = _add(tree, "ShaderNodeNormalMap", space=space)
     normal_map.uv_map = obj.data.uv_layers.active.name
     normal_map.inputs["Strength"].default_value = strength
     tree.links.new(texture.outputs["Color"], normal_map.inputs["Color"])
