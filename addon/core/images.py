@@ -32,6 +32,11 @@ def _oiio():
     return oiio
 
 
+# zlib's level for PNG files: 1, as Blender's own default (15 %) saves them; three times faster to write
+# than OpenImageIO's default (6) for a few per cent more bytes.
+PNG_COMPRESSION_LEVEL = 1
+
+
 def write_image(path, pixels, kind="color", bits=None) -> Path:
     """Write ``pixels : (H, W, C) float32`` (linear, row 0 at the bottom) to ``path`` atomically.
 
@@ -66,6 +71,8 @@ def write_image(path, pixels, kind="color", bits=None) -> Path:
     if channels == 4:
         spec.alpha_channel = 3
     spec.attribute("oiio:ColorSpace", ("sRGB" if suffix == ".png" else "lin_rec709") if kind == "color" else "Raw")
+    if suffix == ".png":
+        spec.attribute("png:compressionLevel", PNG_COMPRESSION_LEVEL)
     rows = max(1, STRIP_TEXELS // width)
     with atomic_write(path) as temporary:
         output = oiio.ImageOutput.create(temporary)
