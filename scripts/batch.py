@@ -296,7 +296,7 @@ def main(argv=None) -> int:
         if args.scheduler:
             runner.run_dask(to_run, args.scheduler, on_start, on_event, on_record, stop)
         else:
-            runner.run_local(to_run, workers, on_start, on_event, on_record, stop)
+            runner.run_local(to_run, workers, on_start, on_event, on_record, stop, cores=os.cpu_count())
     except TexturyError as error:
         log.close()
         print(f"error: {error}", file=sys.stderr)

@@ -216,17 +216,22 @@ def _dask_events():
     return tell
 
 
-def run_local(tasks, workers: int, on_start, on_event, on_record, stop: threading.Event) -> None:
+def run_local(tasks, workers: int, on_start, on_event, on_record, stop: threading.Event,
+              cores: int | None = None) -> None:
     """Run ``tasks`` on ``workers`` threads, each driving one asset's Blender process at a time;
     ``on_start(task)``, ``on_event(kind, **fields)`` and ``on_record(record)`` hear what happens (from the
     calling thread, except ``on_event``). Once ``stop`` is set (Ctrl-C) no asset starts, the running ones'
-    processes are ended (an asset that finished meanwhile is still recorded) and this returns."""
+    processes are ended (an asset that finished meanwhile is still recorded) and this returns. With
+    ``cores``, the last asset to start may use all of them: the others end while it runs, and their cores
+    would be idle."""
     pending = list(tasks)
     running = {}
     with ThreadPoolExecutor(max_workers=max(1, workers)) as pool:
         while running or (pending and not stop.is_set()):
             while pending and len(running) < max(1, workers) and not stop.is_set():
                 task = pending.pop(0)
+                if cores and not pending and task.get("threads"):
+                    task = {**task, "threads": cores}
                 on_start(task)
                 running[pool.submit(run_asset, task, on_event, stop)] = task
             done, _ = wait(list(running), timeout=0.2, return_when=FIRST_COMPLETED)

@@ -410,3 +410,26 @@ def test_assets_share_the_bytecode_of_textury_modules_and_nothing_else_is_writte
     assert (flag, prefix) == ("True", "None") and not Path(outside).is_relative_to(cache)
     stamp = Path(inside).stat().st_mtime_ns
     assert run()[0] == inside and Path(inside).stat().st_mtime_ns == stamp  # read, not compiled again
+
+
+def test_the_last_asset_to_start_may_use_every_core(monkeypatch):
+    """Local runs give each asset its share of the cores, and the last one to start all of them (the
+    other workers end while it runs); a run without a share (Dask's workers decide) is left alone."""
+    import threading  # noqa: PLC0415
+
+    from addon.batch import runner  # noqa: PLC0415
+
+    seen = []
+
+    def fake_run(task, on_event=None, stop=None):
+        seen.append((task["id"], task["threads"]))
+        return {"id": task["id"], "status": "ok"}
+
+    monkeypatch.setattr(runner, "run_asset", fake_run)
+    tasks = [{"id": f"a{k}", "threads": 1} for k in range(5)]
+    runner.run_local(tasks, 2, lambda task: None, None, lambda record: None, threading.Event(), cores=2)
+    assert sorted(seen) == [("a0", 1), ("a1", 1), ("a2", 1), ("a3", 1), ("a4", 2)]
+    seen.clear()
+    runner.run_local([{"id": "b", "threads": None}], 2, lambda task: None, None, lambda record: None,
+                     threading.Event(), cores=2)
+    assert seen == [("b", None)] and tasks[-1]["threads"] == 1  # the job's own tasks are not changed
