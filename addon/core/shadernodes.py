@@ -897,6 +897,8 @@ def _box_weights(normal, blend: float) -> np.ndarray:
     with np.errstate(all="ignore"):
         n = np.abs(normal)
         n = n / n.sum(axis=1, keepdims=True)
+    # A zero or broken normal (a collapsed face) reads the X face alone, rather than putting NaN in the map.
+    n = np.where(np.isfinite(n).all(axis=1, keepdims=True), n, np.array([1.0, 0.0, 0.0]))
     x, y, z = n.T
     limit = 0.5 * (1.0 + blend)
     weight = np.zeros_like(n)

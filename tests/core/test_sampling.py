@@ -98,3 +98,22 @@ def test_bicubic_is_the_cubic_b_spline():
     assert sampling.bicubic(spike, np.array([3.0]), np.array([2.0]), "BLACK")[0] == pytest.approx(4 / 36)
     centre = sampling.sample(spike, np.array([[0.5, 0.5]]), "BLACK", "BICUBIC")  # texel (2, 2)'s centre
     assert centre[0] == pytest.approx((4 / 6) ** 2)
+
+
+def test_box_projection_weights_sum_to_one_and_survive_a_broken_normal():
+    """Box projection's face weights: one face alone along an axis, a third each on the diagonal with a
+    Blend, X alone without one, always summing to 1; a zero or NaN normal (a collapsed face) reads X
+    alone instead of putting NaN in the map."""
+    from addon.core import shadernodes  # noqa: PLC0415
+
+    rng = np.random.default_rng(3)
+    normals = np.concatenate([rng.normal(size=(500, 3)), [[0, 0, 2.0], [0, -1.0, 0], [1, 1, 1.0], [0, 0, 0],
+                                                          [np.nan, 0, 1]]])
+    for blend in (0.0, 0.25, 1.0):
+        weights = shadernodes._box_weights(normals, blend)
+        np.testing.assert_allclose(weights.sum(axis=1), 1.0, atol=1e-12)
+        assert (weights >= 0).all()
+        np.testing.assert_array_equal(weights[-5:-3], [[0, 0, 1], [0, 1, 0]])
+        np.testing.assert_array_equal(weights[-2:], [[1, 0, 0], [1, 0, 0]])
+        expected = [1 / 3, 1 / 3, 1 / 3] if blend > 0 else [1, 0, 0]
+        np.testing.assert_allclose(weights[-3], expected, atol=1e-12)
