@@ -9,6 +9,7 @@ from collections.abc import Mapping
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import NamedTuple
 
 import bpy
 import numpy as np
@@ -49,6 +50,32 @@ PROPS = {
 GENERATED = shadernodes.Link("Textury Generated", "Generated", "VECTOR")
 
 
+class BumpPlan(NamedTuple):
+    """A Bump node feeding Normal: the Link of its height, its Distance and Filter Width, ``sign`` (-1 when
+    inverted) and Strength."""
+
+    height: object
+    distance: float
+    filter_width: float
+    sign: float
+    strength: float
+
+
+class NormalMapPlan(NamedTuple):
+    """A Normal Map node feeding Normal: the Link feeding its Color, its UV map, Strength and space."""
+
+    colour: object
+    uv_map: str
+    strength: float
+    space: str
+
+    @property
+    def through_frames(self) -> bool:
+        """Whether its normal must be read and blended through the frames (anything but a tangent-space
+        map at Strength 1, whose colour is already the baked map's normal)."""
+        return self.strength != 1.0 or self.space != "TANGENT"
+
+
 @dataclass
 class MaterialPlan:
     """A material read for baking: its ``nodes``, the Principled inputs fed by a tree (``targets``:
@@ -60,8 +87,8 @@ class MaterialPlan:
     nodes: dict = field(default_factory=dict)
     targets: dict = field(default_factory=dict)
     unsupported: dict = field(default_factory=dict)
-    bump: tuple | None = None  # (height Link, distance, filter width, sign) when a Bump node feeds Normal
-    normal_map: object = None  # the Link feeding a tangent-space Normal Map node's Color, when one feeds Normal
+    bump: BumpPlan | None = None  # when a Bump node feeds Normal
+    normal_map: NormalMapPlan | None = None  # when a Normal Map node fed by a tree feeds Normal
 
     def problems(self) -> str:
         """What stops the bake, for people ('' when nothing does)."""
@@ -261,11 +288,11 @@ def read_material(material) -> MaterialPlan:
         if found:
             plan.unsupported[name] = found
     if plan.bump is not None and isinstance(plan.bump[0], shadernodes.Link):
-        found = shadernodes.unsupported(plan.nodes, plan.bump[0])
+        found = shadernodes.unsupported(plan.nodes, plan.bump.height)
         if found:
             plan.unsupported["Normal"] = found
     if plan.normal_map is not None:
-        found = shadernodes.unsupported(plan.nodes, plan.normal_map[0])
+        found = shadernodes.unsupported(plan.nodes, plan.normal_map.colour)
         if found:
             plan.unsupported["Normal"] = found
     return plan
@@ -297,8 +324,8 @@ def _read_bump(plan: MaterialPlan, reader, source) -> None:
     if isinstance(width, shadernodes.Link):
         plan.unsupported["Normal"] = [f"'{node.name}' (Bump with a linked Filter Width)"]
         return
-    plan.bump = (height, float(distance), max(float(width), 1e-3), -1.0 if node.props.get("invert") else 1.0,
-                 max(float(strength if strength is not None else 1.0), 0.0))
+    plan.bump = BumpPlan(height, float(distance), max(float(width), 1e-3), -1.0 if node.props.get("invert") else 1.0,
+                         max(float(strength if strength is not None else 1.0), 0.0))
 
 
 def _read_normal_map(plan: MaterialPlan, node) -> None:
@@ -313,8 +340,8 @@ def _read_normal_map(plan: MaterialPlan, node) -> None:
         return
     if not isinstance(colour, shadernodes.Link):
         return  # a constant colour: every normal the same, nothing to bake from a tree
-    plan.normal_map = (colour, node.props.get("uv_map", ""), max(float(strength), 0.0),
-                       node.props.get("space", "TANGENT"))
+    plan.normal_map = NormalMapPlan(colour, node.props.get("uv_map", ""), max(float(strength), 0.0),
+                                    node.props.get("space", "TANGENT"))
 
 
 def read_samples_source(obj, uv_layer: str, normal_space: str = "OBJECT"):
@@ -357,10 +384,9 @@ def bake_material(obj, plan: MaterialPlan, uv_layer: str, resolution, supersampl
         raise TexturyError(f"No input of '{plan.material.name}''s Principled BSDF is fed by a node tree; "
                            "there is nothing to bake")
     bumped = plan.bump is not None and "Normal" not in plan.unsupported
-    # A Normal Map other than a tangent-space one at Strength 1 is read through the frames.
-    weakened = plan.normal_map is not None and "Normal" not in plan.unsupported and (
-        plan.normal_map[2] != 1.0 or plan.normal_map[3] != "TANGENT")
-    source, values, names, active, matrix = read_samples_source(obj, uv_layer, "TANGENT" if bumped or weakened
+    mapped = plan.normal_map if plan.normal_map is not None and "Normal" not in plan.unsupported else None
+    framed = mapped is not None and mapped.through_frames
+    source, values, names, active, matrix = read_samples_source(obj, uv_layer, "TANGENT" if bumped or framed
                                                                 else "OBJECT")
     rotation, shift = matrix[:3, :3], matrix[:3, 3]
     normal_matrix = np.linalg.inv(rotation).T
@@ -375,13 +401,14 @@ def bake_material(obj, plan: MaterialPlan, uv_layer: str, resolution, supersampl
     files.check_targets(list(paths.values()))
 
     def samples_of(sampled):
-        def derive(name):  # each read (interpolated, transformed) only when a node of the tree reads it
+        def derive(name, samples):  # each read (interpolated, transformed) only when a node of the tree reads it
             if name in ("generated", "object"):
                 return sampled[name]
             if name == "position":
-                return sampled["object"] @ rotation.T + shift
-            normal = _unit(sampled["normal"])
-            return normal if name == "normal" else _unit(normal @ normal_matrix.T)
+                return samples.object @ rotation.T + shift
+            if name == "normal":
+                return _unit(sampled["normal"])
+            return _unit(samples.normal @ normal_matrix.T)
 
         return shadernodes.Samples(
             derive=derive, count=len(sampled.bary), uv=_UVMaps(sampled, names), active_uv=active,
@@ -403,8 +430,8 @@ def bake_material(obj, plan: MaterialPlan, uv_layer: str, resolution, supersampl
 
     from ..core import images  # noqa: PLC0415
 
-    if plan.normal_map is not None and "Normal" not in plan.unsupported and plan.normal_map[3] == "TANGENT":
-        node_uv, baked_uv = plan.normal_map[1] or active, uv_layer or active
+    if mapped is not None and mapped.space == "TANGENT":
+        node_uv, baked_uv = mapped.uv_map or active, uv_layer or active
         if node_uv != baked_uv:  # before any map is written
             raise TexturyError(f"'{plan.material.name}''s Normal Map reads the UV map '{node_uv}' and the bake goes "
                                f"through '{baked_uv}': bake through the Normal Map's UV map")
@@ -422,16 +449,17 @@ def bake_material(obj, plan: MaterialPlan, uv_layer: str, resolution, supersampl
                 first += width
 
         if bumped:  # with the other maps, when there are any, in one pass
-            height, distance, width, sign, strength = plan.bump
-            normals = dataclasses.replace(source.normal_bake(bump.BumpSettings(distance, "TANGENT", "OPENGL")),
-                                          strength=strength)
+            normals = dataclasses.replace(
+                source.normal_bake(bump.BumpSettings(plan.bump.distance, "TANGENT", "OPENGL")),
+                strength=plan.bump.strength)
 
             def height_of(sampled):
-                return shadernodes.evaluate(plan.nodes, height, samples_of(sampled), "VALUE")
+                return shadernodes.evaluate(plan.nodes, plan.bump.height, samples_of(sampled), "VALUE")
 
             image, coverage = bake.bake_attribute_bump(
                 source.positions, source.triangles, source.triangle_uvs, values, height_of, normals, resolution,
-                supersample, margin, threads=threads, sample_offset=sample_offset, filter_width=width, sign=sign,
+                supersample, margin, threads=threads, sample_offset=sample_offset,
+                filter_width=plan.bump.filter_width, sign=plan.bump.sign,
                 progress=lambda done, total: progress is None or progress(done / max(total, 1)),
                 attributes=function if order else None, attribute_channels=sum(widths) if order else 0)
             written.coverage = coverage
@@ -444,17 +472,15 @@ def bake_material(obj, plan: MaterialPlan, uv_layer: str, resolution, supersampl
                 supersample, margin, threads=threads, progress=chunk_progress, sample_offset=sample_offset)
             written.coverage = coverage
             write_maps(image)
-        if plan.normal_map is not None and "Normal" not in plan.unsupported:
-            link, _, strength, space = plan.normal_map
-
+        if mapped is not None:
             def colour_of(sampled):
-                return shadernodes.evaluate(plan.nodes, link, samples_of(sampled), "RGBA")
+                return shadernodes.evaluate(plan.nodes, mapped.colour, samples_of(sampled), "RGBA")
 
-            if weakened:
+            if framed:
                 colours, coverage = bake.bake_attribute_normal_map(
                     source.positions, source.triangles, source.triangle_uvs, values, colour_of,
-                    source.normal_bake(bump.BumpSettings(1.0, "TANGENT", "OPENGL")), strength, resolution,
-                    supersample, margin, threads=threads, sample_offset=sample_offset, space=space,
+                    source.normal_bake(bump.BumpSettings(1.0, "TANGENT", "OPENGL")), mapped.strength, resolution,
+                    supersample, margin, threads=threads, sample_offset=sample_offset, space=mapped.space,
                     progress=lambda done, total: chunk_progress(done, total, 1.0 - share))
             else:
                 colours, coverage = bake.bake_attributes(

@@ -161,7 +161,11 @@ class Lattice:
         return [g.ravel() + start for g, start in zip(reversed(grids), self.origin, strict=True)]
 
     def at(self, offset) -> np.ndarray:
-        """The flat index into :attr:`cells` of each point's cell plus ``offset`` (d integers)."""
+        """The flat index into :attr:`cells` of each point's cell plus ``offset``: d integers for every
+        point, or ``(n, d)``, one row per point."""
+        offset = np.asarray(offset)
+        if offset.ndim == 2:
+            return self.base + offset.astype(np.int64) @ np.asarray(self.strides, dtype=np.int64)
         shift = sum(int(o) * stride for o, stride in zip(offset, self.strides, strict=True))
         return self.base + shift if shift else self.base
 
@@ -462,11 +466,11 @@ class _Cells:
         return np.column_stack(self.point_columns(offset))
 
     def points_and_colours(self, offsets):
-        """Feature point offsets ``(n, d)`` and colours ``(n, 3)`` of each point's cell plus its own row
-        of ``offsets (n, d)`` int."""
+        """Feature point offsets ``(n, d)`` and colours ``(n, 3)`` of each point's cell plus ``offsets``
+        (d integers for every point, or ``(n, d)``, one row per point)."""
         if self.lattice is None:
-            return _cell_points(self.index + offsets.astype(np.int32), self.d, self.scheme)
-        at = self.lattice.base + offsets.astype(np.int64) @ np.asarray(self.lattice.strides, dtype=np.int64)
+            return _cell_points(self.index + np.asarray(offsets).astype(np.int32), self.d, self.scheme)
+        at = self.lattice.at(offsets)
         return np.column_stack([np.take(column, at) for column in self.table]), np.take(self.colours, at, axis=0)
 
 
@@ -489,10 +493,15 @@ def _metric_columns(difference, metric, exponent):
         for column in difference[1:]:
             total = total + column
         return total
-    total = difference[0] * difference[0]
-    for column in difference[1:]:
+    return np.sqrt(_sum_of_squares(difference))
+
+
+def _sum_of_squares(columns):
+    """``c₀² + c₁² + ...`` of the columns, added in axis order (a squared Euclidean length)."""
+    total = columns[0] * columns[0]
+    for column in columns[1:]:
         total = total + column * column
-    return np.sqrt(total)
+    return total
 
 
 def _metric_distance(a, b, metric, exponent):
@@ -537,7 +546,7 @@ def voronoi_octave(coord, feature, metric, exponent, randomness, smoothness, sch
         cells = _Cells(index, d, scheme, 2)
         offsets = _offsets(d, 2)
         for count, offset in enumerate(offsets):
-            hashed, cell_colour = cells.points_and_colours(np.broadcast_to(offset, (n, d)))
+            hashed, cell_colour = cells.points_and_colours(offset.astype(np.int32))
             point = offset + hashed * randomness[:, None]
             to_point = _metric_distance(point, local, metric, exponent)
             with np.errstate(all="ignore"):
@@ -594,12 +603,9 @@ def _nearest_euclidean(cells, offsets, locals_, randomness):
     scaled = not np.all(randomness == 1.0)
 
     def squared(hashed, offset, rows=None):
-        total = None
-        for j in range(d):
-            h = hashed[j] * (randomness if rows is None else randomness[rows]) if scaled else hashed[j]
-            v = (offset[j] + h) - (locals_[j] if rows is None else locals_[j][rows])
-            total = v * v if total is None else total + v * v
-        return total
+        weight = (randomness if rows is None else randomness[rows]) if scaled else None
+        return _sum_of_squares([(offset[j] + (hashed[j] * weight if scaled else hashed[j]))
+                                - (locals_[j] if rows is None else locals_[j][rows]) for j in range(d)])
 
     own = offsets[(len(offsets) - 1) // 2]
     limit = squared(cells.point_columns(own.astype(np.int32)), own) * np.float32(1.00001)

@@ -53,8 +53,8 @@ class Samples:
     """What a bake point knows, ``(n, 3)`` float64 each: ``generated`` (the object's box mapped to 0..1),
     ``object`` (object-space position), ``normal`` (object-space shading normal), ``position`` and
     ``world_normal`` (world space), ``uv`` (UV map name -> ``(n, 3)``, z = 0) and ``active_uv`` (the name
-    an empty UV map name means; a mapping). Any of the arrays may be left out and given by ``derive(name)``
-    when a node first reads it (a tree without Geometry or a normal computes none); ``count`` is then the
+    an empty UV map name means; a mapping). Any of the arrays may be left out and given by ``derive(name,
+    samples)`` when a node first reads it (a tree without Geometry or a normal computes none); ``count`` is then the
     number of samples."""
 
     def __init__(self, generated=None, object=None, normal=None, position=None, world_normal=None, uv=None,
@@ -67,7 +67,7 @@ class Samples:
 
     def _get(self, name: str) -> np.ndarray:
         if self._given[name] is None and self._derive is not None:
-            self._given[name] = self._derive(name)
+            self._given[name] = self._derive(name, self)
         return self._given[name]
 
     generated = property(lambda self: self._get("generated"))

@@ -638,7 +638,7 @@ def test_a_bump_node_s_strength_blends_as_cycles_blends_it(scene, tmp_path, mesh
     _, tree, bsdf = _material(obj)
     _bumped(tree, bsdf, _inputs(tree), source, strength=strength)
     plan = node_bake.read_material(obj.active_material)
-    assert not plan.unsupported and plan.bump[-1] == pytest.approx(strength)
+    assert not plan.unsupported and plan.bump.strength == pytest.approx(strength)
     angles, b = _normal_angles(obj, plan, tmp_path)
     tilt = np.degrees(np.arccos(np.clip(b[:, 2], -1.0, 1.0)))
     assert angles.mean() < 0.5 and np.quantile(angles, 0.99) < 3.0, (angles.mean(), np.quantile(angles, 0.99))
