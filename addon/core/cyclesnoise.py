@@ -124,7 +124,9 @@ def _gradient_table(d: int) -> np.ndarray:
 _GRADIENTS = {d: _gradient_table(d) for d in (1, 2, 3, 4)}
 _GRADIENT_MASKS = {1: 15, 2: 7, 3: 15, 4: 31}
 # A hashed lattice is tabulated (each cell hashed once, then gathered per sample) when the box of cells a
-# point set reaches holds at most this many cells per point, or this many in all.
+# point set reaches holds at most this many cells per point, or this many in all. Perlin noise hashes 2^d
+# corners per point otherwise, so its table pays up to 2^(d-1) cells per point (half the break-even, for
+# the table's memory and its gathers).
 TABLE_CELLS_PER_POINT = 2
 TABLE_CELLS_AT_LEAST = 4096
 
@@ -144,14 +146,13 @@ class Lattice:
         self.base = base
 
     @classmethod
-    def around(cls, columns, low: int, high: int):
+    def around(cls, columns, low: int, high: int, per_point: int = TABLE_CELLS_PER_POINT):
         n = len(columns[0])
         if n == 0:
             return None
         origin = [int(column.min()) - low for column in columns]
         extent = [int(column.max()) + high - start + 1 for column, start in zip(columns, origin, strict=True)]
-        if float(np.prod(np.asarray(extent, dtype=np.float64))) > max(TABLE_CELLS_PER_POINT * n,
-                                                                      TABLE_CELLS_AT_LEAST):
+        if float(np.prod(np.asarray(extent, dtype=np.float64))) > max(per_point * n, TABLE_CELLS_AT_LEAST):
             return None
         return cls(origin, extent, columns)
 
@@ -159,6 +160,17 @@ class Lattice:
     def cells(self) -> list:
         grids = np.meshgrid(*[np.arange(e, dtype=np.int64) for e in self.extent[::-1]], indexing="ij")
         return [g.ravel() + start for g, start in zip(reversed(grids), self.origin, strict=True)]
+
+    def hashed(self) -> np.ndarray:
+        """:func:`hash_uint` of every cell's coordinates (as C wraps ints to uints), flat in :attr:`cells`'
+        order: the axes broadcast against each other, so no coordinate arrays of the box are made."""
+        d = len(self.extent)
+        axes = []
+        for k, (start, e) in enumerate(zip(self.origin, self.extent, strict=True)):
+            shape = [1] * d
+            shape[d - 1 - k] = e  # x varies fastest in the flat order
+            axes.append(np.arange(start, start + e, dtype=np.int64).astype(np.uint32).reshape(shape))
+        return hash_uint(*axes).ravel()
 
     def at(self, offset) -> np.ndarray:
         """The flat index into :attr:`cells` of each point's cell plus ``offset``: d integers for every
@@ -170,40 +182,55 @@ class Lattice:
         return self.base + shift if shift else self.base
 
 
+# Perlin noise and Voronoi's F1 work block by block of at most this many points once their lattice is
+# tabulated, so that their dozens of intermediate arrays stay in a core's cache. One thread alone runs
+# Perlin fastest at 8 to 16 thousand (1.8x over 131 072 at once); with two threads sharing NumPy's lock,
+# smaller blocks lose that again to the more frequent hand-overs, and this size was best in the bake.
+CACHE_BLOCK = 1 << 16
+
+
 def perlin(points) -> np.ndarray:
     """Cycles' Perlin noise at ``points (n, d)`` (unscaled, about -1..1 times a dimension's factor)."""
     points = np.asarray(points, dtype=np.float32)
-    d = points.shape[1]
+    n, d = points.shape
     columns = [np.ascontiguousarray(points[:, k]) for k in range(d)]
     cells = [np.floor(column) for column in columns]
-    near = [column - cell for column, cell in zip(columns, cells, strict=True)]
-    far = [f - np.float32(1.0) for f in near]
     index = [cell.astype(np.int64) for cell in cells]
     table, mask = _GRADIENTS[d], np.uint32(_GRADIENT_MASKS[d])
-    lattice = Lattice.around(index, 0, 1)
+    lattice = Lattice.around(index, 0, 1, max(TABLE_CELLS_PER_POINT, 1 << (d - 1)))
     if lattice is not None:  # each lattice point's gradient once, then gathered
-        hashed = hash_uint(*(cell.astype(np.uint32) for cell in lattice.cells)) & mask  # C's int to uint wrap
+        hashed = lattice.hashed() & mask
         gradients = [np.ascontiguousarray(table[hashed, k]) for k in range(d)]
+        shifts = [sum(((c >> k) & 1) * stride for k, stride in enumerate(lattice.strides)) for c in range(1 << d)]
     else:
-        corner0 = [cell.astype(np.uint32) for cell in index]
         gradients = [np.ascontiguousarray(table[:, k]) for k in range(d)]
-    # Corner values, corner c's bit k set = +1 along axis k; then mixed axis by axis, x first.
-    values = []
-    for c in range(1 << d):
-        offsets = [(c >> k) & 1 for k in range(d)]
+    result = np.empty(n, dtype=np.float32)
+    for first in range(0, n, CACHE_BLOCK):
+        rows = slice(first, first + CACHE_BLOCK)
+        near = [column[rows] - cell[rows] for column, cell in zip(columns, cells, strict=True)]
+        far = [f - np.float32(1.0) for f in near]
         if lattice is not None:
-            at = lattice.at(offsets)
+            base = lattice.base[rows]
         else:
-            at = hash_uint(*(corner0[k] + np.uint32(offsets[k]) for k in range(d))) & mask
-        value = np.take(gradients[0], at) * (far[0] if offsets[0] else near[0])
-        for k in range(1, d):
-            value = value + np.take(gradients[k], at) * (far[k] if offsets[k] else near[k])
-        values.append(value)
-    for k in range(d):
-        w = _fade(near[k])
-        one = np.float32(1.0) - w
-        values = [values[i] * one + values[i + 1] * w for i in range(0, len(values), 2)]
-    return values[0].astype(np.float32, copy=False)
+            corner0 = [cell[rows].astype(np.uint32) for cell in index]
+        # Corner values, corner c's bit k set = +1 along axis k; then mixed axis by axis, x first.
+        values = []
+        for c in range(1 << d):
+            offsets = [(c >> k) & 1 for k in range(d)]
+            if lattice is not None:
+                at = base + shifts[c] if shifts[c] else base
+            else:
+                at = hash_uint(*(corner0[k] + np.uint32(offsets[k]) for k in range(d))) & mask
+            value = np.take(gradients[0], at, mode="clip") * (far[0] if offsets[0] else near[0])  # valid indices
+            for k in range(1, d):
+                value = value + np.take(gradients[k], at, mode="clip") * (far[k] if offsets[k] else near[k])
+            values.append(value)
+        for k in range(d):
+            w = _fade(near[k])
+            one = np.float32(1.0) - w
+            values = [values[i] * one + values[i + 1] * w for i in range(0, len(values), 2)]
+        result[rows] = values[0]
+    return result
 
 
 def snoise(points) -> np.ndarray:
@@ -458,7 +485,7 @@ class _Cells:
         """The feature point offsets of each point's cell plus ``offset`` (d integers), as d columns."""
         if self.lattice is not None:
             at = self.lattice.at(offset)
-            return [np.take(column, at) for column in self.table]
+            return [np.take(column, at, mode="clip") for column in self.table]  # ``at`` lies in the table
         hashed, _ = _cell_points(self.index + np.asarray(offset, dtype=np.int32), self.d, self.scheme)
         return [hashed[:, k] for k in range(self.d)]
 
@@ -534,9 +561,9 @@ def _cells(coord):
     return cell, cell.astype(np.int32), (coord - cell).astype(np.float32)
 
 
-def voronoi_octave(coord, feature, metric, exponent, randomness, smoothness, scheme="PCG"):
+def voronoi_octave(coord, feature, metric, exponent, randomness, smoothness, scheme="PCG", extras=True):
     """One octave of F1, F2 or SMOOTH_F1 at ``coord (n, d)``: ``returns (distance (n,), colour (n, 3),
-    position (n, d))``."""
+    position (n, d))``; without ``extras`` the colour and position are None (not computed)."""
     cell, index, local = _cells(coord)
     n, d = coord.shape
     if feature == "SMOOTH_F1":
@@ -546,7 +573,10 @@ def voronoi_octave(coord, feature, metric, exponent, randomness, smoothness, sch
         cells = _Cells(index, d, scheme, 2)
         offsets = _offsets(d, 2)
         for count, offset in enumerate(offsets):
-            hashed, cell_colour = cells.points_and_colours(offset.astype(np.int32))
+            if extras:
+                hashed, cell_colour = cells.points_and_colours(offset.astype(np.int32))
+            else:
+                hashed = cells.points(offset.astype(np.int32))
             point = offset + hashed * randomness[:, None]
             to_point = _metric_distance(point, local, metric, exponent)
             with np.errstate(all="ignore"):
@@ -554,17 +584,21 @@ def voronoi_octave(coord, feature, metric, exponent, randomness, smoothness, sch
                     0.5 + 0.5 * (distance - to_point) / smoothness)
             correction = smoothness * h * (1.0 - h)
             distance = distance + h * (to_point - distance) - correction
+            if not extras:
+                continue
             correction = correction / (1.0 + 3.0 * smoothness)
             colour = colour + h[:, None] * (cell_colour - colour) - correction[:, None]
             position = position + h[:, None] * (point - position) - correction[:, None]
-        return distance, colour, cell + position
+        return (distance, colour, cell + position) if extras else (distance, None, None)
     # The nearest and second nearest cells by index into the offsets (Cycles' loop order, strict "closer
     # than"), then their points gathered once more: cheaper than carrying every candidate's point along.
     offsets = _offsets(d, 1)
     cells = _Cells(index, d, scheme, 1)
     locals_ = [np.ascontiguousarray(local[:, k]) for k in range(d)]
     if feature == "F1" and metric == "EUCLIDEAN" and cells.lattice is not None:
-        first, first_index = _nearest_euclidean(cells, offsets, locals_, randomness)
+        first, first_index = _nearest_euclidean(cells, offsets, locals_, randomness, extras)
+        if not extras:
+            return first, None, None
         offset = offsets[first_index]
         hashed, colour = cells.points_and_colours(offset)
         return first, colour, offset + hashed * randomness[:, None] + cell
@@ -586,57 +620,48 @@ def voronoi_octave(coord, feature, metric, exponent, randomness, smoothness, sch
         first = np.where(closer, to_point, first)
         first_index = np.where(closer, np.int8(k), first_index)
     chosen, target = (second_index, second) if feature == "F2" else (first_index, first)
+    if not extras:
+        return target, None, None
     offset = offsets[chosen]
     hashed, colour = cells.points_and_colours(offset)
     point = offset + hashed * randomness[:, None]
     return target, colour, point + cell
 
 
-def _nearest_euclidean(cells, offsets, locals_, randomness):
-    """F1 by Euclidean distance over ``offsets`` (Cycles' loop order, strict "closer than"), each cell's
-    point tried only at the samples it could win at: a cell whose box lies farther from the sample than
-    the sample's own cell's point (its squared distance over 1.00001 times that one's, so that even after
-    the square root it is strictly farther) cannot be the nearest, nor tie with it. The gaps to a box are
-    lower bounds of the distances in floating point too (rounding is monotonic), so the result is the full
-    search's. ``returns (distance (n,), index into offsets (n,) int8)``."""
+def _nearest_euclidean(cells, offsets, locals_, randomness, indexed: bool = True):
+    """F1 by Euclidean distance over ``offsets`` (Cycles' loop order, strict "closer than"): ``returns
+    (distance (n,), index into offsets (n,) int8, or None without ``indexed``)``. Every cell is tried at
+    every sample: on this machine that is cheaper than choosing the samples a cell could win at. Without
+    the index the squared distances are compared and one square root taken: the least distance is the
+    same (the root is monotonic), only which of two cells at a rounded-equal distance won is not kept."""
     n, d = len(locals_[0]), len(locals_)
     scaled = not np.all(randomness == 1.0)
-
-    def squared(hashed, offset, rows=None):
-        weight = (randomness if rows is None else randomness[rows]) if scaled else None
-        return _sum_of_squares([(offset[j] + (hashed[j] * weight if scaled else hashed[j]))
-                                - (locals_[j] if rows is None else locals_[j][rows]) for j in range(d)])
-
-    own = offsets[(len(offsets) - 1) // 2]
-    limit = squared(cells.point_columns(own.astype(np.int32)), own) * np.float32(1.00001)
-    below = [l * l for l in locals_]  # the squared gap to the cell below along each axis, and above
-    above = [(np.float32(1.0) - l) * (np.float32(1.0) - l) for l in locals_]
-    first = np.full(n, 8.0, dtype=np.float32)
-    first_index = np.zeros(n, dtype=np.int8)
-    for k, offset in enumerate(offsets):
-        bound = None
-        for j in range(d):
-            if offset[j]:
-                gap = below[j] if offset[j] < 0 else above[j]
-                bound = gap if bound is None else bound + gap
-        rows = None if bound is None else np.flatnonzero(bound <= limit)
-        if rows is not None and rows.size == 0:
-            continue
-        at = cells.lattice.at(offset.astype(np.int32))
-        if rows is not None:
-            at = at[rows]
-        hashed = [np.take(column, at) for column in cells.table]
-        to_point = np.sqrt(squared(hashed, offset, rows))
-        if rows is None:
+    shifts = [int(offset.astype(np.int64) @ np.asarray(cells.lattice.strides, dtype=np.int64)) for offset in offsets]
+    distance = np.empty(n, dtype=np.float32)
+    index = np.empty(n, dtype=np.int8) if indexed else None
+    for start in range(0, n, CACHE_BLOCK):  # block by block, in cache (as Perlin noise)
+        rows = slice(start, start + CACHE_BLOCK)
+        base, local = cells.lattice.base[rows], [column[rows] for column in locals_]
+        weight = randomness[rows] if scaled else None
+        first = np.full(len(base), 8.0 * 8.0 if not indexed else 8.0, dtype=np.float32)
+        first_index = np.zeros(len(base), dtype=np.int8) if indexed else None
+        for k, offset in enumerate(offsets):
+            at = base + shifts[k] if shifts[k] else base
+            hashed = [np.take(column, at, mode="clip") for column in cells.table]  # ``at`` lies in the table
+            candidate = _sum_of_squares([(offset[j] + (hashed[j] * weight if scaled else hashed[j])) - local[j]
+                                         for j in range(d)])
+            if not indexed:
+                np.minimum(first, candidate, out=first)
+                continue
+            to_point = np.sqrt(candidate)
             closer = to_point < first
-            first = np.where(closer, to_point, first)
-            first_index = np.where(closer, np.int8(k), first_index)
+            np.copyto(first, to_point, where=closer)
+            np.copyto(first_index, np.int8(k), where=closer)
+        if indexed:
+            distance[rows], index[rows] = first, first_index
         else:
-            closer = to_point < first[rows]
-            won = rows[closer]
-            first[won] = to_point[closer]
-            first_index[won] = k
-    return first, first_index
+            distance[rows] = np.sqrt(first)
+    return distance, index
 
 
 def voronoi_distance_to_edge(coord, randomness, scheme="PCG"):
@@ -700,11 +725,12 @@ VORONOI_METRICS = ("EUCLIDEAN", "MANHATTAN", "CHEBYCHEV", "MINKOWSKI")
 
 
 def voronoi_texture(coord, feature, metric, scale, detail: float, roughness: float, lacunarity: float,
-                    smoothness, exponent, randomness, normalize: bool, scheme: str = "PCG"):
+                    smoothness, exponent, randomness, normalize: bool, scheme: str = "PCG", extras: bool = True):
     """Blender's Voronoi Texture node at ``coord (n, d)`` (d 2 to 4, not yet scaled): ``returns
     (distance (n,), colour (n, 3), position (n, d), radius (n,))``. Detail, Roughness and Lacunarity are
     one value for all samples (their octave loop); the rest are ``(n,)``; ``scheme`` the cell hash
-    (Blender 5.0 and newer 'PCG', older 'LOOKUP3')."""
+    (Blender 5.0 and newer 'PCG', older 'LOOKUP3'). Without ``extras`` (nobody reads them) F1, F2 and
+    Smooth F1 leave out the colour and position: they come back as None."""
     coord = (np.asarray(coord, dtype=np.float32) * scale[:, None]).astype(np.float32)
     n, d = coord.shape
     detail = float(np.clip(detail, 0.0, 15.0))
@@ -739,24 +765,22 @@ def voronoi_texture(coord, feature, metric, scale, detail: float, roughness: flo
         if normalize:
             distance = distance / peak
         return distance, np.zeros((n, 3)), np.zeros((n, max(3, d))), radius
-    half = (0.5 + 0.5 * randomness)[:, None] * np.ones((1, d), dtype=np.float32)
-    max_distance = _metric_distance(np.zeros((n, d), dtype=np.float32), half, metric, exponent) * (
-        2.0 if feature == "F2" else 1.0)
     amplitude, peak, octave_scale = 1.0, 0.0, 1.0
     distance = np.zeros(n, dtype=np.float32)
-    colour = np.zeros((n, 3), dtype=np.float32)
-    position = np.zeros((n, d), dtype=np.float32)
+    colour = np.zeros((n, 3), dtype=np.float32) if extras else None
+    position = np.zeros((n, d), dtype=np.float32) if extras else None
     for i in range(int(np.ceil(detail)) + 1):
         o_distance, o_colour, o_position = voronoi_octave(coord * np.float32(octave_scale), feature, metric,
-                                                          exponent, randomness, smoothness, scheme)
+                                                          exponent, randomness, smoothness, scheme, extras)
         if zero_input:
             peak, distance, colour, position = 1.0, o_distance, o_colour, o_position
             break
         if i <= detail:
             peak += amplitude
             distance = distance + o_distance * amplitude
-            colour = colour + o_colour * amplitude
-            position = position + amplitude * (o_position / octave_scale - position)
+            if extras:
+                colour = colour + o_colour * amplitude
+                position = position + amplitude * (o_position / octave_scale - position)
             octave_scale *= lacunarity
             amplitude *= roughness
         else:
@@ -764,12 +788,19 @@ def voronoi_texture(coord, feature, metric, scale, detail: float, roughness: flo
             if remainder != 0.0:
                 peak = peak + remainder * amplitude
                 distance = distance + remainder * o_distance * amplitude
-                colour = colour + remainder * o_colour * amplitude
-                mixed = position + amplitude * (o_position / octave_scale - position)
-                position = position + remainder * (mixed - position)
+                if extras:
+                    colour = colour + remainder * o_colour * amplitude
+                    mixed = position + amplitude * (o_position / octave_scale - position)
+                    position = position + remainder * (mixed - position)
     if normalize:
+        half = (0.5 + 0.5 * randomness)[:, None] * np.ones((1, d), dtype=np.float32)
+        max_distance = _metric_distance(np.zeros((n, d), dtype=np.float32), half, metric, exponent) * (
+            2.0 if feature == "F2" else 1.0)
         distance = distance / (peak * max_distance)
-        colour = colour / peak
+        if extras:
+            colour = colour / peak
+    if not extras:
+        return distance, None, None, radius
     with np.errstate(all="ignore"):
         position = np.where(scale[:, None] != 0, position / scale[:, None], 0.0)
     full = np.zeros((n, max(3, d)), dtype=np.float32)

@@ -728,12 +728,13 @@ def _voronoi(node, inputs, samples):
         float(values["Roughness"][0]) if values["Roughness"].size else 0.5,
         float(values["Lacunarity"][0]) if values["Lacunarity"].size else 2.0,
         values["Smoothness"], values["Exponent"], values["Randomness"], bool(node.props.get("normalize", False)),
-        node.props.get("cell_hash", "PCG"))
-    n = samples.count
-    position = np.asarray(position, dtype=np.float64)
-    return {"Distance": np.asarray(distance, dtype=np.float64), "Color": np.asarray(colour, dtype=np.float64),
-            "Position": position[:, :3], "W": position[:, 3] if d == 4 else np.zeros(n),
-            "Radius": np.asarray(radius, dtype=np.float64)}
+        node.props.get("cell_hash", "PCG"), extras=any(inputs.read(name) for name in ("Color", "Position", "W")))
+    outputs = {"Distance": np.asarray(distance, dtype=np.float64), "Radius": np.asarray(radius, dtype=np.float64)}
+    if colour is not None:  # left out when nobody reads the colour or position
+        position = np.asarray(position, dtype=np.float64)
+        outputs.update({"Color": np.asarray(colour, dtype=np.float64), "Position": position[:, :3],
+                        "W": position[:, 3] if d == 4 else np.zeros(samples.count)})
+    return outputs
 
 
 def _hue_saturation(node, inputs, samples):

@@ -80,3 +80,79 @@ def test_white_noise_depends_on_the_bits_alone():
     value, colour = cyclesnoise.white_noise(points)
     assert value[0] == value[1] != value[2] and colour.shape == (3, 3)
     assert ((0 <= colour) & (colour <= 1)).all()
+
+
+def _brute_f1(coord, randomness):
+    """Voronoi F1 (Euclidean) written as Cycles' loop, one point at a time in float32: the cell's point,
+    the first of the nearest in x-fastest order."""
+    distances, cells = [], []
+    for point, weight in zip(coord, randomness, strict=True):
+        cell = np.floor(point)
+        local = (point - cell).astype(np.float32)
+        best, chosen = np.float32(8.0), None
+        for dz in (-1, 0, 1):
+            for dy in (-1, 0, 1):
+                for dx in (-1, 0, 1):
+                    offset = np.array([dx, dy, dz], dtype=np.float32)
+                    hashed = cyclesnoise.hash_cells((cell + offset).astype(np.int32)[None])[0]
+                    difference = (offset + hashed * weight) - local
+                    distance = np.sqrt(np.float32(difference[0] * difference[0] + difference[1] * difference[1])
+                                       + difference[2] * difference[2])
+                    if distance < best:
+                        best, chosen = distance, cell + offset
+        distances.append(best)
+        cells.append(chosen)
+    return np.array(distances, dtype=np.float32), np.array(cells)
+
+
+@pytest.mark.parametrize("randomness", [1.0, 0.5, 0.0])
+def test_voronoi_f1_equals_the_plain_loop_with_and_without_its_colour_and_position(randomness, monkeypatch):
+    rng = np.random.default_rng(11)
+    coord = np.concatenate([rng.uniform(-4, 4, size=(300, 3)),  # and grid points, where cells tie
+                            np.round(rng.uniform(-4, 4, size=(100, 3)) * 2) / 2]).astype(np.float32)
+    weight = np.full(len(coord), randomness, dtype=np.float32)
+    ones = np.ones(len(coord), dtype=np.float32)
+    expected, cells = _brute_f1(coord, weight)
+    monkeypatch.setattr(cyclesnoise, "CACHE_BLOCK", 64)  # several blocks
+    distance, colour, position, _ = cyclesnoise.voronoi_texture(coord, "F1", "EUCLIDEAN", ones, 0.0, 0.5, 2.0,
+                                                                  ones, ones, weight, False)
+    assert np.array_equal(distance, expected)
+    hashed = cyclesnoise.hash_cells(cells.astype(np.int32))
+    assert np.array_equal(colour, hashed)  # the winning cell's colour: its hash
+    np.testing.assert_allclose(position[:, :3], cells + hashed * weight[:, None], atol=1e-5)
+    alone = cyclesnoise.voronoi_texture(coord, "F1", "EUCLIDEAN", ones, 0.0, 0.5, 2.0, ones, ones, weight, False,
+                                        extras=False)
+    assert np.array_equal(alone[0], expected) and alone[1] is None and alone[2] is None
+
+
+@pytest.mark.parametrize("feature", ["F1", "F2", "SMOOTH_F1"])
+def test_voronoi_distance_alone_is_the_distance_of_the_whole_node(feature):
+    rng = np.random.default_rng(3)
+    coord = rng.uniform(-3, 3, size=(2000, 3)).astype(np.float32)
+    ones = np.ones(len(coord), dtype=np.float32)
+    weight = rng.uniform(0, 1, len(coord)).astype(np.float32)
+    args = (coord, feature, "EUCLIDEAN", 2.5 * ones, 2.5, 0.5, 2.0, ones, ones, weight, True)
+    whole = cyclesnoise.voronoi_texture(*args)
+    alone = cyclesnoise.voronoi_texture(*args, extras=False)
+    assert np.array_equal(whole[0], alone[0]) and alone[1] is None
+
+
+@pytest.mark.parametrize("d", [1, 2, 3, 4])
+def test_perlin_tabulated_and_hashed_per_point_agree_bit_for_bit_in_any_blocks(d, monkeypatch):
+    rng = np.random.default_rng(d)
+    near = rng.uniform(-3, 3, size=(5000, d)).astype(np.float32)  # a small box: the lattice is tabulated
+    assert cyclesnoise.Lattice.around([np.floor(near[:, k]).astype(np.int64) for k in range(d)], 0, 1) is not None
+    tabulated = cyclesnoise.perlin(near)
+    monkeypatch.setattr(cyclesnoise.Lattice, "around", classmethod(lambda cls, *args, **kwargs: None))
+    assert np.array_equal(cyclesnoise.perlin(near), tabulated)  # every corner hashed per point
+    monkeypatch.setattr(cyclesnoise, "CACHE_BLOCK", 777)
+    assert np.array_equal(cyclesnoise.perlin(near), tabulated)
+
+
+def test_a_lattice_hashes_its_box_as_the_cells_would_be_hashed_one_by_one():
+    columns = [np.array([-3, 2, 0]), np.array([5, 5, 7]), np.array([-1, -2, -1])]
+    lattice = cyclesnoise.Lattice.around(columns, 1, 1)
+    cells = lattice.cells
+    assert np.array_equal(lattice.hashed(), cyclesnoise.hash_uint(*(c.astype(np.uint32) for c in cells)))
+    for k in range(3):  # and each point's own cell is where ``at`` points
+        assert np.array_equal(cells[k][lattice.at([0, 0, 0])], columns[k])
