@@ -257,25 +257,58 @@ def _octaves(detail):
     return int(np.floor(np.max(detail))) if detail.size else 0
 
 
-def fbm(p, detail, roughness, lacunarity, normalize: bool):
-    """Fractal Brownian motion (Detail octaves and a blend into the next); per-sample parameters."""
+class Octaves:
+    """The noise of point sets at their octaves' scales, kept while one chunk of samples is evaluated, so
+    that another fBm of the same points reuses them: two Noise nodes reading the same coordinates at one
+    Scale and Lacunarity (a Base Color's and a Roughness's, differing in Detail) share their first
+    octaves. ``key`` names the point set (what its node reads), ``scale`` the octave's float32 factor."""
+
+    def __init__(self):
+        self.values = {}
+
+    def noise(self, key, scale, p) -> np.ndarray:
+        value = self.values.get((key, scale))
+        if value is None:
+            value = self.values[(key, scale)] = snoise(scale * p)
+        return value
+
+
+def fbm(p, detail, roughness, lacunarity, normalize: bool, shared=None):
+    """Fractal Brownian motion (Detail octaves and a blend into the next); per-sample parameters.
+    ``shared``: ``(Octaves, key)`` to take the octaves from, where Detail and Lacunarity are one value for
+    every sample."""
     fscale = np.ones_like(detail)
     amp = np.ones_like(detail)
     maxamp = np.zeros_like(detail)
     total = np.zeros_like(detail)
     whole = np.floor(detail)
-    for i in range(_octaves(detail) + 1):
-        active = i <= whole
-        t = snoise(fscale[:, None] * p)
-        total = np.where(active, total + t * amp, total)
-        maxamp = np.where(active, maxamp + amp, maxamp)
-        amp = np.where(active, amp * roughness, amp)
-        fscale = np.where(active, fscale * lacunarity, fscale)
+    uniform = detail.size > 0 and detail.min() == detail.max() and lacunarity.min() == lacunarity.max()
+    if uniform:  # one Detail and Lacunarity: every sample takes every octave, at one scale per octave
+        scale, step = np.float32(1.0), np.float32(lacunarity[0])
+
+        def octave(scale):
+            return shared[0].noise(shared[1], scale, p) if shared is not None else snoise(scale * p)
+
+        for _ in range(_octaves(detail) + 1):
+            t = octave(scale)
+            total = total + t * amp
+            maxamp = maxamp + amp
+            amp = amp * roughness
+            scale = scale * step
+        fscale = np.full_like(detail, scale)
+    else:
+        for i in range(_octaves(detail) + 1):
+            active = i <= whole
+            t = snoise(fscale[:, None] * p)
+            total = np.where(active, total + t * amp, total)
+            maxamp = np.where(active, maxamp + amp, maxamp)
+            amp = np.where(active, amp * roughness, amp)
+            fscale = np.where(active, fscale * lacunarity, fscale)
     rmd = detail - whole
     plain = np.float32(0.5) * total / maxamp + np.float32(0.5) if normalize else total
     if not np.any(rmd != 0):  # a whole Detail: no blend into a next octave
         return plain
-    t = snoise(fscale[:, None] * p)
+    t = octave(scale) if uniform else snoise(fscale[:, None] * p)
     total2 = total + t * amp
     if normalize:
         blended = plain + rmd * (np.float32(0.5) * total2 / (maxamp + amp) + np.float32(0.5) - plain)
@@ -362,10 +395,10 @@ def ridged_multi_fractal(p, detail, roughness, lacunarity, offset, gain):
 FRACTALS = ("FBM", "MULTIFRACTAL", "HYBRID_MULTIFRACTAL", "RIDGED_MULTIFRACTAL", "HETERO_TERRAIN")
 
 
-def fractal(kind: str, p, detail, roughness, lacunarity, offset, gain, normalize: bool):
-    """One of :data:`FRACTALS` of the noise at ``p (n, d)``."""
+def fractal(kind: str, p, detail, roughness, lacunarity, offset, gain, normalize: bool, shared=None):
+    """One of :data:`FRACTALS` of the noise at ``p (n, d)`` (``shared``: see :func:`fbm`)."""
     if kind == "FBM":
-        return fbm(p, detail, roughness, lacunarity, normalize)
+        return fbm(p, detail, roughness, lacunarity, normalize, shared)
     if kind == "MULTIFRACTAL":
         return multi_fractal(p, detail, roughness, lacunarity)
     if kind == "HYBRID_MULTIFRACTAL":
@@ -376,10 +409,11 @@ def fractal(kind: str, p, detail, roughness, lacunarity, offset, gain, normalize
 
 
 def noise_texture(p, kind: str, detail, roughness, lacunarity, offset, gain, distortion, normalize: bool,
-                  color: bool = True):
+                  color: bool = True, shared=None):
     """Blender's Noise Texture node at ``p (n, d)`` (already scaled): ``returns (value (n,), colour (n, 3)
     or None)``; the per-sample parameters are ``(n,)`` float32 (Detail clamped to 0..15 and Roughness to
-    0 or more, as the node does)."""
+    0 or more, as the node does). ``shared``: ``(Octaves, key)``, ``key`` naming ``p`` and the
+    Distortion (what the node reads), to share octaves with other Noise nodes of the same points."""
     p = np.asarray(p, dtype=np.float32)
     d = p.shape[1]
     detail = np.clip(detail, 0.0, 15.0).astype(np.float32)
@@ -390,11 +424,13 @@ def noise_texture(p, kind: str, detail, roughness, lacunarity, offset, gain, dis
         shift = np.column_stack([snoise(p + random_offset(float(axis), d)) for axis in range(d)])
         p = np.where((distortion != 0)[:, None], p + shift * distortion[:, None], p)
     args = (detail, roughness, lacunarity, offset, gain, normalize)
-    value = fractal(kind, p, *args).astype(np.float32)
+    value = fractal(kind, p, *args, shared).astype(np.float32)
     if not color:
         return value, None
     first = d  # the colour channels' seeds follow the distortion's
-    channels = [value] + [fractal(kind, p + random_offset(float(first + k), d), *args) for k in range(2)]
+    channels = [value] + [fractal(kind, p + random_offset(float(first + k), d), *args,
+                                  None if shared is None else (shared[0], (shared[1], "colour", k)))
+                          for k in range(2)]
     return value, np.column_stack(channels).astype(np.float32)
 
 

@@ -111,6 +111,7 @@ class Evaluator:
         # is read); one asked for later (a bake target) has its node run again with it.
         self.read = {(source.node, source.socket) for node in nodes.values()
                      for _, source in node.inputs.values() if isinstance(source, Link)}
+        self.octaves = cyclesnoise.Octaves()  # Noise octaves Noise nodes of the same points share
 
     def output(self, link: Link) -> np.ndarray:
         done = self.done.get(link.node)
@@ -705,8 +706,12 @@ def _noise(node, inputs, samples):
     parameters = [inputs.get(name, "VALUE").astype(np.float32) for name in (
         "Detail", "Roughness", "Lacunarity", "Offset", "Gain", "Distortion")]
     colour_read = inputs.read("Color")
+    # What the node's points are made of: another Noise node reading the same shares their octaves.
+    key = (node.props.get("dimensions", "3D"),) + tuple(
+        repr(node.inputs.get(name, (None, None))[1]) for name in ("Vector", "W", "Scale", "Distortion"))
     value, colour = cyclesnoise.noise_texture(point, node.props.get("noise_type", "FBM"), *parameters,
-                                              normalize=bool(node.props.get("normalize", True)), color=colour_read)
+                                              normalize=bool(node.props.get("normalize", True)), color=colour_read,
+                                              shared=(inputs.evaluator.octaves, key))
     if not colour_read:  # its two more fractals are left out
         return {"Fac": value.astype(np.float64)}
     return {"Fac": value.astype(np.float64), "Color": colour.astype(np.float64)}
