@@ -210,10 +210,19 @@ def _image_props(node) -> dict:
     image, a byte image in a colour space other than sRGB, linear or data (or a
     translucent linear one), premultiplied or channel-packed alpha, a sequence or a movie."""
     image = node.image
-    usable = (image is not None and image.source in ("FILE", "GENERATED") and node.projection in PROJECTIONS
-              and node.interpolation in shadernodes.IMAGE_FILTERS and image.size[0] > 0 and image.size[1] > 0)
-    if not usable:
-        return {"supported": False}
+    why = None
+    if image is None:
+        why = "no image"
+    elif image.source not in ("FILE", "GENERATED"):
+        why = f"a {image.source.lower().replace('_', ' ')} image"
+    elif node.projection not in PROJECTIONS:
+        why = f"{node.projection.lower()} projection"
+    elif node.interpolation not in shadernodes.IMAGE_FILTERS:
+        why = f"{node.interpolation.lower()} interpolation"
+    elif image.size[0] <= 0 or image.size[1] <= 0:
+        why = f"its image '{image.name}' has no pixels: the file '{image.filepath}' is missing or unreadable"
+    if why is not None:
+        return {"supported": False, "why": why}
     width, height = image.size
     pixels = np.empty(width * height * image.channels, dtype=np.float32)
     image.pixels.foreach_get(pixels)
@@ -225,9 +234,12 @@ def _image_props(node) -> dict:
     data, srgb = bool(settings.is_data), settings.name == "sRGB"
     translucent = bool((pixels[:, :, 3] < 1.0).any())
     linear = settings.name in ("Linear Rec.709", "Linear")
-    if (not (image.is_float or srgb or data or linear) or (translucent and image.alpha_mode != "STRAIGHT")
-            or (translucent and linear and not image.is_float)):
-        return {"supported": False}  # a byte image in another colour space; premultiplied or packed alpha
+    if not (image.is_float or srgb or data or linear):
+        return {"supported": False, "why": f"a byte image in the colour space '{settings.name}'"}
+    if translucent and image.alpha_mode != "STRAIGHT":
+        return {"supported": False, "why": f"{image.alpha_mode.lower().replace('_', ' ')} alpha"}
+    if translucent and linear and not image.is_float:
+        return {"supported": False, "why": "a translucent byte image in a linear colour space"}
     if translucent and not data:
         # Cycles associates a colour image's alpha as it loads it: a byte one in its 8 bits, encoded and
         # rounded down; a float one (Blender keeps float images linear) in floats from Blender 5.0 on,

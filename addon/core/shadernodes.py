@@ -170,7 +170,8 @@ def unsupported(nodes: dict, target: Link) -> list[str]:
         seen.add(name)
         node = nodes[name]
         if node.type not in KERNELS or not _props_supported(node):
-            found.append(f"'{node.name}' ({node.type.removeprefix('ShaderNode')})")
+            why = node.props.get("why")  # what the reader found wrong, where it says
+            found.append(f"'{node.name}' ({node.type.removeprefix('ShaderNode')}{': ' + why if why else ''})")
         stack += [source.node for _, source in node.inputs.values() if isinstance(source, Link)]
     return found
 

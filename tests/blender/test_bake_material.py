@@ -574,6 +574,30 @@ def test_unsupported_nodes_are_named_with_the_input_they_feed(scene, tmp_path, c
     assert "Traceback" not in message and not list(tmp_path.iterdir())
 
 
+def test_an_image_texture_it_cannot_read_is_named_with_the_reason(scene, tmp_path):
+    obj = _plane()
+    _, tree, bsdf = _material(obj)
+    lost = _add(tree, "ShaderNodeTexImage")
+    lost.name = "Lost Scan"
+    missing = tmp_path / "gone.png"
+    image = bpy.data.images.new("Gone", 4, 4)
+    image.source, image.filepath = "FILE", str(missing)  # a file that is not there: Blender loads no pixels
+    lost.image = image
+    tree.links.new(lost.outputs["Color"], bsdf.inputs["Base Color"])
+    empty = _add(tree, "ShaderNodeTexImage")
+    empty.name = "No Picture"
+    tree.links.new(empty.outputs["Color"], bsdf.inputs["Roughness"])
+    select_only(obj)
+    out = tmp_path / "out"
+    out.mkdir()
+    with pytest.raises(RuntimeError) as caught:
+        bpy.ops.textury.bake_material(resolution=(32, 32), output_folder=str(out))
+    message = str(caught.value)
+    assert f"'Lost Scan' (TexImage: its image 'Gone' has no pixels: the file '{missing}' is missing" in message
+    assert "Roughness is fed by 'No Picture' (TexImage: no image)" in message
+    assert "Traceback" not in message and not list(out.iterdir())
+
+
 def test_a_material_without_a_tree_or_a_principled_bsdf_is_refused(scene, tmp_path):
     obj = _plane()
     _, tree, bsdf = _material(obj)
