@@ -47,23 +47,30 @@ def file_hash(path) -> str:
     return digest.hexdigest()
 
 
-_BYTECODE = {}
+_RUN = {}
+
+
+def run_folder() -> Path:
+    """This process's private folder for running assets (made once, mode 0700): the assets' job folders
+    (:func:`run_asset`) and ``bytecode``, where the assets' Blender processes keep the bytecode of
+    Textury's modules, so that each worker compiles them once instead of every asset's Blender again when
+    the source tree gets no ``__pycache__`` (read-only, or ``PYTHONDONTWRITEBYTECODE`` set); see
+    :func:`addon.blender.asset_process.cached_bytecode`. A supervisor (:class:`child.Supervised`, with a
+    worker that has nothing to do) holds it: it is removed when this process exits or dies, however it
+    dies, with an asset's job folder made an instant before its own supervisor started."""
+    with _LOCK:
+        if "folder" not in _RUN:
+            folder = Path(tempfile.mkdtemp(prefix="textury-run-"))
+            (folder / "bytecode").mkdir()
+            holder = child.Supervised([sys.executable, "-c", ""], folder)
+            atexit.register(holder.close)
+            _RUN["folder"] = folder
+    return _RUN["folder"]
 
 
 def bytecode_folder() -> str:
-    """A private folder where the assets' Blender processes keep the bytecode of Textury's modules (made
-    once per process that runs assets, mode 0700), so that each worker compiles them once instead of every
-    asset's Blender again when the source tree gets no ``__pycache__`` (read-only, or
-    ``PYTHONDONTWRITEBYTECODE`` set); see :func:`addon.blender.asset_process.cached_bytecode`. A supervisor
-    (:class:`child.Supervised`, with a worker that has nothing to do) holds it: it is removed when this
-    process exits or dies, however it dies."""
-    with _LOCK:
-        if "folder" not in _BYTECODE:
-            folder = tempfile.mkdtemp(prefix="textury-bytecode-")
-            holder = child.Supervised([sys.executable, "-c", ""], folder)
-            atexit.register(holder.close)
-            _BYTECODE["folder"] = folder
-    return _BYTECODE["folder"]
+    """Where the assets' Blender processes keep Textury's bytecode (see :func:`run_folder`)."""
+    return str(run_folder() / "bytecode")
 
 
 def make_task(asset, out: Path, settings, threads=None, timeout=None, memory_limit=None) -> dict:
@@ -105,7 +112,7 @@ def run_asset(task: dict, on_event=None, stop: threading.Event | None = None) ->
               "seconds": 0.0}
     asset_folder = Path(task["folder"])
     input_hash = task.get("input_hash") or file_hash(task["input"])
-    job_folder = Path(tempfile.mkdtemp(prefix="textury-asset-"))
+    job_folder = Path(tempfile.mkdtemp(prefix="textury-asset-", dir=run_folder()))
     (job_folder / "tmp").mkdir()
     (job_folder / "task.json").write_text(json.dumps(task), encoding="utf-8")
     env = dict(os.environ, TMPDIR=str(job_folder / "tmp"),  # Blender's own temporary files go with the folder

@@ -181,7 +181,11 @@ def _supervise(folder: Path, command: list) -> None:
     partial.write_text(str(worker.returncode))
     os.replace(partial, folder / "status")
     parent_gone.wait()  # the parent reads the results, then closes the pipe (or is gone already)
-    shutil.rmtree(folder, ignore_errors=True)
+    for _ in range(100):  # again while a job's worker inside it, ending too, still writes (at most 5 s)
+        shutil.rmtree(folder, ignore_errors=True)
+        if not folder.exists():
+            break
+        time.sleep(0.05)
 
 
 if __name__ == "__main__":

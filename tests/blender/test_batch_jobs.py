@@ -149,7 +149,7 @@ def test_a_crashing_blender_fails_its_asset_alone(tmp_path):
         deadline = time.monotonic() + 120
         victim = None
         while victim is None and time.monotonic() < deadline:
-            for folder in temporary.glob("textury-asset-*"):
+            for folder in temporary.glob("textury-run-*/textury-asset-*"):
                 task = folder / "task.json"
                 messages = folder / "messages.jsonl"
                 if (task.is_file() and '"id": "monkey"' in task.read_text() and messages.is_file()
@@ -227,7 +227,8 @@ def test_a_job_on_dask_survives_a_worker_killed_while_it_works(tmp_path):
         while killed is None and time.monotonic() < deadline and run.poll() is None:
             for index, home in enumerate(homes):
                 if any("bake wood" in (folder / "messages.jsonl").read_text()
-                       for folder in home.glob("textury-asset-*") if (folder / "messages.jsonl").is_file()):
+                       for folder in home.glob("textury-run-*/textury-asset-*")
+                       if (folder / "messages.jsonl").is_file()):
                     os.killpg(started[1 + index].pid, signal.SIGKILL)
                     killed = index
                     break
