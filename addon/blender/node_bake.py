@@ -299,7 +299,7 @@ def read_material(material) -> MaterialPlan:
         found = shadernodes.unsupported(plan.nodes, target)
         if found:
             plan.unsupported[name] = found
-    if plan.bump is not None and isinstance(plan.bump[0], shadernodes.Link):
+    if plan.bump is not None and isinstance(plan.bump.height, shadernodes.Link):
         found = shadernodes.unsupported(plan.nodes, plan.bump.height)
         if found:
             plan.unsupported["Normal"] = found
@@ -435,7 +435,8 @@ def bake_material(obj, plan: MaterialPlan, uv_layer: str, resolution, supersampl
             columns.append(value.reshape(-1, 1 if kind == "VALUE" else 3))
         return np.column_stack(columns)
 
-    share = 1.0 / max(1, bool(order) + (plan.bump is not None or plan.normal_map is not None))
+    # The passes over the samples: a bumped material's other maps bake in the bump's pass.
+    share = 1.0 / max(1, 1 if bumped else bool(order) + (mapped is not None))
 
     def chunk_progress(done, total, first=0.0):
         return True if progress is None else progress(first + share * done / max(total, 1))
@@ -472,7 +473,7 @@ def bake_material(obj, plan: MaterialPlan, uv_layer: str, resolution, supersampl
                 source.positions, source.triangles, source.triangle_uvs, values, height_of, normals, resolution,
                 supersample, margin, threads=threads, sample_offset=sample_offset,
                 filter_width=plan.bump.filter_width, sign=plan.bump.sign,
-                progress=lambda done, total: progress is None or progress(done / max(total, 1)),
+                progress=chunk_progress,
                 attributes=function if order else None, attribute_channels=sum(widths) if order else 0)
             written.coverage = coverage
             write_maps(image)

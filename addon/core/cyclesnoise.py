@@ -172,13 +172,17 @@ class Lattice:
             axes.append(np.arange(start, start + e, dtype=np.int64).astype(np.uint32).reshape(shape))
         return hash_uint(*axes).ravel()
 
+    def shift(self, offset) -> int:
+        """How far the flat index moves for a step of ``offset`` (d integers) from a cell."""
+        return sum(int(o) * stride for o, stride in zip(offset, self.strides, strict=True))
+
     def at(self, offset) -> np.ndarray:
         """The flat index into :attr:`cells` of each point's cell plus ``offset``: d integers for every
         point, or ``(n, d)``, one row per point."""
         offset = np.asarray(offset)
         if offset.ndim == 2:
             return self.base + offset.astype(np.int64) @ np.asarray(self.strides, dtype=np.int64)
-        shift = sum(int(o) * stride for o, stride in zip(offset, self.strides, strict=True))
+        shift = self.shift(offset)
         return self.base + shift if shift else self.base
 
 
@@ -197,11 +201,12 @@ def perlin(points) -> np.ndarray:
     cells = [np.floor(column) for column in columns]
     index = [cell.astype(np.int64) for cell in cells]
     table, mask = _GRADIENTS[d], np.uint32(_GRADIENT_MASKS[d])
+    corners = [[(c >> k) & 1 for k in range(d)] for c in range(1 << d)]  # corner c's bit k: +1 along axis k
     lattice = Lattice.around(index, 0, 1, max(TABLE_CELLS_PER_POINT, 1 << (d - 1)))
     if lattice is not None:  # each lattice point's gradient once, then gathered
         hashed = lattice.hashed() & mask
         gradients = [np.ascontiguousarray(table[hashed, k]) for k in range(d)]
-        shifts = [sum(((c >> k) & 1) * stride for k, stride in enumerate(lattice.strides)) for c in range(1 << d)]
+        shifts = [lattice.shift(offsets) for offsets in corners]
     else:
         gradients = [np.ascontiguousarray(table[:, k]) for k in range(d)]
     result = np.empty(n, dtype=np.float32)
@@ -213,10 +218,9 @@ def perlin(points) -> np.ndarray:
             base = lattice.base[rows]
         else:
             corner0 = [cell[rows].astype(np.uint32) for cell in index]
-        # Corner values, corner c's bit k set = +1 along axis k; then mixed axis by axis, x first.
+        # Corner values, then mixed axis by axis, x first.
         values = []
-        for c in range(1 << d):
-            offsets = [(c >> k) & 1 for k in range(d)]
+        for c, offsets in enumerate(corners):
             if lattice is not None:
                 at = base + shifts[c] if shifts[c] else base
             else:
@@ -277,7 +281,6 @@ def fbm(p, detail, roughness, lacunarity, normalize: bool, shared=None):
     """Fractal Brownian motion (Detail octaves and a blend into the next); per-sample parameters.
     ``shared``: ``(Octaves, key)`` to take the octaves from, where Detail and Lacunarity are one value for
     every sample."""
-    fscale = np.ones_like(detail)
     amp = np.ones_like(detail)
     maxamp = np.zeros_like(detail)
     total = np.zeros_like(detail)
@@ -295,8 +298,8 @@ def fbm(p, detail, roughness, lacunarity, normalize: bool, shared=None):
             maxamp = maxamp + amp
             amp = amp * roughness
             scale = scale * step
-        fscale = np.full_like(detail, scale)
     else:
+        fscale = np.ones_like(detail)
         for i in range(_octaves(detail) + 1):
             active = i <= whole
             t = snoise(fscale[:, None] * p)
@@ -672,7 +675,7 @@ def _nearest_euclidean(cells, offsets, locals_, randomness, indexed: bool = True
     same (the root is monotonic), only which of two cells at a rounded-equal distance won is not kept."""
     n, d = len(locals_[0]), len(locals_)
     scaled = not np.all(randomness == 1.0)
-    shifts = [int(offset.astype(np.int64) @ np.asarray(cells.lattice.strides, dtype=np.int64)) for offset in offsets]
+    shifts = [cells.lattice.shift(offset) for offset in offsets]
     distance = np.empty(n, dtype=np.float32)
     index = np.empty(n, dtype=np.int8) if indexed else None
     for start in range(0, n, CACHE_BLOCK):  # block by block, in cache (as Perlin noise)
