@@ -115,7 +115,9 @@ def run_asset(task: dict, on_event=None, stop: threading.Event | None = None) ->
     job_folder = Path(tempfile.mkdtemp(prefix="textury-asset-", dir=run_folder()))
     (job_folder / "tmp").mkdir()
     (job_folder / "task.json").write_text(json.dumps(task), encoding="utf-8")
-    env = dict(os.environ, TMPDIR=str(job_folder / "tmp"),  # Blender's own temporary files go with the folder
+    # Blender's own temporary files and caches (the thumbnail it files for every .blend it saves, here
+    # for a temporary name) go with the folder: nothing lands outside the output folder.
+    env = dict(os.environ, TMPDIR=str(job_folder / "tmp"), XDG_CACHE_HOME=str(job_folder / "cache"),
                PYTHONPATH=os.pathsep.join([str(ROOT), *filter(None, [os.environ.get("PYTHONPATH")])]))
     env["TEXTURY_BYTECODE"] = bytecode_folder()
     if task.get("threads"):

@@ -412,6 +412,25 @@ def test_assets_share_the_bytecode_of_textury_modules_and_nothing_else_is_writte
     assert run()[0] == inside and Path(inside).stat().st_mtime_ns == stamp  # read, not compiled again
 
 
+def test_a_saved_blend_leaves_no_thumbnail_in_the_users_cache(tmp_path):
+    """Blender files a thumbnail in the user's cache for every .blend it saves (here under a temporary
+    name that is gone a moment later); the batch's assets keep theirs in their job folder."""
+    import os  # noqa: PLC0415
+
+    home = tmp_path / "home"
+    home.mkdir()
+    env = {**os.environ, "HOME": str(home)}
+    env.pop("XDG_CACHE_HOME", None)
+    out = tmp_path / "out"
+    done = subprocess.run([sys.executable, str(ROOT / "scripts" / "batch.py"), str(ROOT / "samples" / "crate.obj"),
+                           "--out", str(out), "--outputs", "BLEND", "--preview", "0"], cwd=ROOT, env=env,
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    assert (out / "crate" / "crate.blend").is_file()
+    assert not [path for path in (home / ".cache").rglob("*") if path.is_file()]  # (Blender's start-up
+    # keeps its extensions' state under ~/.config, as every Blender run does)
+
+
 def test_the_last_asset_to_start_may_use_every_core(monkeypatch):
     """Local runs give each asset its share of the cores, and the last one to start all of them (the
     other workers end while it runs); a run without a share (Dask's workers decide) is left alone."""
