@@ -410,6 +410,12 @@ def suite_corpus(repeat: int, faces: int, corpus: Path | None = None) -> list[di
             facts = {f"{key}_fast": value for key, value in _layout_facts(obj, "Fast").items()}
             facts.update({f"{key}_smart": value for key, value in _layout_facts(obj, "Smart").items()})
             facts.update({f"{key}_auto": value for key, value in _layout_facts(obj, "Auto").items()})
+            # Smart UV Project's default margin is none; with the Fast atlas's own padding (2 texels at
+            # 1024, as a fraction of the square) its usage is also given, for a like-for-like view.
+            layers.new(name="SmartPadded")
+            layers.active = layers["SmartPadded"]
+            _in_edit_mode(obj, bpy.ops.uv.smart_project, 1, island_margin=2 / 1024, margin_method="FRACTION")
+            facts["usage_smart_padded"] = _layout_facts(obj, "SmartPadded")["usage"]
             entry = row(f"atlas fast, {path.stem} {len(obj.data.polygons)} faces", _summary_of(fast), theirs,
                         "uv.smart_project", **facts)
             entry["auto"] = _summary_of(automatic)
@@ -419,8 +425,12 @@ def suite_corpus(repeat: int, faces: int, corpus: Path | None = None) -> list[di
         addon.unregister()
     ratios = [r["ratio"] for r in rows]
     autos = [r["ratio_auto"] for r in rows]
+    fuller = sum(r["usage_fast"] >= r["usage_smart"] for r in rows)
+    fuller_padded = sum(r["usage_fast"] >= r["usage_smart_padded"] for r in rows)
     print(f"\ncorpus: Fast / Smart UV Project median {statistics.median(ratios):.2f}, worst {max(ratios):.2f}; "
-          f"Auto / Smart UV Project median {statistics.median(autos):.2f}, worst {max(autos):.2f}")
+          f"Auto / Smart UV Project median {statistics.median(autos):.2f}, worst {max(autos):.2f}; "
+          f"Fast uses at least Smart UV Project's share of the square on {fuller} of {len(rows)} meshes "
+          f"({fuller_padded} against Smart UV Project with the same padding)")
     return rows
 
 

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import meshdata, overlap
+from . import meshdata, nesting, overlap
 from .errors import MeshError
 
 # k-means rounds that move the 26 starting directions to the mesh's own; each runs on at most
@@ -40,16 +40,13 @@ MERGE_DEGREES = 60.0
 CREASE_DEGREES = 60.0
 MERGE_ROUNDS = 8
 MERGE_PASSES = 2
+# Charts of this many faces or fewer left after the pairing join a larger neighbour (see _absorb_small).
+SMALL_CHART_FACES = 3
 # Rounds of the check (proof, exact search of what it cannot clear, overlapping faces set apart); one
 # clears every overlap, the others are a safeguard.
 CHECK_ROUNDS = 3
 # Turns tried for each chart's box, evenly over a quarter turn (the principal axes are the first).
 TURN_STEPS = 18
-# Shelf widths tried, as multiples of the square root of the charts' total box area; the squarest wins.
-# Up to FIRST_FIT_BOXES charts each go on the first shelf with room (a loop per chart), more on the
-# current shelf only (a loop per shelf).
-FIRST_FIT_BOXES = 2000
-_SHELF_WIDTHS = tuple(1.0 + 0.04 * k for k in range(13))
 
 
 @dataclass
@@ -142,73 +139,6 @@ def _principal(axis_u, axis_v, normal, anchor, weight, chart, n_chart):
     return turned, np.cross(normal, turned)
 
 
-def _shelves(width, height, shelf_width):
-    """Next-fit shelves, tallest first: ``returns (x, y, used width, used height)`` of each box."""
-    order = np.lexsort((-width, -height))
-    x = np.empty_like(width)
-    y = np.empty_like(height)
-    cumulative = np.concatenate([[0.0], np.cumsum(width[order])])
-    first, top, widest = 0, 0.0, 0.0
-    count = order.shape[0]
-    while first < count:  # one pass per shelf, not per chart
-        last = int(np.searchsorted(cumulative, cumulative[first] + shelf_width, side="right")) - 1
-        last = max(last, first + 1)
-        boxes = order[first:last]
-        x[boxes] = cumulative[first:last] - cumulative[first]
-        y[boxes] = top
-        widest = max(widest, float(cumulative[last] - cumulative[first]))
-        top += float(height[order[first]])
-        first = last
-    return x, y, widest, top
-
-
-def _first_fit_shelves(width, height, shelf_width):
-    """First-fit shelves, tallest first: each box goes on the lowest shelf with room for it, so short
-    boxes fill the ends of earlier shelves. ``returns (x, y, used width, used height)``."""
-    order = np.lexsort((-width, -height))
-    x = np.empty_like(width)
-    y = np.empty_like(height)
-    bottoms, filled = [], []  # per shelf: its y and how far it is filled
-    top = 0.0
-    for box in order.tolist():  # boxes, a few hundred (see FIRST_FIT_BOXES)
-        w = float(width[box])
-        for shelf, used in enumerate(filled):
-            if used + w <= shelf_width:
-                x[box], y[box] = used, bottoms[shelf]
-                filled[shelf] = used + w
-                break
-        else:
-            bottoms.append(top)
-            filled.append(w)
-            x[box], y[box] = 0.0, top
-            top += float(height[box])
-    return x, y, max(filled, default=0.0), top
-
-
-def pack(width, height, gap_share) -> tuple[np.ndarray, np.ndarray, float, float]:
-    """Place boxes ``width, height (k,)`` in a square, each ``gap_share`` of the square's side from the
-    next and half of it from the border: ``returns (x, y, side, gap)`` in the boxes' units (box k at
-    ``x[k], y[k]``, the square ``side`` across)."""
-    width = np.asarray(width, dtype=np.float64)
-    height = np.asarray(height, dtype=np.float64)
-    gap = 0.0
-    for _ in range(6):  # the gap depends on the side, the side on the gap: a few passes settle it
-        cell_w, cell_h = width + gap, height + gap
-        root = math.sqrt(float(np.sum(cell_w * cell_h))) or 1.0
-        best = None
-        shelves = _first_fit_shelves if width.shape[0] <= FIRST_FIT_BOXES else _shelves
-        for factor in _SHELF_WIDTHS:
-            x, y, used_w, used_h = shelves(cell_w, cell_h, max(root * factor, float(cell_w.max())))
-            side = max(used_w, used_h)
-            if best is None or side < best[2]:
-                best = (x, y, side)
-        x, y, side = best
-        if gap >= gap_share * side * (1 - 1e-9):
-            break
-        gap = gap_share * side * 1.02
-    return x + gap / 2, y + gap / 2, side, gap
-
-
 def _layout(points, corner_vert, xyz, face_start, face_of_corner, area_vectors, triangles, gap_share, chart,
             boundary=None):
     """Project, turn and pack the charts: ``returns (corner_uv (c, 2), utilization)``. A chart of one
@@ -250,16 +180,72 @@ def _layout(points, corner_vert, xyz, face_start, face_of_corner, area_vectors, 
         np.maximum.at(high[:, k], border_chart, at_border)
         projected.append((at_vertex, at_border))
     size = high - low
-    x, y, side, _ = pack(size[:, 0], size[:, 1], gap_share)
+    following = np.arange(1, corner_chart.shape[0] + 1)
+    following[np.r_[face_start[1:], corner_chart.shape[0]] - 1] = face_start
+    place, item, box, low = _nest(size, low, corner_chart, xyz, axis_u, axis_v, boundary, following, gap_share)
+    # Each chart turned by its quarter turns and moved to its place: u' = cos u - sin v + shift, and so on
+    # (a small chart packed in a bundle moves with it: its box is the bundle's, its corner offset in it).
+    turn = place.turn[item]
+    cos = np.array([1.0, 0.0, -1.0, 0.0])[turn]
+    sin = np.array([0.0, 1.0, 0.0, -1.0])[turn]
+    shift_u = np.choose(turn, [0.0, box[:, 1], box[:, 0], 0.0]) + place.x[item] - cos * low[:, 0] + sin * low[:, 1]
+    shift_v = np.choose(turn, [0.0, 0.0, box[:, 1], box[:, 0]]) + place.y[item] - sin * low[:, 0] - cos * low[:, 1]
+    (u_vertex, u_border), (v_vertex, v_border) = projected
     corner_uv = np.empty((corner_chart.shape[0], 2))
-    for k, ((at_vertex, at_border), place) in enumerate(zip(projected, (x, y), strict=True)):
-        shift = place - low[:, k]
-        at_vertex += shift[vertex_chart]
-        at_vertex /= side
+    for k, (shift, a, b) in enumerate(((shift_u, cos, -sin), (shift_v, sin, cos))):
+        at_vertex = (a[vertex_chart] * u_vertex + b[vertex_chart] * v_vertex + shift[vertex_chart]) / place.side
         corner_uv[:, k] = at_vertex[corner_vert]
-        corner_uv[border, k] = (at_border + shift[border_chart]) / side
-    covered = float(areas.sum()) / side ** 2
+        at_border = a[border_chart] * u_border + b[border_chart] * v_border + shift[border_chart]
+        corner_uv[border, k] = at_border / place.side
+    covered = float(areas.sum()) / place.side ** 2
     return corner_uv, covered
+
+
+def _nest(size, low, corner_chart, xyz, axis_u, axis_v, boundary, following, gap_share):
+    """Pack the charts by their outlines (:mod:`.nesting`): ``size (k, 2)`` and ``low (k, 2)`` each chart's
+    box in its own (u, v); ``boundary (b,)`` the corners whose side is on a chart's border (``following``:
+    each corner's next in its face), so the border segments run from each to its next. The smallest
+    charts are first packed on shelves into bundles (:func:`nesting.bundles`), which are nested as boxes.
+    ``returns (placement of the items, item (k,) of each chart, the item's box (k, 2), each chart's low
+    corner moved by its offset in its item (k, 2))``."""
+    n_chart = size.shape[0]
+    if boundary is None:
+        boundary = np.zeros(0, dtype=np.int64)
+    chart = corner_chart[boundary]
+    local = []
+    for corners in (boundary, following[boundary]):
+        for k, axis in enumerate((axis_u, axis_v)):
+            local.append(sum(component[corners] * axis[chart, j] for j, component in enumerate(xyz)) - low[chart, k])
+    u0, v0, u1, v1 = (np.clip(values, 0.0, size[chart, k % 2]) for k, values in enumerate(local))
+    area = size[:, 0] * size[:, 1]
+    side = math.sqrt(float(np.sum(area)) / nesting.EXPECTED_DENSITY) or 1.0
+    for _ in range(6):  # the gap depends on the side, the side on the gap: rarely more than one pass
+        gap = gap_share * side * 1.02
+        cell = max(gap, side / nesting.COLUMNS, float(size.max()) / (4 * nesting.COLUMNS), 1e-300)
+        small = (size.max(axis=1) <= nesting.BUNDLED_CELLS * cell)
+        bundle_of, offset, bundle_size = nesting.bundles(size[small], gap, nesting.BUNDLE_CELLS * cell)
+        n_big = int(np.count_nonzero(~small))
+        item = np.empty(n_chart, dtype=np.int64)
+        item[~small] = np.arange(n_big)
+        item[small] = n_big + bundle_of
+        item_size = np.concatenate([size[~small], bundle_size])
+        # A chart's border segments, renumbered to its item; a bundle is its box (its floor and its roof).
+        keep = ~small[chart]
+        n_bundle = bundle_size.shape[0]
+        bundle = n_big + np.arange(n_bundle)
+        zero, wide, tall = np.zeros(n_bundle), bundle_size[:, 0], bundle_size[:, 1]
+        shapes = nesting.outlines(np.concatenate([item[chart[keep]], bundle, bundle]),
+                                  np.concatenate([u0[keep], zero, zero]), np.concatenate([v0[keep], zero, tall]),
+                                  np.concatenate([u1[keep], wide, wide]), np.concatenate([v1[keep], zero, tall]),
+                                  item_size[:, 0], item_size[:, 1], cell, gap)
+        place = nesting.nest(shapes, item_size[:, 0] * item_size[:, 1], gap)
+        if gap >= gap_share * place.side * (1 - 1e-9):
+            break
+        side = place.side
+    box = item_size[item]
+    moved = low.copy()
+    moved[small] -= offset
+    return place, item, box, moved
 
 
 def _smallest_box(axis_u, axis_v, xyz, corners, corner_chart, n_chart):
@@ -336,7 +322,12 @@ def layout(mesh: meshdata.MeshArrays, seams=None, resolution: int = 1024, paddin
     overlapping = _overlapping(corner_uv, corner_vert, face_start, mesh_edges, chart)
     while overlapping.any() and rounds <= CHECK_ROUNDS:
         rounds += 1
-        kept = internal & ~overlapping[first] & ~overlapping[second]
+        # First the overlapping faces become charts of their own, joined where they meet (a fold's
+        # inner layer is often one piece); what still overlaps after that falls apart face by face.
+        if rounds == 2:
+            kept = internal & (overlapping[first] == overlapping[second])
+        else:
+            kept = internal & ~overlapping[first] & ~overlapping[second]
         chart = meshdata.pair_components(first[kept], second[kept], n_face)  # kept edges lie within charts
         internal = kept
         corner_uv, covered = place(chart, np.flatnonzero(~internal[mesh_edges.corner_edge]))
@@ -478,7 +469,45 @@ def _merge_neighbours(chart, first, second, crossable, area_vectors):
         if not merged:
             break
         merged_any = True
+    merged_any |= _absorb_small(group, chart, first, second, crossable, area_vectors, length, limit)
     return meshdata.roots(group) if merged_any else None
+
+
+def _absorb_small(group, chart, first, second, crossable, area_vectors, length, limit) -> bool:
+    """Charts of at most :data:`SMALL_CHART_FACES` faces join their best fitting larger neighbour, all at
+    once (pairs that must choose each other leave such crumbs round every large chart). A large chart
+    takes its crumbs only if every face of the result is within ``limit`` radians of its mean normal,
+    checked exactly. Changes ``group`` (each chart's parent) in place; ``returns`` whether any joined."""
+    n_chart = group.shape[0]
+    current = meshdata.roots(group)[chart]
+    count = np.bincount(current, minlength=n_chart)
+    small = (count > 0) & (count <= SMALL_CHART_FACES)
+    across = crossable & (current[first] != current[second])
+    one, two = current[first[across]], current[second[across]]
+    one, two = np.concatenate([one, two]), np.concatenate([two, one])
+    pick = small[one] & ~small[two]
+    one, two = one[pick], two[pick]
+    if not one.size:
+        return False
+    sums = _group_sums(current, area_vectors, n_chart)
+    normal = _basis(sums)[0]
+    fit = np.einsum("ij,ij->i", normal[one], normal[two])
+    order = np.lexsort((-fit, one))
+    firsts = order[np.r_[True, one[order][1:] != one[order][:-1]]]
+    crumb, host = one[firsts], two[firsts]
+    into = np.arange(n_chart)
+    into[crumb] = host
+    merged = into[current]
+    new_normal = _basis(_group_sums(merged, area_vectors, n_chart))[0]
+    facing = np.einsum("ij,ij->i", area_vectors, new_normal[merged])
+    wrong = (length > 0) & (facing < length * math.cos(limit))
+    refused = np.zeros(n_chart, dtype=bool)
+    refused[merged[wrong]] = True
+    accepted = ~refused[host]
+    if not accepted.any():
+        return False
+    group[crumb[accepted]] = host[accepted]
+    return True
 
 
 def _detach_tilted(chart, area_vectors, triangle_vectors, face_of_triangle):

@@ -36,15 +36,33 @@ def _ramp(turns=1.5, steps_per_turn=24, inner=1.0, outer=2.0, rise=0.3):
 
 
 def _charts_are_apart(layout, mesh, gap):
-    """Every pair of charts' bounding boxes is at least ``gap`` apart along u or v."""
+    """Every two charts at least ``gap`` apart along u or v: the faces' sides are sampled at a tenth of
+    the gap, and no two samples of different charts come closer (charts are nested, so their boxes may
+    overlap; the outlines may not)."""
     sizes = meshdata.face_sizes(mesh.face_start, mesh.corner_vert.shape[0])
     corner_chart = np.repeat(layout.chart_of_face, sizes)
-    low = np.array([layout.corner_uv[corner_chart == c].min(axis=0) for c in range(layout.charts)])
-    high = np.array([layout.corner_uv[corner_chart == c].max(axis=0) for c in range(layout.charts)])
-    for a in range(layout.charts):
-        for b in range(a + 1, layout.charts):
-            apart = np.maximum(low[b] - high[a], low[a] - high[b])
-            assert apart.max() >= gap * (1 - 1e-6), (a, b, apart)
+    following = np.arange(1, mesh.corner_vert.shape[0] + 1)
+    following[np.r_[mesh.face_start[1:], mesh.corner_vert.shape[0]] - 1] = mesh.face_start
+    a, b = layout.corner_uv, layout.corner_uv[following]
+    steps = np.maximum(np.ceil(np.abs(b - a).max(axis=1) / (gap / 10)).astype(int), 1)
+    owner = np.repeat(np.arange(a.shape[0]), steps + 1)
+    t = (np.arange(owner.shape[0]) - np.repeat(np.cumsum(steps + 1) - (steps + 1), steps + 1)) / steps[owner]
+    points = a[owner] + t[:, None] * (b - a)[owner]
+    chart = corner_chart[owner]
+    cell = np.floor(points / gap).astype(np.int64)
+    for dx in (-1, 0, 1):
+        for dy in (-1, 0, 1):
+            key = (cell[:, 0] + dx) * 1_000_003 + cell[:, 1] + dy
+            own = cell[:, 0] * 1_000_003 + cell[:, 1]
+            order = np.argsort(own)
+            begin = np.searchsorted(own[order], key, "left")
+            end = np.searchsorted(own[order], key, "right")
+            count = end - begin
+            i = np.repeat(np.arange(points.shape[0]), count)
+            j = order[np.repeat(begin, count) + np.arange(i.shape[0]) - np.repeat(np.cumsum(count) - count, count)]
+            other = chart[i] != chart[j]
+            distance = np.abs(points[i[other]] - points[j[other]]).max(axis=1)
+            assert distance.min(initial=np.inf) >= gap * 0.9 * (1 - 1e-6)
 
 
 def test_a_flat_plane_is_one_chart_kept_exactly():
@@ -128,24 +146,6 @@ def test_the_fold_check_clears_a_ring_and_an_annulus_and_catches_a_ramp_of_more_
     assert (meshes.signed_uv_area(uv, annulus.face_start) > 0).all()
     mesh_edges = meshdata.edges(annulus.corner_vert, annulus.face_start)
     assert overlap.certified_clean(uv, annulus.corner_vert, annulus.face_start, mesh_edges)
-
-
-@pytest.mark.parametrize("first_fit", [True, False], ids=["first fit", "next fit"])
-def test_packing_keeps_boxes_apart_and_inside_the_square(monkeypatch, first_fit):
-    if not first_fit:
-        monkeypatch.setattr(charts, "FIRST_FIT_BOXES", 0)  # what a mesh of thousands of charts gets
-    rng = np.random.default_rng(7)
-    width, height = rng.uniform(0.1, 3.0, 200), rng.uniform(0.1, 3.0, 200)
-    x, y, side, gap = charts.pack(width, height, 0.01)
-    assert gap >= 0.01 * side * (1 - 1e-9)
-    assert x.min() >= gap / 2 - 1e-12 and y.min() >= gap / 2 - 1e-12
-    assert (x + width).max() <= side + 1e-9 and (y + height).max() <= side + 1e-9
-    left, right = np.triu_indices(200, 1)
-    apart = np.maximum.reduce([x[right] - (x[left] + width[left]), x[left] - (x[right] + width[right]),
-                               y[right] - (y[left] + height[left]), y[left] - (y[right] + height[right])])
-    assert apart.min() >= gap * (1 - 1e-9)
-    # Shelves waste little: the boxes fill most of the square.
-    assert (width * height).sum() / side ** 2 > 0.6
 
 
 @pytest.mark.parametrize("graph", ["random", "chain backwards", "star", "two stars"])

@@ -1,0 +1,297 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Packing charts by their outlines, so that each settles into the gaps the ones before it left.
+
+A chart's box wastes what its outline leaves empty (a disc fills 79 % of it, a crescent far less); boxes
+packed on shelves keep all of that waste. Here the square is a strip of columns, each a cell wide, with a
+skyline: the height up to which each column is taken. Each chart is described, in each of its four
+quarter turns, by two profiles over the columns it spans: the lowest and the highest point of its
+outline in each column (found exactly from its border segments: at their ends and where they cross a
+column line). A chart put down with its left column at x rises until no column of its lower profile is
+below the skyline; of every x and turn, the one whose top ends lowest wins (ties: the leftmost). Its
+upper profile, widened by one column on each side and raised by the gap, becomes the skyline there, so
+any two charts end at least a gap apart: up and down a whole gap, sideways a whole column (a cell is
+never narrower than the gap). Charts go largest first; the strip's width is tried a few times, and the
+squarest result wins.
+
+Turns are quarter turns, never mirrors, so every face keeps its winding. Charts fill the gaps between the
+charts below them, not the caves under an overhang (a skyline has none), which keeps this a loop over
+charts rather than over texels. The smallest charts (specks a few cells across, hundreds on a scan) are
+first put on shelves in bundles, and each bundle is nested as one box.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.lib.stride_tricks import sliding_window_view
+
+# Charts no larger than BUNDLED_CELLS cells either way go on shelves into bundles BUNDLE_CELLS cells
+# wide and about as tall, each nested as a box (placing a speck costs as much as placing a large chart).
+BUNDLED_CELLS = 3
+BUNDLE_CELLS = 24
+# Columns across the square (fewer when the gap is wider than a 512th of the side).
+COLUMNS = 512
+# Strip widths tried: the first from the charts' box area at EXPECTED_DENSITY, each next one from the
+# area the one before took; a strip that rises above the best square so far stops at once.
+WIDTH_TRIES = 3
+EXPECTED_DENSITY = 0.8
+# A chart spanning m columns is tried at every place at once when m times the columns is at most
+# FULL_SEARCH; a wider one at every max(STRIDE, m // STRIDE_SHARE)-th place first, then round the best.
+FULL_SEARCH = 4096
+STRIDE = 4
+STRIDE_SHARE = 4
+
+
+@dataclass
+class Placement:
+    """Where each chart went: ``x, y (k,) float64`` its lower left corner after ``turn (k,) int64``
+    quarter turns (counter-clockwise) about its own box; ``side``: the square's side holding them all,
+    with half a gap round the border; in the charts' units."""
+
+    x: np.ndarray
+    y: np.ndarray
+    turn: np.ndarray
+    side: float
+
+
+def bundles(size, gap, across) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Boxes ``size (k, 2)`` on next-fit shelves, tallest first, each ``gap`` from the next, in bundles
+    about ``across`` wide and tall: ``returns (bundle (k,) of each box, its offset in it (k, 2), each
+    bundle's size (b, 2))``."""
+    count = size.shape[0]
+    if not count:
+        return np.zeros(0, dtype=np.int64), np.zeros((0, 2)), np.zeros((0, 2))
+    width, height = size[:, 0] + gap, size[:, 1] + gap
+    order = np.lexsort((-width, -height))
+    cumulative = np.concatenate([[0.0], np.cumsum(width[order])])
+    x, y = np.empty(count), np.empty(count)
+    first, top = 0, 0.0
+    while first < count:  # one pass per shelf
+        last = max(int(np.searchsorted(cumulative, cumulative[first] + across, side="right")) - 1, first + 1)
+        boxes = order[first:last]
+        x[boxes] = cumulative[first:last] - cumulative[first]
+        y[boxes] = top
+        top += float(height[order[first]])
+        first = last
+    # A shelf belongs to the bundle its floor is in; each bundle starts at its lowest shelf.
+    bundle = np.unique((y / across).astype(np.int64), return_inverse=True)[1].reshape(-1)
+    n_bundle = int(bundle.max()) + 1
+    floor = np.full(n_bundle, np.inf)
+    np.minimum.at(floor, bundle, y)
+    offset = np.stack([x, y - floor[bundle]], axis=1)
+    extent = np.zeros((n_bundle, 2))
+    np.maximum.at(extent, bundle, offset + size)
+    return bundle, offset, extent
+
+
+def turned(x, y, width, height, turn):
+    """Points ``x, y (s,)`` of charts ``width, height (s,)`` (each point's own chart's box) after
+    ``turn`` quarter turns counter-clockwise, moved back into the turned box's positive quadrant:
+    ``returns (x, y)``."""
+    if turn == 0:
+        return x, y
+    if turn == 1:
+        return height - y, x
+    if turn == 2:
+        return width - x, height - y
+    return y, width - x
+
+
+def profiles(chart, x0, y0, x1, y1, width, cell) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The lowest and highest point in each column of each chart's outline: ``chart (s,)`` the chart of
+    each border segment from ``(x0, y0)`` to ``(x1, y1)`` (``(s,)`` each, chart-local: 0 <= x <=
+    ``width[chart]``); columns ``cell`` wide. ``returns (start (k + 1,) int64, low (n,), high (n,))``:
+    chart k's columns are ``low[start[k]:start[k + 1]]``. A column's extremes lie on the outline at a
+    segment's end inside it or where a segment crosses its side, so both are exact."""
+    columns = (np.asarray(width) / cell).astype(np.int64) + 1
+    start = np.concatenate([[0], np.cumsum(columns)])
+    low = np.full(int(start[-1]), np.inf)
+    high = np.full(int(start[-1]), -np.inf)
+    last = columns[chart] - 1
+    base = start[chart]
+    for x, y in ((x0, y0), (x1, y1)):
+        where = base + np.clip((x / cell).astype(np.int64), 0, last)
+        np.minimum.at(low, where, y)
+        np.maximum.at(high, where, y)
+    left, right = np.minimum(x0, x1), np.maximum(x0, x1)
+    first_line = np.floor(left / cell).astype(np.int64) + 1
+    count = np.maximum(np.floor(right / cell).astype(np.int64) - first_line + 1, 0)
+    if count.any():
+        segment = np.repeat(np.arange(chart.shape[0]), count)
+        line = np.repeat(first_line, count) + np.arange(segment.shape[0]) - np.repeat(np.cumsum(count) - count, count)
+        ax, ay, bx, by = x0[segment], y0[segment], x1[segment], y1[segment]
+        at = ay + (line * cell - ax) / (bx - ax) * (by - ay)  # count > 0: the segment is not vertical
+        lower, upper = np.minimum(ay, by), np.maximum(ay, by)
+        at = np.clip(at, lower, upper)
+        seg_base, seg_last = base[segment], last[segment]
+        for column in (line - 1, np.minimum(line, seg_last)):
+            where = seg_base + np.clip(column, 0, seg_last)
+            np.minimum.at(low, where, at)
+            np.maximum.at(high, where, at)
+    # A column the outline never reached (only where rounding put a line on a chart's very edge) takes
+    # its neighbours' extremes.
+    empty = np.flatnonzero(~np.isfinite(low))
+    if empty.size:
+        owner = np.searchsorted(start, empty, side="right") - 1
+        for where, k in zip(empty.tolist(), owner.tolist(), strict=True):
+            s, e = int(start[k]), int(start[k + 1])
+            finite = np.isfinite(low[s:e])
+            low[where], high[where] = low[s:e][finite].min(initial=0.0), high[s:e][finite].max(initial=0.0)
+    return start, low, high
+
+
+def _raised(start, high, gap) -> tuple[np.ndarray, np.ndarray]:
+    """Each chart's upper profile widened by one column on each side and raised by ``gap``: ``returns
+    (start (k + 1,), raised (n + 2k,))``, chart k's ``raised[start[k]:start[k + 1]]`` covering its
+    columns -1 to m."""
+    n_chart = start.shape[0] - 1
+    columns = np.diff(start)
+    padded_start = start + 2 * np.arange(n_chart + 1)
+    padded = np.full(int(padded_start[-1]), -np.inf)
+    inside = np.repeat(padded_start[:-1] + 1 - start[:-1], columns) + np.arange(int(start[-1]))
+    padded[inside] = high
+    # Each chart's stretch begins and ends with -inf, so a shift brings in nothing of a neighbour.
+    widened = padded.copy()
+    widened[1:] = np.maximum(widened[1:], padded[:-1])
+    widened[:-1] = np.maximum(widened[:-1], padded[1:])
+    return padded_start, widened + gap
+
+
+# Where the strip is closed (past its right end) and where a chart's profile has no column (a turn
+# narrower than its widest): far above any skyline, and equal, so the difference of the two is 0.
+_CLOSED = 1e300
+
+
+@dataclass
+class Outlines:
+    """Each chart's profiles in its four quarter turns (see :func:`outlines`): ``height (4, k)`` each
+    turn's box height; ``columns (4, k)`` the columns each turn spans; ``lower``: chart k's lower profiles
+    as ``(4, widest[k])`` from ``lower_start[k]`` (padded with :data:`_CLOSED`); ``raised_start``,
+    ``raised``: per turn, the upper profile widened by a column each side and raised by the gap."""
+
+    width: np.ndarray
+    height: np.ndarray
+    columns: np.ndarray
+    widest: np.ndarray
+    lower_start: np.ndarray
+    lower: np.ndarray
+    raised_start: list
+    raised: list
+    cell: float
+
+
+def outlines(chart, x0, y0, x1, y1, width, height, cell, gap) -> Outlines:
+    """The profiles of every chart in its four quarter turns: border segments as for :func:`profiles`
+    (chart-local, inside each chart's box ``width, height (k,)``); columns ``cell`` wide, no narrower than
+    ``gap``."""
+    widths, heights, columns, lows, raised_starts, raiseds = [], [], [], [], [], []
+    for turn in range(4):
+        ax, ay = turned(x0, y0, width[chart], height[chart], turn)
+        bx, by = turned(x1, y1, width[chart], height[chart], turn)
+        w, h = (width, height) if turn % 2 == 0 else (height, width)
+        start, low, high = profiles(chart, ax, ay, bx, by, w, cell)
+        raised_start, raised = _raised(start, high, gap)
+        widths.append(w)
+        heights.append(h)
+        columns.append(np.diff(start))
+        lows.append(low)
+        raised_starts.append(raised_start)
+        raiseds.append(raised)
+    columns = np.stack(columns)
+    widest = columns.max(axis=0)
+    lower_start = np.concatenate([[0], np.cumsum(4 * widest)])
+    lower = np.full(int(lower_start[-1]), _CLOSED)
+    for turn in range(4):
+        count = columns[turn]
+        rank = np.arange(int(count.sum())) - np.repeat(np.cumsum(count) - count, count)
+        lower[np.repeat(lower_start[:-1] + turn * widest, count) + rank] = lows[turn]
+    return Outlines(np.stack(widths), np.stack(heights), columns, widest, lower_start, lower, raised_starts,
+                    raiseds, cell)
+
+
+def _strip(shapes: Outlines, order, columns: int, turns, limit=np.inf):
+    """Charts in ``order`` down a strip ``columns`` wide: ``returns (column (k,), y (k,), turn (k,), used
+    width, used height)``, or None as soon as a chart's top passes ``limit``. Every turn of a chart is
+    tried in one step: its lower profiles, padded to its widest turn, slide along a skyline closed past
+    the strip's end."""
+    n_chart = shapes.width.shape[1]
+    longest = int(shapes.widest.max(initial=1))
+    sky_ends = np.full(columns + longest, _CLOSED)
+    sky = sky_ends[:columns]
+    sky[:] = 0.0
+    windows = {}
+    column_of = np.zeros(n_chart, dtype=np.int64)
+    y_of = np.zeros(n_chart)
+    turn_of = np.zeros(n_chart, dtype=np.int64)
+    lower_start = shapes.lower_start.tolist()
+    widest = shapes.widest.tolist()
+    raised_starts = [s.tolist() for s in shapes.raised_start]
+    allowed = np.full(4, np.inf)
+    allowed[list(turns)] = 0.0
+    heights = shapes.height + allowed[:, None]
+    fits = shapes.columns <= columns
+    heights[~fits] = np.inf
+    heights = heights.T.copy()
+    for k in order.tolist():
+        m = widest[k]
+        window = windows.get(m)
+        if window is None:
+            window = windows[m] = sliding_window_view(sky_ends, m)[:columns].T  # (m, columns)
+        low = shapes.lower[lower_start[k]:lower_start[k + 1]].reshape(4, m, 1)
+        height = heights[k]
+        if m * columns <= FULL_SEARCH:  # narrow: every place at once
+            top = (window - low).max(axis=1)
+            top += height[:, None]
+            turn, x = divmod(int(np.argmin(top)), columns)
+            y = float(top[turn, x] - height[turn])
+        else:  # every stride-th place first (wider charts take longer strides), then those round the best
+            stride = max(STRIDE, m // STRIDE_SHARE)
+            top = (window[:, ::stride] - low).max(axis=1)
+            top += height[:, None]
+            turn, x = divmod(int(np.argmin(top)), top.shape[1])
+            first = max(0, x * stride - stride + 1)
+            need = (window[:, first:x * stride + stride] - low[turn]).max(axis=0)
+            x = first + int(np.argmin(need))
+            y = float(need[x - first])
+        rs, re = raised_starts[turn][k], raised_starts[turn][k + 1]
+        raised = shapes.raised[turn][rs:re] + y
+        lo, hi = x - 1, x - 1 + raised.shape[0]
+        cut_lo, cut_hi = max(0, -lo), max(0, hi - columns)
+        covered = sky[lo + cut_lo:hi - cut_hi]
+        np.maximum(covered, raised[cut_lo:raised.shape[0] - cut_hi], out=covered)
+        column_of[k], y_of[k], turn_of[k] = x, y, turn
+        if y + height[turn] > limit:
+            return None
+    every = np.arange(n_chart)
+    used_width = float((column_of * shapes.cell + shapes.width[turn_of, every]).max(initial=0.0))
+    used_height = float((y_of + shapes.height[turn_of, every]).max(initial=0.0))
+    return column_of, y_of, turn_of, used_width, used_height
+
+
+def nest(shapes: Outlines, area, gap, turns=(0, 1, 2, 3)) -> Placement:
+    """Pack the charts (``area (k,)``: what sorts them, largest first) into a square: ``returns``
+    :class:`Placement`, every chart at least ``gap`` from the next and half of it from the border."""
+    order = np.argsort(-np.asarray(area, dtype=np.float64), kind="stable")
+    cell = shapes.cell
+    # The square is at least as wide as any chart is long (in some turn it stands that tall): so is the strip.
+    widest = int(shapes.columns.max(initial=1))
+    box_area = float(np.sum((shapes.width[0] + gap) * (shapes.height[0] + gap)))
+    columns = max(widest, int(np.ceil(np.sqrt(box_area / EXPECTED_DENSITY) / cell)))
+    best = None
+    tried = set()
+    for _ in range(WIDTH_TRIES):
+        tried.add(columns)
+        packed = _strip(shapes, order, columns, turns, best[0] if best else np.inf)
+        if packed is None:  # it rose above the best square so far: a wider strip next
+            following = int(columns * 1.05) + 1
+        else:
+            column_of, y_of, turn_of, used_w, used_h = packed
+            side = max(used_w, used_h)
+            if best is None or side < best[0]:
+                best = (side, column_of, y_of, turn_of)
+            # The next strip: as wide as a square of the area this one took.
+            following = max(widest, int(np.ceil(np.sqrt(columns * cell * used_h) / cell)))
+        if following in tried:
+            break
+        columns = following
+    side, column_of, y_of, turn_of = best
+    return Placement(column_of * cell + gap / 2, y_of + gap / 2, turn_of, side + gap)
