@@ -44,7 +44,7 @@ MERGE_PASSES = 2
 SMALL_CHART_FACES = 3
 # Rounds of the check (proof, exact search of what it cannot clear, overlapping faces set apart); one
 # clears every overlap, the others are a safeguard.
-CHECK_ROUNDS = 3
+CHECK_ROUNDS = 4
 # Turns tried for each chart's box, evenly over a quarter turn (the principal axes are the first).
 TURN_STEPS = 18
 
@@ -218,7 +218,9 @@ def _nest(size, low, corner_chart, xyz, axis_u, axis_v, boundary, following, gap
             local.append(sum(component[corners] * axis[chart, j] for j, component in enumerate(xyz)) - low[chart, k])
     u0, v0, u1, v1 = (np.clip(values, 0.0, size[chart, k % 2]) for k, values in enumerate(local))
     area = size[:, 0] * size[:, 1]
-    side = math.sqrt(float(np.sum(area)) / nesting.EXPECTED_DENSITY) or 1.0
+    # The gap follows from the square's side, known only once packed: from a side on the large side of
+    # what the charts' boxes will take, a second pass is rare.
+    side = math.sqrt(float(np.sum(area)) / 0.7) or 1.0
     for _ in range(6):  # the gap depends on the side, the side on the gap: rarely more than one pass
         gap = gap_share * side * 1.02
         cell = max(gap, side / nesting.COLUMNS, float(size.max()) / (4 * nesting.COLUMNS), 1e-300)
@@ -297,7 +299,7 @@ def layout(mesh: meshdata.MeshArrays, seams=None, resolution: int = 1024, paddin
     face_of_corner = np.repeat(np.arange(n_face), sizes)
     xyz = mesh.corner_xyz()
     area_vectors = mesh.area_vectors()
-    if not (np.abs(area_vectors).sum(axis=1) > 0).any():
+    if not (np.abs(area_vectors) > 0).any():
         raise MeshError("Every face of the mesh has zero area; there is nothing to lay out in charts")
     direction = cluster_directions(area_vectors)
     report(0.2)
@@ -311,20 +313,33 @@ def layout(mesh: meshdata.MeshArrays, seams=None, resolution: int = 1024, paddin
     points = np.asarray(mesh.positions, dtype=np.float64)
     place = functools.partial(_layout, points, corner_vert, xyz, face_start, face_of_corner, area_vectors,
                               (triangle_vectors, face_of_triangle), padding / resolution)
-    _, chart, joined = _connect(direction, first, second, crossable, area_vectors, merge=True)
+    _, chart, joined, unmerged = _connect(direction, first, second, crossable, area_vectors, merge=True)
     chart = _detach_tilted(chart, area_vectors, triangle_vectors, face_of_triangle)
     internal = joined & (chart[first] == chart[second])
     corner_uv, covered = place(chart, np.flatnonzero(~internal[mesh_edges.corner_edge]))
     report(0.6)
     rounds = 1
+    # Where the proof cannot clear a chart it marks the faces round the trouble: a vertex whose faces
+    # wind round it more than once (a pleat in a scan), boundaries that cross. Those faces become charts
+    # of their own at once, which costs a layout, where searching their charts face by face would cost
+    # several; whatever still overlaps is searched below.
+    suspect = overlap.suspects(corner_uv, corner_vert, face_start, mesh_edges)
+    if suspect.any():
+        rounds += 1
+        internal = internal & ~suspect[first] & ~suspect[second]
+        chart = meshdata.pair_components(first[internal], second[internal], n_face)
+        corner_uv, covered = place(chart, np.flatnonzero(~internal[mesh_edges.corner_edge]))
+        report(0.7)
+        overlapping = _overlapping(corner_uv, corner_vert, face_start, mesh_edges, chart)
+    else:  # proved clean: no face lies over another
+        overlapping = suspect
     # Every face that lies over another of its chart becomes a chart of its own, and what is left of each
     # chart falls apart into its connected pieces: no two faces that overlapped stay together.
-    overlapping = _overlapping(corner_uv, corner_vert, face_start, mesh_edges, chart)
     while overlapping.any() and rounds <= CHECK_ROUNDS:
         rounds += 1
         # First the overlapping faces become charts of their own, joined where they meet (a fold's
         # inner layer is often one piece); what still overlaps after that falls apart face by face.
-        if rounds == 2:
+        if rounds <= 3:
             kept = internal & (overlapping[first] == overlapping[second])
         else:
             kept = internal & ~overlapping[first] & ~overlapping[second]
@@ -380,9 +395,10 @@ def _balanced(triangle_vectors, face_of_triangle, faces) -> np.ndarray:
 def _connect(label, first, second, crossable, area_vectors, merge):
     """Charts: faces of the same label joined across crossable edges (``first``, ``second``: the faces of
     each edge), neighbouring charts then merged when ``merge`` (see :func:`_merge_neighbours`).
-    ``returns (label, chart (f,) int64, joined (e,) bool)``."""
+    ``returns (label, chart (f,) int64, joined (e,) bool, the charts before merging (f,) int64)``."""
     joined = crossable & (label[first] == label[second])
     chart = meshdata.pair_components(first[joined], second[joined], label.shape[0])
+    unmerged = chart
     if merge:
         merged = _merge_neighbours(chart, first, second, crossable & _gentle(first, second, area_vectors),
                                    area_vectors)
@@ -392,7 +408,7 @@ def _connect(label, first, second, crossable, area_vectors, merge):
             chart = (np.cumsum(kept) - 1)[merged[chart]]
             label = chart
             joined = crossable & (chart[first] == chart[second])
-    return label, chart, joined
+    return label, chart, joined, unmerged
 
 
 def _angle(a, b) -> np.ndarray:

@@ -265,8 +265,14 @@ def seam_edges(corner_vert, face_start, corner_uv, tolerance: float = 1e-6,
     two_b = np.where(same_start, following[two], two)
     start = corner_uv[one] - corner_uv[two_a]
     end = corner_uv[following[one]] - corner_uv[two_b]
-    differs = (np.abs(start) > tolerance).any(axis=1) & (np.abs(end) > tolerance).any(axis=1)
-    whole = (np.abs(start - np.round(start)) <= tolerance).all(axis=1) & (np.abs(end - start) <= tolerance).all(axis=1)
+    def either(mask):  # per row of a (k, 2) mask: faster than any(axis=1)
+        return mask[:, 0] | mask[:, 1]
+
+    def both(mask):
+        return mask[:, 0] & mask[:, 1]
+
+    differs = either(np.abs(start) > tolerance) & either(np.abs(end) > tolerance)
+    whole = both(np.abs(start - np.round(start)) <= tolerance) & both(np.abs(end - start) <= tolerance)
     seam[manifold] = differs & ~whole
     return mesh_edges, seam
 
@@ -275,7 +281,10 @@ def seam_length(positions, corner_vert, face_start, corner_uv, mesh_edges=None) 
     """Total surface length of the layout's seams (see :func:`seam_edges`)."""
     mesh_edges, seam = seam_edges(corner_vert, face_start, corner_uv, mesh_edges=mesh_edges)
     ends = np.asarray(positions, dtype=np.float64)[mesh_edges.vertices[seam]]
-    return float(np.linalg.norm(ends[:, 1] - ends[:, 0], axis=1).sum()) if ends.size else 0.0
+    if not ends.size:
+        return 0.0
+    step = ends[:, 1] - ends[:, 0]
+    return float(np.sqrt(np.einsum("ij,ij->i", step, step)).sum())
 
 
 METRICS = ("STRETCH", "ANGLE", "AREA")

@@ -14,7 +14,7 @@ import numpy as np
 
 from . import charts, distortion, unfold, unwrap
 from .errors import DependencyError, MeshError, OptionError
-from .meshdata import MeshArrays, face_sizes, validate
+from .meshdata import MeshArrays, column_bounds, face_sizes, validate
 from .meshdata import problems as meshdata_problems
 
 TWO_PI = 2.0 * np.pi
@@ -54,11 +54,7 @@ def _box(points: np.ndarray, bounds) -> tuple[np.ndarray, np.ndarray]:
     if points.shape[0] == 0:
         zeros = np.zeros(points.shape[1])
         return zeros, zeros
-    # Column by column: min(axis=0) over an (n, 3) array is several times slower.
-    columns = range(points.shape[1])
-    lo = np.array([points[:, k].min() for k in columns], dtype=np.float64)
-    hi = np.array([points[:, k].max() for k in columns], dtype=np.float64)
-    return lo, hi
+    return column_bounds(points)
 
 
 def _normalise(values: np.ndarray, lo, hi) -> np.ndarray:
@@ -599,8 +595,8 @@ def _map_layout(mesh: MeshArrays, used, options: MappingOptions, report: Mapping
     if options.mapping == "UNFOLD":
         result = unfold.unfold(mesh.positions, mesh.corner_vert, mesh.face_start, seams, mesh.mesh_edges())
         xy = result.corner_xy
-        low = xy.min(axis=0)
-        side = float((xy.max(axis=0) - low).max()) or 1.0
+        low, high = column_bounds(xy)
+        side = float((high - low).max()) or 1.0
         work[:] = planar_formula(xy, low, low + side)
         wrong = _layout_problems(mesh, work) if verify else None
         if wrong:

@@ -162,6 +162,15 @@ def area_vectors(corner_xyz, face_start) -> np.ndarray:
     return vectors
 
 
+def column_bounds(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The least and the greatest value of each column of ``values (n, k)``: ``returns (low (k,), high
+    (k,)) float64``. Column by column: ``min(axis=0)`` over a tall, narrow array is about ten times slower.
+    ``values`` must have at least one row."""
+    columns = range(values.shape[1])
+    return (np.array([values[:, k].min() for k in columns], dtype=np.float64),
+            np.array([values[:, k].max() for k in columns], dtype=np.float64))
+
+
 def fan_triangles(face_start: np.ndarray, n_corners: int) -> np.ndarray:
     """Split every face into a fan of triangles over its corners.
 
@@ -312,7 +321,7 @@ def problems(mesh: MeshArrays, used=None) -> list[str]:
     nothing): faces of zero area, non-manifold edges, loose vertices. The mesh must have passed
     :func:`validate`; ``used (n,) bool``, what it returned, saves finding the used vertices again."""
     notes = []
-    flat = int(np.count_nonzero(~(np.abs(mesh.area_vectors()).sum(axis=1) > 0)))
+    flat = int(np.count_nonzero(~(np.abs(mesh.area_vectors()) @ np.ones(3) > 0)))
     if flat:
         notes.append(f"{flat} faces of zero area (their UVs collapse; Merge by Distance removes them)")
     shared = mesh.mesh_edges().faces

@@ -33,7 +33,7 @@ COLUMNS = 512
 # Strip widths tried: the first from the charts' box area at EXPECTED_DENSITY, each next one from the
 # area the one before took; a strip that rises above the best square so far stops at once.
 WIDTH_TRIES = 3
-EXPECTED_DENSITY = 0.8
+EXPECTED_DENSITY = 1.0
 # A chart spanning m columns is tried at every place at once when m times the columns is at most
 # FULL_SEARCH; a wider one at every max(STRIDE, m // STRIDE_SHARE)-th place first, then round the best.
 FULL_SEARCH = 4096
@@ -208,11 +208,28 @@ def outlines(chart, x0, y0, x1, y1, width, height, cell, gap) -> Outlines:
                     raiseds, cell)
 
 
-def _strip(shapes: Outlines, order, columns: int, turns, limit=np.inf):
-    """Charts in ``order`` down a strip ``columns`` wide: ``returns (column (k,), y (k,), turn (k,), used
-    width, used height)``, or None as soon as a chart's top passes ``limit``. Every turn of a chart is
-    tried in one step: its lower profiles, padded to its widest turn, slide along a skyline closed past
-    the strip's end."""
+def _items(shapes: Outlines, turns) -> list:
+    """Per chart, what :func:`_strip` reads at each step, sliced once: ``(columns spanned, lower profiles
+    (4, m, 1), its four raised upper profiles, its height in each turn (4, 1), the same as floats)``;
+    a turn not in ``turns`` has an infinite height, so it never wins."""
+    allowed = np.full(4, np.inf)
+    allowed[list(turns)] = 0.0
+    heights = (shapes.height + allowed[:, None]).T.copy()
+    lower_start = shapes.lower_start.tolist()
+    raised_starts = [s.tolist() for s in shapes.raised_start]
+    items = []
+    for k, m in enumerate(shapes.widest.tolist()):
+        low = shapes.lower[lower_start[k]:lower_start[k + 1]].reshape(4, m, 1)
+        raised = [shapes.raised[t][raised_starts[t][k]:raised_starts[t][k + 1]] for t in range(4)]
+        items.append((m, low, raised, heights[k][:, None], heights[k].tolist()))
+    return items
+
+
+def _strip(shapes: Outlines, items, order, columns: int, limit=np.inf):
+    """Charts in ``order`` down a strip ``columns`` wide (``items``: from :func:`_items`): ``returns
+    (column (k,), y (k,), turn (k,), used width, used height)``, or None as soon as a chart's top passes
+    ``limit``. Every turn of a chart is tried in one step: its lower profiles, padded to its widest turn,
+    slide along a skyline closed past the strip's end; a turn wider than the strip is closed out by it."""
     n_chart = shapes.width.shape[1]
     longest = int(shapes.widest.max(initial=1))
     sky_ends = np.full(columns + longest, _CLOSED)
@@ -222,45 +239,33 @@ def _strip(shapes: Outlines, order, columns: int, turns, limit=np.inf):
     column_of = np.zeros(n_chart, dtype=np.int64)
     y_of = np.zeros(n_chart)
     turn_of = np.zeros(n_chart, dtype=np.int64)
-    lower_start = shapes.lower_start.tolist()
-    widest = shapes.widest.tolist()
-    raised_starts = [s.tolist() for s in shapes.raised_start]
-    allowed = np.full(4, np.inf)
-    allowed[list(turns)] = 0.0
-    heights = shapes.height + allowed[:, None]
-    fits = shapes.columns <= columns
-    heights[~fits] = np.inf
-    heights = heights.T.copy()
     for k in order.tolist():
-        m = widest[k]
+        m, low, raised, height, heights = items[k]
         window = windows.get(m)
         if window is None:
             window = windows[m] = sliding_window_view(sky_ends, m)[:columns].T  # (m, columns)
-        low = shapes.lower[lower_start[k]:lower_start[k + 1]].reshape(4, m, 1)
-        height = heights[k]
         if m * columns <= FULL_SEARCH:  # narrow: every place at once
             top = (window - low).max(axis=1)
-            top += height[:, None]
-            turn, x = divmod(int(np.argmin(top)), columns)
-            y = float(top[turn, x] - height[turn])
+            top += height
+            turn, x = divmod(int(top.argmin()), columns)
+            y = float(top[turn, x]) - heights[turn]
         else:  # every stride-th place first (wider charts take longer strides), then those round the best
             stride = max(STRIDE, m // STRIDE_SHARE)
             top = (window[:, ::stride] - low).max(axis=1)
-            top += height[:, None]
-            turn, x = divmod(int(np.argmin(top)), top.shape[1])
+            top += height
+            turn, x = divmod(int(top.argmin()), top.shape[1])
             first = max(0, x * stride - stride + 1)
             need = (window[:, first:x * stride + stride] - low[turn]).max(axis=0)
-            x = first + int(np.argmin(need))
+            x = first + int(need.argmin())
             y = float(need[x - first])
-        rs, re = raised_starts[turn][k], raised_starts[turn][k + 1]
-        raised = shapes.raised[turn][rs:re] + y
-        lo, hi = x - 1, x - 1 + raised.shape[0]
+        if y + heights[turn] > limit:
+            return None
+        profile = raised[turn]
+        lo, hi = x - 1, x - 1 + profile.shape[0]
         cut_lo, cut_hi = max(0, -lo), max(0, hi - columns)
         covered = sky[lo + cut_lo:hi - cut_hi]
-        np.maximum(covered, raised[cut_lo:raised.shape[0] - cut_hi], out=covered)
+        np.maximum(covered, profile[cut_lo:profile.shape[0] - cut_hi] + y, out=covered)
         column_of[k], y_of[k], turn_of[k] = x, y, turn
-        if y + height[turn] > limit:
-            return None
     every = np.arange(n_chart)
     used_width = float((column_of * shapes.cell + shapes.width[turn_of, every]).max(initial=0.0))
     used_height = float((y_of + shapes.height[turn_of, every]).max(initial=0.0))
@@ -276,11 +281,12 @@ def nest(shapes: Outlines, area, gap, turns=(0, 1, 2, 3)) -> Placement:
     widest = int(shapes.columns.max(initial=1))
     box_area = float(np.sum((shapes.width[0] + gap) * (shapes.height[0] + gap)))
     columns = max(widest, int(np.ceil(np.sqrt(box_area / EXPECTED_DENSITY) / cell)))
+    items = _items(shapes, turns)
     best = None
     tried = set()
     for _ in range(WIDTH_TRIES):
         tried.add(columns)
-        packed = _strip(shapes, order, columns, turns, best[0] if best else np.inf)
+        packed = _strip(shapes, items, order, columns, best[0] if best else np.inf)
         if packed is None:  # it rose above the best square so far: a wider strip next
             following = int(columns * 1.05) + 1
         else:

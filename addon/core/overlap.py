@@ -59,9 +59,14 @@ def faces(triangle_uvs, face_of, n_faces: int, resolution: int = 2048, cancel=No
     if tri.shape[0] < 2:
         return result
     with np.errstate(invalid="ignore"):
-        finite = np.isfinite(tri.reshape(-1, 6)).all(axis=1)
-    low = tri[finite].reshape(-1, 2).min(axis=0) if finite.any() else np.zeros(2)
-    side = float((tri[finite].reshape(-1, 2).max(axis=0) - low).max()) if finite.any() else 0.0
+        # A row is finite when its sum is (NaN and infinities carry through; a sum that overflows only
+        # drops a triangle far outside any layout). A product with ones is far faster than all(axis=1).
+        finite = np.isfinite(tri.reshape(-1, 6) @ np.ones(6))
+    if finite.any():
+        low, high = meshdata.column_bounds(tri[finite].reshape(-1, 2))
+        side = float((high - low).max())
+    else:
+        low, side = np.zeros(2), 0.0
     if side <= 0:
         return result
     tri = (tri - low) / side
@@ -160,7 +165,8 @@ class _PairTest:
         self.pairs += a.shape[0]
         keep = face_of[a] != face_of[b]
         corner = np.maximum(self.low[a], self.low[b])
-        keep &= (np.minimum(self.high[a], self.high[b]) - corner > self.tolerance).all(axis=1)
+        depth = np.minimum(self.high[a], self.high[b]) - corner
+        keep &= (depth[:, 0] > self.tolerance) & (depth[:, 1] > self.tolerance)
         # Each pair in one cell only: at the level of the larger triangle, where the boxes' intersection starts.
         level = np.maximum(self.grid.level[a], self.grid.level[b])
         keep &= self.grid.cell_of(corner, level) == cell
@@ -201,7 +207,8 @@ class _Grid:
         extent = box_high - box_low
         self.base = np.maximum(np.median(extent, axis=0), 1.0 / MAX_CELLS)
         with np.errstate(divide="ignore"):
-            need = np.ceil(np.log2(np.maximum(extent / self.base, 1e-300))).max(axis=1)
+            steps = np.ceil(np.log2(np.maximum(extent / self.base, 1e-300)))
+            need = np.maximum(steps[:, 0], steps[:, 1])
         self.level = np.clip(need, 0, MAX_LEVEL).astype(np.int64)
 
     def cell_of(self, points, level) -> np.ndarray:
@@ -343,7 +350,7 @@ def _prove(corner_uv, corner_vert, face_start, mesh_edges, first_only=False, poi
     previous[following] = np.arange(n)
     to_next, to_previous = uv[following] - uv, uv[previous] - uv
     angle = np.arctan2(to_next[:, 0] * to_previous[:, 1] - to_next[:, 1] * to_previous[:, 0],
-                       (to_next * to_previous).sum(axis=1))
+                       to_next[:, 0] * to_previous[:, 0] + to_next[:, 1] * to_previous[:, 1])
     # Faces with no area in UV cover nothing: their corners take no angle at any point.
     twice_area = np.add.reduceat(uv[:, 0] * uv[following, 1] - uv[following, 0] * uv[:, 1], face_start)
     empty = np.abs(twice_area) <= EMPTY_SHARE * np.abs(twice_area).sum() / max(n_face, 1)
@@ -354,7 +361,8 @@ def _prove(corner_uv, corner_vert, face_start, mesh_edges, first_only=False, poi
     # Angles a hair past a turn (rounding: the map holds single precision) are let through where they could
     # only make an overlap shallower than the tolerance: its depth is the excess angle times the edge's
     # length, so each point allows the tolerance over its longest edge.
-    side = float(np.ptp(uv, axis=0).max()) or 1.0
+    uv_low, uv_high = meshdata.column_bounds(uv) if n else (np.zeros(2), np.zeros(2))
+    side = float((uv_high - uv_low).max()) or 1.0
     edge_length = np.sqrt(to_next[:, 0] ** 2 + to_next[:, 1] ** 2)
     longest = np.maximum.reduceat(edge_length[by_point], point_start) if n else np.zeros(0)
     slack = TEXEL_SHARE / resolution * side / np.maximum(longest, 1e-300)
@@ -404,9 +412,11 @@ def _segments_meet(a, b, start, end) -> np.ndarray:
     compared; where that would take too long, every segment is returned."""
     count = a.shape[0]
     low, high = np.minimum(a, b), np.maximum(a, b)
-    origin = low.min(axis=0)
-    side = float((high.max(axis=0) - origin).max()) or 1.0
-    cells = int(np.clip(side / max(float(np.quantile((high - low).max(axis=1), 0.9)), side / 4096), 1, 4096))
+    origin = meshdata.column_bounds(low)[0]
+    side = float((meshdata.column_bounds(high)[1] - origin).max()) or 1.0
+    extent = high - low
+    longest = np.maximum(extent[:, 0], extent[:, 1])
+    cells = int(np.clip(side / max(float(np.quantile(longest, 0.9)), side / 4096), 1, 4096))
     first = np.clip(((low - origin) / side * cells).astype(np.int64), 0, cells - 1)
     last = np.clip(((high - origin) / side * cells).astype(np.int64), 0, cells - 1)
     span = last - first + 1
@@ -427,7 +437,8 @@ def _segments_meet(a, b, start, end) -> np.ndarray:
     i, j = segment[left], segment[right]
     shared = (start[i] == start[j]) | (start[i] == end[j]) | (end[i] == start[j]) | (end[i] == end[j])
     i, j = i[~shared], j[~shared]
-    boxes = ((np.minimum(high[i], high[j]) - np.maximum(low[i], low[j])) >= 0).all(axis=1)
+    meet = np.minimum(high[i], high[j]) - np.maximum(low[i], low[j])
+    boxes = (meet[:, 0] >= 0) & (meet[:, 1] >= 0)
     i, j = i[boxes], j[boxes]
     meeting = np.zeros(count, dtype=bool)
     if not i.size:
@@ -458,8 +469,9 @@ def _winding(a, b, loop, points) -> np.ndarray:
     loop_count = np.bincount(loop, minlength=n_loop)
     low = np.minimum(np.minimum.reduceat(a, loop_start), np.minimum.reduceat(b, loop_start))
     high = np.maximum(np.maximum.reduceat(a, loop_start), np.maximum.reduceat(b, loop_start))
-    origin = np.minimum(low.min(axis=0), points.min(axis=0))
-    side = float(max((high.max(axis=0) - origin).max(), (points.max(axis=0) - origin).max())) or 1.0
+    point_low, point_high = meshdata.column_bounds(points)
+    origin = np.minimum(meshdata.column_bounds(low)[0], point_low)
+    side = float(max((meshdata.column_bounds(high)[1] - origin).max(), (point_high - origin).max())) or 1.0
     cells = int(np.clip(np.sqrt(n_loop), 1, 1024))
     while True:
         first = np.clip(((low - origin) / side * cells).astype(np.int64), 0, cells - 1)
@@ -481,7 +493,9 @@ def _winding(a, b, loop, points) -> np.ndarray:
     point = np.repeat(np.arange(points.shape[0]), counts)
     rank = np.arange(point.shape[0]) - np.repeat(np.cumsum(counts) - counts, counts)
     candidate = box[np.repeat(begin, counts) + rank]
-    inside = ((points[point] >= low[candidate]) & (points[point] <= high[candidate])).all(axis=1)
+    at, box_low, box_high = points[point], low[candidate], high[candidate]
+    inside = ((at[:, 0] >= box_low[:, 0]) & (at[:, 1] >= box_low[:, 1]) & (at[:, 0] <= box_high[:, 0])
+              & (at[:, 1] <= box_high[:, 1]))
     point, candidate = point[inside], candidate[inside]
     # Every segment of each candidate boundary against its point.
     counts = loop_count[candidate]
