@@ -68,6 +68,13 @@ def _lengths(vectors) -> np.ndarray:
     return np.sqrt(np.einsum("ij,ij->i", vectors, vectors))
 
 
+def _cross(a, b) -> np.ndarray:
+    """Row by row cross products of ``a, b (n, 3)``: ``returns (n, 3)`` (np.cross's axis handling costs
+    more than the products on the short arrays of charts)."""
+    return np.stack([a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1], a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
+                     a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]], axis=1)
+
+
 def _group_sums(group, vectors, n_group) -> np.ndarray:
     """The sum of the rows of ``vectors (k, 3)`` in each of ``n_group`` groups (``group (k,) int``):
     ``returns (n_group, 3)``."""
@@ -95,7 +102,7 @@ def cluster_directions(area_vectors: np.ndarray, rounds: int = KMEANS_ROUNDS) ->
     for _ in range(rounds):
         nearest = np.argmax(sample @ directions.T.astype(np.float32), axis=1)
         sums = _group_sums(nearest, weights, directions.shape[0])
-        size = np.linalg.norm(sums, axis=1)
+        size = _lengths(sums)
         kept = size > 0
         directions = sums[kept] / size[kept, None]
     return np.argmax(vectors32 @ directions.T.astype(np.float32), axis=1).astype(np.int64)
@@ -111,13 +118,13 @@ def edge_faces(mesh_edges: meshdata.Edges, face_of_corner: np.ndarray) -> tuple[
 
 def _basis(area_sum):
     """An orthonormal frame per chart from its summed area vector: ``returns (normal, u axis, v axis)``."""
-    length = np.linalg.norm(area_sum, axis=1, keepdims=True)
+    length = _lengths(area_sum)[:, None]
     normal = np.divide(area_sum, length, out=np.zeros_like(area_sum), where=length > 0)
     normal[length[:, 0] <= 0] = (0.0, 0.0, 1.0)
     helper = np.eye(3)[np.argmin(np.abs(normal), axis=1)]
-    axis_u = np.cross(helper, normal)
-    axis_u /= np.linalg.norm(axis_u, axis=1, keepdims=True)
-    return normal, axis_u, np.cross(normal, axis_u)
+    axis_u = _cross(helper, normal)
+    axis_u /= _lengths(axis_u)[:, None]
+    return normal, axis_u, _cross(normal, axis_u)
 
 
 def _principal(axis_u, axis_v, normal, anchor, weight, chart, n_chart):
@@ -136,7 +143,7 @@ def _principal(axis_u, axis_v, normal, anchor, weight, chart, n_chart):
     angle = 0.5 * np.arctan2(2 * cuv, cuu - cvv)
     cos, sin = np.cos(angle)[:, None], np.sin(angle)[:, None]
     turned = cos * axis_u + sin * axis_v
-    return turned, np.cross(normal, turned)
+    return turned, _cross(normal, turned)
 
 
 def _layout(points, corner_vert, xyz, face_start, face_of_corner, area_vectors, triangles, gap_share, chart,
@@ -151,7 +158,7 @@ def _layout(points, corner_vert, xyz, face_start, face_of_corner, area_vectors, 
     and only the corners of vertices on a border between charts are projected corner by corner."""
     n_chart = int(chart.max()) + 1
     area_sum = _group_sums(chart, area_vectors, n_chart)
-    areas = np.linalg.norm(area_sum, axis=1) / 2  # each chart's area as projected (along its mean normal)
+    areas = _lengths(area_sum) / 2  # each chart's area as projected (along its mean normal)
     alone = np.flatnonzero(np.bincount(chart, minlength=n_chart)[chart] == 1)
     if alone.size:
         area_sum[chart[alone]] = _balanced(*triangles, alone)

@@ -32,7 +32,7 @@ BUNDLE_CELLS = 24
 COLUMNS = 512
 # Strip widths tried: the first from the charts' box area at EXPECTED_DENSITY, each next one from the
 # area the one before took; a strip that rises above the best square so far stops at once.
-WIDTH_TRIES = 3
+WIDTH_TRIES = int(__import__("os").environ.get("TRIES", 3))
 EXPECTED_DENSITY = 1.0
 # A chart spanning m columns is tried at every place at once when m times the columns is at most
 # FULL_SEARCH; a wider one at every max(STRIDE, m // STRIDE_SHARE)-th place first, then round the best.
@@ -177,6 +177,12 @@ class Outlines:
     raised_start: list
     raised: list
     cell: float
+    # The skyline's buffer and its sliding windows, shared by the strips of one packing.
+    sky: tuple = (np.zeros(0), {})
+
+    @property
+    def longest(self) -> int:
+        return int(self.widest.max(initial=1))
 
 
 def outlines(chart, x0, y0, x1, y1, width, height, cell, gap) -> Outlines:
@@ -231,10 +237,14 @@ def _strip(shapes: Outlines, items, order, columns: int, limit=np.inf):
     ``limit``. Every turn of a chart is tried in one step: its lower profiles, padded to its widest turn,
     slide along a skyline closed past the strip's end; a turn wider than the strip is closed out by it."""
     n_chart = shapes.width.shape[1]
-    longest = int(shapes.widest.max(initial=1))
-    sky_ends = np.full(columns + longest, _CLOSED)
+    sky_ends, views = shapes.sky
+    if sky_ends.shape[0] < columns + shapes.longest:  # one buffer for every strip, its windows kept
+        sky_ends = np.empty(2 * columns + shapes.longest)
+        views = {}
+        shapes.sky = (sky_ends, views)
     sky = sky_ends[:columns]
     sky[:] = 0.0
+    sky_ends[columns:] = _CLOSED
     windows = {}
     column_of = np.zeros(n_chart, dtype=np.int64)
     y_of = np.zeros(n_chart)
@@ -243,7 +253,10 @@ def _strip(shapes: Outlines, items, order, columns: int, limit=np.inf):
         m, low, raised, height, heights = items[k]
         window = windows.get(m)
         if window is None:
-            window = windows[m] = sliding_window_view(sky_ends, m)[:columns].T  # (m, columns)
+            view = views.get(m)
+            if view is None:
+                view = views[m] = sliding_window_view(sky_ends, m).T  # (m, places)
+            window = windows[m] = view[:, :columns]
         if m * columns <= FULL_SEARCH:  # narrow: every place at once
             top = (window - low).max(axis=1)
             top += height
