@@ -612,16 +612,14 @@ def _map_layout(mesh: MeshArrays, used, options: MappingOptions, report: Mapping
     charted = charts.layout(mesh, seams, defaults.resolution, defaults.padding, progress)
     work[:] = charted.corner_uv
     report.overlapping = charted.overlapping
-    # The charts' own check has searched for overlaps; flipped and collapsed faces are measured here.
-    measured = distortion.measure(mesh.positions, mesh.corner_vert, mesh.face_start, work, 0,
-                                  mesh_edges=mesh.mesh_edges())
-    if verify:
-        summary = measured.summary()
+    if verify:  # the charts' own check has searched for overlaps; flipped and collapsed faces are measured here
+        summary = distortion.measure(mesh.positions, mesh.corner_vert, mesh.face_start, work, 0,
+                                     mesh_edges=mesh.mesh_edges()).summary()
         summary.overlapping = charted.overlapping
         wrong = _describe_problems(summary)
         if wrong:
             raise MeshError(f"The atlas of '{mesh.name}' would leave {wrong}; nothing was written")
-    report.notes.append(f"projection charts: {charted.charts} charts, {100 * measured.usage:.0f}% of the "
+    report.notes.append(f"projection charts: {charted.charts} charts, {100 * charted.utilization:.0f}% of the "
                         "square used")
 
 

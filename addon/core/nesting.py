@@ -28,11 +28,12 @@ from numpy.lib.stride_tricks import sliding_window_view
 # wide and about as tall, each nested as a box (placing a speck costs as much as placing a large chart).
 BUNDLED_CELLS = 3
 BUNDLE_CELLS = 24
-# Columns across the square (fewer when the gap is wider than a 512th of the side).
+# Columns across the square (fewer when the gap is wider than a 512th of the side: a cell is never
+# narrower than the gap, since half-gap cells cost twice the time for a percent more of the square).
 COLUMNS = 512
 # Strip widths tried: the first from the charts' box area at EXPECTED_DENSITY, each next one from the
 # area the one before took; a strip that rises above the best square so far stops at once.
-WIDTH_TRIES = int(__import__("os").environ.get("TRIES", 3))
+WIDTH_TRIES = 3
 EXPECTED_DENSITY = 1.0
 # A chart spanning m columns is tried at every place at once when m times the columns is at most
 # FULL_SEARCH; a wider one at every max(STRIDE, m // STRIDE_SHARE)-th place first, then round the best.
@@ -139,20 +140,22 @@ def profiles(chart, x0, y0, x1, y1, width, cell) -> tuple[np.ndarray, np.ndarray
     return start, low, high
 
 
-def _raised(start, high, gap) -> tuple[np.ndarray, np.ndarray]:
-    """Each chart's upper profile widened by one column on each side and raised by ``gap``: ``returns
-    (start (k + 1,), raised (n + 2k,))``, chart k's ``raised[start[k]:start[k + 1]]`` covering its
-    columns -1 to m."""
+def _raised(start, high, gap, reach) -> tuple[np.ndarray, np.ndarray]:
+    """Each chart's upper profile widened by ``reach`` columns on each side and raised by ``gap``:
+    ``returns (start (k + 1,), raised (n + 2 reach k,))``, chart k's ``raised[start[k]:start[k + 1]]``
+    covering its columns -reach to m + reach - 1."""
     n_chart = start.shape[0] - 1
     columns = np.diff(start)
-    padded_start = start + 2 * np.arange(n_chart + 1)
+    padded_start = start + 2 * reach * np.arange(n_chart + 1)
     padded = np.full(int(padded_start[-1]), -np.inf)
-    inside = np.repeat(padded_start[:-1] + 1 - start[:-1], columns) + np.arange(int(start[-1]))
+    inside = np.repeat(padded_start[:-1] + reach - start[:-1], columns) + np.arange(int(start[-1]))
     padded[inside] = high
-    # Each chart's stretch begins and ends with -inf, so a shift brings in nothing of a neighbour.
+    # Each chart's stretch begins and ends with reach times -inf, so a shift brings in nothing of a
+    # neighbour.
     widened = padded.copy()
-    widened[1:] = np.maximum(widened[1:], padded[:-1])
-    widened[:-1] = np.maximum(widened[:-1], padded[1:])
+    for shift in range(1, reach + 1):
+        widened[shift:] = np.maximum(widened[shift:], padded[:-shift])
+        widened[:-shift] = np.maximum(widened[:-shift], padded[shift:])
     return padded_start, widened + gap
 
 
@@ -177,6 +180,7 @@ class Outlines:
     raised_start: list
     raised: list
     cell: float
+    reach: int  # columns the raised profiles reach past each side (the gap in whole columns)
     # The skyline's buffer and its sliding windows, shared by the strips of one packing.
     sky: tuple = (np.zeros(0), {})
 
@@ -187,15 +191,16 @@ class Outlines:
 
 def outlines(chart, x0, y0, x1, y1, width, height, cell, gap) -> Outlines:
     """The profiles of every chart in its four quarter turns: border segments as for :func:`profiles`
-    (chart-local, inside each chart's box ``width, height (k,)``); columns ``cell`` wide, no narrower than
-    ``gap``."""
+    (chart-local, inside each chart's box ``width, height (k,)``); columns ``cell`` wide; charts end up
+    ``gap`` apart."""
+    reach = max(1, int(np.ceil(gap / cell * (1 - 1e-12))))
     widths, heights, columns, lows, raised_starts, raiseds = [], [], [], [], [], []
     for turn in range(4):
         ax, ay = turned(x0, y0, width[chart], height[chart], turn)
         bx, by = turned(x1, y1, width[chart], height[chart], turn)
         w, h = (width, height) if turn % 2 == 0 else (height, width)
         start, low, high = profiles(chart, ax, ay, bx, by, w, cell)
-        raised_start, raised = _raised(start, high, gap)
+        raised_start, raised = _raised(start, high, gap, reach)
         widths.append(w)
         heights.append(h)
         columns.append(np.diff(start))
@@ -211,7 +216,7 @@ def outlines(chart, x0, y0, x1, y1, width, height, cell, gap) -> Outlines:
         rank = np.arange(int(count.sum())) - np.repeat(np.cumsum(count) - count, count)
         lower[np.repeat(lower_start[:-1] + turn * widest, count) + rank] = lows[turn]
     return Outlines(np.stack(widths), np.stack(heights), columns, widest, lower_start, lower, raised_starts,
-                    raiseds, cell)
+                    raiseds, cell, reach)
 
 
 def _items(shapes: Outlines, turns) -> list:
@@ -274,7 +279,8 @@ def _strip(shapes: Outlines, items, order, columns: int, limit=np.inf):
         if y + heights[turn] > limit:
             return None
         profile = raised[turn]
-        lo, hi = x - 1, x - 1 + profile.shape[0]
+        lo = x - shapes.reach
+        hi = lo + profile.shape[0]
         cut_lo, cut_hi = max(0, -lo), max(0, hi - columns)
         covered = sky[lo + cut_lo:hi - cut_hi]
         np.maximum(covered, profile[cut_lo:profile.shape[0] - cut_hi] + y, out=covered)

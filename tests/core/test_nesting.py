@@ -85,11 +85,12 @@ def _outline_samples(polygon, step):
     return np.concatenate(pieces)
 
 
-@pytest.mark.parametrize("gap", [0.05, 0.2])
-def test_nested_charts_stay_a_gap_apart_inside_the_square_and_are_never_mirrored(gap):
+@pytest.mark.parametrize(("gap", "cell"), [(0.05, 0.05), (0.2, 0.2), (0.2, 0.08)],
+                         ids=["a column a gap", "wide gap", "a gap of three columns"])
+def test_nested_charts_stay_a_gap_apart_inside_the_square_and_are_never_mirrored(gap, cell):
     rng = np.random.default_rng(11)
     polygons = [_star_polygon(rng) for _ in range(30)]
-    placement, placed = _place(polygons, gap, cell=gap)
+    placement, placed = _place(polygons, gap, cell=cell)
     samples = [_outline_samples(p, gap / 10) for p in placed]
     for k, polygon in enumerate(placed):
         assert _signed_area(polygon) == pytest.approx(_signed_area(polygons[k]))  # turned, not mirrored
