@@ -96,9 +96,13 @@ def test_nested_charts_stay_a_gap_apart_inside_the_square_and_are_never_mirrored
         assert _signed_area(polygon) == pytest.approx(_signed_area(polygons[k]))  # turned, not mirrored
         assert polygon.min() >= gap / 2 - 1e-9 and polygon.max() <= placement.side - gap / 2 + 1e-9
         for other in range(k + 1, len(placed)):
+            low, high = placed[other].min(axis=0), placed[other].max(axis=0)
+            if (polygon.min(axis=0) > high + gap).any() or (polygon.max(axis=0) < low - gap).any():
+                continue  # boxes a gap apart: so are the outlines
             # Outlines at least a gap apart along x or along y (what keeps texels apart)...
-            d = np.abs(samples[k][:, None, :] - samples[other][None, :, :]).max(axis=2)
-            assert d.min() >= gap * (1 - 1e-6) - gap / 10
+            near = samples[k][((samples[k] > low - gap) & (samples[k] < high + gap)).all(axis=1)]
+            d = np.abs(near[:, None, :] - samples[other][None, :, :]).max(axis=2)
+            assert d.min(initial=np.inf) >= gap * (1 - 1e-6) - gap / 10
             # ... and neither inside the other.
             assert not _inside(placed[other][0], polygon) and not _inside(polygon[0], placed[other])
 
