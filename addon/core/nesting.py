@@ -292,31 +292,37 @@ def _strip(shapes: Outlines, items, order, columns: int, limit=np.inf):
 
 
 def nest(shapes: Outlines, area, gap, turns=(0, 1, 2, 3)) -> Placement:
-    """Pack the charts (``area (k,)``: what sorts them, largest first) into a square: ``returns``
-    :class:`Placement`, every chart at least ``gap`` from the next and half of it from the border."""
-    order = np.argsort(-np.asarray(area, dtype=np.float64), kind="stable")
+    """Pack the charts into a square: ``returns`` :class:`Placement`, every chart at least ``gap`` from
+    the next and half of it from the border. Two orders are tried, largest ``area (k,)`` first and longest
+    short side first (each wins on some meshes), each at up to :data:`WIDTH_TRIES` strip widths; a strip
+    that rises above the best square so far stops there; the squarest wins (ties: the first)."""
+    area = np.asarray(area, dtype=np.float64)
+    short_side = np.minimum(shapes.width[0], shapes.height[0])
     cell = shapes.cell
     # The square is at least as wide as any chart is long (in some turn it stands that tall): so is the strip.
     widest = int(shapes.columns.max(initial=1))
     box_area = float(np.sum((shapes.width[0] + gap) * (shapes.height[0] + gap)))
-    columns = max(widest, int(np.ceil(np.sqrt(box_area / EXPECTED_DENSITY) / cell)))
+    first_columns = max(widest, int(np.ceil(np.sqrt(box_area / EXPECTED_DENSITY) / cell)))
     items = _items(shapes, turns)
     best = None
-    tried = set()
-    for _ in range(WIDTH_TRIES):
-        tried.add(columns)
-        packed = _strip(shapes, items, order, columns, best[0] if best else np.inf)
-        if packed is None:  # it rose above the best square so far: a wider strip next
-            following = int(columns * 1.05) + 1
-        else:
-            column_of, y_of, turn_of, used_w, used_h = packed
-            side = max(used_w, used_h)
-            if best is None or side < best[0]:
-                best = (side, column_of, y_of, turn_of)
-            # The next strip: as wide as a square of the area this one took.
-            following = max(widest, int(np.ceil(np.sqrt(columns * cell * used_h) / cell)))
-        if following in tried:
-            break
-        columns = following
-    side, column_of, y_of, turn_of = best
+    for key in (area, short_side):
+        order = np.argsort(-key, kind="stable")
+        columns = first_columns
+        tried = set()
+        for _ in range(WIDTH_TRIES):
+            tried.add(columns)
+            packed = _strip(shapes, items, order, columns, best[0] if best else np.inf)
+            if packed is None:  # it rose above the best square so far: a wider strip next
+                following = int(columns * 1.05) + 1
+            else:
+                column_of, y_of, turn_of, used_w, used_h = packed
+                side = max(used_w, used_h)
+                if best is None or side < best[0]:
+                    best = (side, column_of, y_of, turn_of, columns)
+                # The next strip: as wide as a square of the area this one took.
+                following = max(widest, int(np.ceil(np.sqrt(columns * cell * used_h) / cell)))
+            if following in tried:
+                break
+            columns = following
+    side, column_of, y_of, turn_of, _ = best
     return Placement(column_of * cell + gap / 2, y_of + gap / 2, turn_of, side + gap)
