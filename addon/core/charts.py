@@ -45,6 +45,8 @@ SMALL_CHART_FACES = 3
 # Rounds of the check (proof, exact search of what it cannot clear, overlapping faces set apart); one
 # clears every overlap, the others are a safeguard.
 CHECK_ROUNDS = 4
+# Packings tried while the padding between charts and the square's side settle each other.
+GAP_PASSES = 12
 # Turns tried for each chart's box, evenly over a quarter turn (the principal axes are the first).
 TURN_STEPS = 18
 
@@ -225,14 +227,19 @@ def _nest(size, low, corner_chart, xyz, axis_u, axis_v, boundary, following, gap
             local.append(sum(component[corners] * axis[chart, j] for j, component in enumerate(xyz)) - low[chart, k])
     u0, v0, u1, v1 = (np.clip(values, 0.0, size[chart, k % 2]) for k, values in enumerate(local))
     area = size[:, 0] * size[:, 1]
-    # The gap follows from the square's side, known only once packed: from a side on the large side of
-    # what the charts' boxes will take, a second pass is rare.
-    side = math.sqrt(float(np.sum(area)) / 0.7) or 1.0
-    for _ in range(6):  # the gap depends on the side, the side on the gap: rarely more than one pass
-        gap = gap_share * side * 1.02
+    # The gap follows from the square's side, known only once packed: first from the boxes alone at a
+    # density on the low side of what nesting reaches (enough unless the charts are thousands of specks).
+    # Then from the boxes with their gaps, side^2 = sum (w + g)(h + g) / density with g = share * side,
+    # solved for the side (a quadratic) at the density the packing before reached.
+    share = gap_share * 1.02
+    total, perimeter, count = float(np.sum(area)), float(np.sum(size[:, 0] + size[:, 1])), n_chart
+    side = math.sqrt(total / 0.7) or 1.0
+    density = 1.0
+    for _ in range(GAP_PASSES):  # the gap depends on the side, the side on the gap: rarely more than one pass
+        gap = share * side
         cell = max(gap, side / nesting.COLUMNS, float(size.max()) / (4 * nesting.COLUMNS), 1e-300)
-        small = (size.max(axis=1) <= nesting.BUNDLED_CELLS * cell)
-        bundle_of, offset, bundle_size = nesting.bundles(size[small], gap, nesting.BUNDLE_CELLS * cell)
+        small, across = nesting.bundled(size, cell, gap)
+        bundle_of, offset, bundle_size = nesting.bundles(size[small], gap, across)
         n_big = int(np.count_nonzero(~small))
         item = np.empty(n_chart, dtype=np.int64)
         item[~small] = np.arange(n_big)
@@ -250,7 +257,17 @@ def _nest(size, low, corner_chart, xyz, axis_u, axis_v, boundary, following, gap
         place = nesting.nest(shapes, item_size[:, 0] * item_size[:, 1], gap)
         if gap >= gap_share * place.side * (1 - 1e-9):
             break
-        side = place.side
+        # The density this packing reached, for the next side (a little less, so that it converges).
+        boxes = total + perimeter * gap + count * gap ** 2
+        density = min(density, 0.98 * boxes / place.side ** 2)
+        lead = density - count * share ** 2
+        if lead <= 0.25 * density:  # the gaps alone would fill most of the square
+            break
+        root = math.sqrt((perimeter * share) ** 2 + 4 * lead * total)
+        side = max(place.side, (perimeter * share + root) / (2 * lead))
+    if gap < gap_share * place.side * (1 - 1e-9):
+        raise MeshError(f"The mesh falls into {n_chart} charts: more than fit in the atlas with {gap_share:.2%} "
+                        "of its side between them; mark fewer seams or join the mesh's loose parts")
     box = item_size[item]
     moved = low.copy()
     moved[small] -= offset

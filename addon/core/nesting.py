@@ -19,6 +19,7 @@ charts rather than over texels. The smallest charts (specks a few cells across, 
 first put on shelves in bundles, and each bundle is nested as one box.
 """
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -28,6 +29,10 @@ from numpy.lib.stride_tricks import sliding_window_view
 # wide and about as tall, each nested as a box (placing a speck costs as much as placing a large chart).
 BUNDLED_CELLS = 3
 BUNDLE_CELLS = 24
+# At most MAX_NESTED charts are nested one by one (each costs tens of microseconds per strip): past that
+# the smallest go into bundles too, and bundles grow so that there are about MAX_BUNDLES of them.
+MAX_NESTED = 1500
+MAX_BUNDLES = 100
 # Columns across the square (fewer when the gap is wider than a 512th of the side: a cell is never
 # narrower than the gap, since half-gap cells cost twice the time for a percent more of the square).
 COLUMNS = 512
@@ -52,6 +57,21 @@ class Placement:
     y: np.ndarray
     turn: np.ndarray
     side: float
+
+
+def bundled(size, cell, gap) -> tuple[np.ndarray, float]:
+    """Which charts of ``size (k, 2)`` go into bundles (specks of at most :data:`BUNDLED_CELLS` cells,
+    and the smallest beyond the :data:`MAX_NESTED` largest), and the bundles' width: ``returns (bundled
+    (k,) bool, width)``."""
+    longest = size.max(axis=1) if size.size else np.zeros(0)
+    small = longest <= BUNDLED_CELLS * cell
+    if np.count_nonzero(~small) > MAX_NESTED:
+        small |= longest < np.sort(longest)[-MAX_NESTED]
+    if not small.any():
+        return small, BUNDLE_CELLS * cell
+    boxes = float(np.sum((size[small, 0] + gap) * (size[small, 1] + gap)))
+    across = max(BUNDLE_CELLS * cell, 2 * float(longest[small].max()) + gap, math.sqrt(boxes / MAX_BUNDLES))
+    return small, across
 
 
 def bundles(size, gap, across) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

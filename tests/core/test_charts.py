@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from addon.core import charts, distortion, mapping, meshdata, overlap
+from addon.core.errors import MeshError
 from tests.core import meshes
 
 
@@ -261,3 +262,27 @@ def test_a_square_chart_is_turned_to_its_smallest_box_not_mirrored():
     width, height = np.ptp(layout.corner_uv, axis=0)
     assert np.abs(measured.uv_area).sum() == pytest.approx(width * height, rel=1e-9)  # sides along u and v
     assert measured.summary().clean and (measured.uv_area > 0).all()  # turned, never mirrored
+
+
+def _soup(count, seed=0):
+    """``count`` loose triangles scattered in a box, each a chart of its own (a mesh exported without
+    shared vertices)."""
+    rng = np.random.default_rng(seed)
+    corners = rng.uniform(0, 100, (count, 1, 3)) + rng.normal(0, 0.5, (count, 3, 3))
+    return meshdata.MeshArrays(corners.reshape(-1, 3), np.arange(3 * count, dtype=np.int64),
+                               np.arange(0, 3 * count, 3, dtype=np.int64))
+
+
+def test_a_soup_of_loose_triangles_keeps_its_padding_however_many_charts():
+    # Hundreds of specks at a coarse resolution: the gaps take much of the square, and the side they
+    # need is found (not crept up on), with every chart a full padding from the next.
+    mesh = _soup(300)
+    layout = charts.layout(mesh, resolution=64, padding=2)
+    assert layout.charts == 300 and layout.overlapping == 0
+    assert layout.corner_uv.min() >= 0 and layout.corner_uv.max() <= 1
+    _charts_are_apart(layout, mesh, 2 / 64)
+
+
+def test_more_loose_triangles_than_fit_with_their_padding_is_a_clear_error():
+    with pytest.raises(MeshError, match="falls into 2000 charts"):
+        charts.layout(_soup(2000), resolution=64, padding=2)
