@@ -45,6 +45,9 @@ SMALL_CHART_FACES = 3
 # Rounds of the check (proof, exact search of what it cannot clear, overlapping faces set apart); one
 # clears every overlap, the others are a safeguard.
 CHECK_ROUNDS = 4
+# The share of the faces, in charts the proof cannot clear, up to which they are searched face by face
+# (beyond it, the faces it marks become charts of their own: a layout costs less than that search).
+SEARCHED_SHARE = 0.25
 # Packings tried while the padding between charts and the square's side settle each other.
 GAP_PASSES = 12
 # Turns tried for each chart's box, evenly over a quarter turn (the principal axes are the first).
@@ -344,19 +347,24 @@ def layout(mesh: meshdata.MeshArrays, seams=None, resolution: int = 1024, paddin
     report(0.6)
     rounds = 1
     # Where the proof cannot clear a chart it marks the faces round the trouble: a vertex whose faces
-    # wind round it more than once (a pleat in a scan), boundaries that cross. Those faces become charts
-    # of their own at once, which costs a layout, where searching their charts face by face would cost
-    # several; whatever still overlaps is searched below.
-    suspect = overlap.suspects(corner_uv, corner_vert, face_start, mesh_edges)
-    if suspect.any():
+    # wind round it more than once (a pleat in a scan), boundaries that cross. When the charts it marks
+    # are a small part of the mesh they are searched face by face; when they are much of it (a scan
+    # pleated all over), searching would take several layouts' time, so the marked faces become charts
+    # of their own at once, and what still overlaps is searched below.
+    proof = overlap.prove(corner_uv, corner_vert, face_start, mesh_edges)
+    suspect = proof[0]
+    if not suspect.any():  # proved clean: no face lies over another
+        overlapping = suspect
+    elif np.count_nonzero(np.isin(chart, np.unique(chart[suspect]))) <= SEARCHED_SHARE * n_face:
+        overlapping = overlap.layout_faces(corner_uv, corner_vert, face_start, mesh_edges, one_way=True,
+                                           within=chart, proof=proof)
+    else:
         rounds += 1
         internal = internal & ~suspect[first] & ~suspect[second]
         chart = meshdata.pair_components(first[internal], second[internal], n_face)
         corner_uv, covered = place(chart, np.flatnonzero(~internal[mesh_edges.corner_edge]))
         report(0.7)
         overlapping = _overlapping(corner_uv, corner_vert, face_start, mesh_edges, chart)
-    else:  # proved clean: no face lies over another
-        overlapping = suspect
     # Every face that lies over another of its chart becomes a chart of its own, and what is left of each
     # chart falls apart into its connected pieces: no two faces that overlapped stay together.
     while overlapping.any() and rounds <= CHECK_ROUNDS:

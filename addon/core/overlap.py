@@ -248,7 +248,7 @@ class _Grid:
 
 
 def layout_faces(corner_uv, corner_vert, face_start, mesh_edges=None, resolution: int = 2048, one_way=False,
-                 any_only=False, cancel=None, within=None) -> np.ndarray:
+                 any_only=False, cancel=None, within=None, proof=None) -> np.ndarray:
     """The faces of a polygon layout that lie over another face: ``returns (f,) bool``.
 
     ``one_way``: the caller knows that every triangle keeps its winding (none flipped or collapsed); then
@@ -257,7 +257,8 @@ def layout_faces(corner_uv, corner_vert, face_start, mesh_edges=None, resolution
     found in order (that part of the proof holds for any layout). ``within (f,) int``: charts kept apart
     from each other (as a packed atlas's are), so only the charts the proof cannot clear are searched.
     ``corner_uv (c, 2)``, ``corner_vert (c,)``, ``face_start (f,)``; ``mesh_edges``: the mesh's
-    :class:`meshdata.Edges` (found here when not given); the rest as for :func:`faces`.
+    :class:`meshdata.Edges` (found here when not given); ``proof``: what :func:`prove` returned for this
+    layout, when the caller has it (``one_way`` only); the rest as for :func:`faces`.
     """
     n_faces = len(face_start)
     triangles = meshdata.fan_triangles(face_start, len(corner_vert))
@@ -267,8 +268,11 @@ def layout_faces(corner_uv, corner_vert, face_start, mesh_edges=None, resolution
         mesh_edges = meshdata.edges(corner_vert, face_start)
     # The proof's first part (the faces round each UV point) holds whatever the winding; the rest of it
     # only when every face keeps its winding.
-    suspect, group, safe = _prove(corner_uv, corner_vert, face_start, mesh_edges, first_only=within is None,
-                                  points_only=not one_way, resolution=resolution)
+    if proof is not None and one_way:
+        suspect, group, safe = proof
+    else:
+        suspect, group, safe = _prove(corner_uv, corner_vert, face_start, mesh_edges, first_only=within is None,
+                                      points_only=not one_way, resolution=resolution)
     if one_way and not suspect.any():
         return suspect
     shared = (group[triangles], safe)
@@ -290,6 +294,12 @@ def certified_clean(corner_uv, corner_vert, face_start, mesh_edges) -> bool:
     (none flipped or collapsed, which the caller has checked): True when proved, False when it could not
     be (the layout may still be clean; :func:`faces` then decides, exactly). See :func:`suspects`."""
     return not suspects(corner_uv, corner_vert, face_start, mesh_edges, first_only=True).any()
+
+
+def prove(corner_uv, corner_vert, face_start, mesh_edges, resolution: int = 2048):
+    """The whole proof of :func:`suspects` with what the exact search reuses: ``returns (suspects (f,)
+    bool, corner group (c,), safe (g,) bool)``, to hand to :func:`layout_faces` as ``proof``."""
+    return _prove(corner_uv, corner_vert, face_start, mesh_edges, resolution=resolution)
 
 
 def suspects(corner_uv, corner_vert, face_start, mesh_edges, first_only=False) -> np.ndarray:
