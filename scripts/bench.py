@@ -19,7 +19,8 @@ Suites:
            padding included) against Cycles baking the equivalent Noise Texture into Emission, at 1 sample
            and, with 2 x 2 supersampling, against 16 samples; plus peak memory at 4096 x 4096.
   corpus   every real mesh of ``--corpus DIR`` (default tests/corpus): the Fast atlas and Auto against
-           Smart UV Project, in turns, with each one's usage of the square, L2 stretch and cleanliness.
+           Smart UV Project, in turns, with each one's usage of the square (Smart UV Project's also with
+           the Fast atlas's padding), L2 stretch and cleanliness.
   memory   a whole bake's peak resident memory at 2048, 4096 and 8192 texels a side against the estimate
            the memory check uses.
   budget   Auto's time against its 20 s budget on a UV sphere of 2 M faces.
