@@ -7,11 +7,12 @@ skyline: the height up to which each column is taken. Each chart is described, i
 quarter turns, by two profiles over the columns it spans: the lowest and the highest point of its
 outline in each column (found exactly from its border segments: at their ends and where they cross a
 column line). A chart put down with its left column at x rises until no column of its lower profile is
-below the skyline; of every x and turn, the one whose top ends lowest wins (ties: the leftmost). Its
-upper profile, widened by one column on each side and raised by the gap, becomes the skyline there, so
-any two charts end at least a gap apart: up and down a whole gap, sideways a whole column (a cell is
-never narrower than the gap). Charts go largest first; the strip's width is tried a few times, and the
-squarest result wins.
+below the skyline; of every x and turn, the one whose top ends lowest wins (ties: the leftmost), or in
+a second packing the one whose top plus the area it leaves empty beneath is least. Its upper profile,
+widened on each side by the columns a gap spans and raised by the gap, becomes the skyline there, so
+any two charts end at least a gap apart, up and down and sideways. Charts go largest first (or, in the
+second packing, longest short side first); the strip's width is tried a few times, and the squarest
+result wins.
 
 Turns are quarter turns, never mirrors, so every face keeps its winding. Charts fill the gaps between the
 charts below them, not the caves under an overhang (a skyline has none), which keeps this a loop over
@@ -45,6 +46,10 @@ EXPECTED_DENSITY = 1.0
 FULL_SEARCH = 4096
 STRIDE = 4
 STRIDE_SHARE = 4
+# The weight of the area a chart leaves empty under it, in the second packing tried (see _strip).
+SNUG = 1.0
+# ... for charts at least SNUG_COLUMNS columns wide (narrower ones leave little under them).
+SNUG_COLUMNS = 16
 
 
 @dataclass
@@ -248,19 +253,27 @@ def _items(shapes: Outlines, turns) -> list:
     heights = (shapes.height + allowed[:, None]).T.copy()
     lower_start = shapes.lower_start.tolist()
     raised_starts = [s.tolist() for s in shapes.raised_start]
+    spans = shapes.columns.T.astype(np.float64)
     items = []
     for k, m in enumerate(shapes.widest.tolist()):
         low = shapes.lower[lower_start[k]:lower_start[k + 1]].reshape(4, m, 1)
         raised = [shapes.raised[t][raised_starts[t][k]:raised_starts[t][k + 1]] for t in range(4)]
-        items.append((m, low, raised, heights[k][:, None], heights[k].tolist()))
+        # Per turn: the columns it spans and its lower profile's mean height (for the area left under it).
+        span = spans[k][:, None]
+        mean_low = np.where(low[:, :, 0] < _CLOSED, low[:, :, 0], 0.0).sum(axis=1)[:, None] / span
+        items.append((m, low, raised, heights[k][:, None], heights[k].tolist(), span, mean_low,
+                      shapes.columns[:, k][:, None]))
     return items
 
 
-def _strip(shapes: Outlines, items, order, columns: int, limit=np.inf):
+def _strip(shapes: Outlines, items, order, columns: int, limit=np.inf, snug=0.0):
     """Charts in ``order`` down a strip ``columns`` wide (``items``: from :func:`_items`): ``returns
     (column (k,), y (k,), turn (k,), used width, used height)``, or None as soon as a chart's top passes
     ``limit``. Every turn of a chart is tried in one step: its lower profiles, padded to its widest turn,
-    slide along a skyline closed past the strip's end; a turn wider than the strip is closed out by it."""
+    slide along a skyline closed past the strip's end; a turn wider than the strip is closed out by it.
+    A place's score is the chart's top there, plus ``snug`` times the area it would leave empty between
+    its lower profile and the skyline, over its widest span (so a chart that fits a hollow can win over
+    one that bridges it)."""
     n_chart = shapes.width.shape[1]
     sky_ends, views = shapes.sky
     if sky_ends.shape[0] < columns + shapes.longest:  # one buffer for every strip, its windows kept
@@ -274,28 +287,36 @@ def _strip(shapes: Outlines, items, order, columns: int, limit=np.inf):
     column_of = np.zeros(n_chart, dtype=np.int64)
     y_of = np.zeros(n_chart)
     turn_of = np.zeros(n_chart, dtype=np.int64)
+    if snug:
+        running = np.zeros(columns + 1)  # the skyline's running sum, for its sum under any place
+        places = np.arange(columns)
     for k in order.tolist():
-        m, low, raised, height, heights = items[k]
+        m, low, raised, height, heights, span, mean_low, span_columns = items[k]
         window = windows.get(m)
         if window is None:
             view = views.get(m)
             if view is None:
                 view = views[m] = sliding_window_view(sky_ends, m).T  # (m, places)
             window = windows[m] = view[:, :columns]
-        if m * columns <= FULL_SEARCH:  # narrow: every place at once
-            top = (window - low).max(axis=1)
-            top += height
-            turn, x = divmod(int(top.argmin()), columns)
-            y = float(top[turn, x]) - heights[turn]
-        else:  # every stride-th place first (wider charts take longer strides), then those round the best
-            stride = max(STRIDE, m // STRIDE_SHARE)
-            top = (window[:, ::stride] - low).max(axis=1)
-            top += height
-            turn, x = divmod(int(top.argmin()), top.shape[1])
+        # Narrow charts try every place at once; wider ones every stride-th place first (wider charts
+        # take longer strides), then the places round the best of those.
+        stride = 1 if m * columns <= FULL_SEARCH else max(STRIDE, m // STRIDE_SHARE)
+        need = (window[:, ::stride] - low).max(axis=1)
+        top = need + height
+        if snug and m >= SNUG_COLUMNS:
+            np.cumsum(sky, out=running[1:])
+            at = places[::stride]
+            # The skyline's sum under each place (clipped past the end, where the chart cannot go).
+            under = running[np.minimum(at + span_columns, columns)] - running[at]
+            top += snug * (span * (need + mean_low) - under) / m
+        turn, x = divmod(int(top.argmin()), top.shape[1])
+        if stride == 1:
+            y = float(need[turn, x])
+        else:
             first = max(0, x * stride - stride + 1)
-            need = (window[:, first:x * stride + stride] - low[turn]).max(axis=0)
-            x = first + int(need.argmin())
-            y = float(need[x - first])
+            near = (window[:, first:x * stride + stride] - low[turn]).max(axis=0)
+            x = first + int(near.argmin())
+            y = float(near[x - first])
         if y + heights[turn] > limit:
             return None
         profile = raised[turn]
@@ -313,9 +334,11 @@ def _strip(shapes: Outlines, items, order, columns: int, limit=np.inf):
 
 def nest(shapes: Outlines, area, gap, turns=(0, 1, 2, 3)) -> Placement:
     """Pack the charts into a square: ``returns`` :class:`Placement`, every chart at least ``gap`` from
-    the next and half of it from the border. Two orders are tried, largest ``area (k,)`` first and longest
-    short side first (each wins on some meshes), each at up to :data:`WIDTH_TRIES` strip widths; a strip
-    that rises above the best square so far stops there; the squarest wins (ties: the first)."""
+    the next and half of it from the border. Two packings are tried, each at up to :data:`WIDTH_TRIES`
+    strip widths: largest ``area (k,)`` first, each chart where its top ends lowest; and longest short
+    side first, each chart where its top plus :data:`SNUG` times the area it leaves empty under it is
+    least (each wins on some meshes: CAD parts of flat pieces, scans of blobs). A strip that rises above
+    the best square so far stops there; the squarest wins (ties: the first)."""
     area = np.asarray(area, dtype=np.float64)
     short_side = np.minimum(shapes.width[0], shapes.height[0])
     cell = shapes.cell
@@ -325,13 +348,13 @@ def nest(shapes: Outlines, area, gap, turns=(0, 1, 2, 3)) -> Placement:
     first_columns = max(widest, int(np.ceil(np.sqrt(box_area / EXPECTED_DENSITY) / cell)))
     items = _items(shapes, turns)
     best = None
-    for key in (area, short_side):
+    for key, snug in ((area, 0.0), (short_side, SNUG)):
         order = np.argsort(-key, kind="stable")
         columns = first_columns
         tried = set()
         for _ in range(WIDTH_TRIES):
             tried.add(columns)
-            packed = _strip(shapes, items, order, columns, best[0] if best else np.inf)
+            packed = _strip(shapes, items, order, columns, best[0] if best else np.inf, snug)
             if packed is None:  # it rose above the best square so far: a wider strip next
                 following = int(columns * 1.05) + 1
             else:
