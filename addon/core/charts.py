@@ -5,18 +5,20 @@ The faces are sorted by the way they face: each takes the nearest of a set of di
 directions to the faces, edges and corners of a cube, moved by a few rounds of area-weighted k-means to
 where the mesh's normals actually gather). A chart is a connected run of faces with the same direction,
 joined across manifold edges that are not marked as seams; neighbouring charts then merge in pairs
-while every face of the merged chart stays within :data:`MERGE_DEGREES` of its mean normal. Each chart
-is projected orthographically onto the plane across its mean normal, which keeps lengths up to the
-tilt of each face (a face tilted by t shrinks by cos t across the tilt and not at all along it), turned
-to its principal axes, and the charts are packed on shelves into the unit square with a padding of
-whole texels.
+while every face of the merged chart stays within :data:`MERGE_DEGREES` of its mean normal, and the
+crumbs that pairing leaves join a larger neighbour where the bound still holds. Each chart is projected
+orthographically onto the plane across its mean normal, which keeps lengths up to the tilt of each face
+(a face tilted by t shrinks by cos t across the tilt and not at all along it), turned to its principal
+axes and its smallest box, and the charts are nested into the unit square by their outlines
+(:mod:`.nesting`) with a padding of whole texels.
 
 Faces with a triangle tilted more than :data:`MAX_TILT_DEGREES` from their chart's plane are drawn in
 their own plane as charts of their own, so no face turns over. A chart can still fold over itself where
-the surface winds round (a spiral ramp, an ear): every layout is checked (:func:`overlap.suspects` proves
-most charts clean from their vertices and boundaries; the faces of the others are searched exactly);
-every face that lies over another of its chart becomes a chart of its own, what is left of the chart
-falls apart into its connected pieces, and the charts are packed again.
+the surface winds round (a spiral ramp, an ear, a pleat in a scan): every layout is checked
+(:func:`overlap.prove` clears most charts from their vertices and boundaries; the faces of the others
+are searched exactly, or, when they are much of the mesh, the faces the proof marks become charts of
+their own at once); every face that lies over another of its chart becomes a chart of its own, what is
+left of the chart falls apart into its connected pieces, and the charts are packed again.
 """
 
 import functools
