@@ -153,8 +153,8 @@ def _principal(axis_u, axis_v, normal, anchor, weight, chart, n_chart):
     return turned, _cross(normal, turned)
 
 
-def _layout(points, corner_vert, xyz, face_start, face_of_corner, area_vectors, triangles, gap_share, chart,
-            boundary=None):
+def _layout(points, corner_vert, xyz, face_start, face_of_corner, following, area_vectors, triangles, gap_share,
+            chart, boundary=None):
     """Project, turn and pack the charts: ``returns (corner_uv (c, 2), utilization)``. A chart of one
     face is seen along the sum of its triangles' unit normals (``triangles``: their vectors and faces),
     which keeps every triangle of a folded polygon facing the plane. Each chart is turned to its
@@ -162,7 +162,8 @@ def _layout(points, corner_vert, xyz, face_start, face_of_corner, area_vectors, 
     lies), to the nearest of :data:`TURN_STEPS` turns that gives it the smallest box.
 
     Most vertices lie in one chart: they are projected once, as vertices (``points (n, 3) float64``),
-    and only the corners of vertices on a border between charts are projected corner by corner."""
+    and only the corners of vertices on a border between charts are projected corner by corner.
+    ``following (c,)``: each corner's next in its face."""
     n_chart = int(chart.max()) + 1
     area_sum = _group_sums(chart, area_vectors, n_chart)
     areas = _lengths(area_sum) / 2  # each chart's area as projected (along its mean normal)
@@ -194,16 +195,12 @@ def _layout(points, corner_vert, xyz, face_start, face_of_corner, area_vectors, 
         np.maximum.at(high[:, k], border_chart, at_border)
         projected.append((at_vertex, at_border))
     size = high - low
-    following = np.arange(1, corner_chart.shape[0] + 1)
-    following[np.r_[face_start[1:], corner_chart.shape[0]] - 1] = face_start
     place, item, box, low = _nest(size, low, corner_chart, xyz, axis_u, axis_v, boundary, following, gap_share)
     # Each chart turned by its quarter turns and moved to its place: u' = cos u - sin v + shift, and so on
     # (a small chart packed in a bundle moves with it: its box is the bundle's, its corner offset in it).
-    turn = place.turn[item]
-    cos = np.array([1.0, 0.0, -1.0, 0.0])[turn]
-    sin = np.array([0.0, 1.0, 0.0, -1.0])[turn]
-    shift_u = np.choose(turn, [0.0, box[:, 1], box[:, 0], 0.0]) + place.x[item] - cos * low[:, 0] + sin * low[:, 1]
-    shift_v = np.choose(turn, [0.0, 0.0, box[:, 1], box[:, 0]]) + place.y[item] - sin * low[:, 0] - cos * low[:, 1]
+    cos, sin, turn_u, turn_v = nesting.quarter_turn(place.turn[item], box[:, 0], box[:, 1])
+    shift_u = turn_u + place.x[item] - cos * low[:, 0] + sin * low[:, 1]
+    shift_v = turn_v + place.y[item] - sin * low[:, 0] - cos * low[:, 1]
     (u_vertex, u_border), (v_vertex, v_border) = projected
     corner_uv = np.empty((corner_chart.shape[0], 2))
     for k, (shift, a, b) in enumerate(((shift_u, cos, -sin), (shift_v, sin, cos))):
@@ -340,9 +337,9 @@ def layout(mesh: meshdata.MeshArrays, seams=None, resolution: int = 1024, paddin
         crossable[cut[cut >= 0]] = False
     triangle_vectors, face_of_triangle = _triangle_vectors(xyz, face_start, sizes, area_vectors)
     points = np.asarray(mesh.positions, dtype=np.float64)
-    place = functools.partial(_layout, points, corner_vert, xyz, face_start, face_of_corner, area_vectors,
-                              (triangle_vectors, face_of_triangle), padding / resolution)
-    _, chart, joined, unmerged = _connect(direction, first, second, crossable, area_vectors, merge=True)
+    place = functools.partial(_layout, points, corner_vert, xyz, face_start, face_of_corner, mesh_edges.next_corner,
+                              area_vectors, (triangle_vectors, face_of_triangle), padding / resolution)
+    _, chart, joined = _connect(direction, first, second, crossable, area_vectors, merge=True)
     chart = _detach_tilted(chart, area_vectors, triangle_vectors, face_of_triangle)
     internal = joined & (chart[first] == chart[second])
     corner_uv, covered = place(chart, np.flatnonzero(~internal[mesh_edges.corner_edge]))
@@ -429,10 +426,9 @@ def _balanced(triangle_vectors, face_of_triangle, faces) -> np.ndarray:
 def _connect(label, first, second, crossable, area_vectors, merge):
     """Charts: faces of the same label joined across crossable edges (``first``, ``second``: the faces of
     each edge), neighbouring charts then merged when ``merge`` (see :func:`_merge_neighbours`).
-    ``returns (label, chart (f,) int64, joined (e,) bool, the charts before merging (f,) int64)``."""
+    ``returns (label, chart (f,) int64, joined (e,) bool)``."""
     joined = crossable & (label[first] == label[second])
     chart = meshdata.pair_components(first[joined], second[joined], label.shape[0])
-    unmerged = chart
     if merge:
         merged = _merge_neighbours(chart, first, second, crossable & _gentle(first, second, area_vectors),
                                    area_vectors)
@@ -442,7 +438,7 @@ def _connect(label, first, second, crossable, area_vectors, merge):
             chart = (np.cumsum(kept) - 1)[merged[chart]]
             label = chart
             joined = crossable & (chart[first] == chart[second])
-    return label, chart, joined, unmerged
+    return label, chart, joined
 
 
 def _angle(a, b) -> np.ndarray:

@@ -109,17 +109,23 @@ def bundles(size, gap, across) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return bundle, offset, extent
 
 
+def quarter_turn(turn, width, height):
+    """The map of ``turn`` quarter turns counter-clockwise (0 to 3, or an array of them) of boxes
+    ``width, height``, moved back into the turned box's positive quadrant: ``returns (cos, sin, shift_x,
+    shift_y)``, so a point goes to ``(cos x - sin y + shift_x, sin x + cos y + shift_y)``."""
+    turn = np.asarray(turn)
+    cos = np.array([1.0, 0.0, -1.0, 0.0])[turn]
+    sin = np.array([0.0, 1.0, 0.0, -1.0])[turn]
+    shift_x = np.choose(turn, [0.0, height, width, 0.0])
+    shift_y = np.choose(turn, [0.0, 0.0, height, width])
+    return cos, sin, shift_x, shift_y
+
+
 def turned(x, y, width, height, turn):
     """Points ``x, y (s,)`` of charts ``width, height (s,)`` (each point's own chart's box) after
-    ``turn`` quarter turns counter-clockwise, moved back into the turned box's positive quadrant:
-    ``returns (x, y)``."""
-    if turn == 0:
-        return x, y
-    if turn == 1:
-        return height - y, x
-    if turn == 2:
-        return width - x, height - y
-    return y, width - x
+    ``turn`` quarter turns (see :func:`quarter_turn`): ``returns (x, y)``."""
+    cos, sin, shift_x, shift_y = quarter_turn(turn, width, height)
+    return cos * x - sin * y + shift_x, sin * x + cos * y + shift_y
 
 
 def profiles(chart, x0, y0, x1, y1, width, cell) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -206,12 +212,6 @@ class Outlines:
     raised: list
     cell: float
     reach: int  # columns the raised profiles reach past each side (the gap in whole columns)
-    # The skyline's buffer and its sliding windows, shared by the strips of one packing.
-    sky: tuple = (np.zeros(0), {})
-
-    @property
-    def longest(self) -> int:
-        return int(self.widest.max(initial=1))
 
 
 def outlines(chart, x0, y0, x1, y1, width, height, cell, gap) -> Outlines:
@@ -266,8 +266,9 @@ def _items(shapes: Outlines, turns) -> list:
     return items
 
 
-def _strip(shapes: Outlines, items, order, columns: int, limit=np.inf, snug=0.0):
-    """Charts in ``order`` down a strip ``columns`` wide (``items``: from :func:`_items`): ``returns
+def _strip(shapes: Outlines, items, order, columns: int, scratch: dict, limit=np.inf, snug=0.0):
+    """Charts in ``order`` down a strip ``columns`` wide (``items``: from :func:`_items`; ``scratch``: the
+    skyline's buffer and its sliding windows, kept from one strip of a packing to the next): ``returns
     (column (k,), y (k,), turn (k,), used width, used height)``, or None as soon as a chart's top passes
     ``limit``. Every turn of a chart is tried in one step: its lower profiles, padded to its widest turn,
     slide along a skyline closed past the strip's end; a turn wider than the strip is closed out by it.
@@ -275,11 +276,10 @@ def _strip(shapes: Outlines, items, order, columns: int, limit=np.inf, snug=0.0)
     its lower profile and the skyline, over its widest span (so a chart that fits a hollow can win over
     one that bridges it)."""
     n_chart = shapes.width.shape[1]
-    sky_ends, views = shapes.sky
-    if sky_ends.shape[0] < columns + shapes.longest:  # one buffer for every strip, its windows kept
-        sky_ends = np.empty(2 * columns + shapes.longest)
-        views = {}
-        shapes.sky = (sky_ends, views)
+    longest = int(shapes.widest.max(initial=1))
+    if scratch.get("sky") is None or scratch["sky"].shape[0] < columns + longest:
+        scratch["sky"], scratch["views"] = np.empty(2 * columns + longest), {}
+    sky_ends, views = scratch["sky"], scratch["views"]
     sky = sky_ends[:columns]
     sky[:] = 0.0
     sky_ends[columns:] = _CLOSED
@@ -347,6 +347,7 @@ def nest(shapes: Outlines, area, gap, turns=(0, 1, 2, 3)) -> Placement:
     box_area = float(np.sum((shapes.width[0] + gap) * (shapes.height[0] + gap)))
     first_columns = max(widest, int(np.ceil(np.sqrt(box_area / EXPECTED_DENSITY) / cell)))
     items = _items(shapes, turns)
+    scratch = {}
     best = None
     for key, snug in ((area, 0.0), (short_side, SNUG)):
         order = np.argsort(-key, kind="stable")
@@ -354,7 +355,7 @@ def nest(shapes: Outlines, area, gap, turns=(0, 1, 2, 3)) -> Placement:
         tried = set()
         for _ in range(WIDTH_TRIES):
             tried.add(columns)
-            packed = _strip(shapes, items, order, columns, best[0] if best else np.inf, snug)
+            packed = _strip(shapes, items, order, columns, scratch, best[0] if best else np.inf, snug)
             if packed is None:  # it rose above the best square so far: a wider strip next
                 following = int(columns * 1.05) + 1
             else:
