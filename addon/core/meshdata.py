@@ -96,9 +96,7 @@ def validate(mesh: MeshArrays) -> np.ndarray:
         raise MeshError(f"'{mesh.name}' has a face corner that points at a vertex that does not exist")
     used = np.zeros(n_vert, dtype=bool)
     used[mesh.corner_vert] = True
-    if np.isfinite(mesh.positions).all():  # the common case, without a slow per-row reduction
-        return used
-    finite = np.isfinite(mesh.positions).all(axis=1)
+    finite = finite_rows(mesh.positions)
     bad = np.count_nonzero(used & ~finite)
     if bad:
         raise MeshError(
@@ -160,6 +158,19 @@ def area_vectors(corner_xyz, face_start) -> np.ndarray:
                                    np.add.reduceat((z - zn) * (x + xn), face_start),
                                    np.add.reduceat((x - xn) * (y + yn), face_start)], axis=1)[other]
     return vectors
+
+
+def finite_rows(values: np.ndarray) -> np.ndarray:
+    """Which rows of ``values (n, k)`` hold only finite numbers: ``returns (n,) bool``. All of them at
+    once in the common case, else column by column (``all(axis=1)`` over a tall, narrow array is several
+    times slower)."""
+    finite = np.isfinite(values)
+    if finite.all():
+        return np.ones(values.shape[0], dtype=bool)
+    rows = finite[:, 0].copy()
+    for k in range(1, values.shape[1]):
+        rows &= finite[:, k]
+    return rows
 
 
 def column_bounds(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

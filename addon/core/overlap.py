@@ -58,10 +58,7 @@ def faces(triangle_uvs, face_of, n_faces: int, resolution: int = 2048, cancel=No
     face_of = np.asarray(face_of, dtype=np.int64)
     if tri.shape[0] < 2:
         return result
-    with np.errstate(invalid="ignore"):
-        # A row is finite when its sum is (NaN and infinities carry through; a sum that overflows only
-        # drops a triangle far outside any layout). A product with ones is far faster than all(axis=1).
-        finite = np.isfinite(tri.reshape(-1, 6) @ np.ones(6))
+    finite = meshdata.finite_rows(tri.reshape(-1, 6))
     if finite.any():
         low, high = meshdata.column_bounds(tri[finite].reshape(-1, 2))
         side = float((high - low).max())

@@ -66,6 +66,13 @@ def test_collapsed_and_nan_triangles_cover_nothing():
     assert not overlap.faces(layout, [0, 1, 2], 3).any()
 
 
+def test_triangles_far_out_but_finite_are_still_searched():
+    # Coordinates whose sum would overflow are finite all the same: the triangle inside still overlaps.
+    big = np.array([[0, 0], [1, 0], [0, 1]], dtype=float) * 4e307 + 3e307
+    inside = np.array([[0.1, 0.1], [0.2, 0.1], [0.1, 0.2]]) * 4e307 + 3e307
+    np.testing.assert_array_equal(overlap.faces(np.array([big, inside]), [0, 1], 2), [True, True])
+
+
 @pytest.mark.parametrize("seed", range(4))
 def test_random_soups_agree_with_every_pair_tested_one_by_one(seed):
     # Triangles of many sizes (a few spanning the whole layout, many tiny, slivers), some faces of two.
