@@ -247,12 +247,13 @@ def _nest(size, low, corner_chart, xyz, axis_u, axis_v, boundary, following, gap
         item[~small] = np.arange(n_big)
         item[small] = n_big + bundle_of
         item_size = np.concatenate([size[~small], bundle_size])
-        # A chart's border segments, renumbered to its item; a bundle is its box (its floor and its roof).
+        # A chart's border segments, renumbered to its item; a bundle is its box (its floor and its roof),
+        # and so is a chart without border segments (a closed run of faces, which the check later splits).
         keep = ~small[chart]
-        n_bundle = bundle_size.shape[0]
-        bundle = n_big + np.arange(n_bundle)
-        zero, wide, tall = np.zeros(n_bundle), bundle_size[:, 0], bundle_size[:, 1]
-        shapes = nesting.outlines(np.concatenate([item[chart[keep]], bundle, bundle]),
+        bordered = np.bincount(item[chart[keep]], minlength=item_size.shape[0]) > 0
+        boxed = np.flatnonzero(~bordered)
+        zero, wide, tall = np.zeros(boxed.size), item_size[boxed, 0], item_size[boxed, 1]
+        shapes = nesting.outlines(np.concatenate([item[chart[keep]], boxed, boxed]),
                                   np.concatenate([u0[keep], zero, zero]), np.concatenate([v0[keep], zero, tall]),
                                   np.concatenate([u1[keep], wide, wide]), np.concatenate([v1[keep], zero, tall]),
                                   item_size[:, 0], item_size[:, 1], cell, gap)
