@@ -28,7 +28,7 @@ import numpy as np
 
 from . import developability, distortion, mapping
 from .errors import OptionError, TexturyError
-from .meshdata import MeshArrays, validate
+from .meshdata import MeshArrays, column_bounds, validate
 
 SEAM_WEIGHT = 0.05
 OVERLAP_WEIGHT = 10.0
@@ -113,7 +113,8 @@ class Choice:
 
 
 def _thinnest_axis(mesh: MeshArrays) -> str:
-    extent = np.ptp(mesh.positions[mesh.corner_vert], axis=0)
+    low, high = column_bounds(mesh.positions[mesh.corner_vert])
+    extent = high - low
     return "XYZ"[int(np.argmin(extent))]
 
 

@@ -14,7 +14,7 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
-from . import bump, procedural, raster, sampling
+from . import bump, meshdata, procedural, raster, sampling
 from .errors import OptionError
 
 CHANNELS = ("R", "G", "B", "specular", "alpha", "height")
@@ -307,8 +307,8 @@ def texture_frame(points, scale_mode: str = "OBJECT") -> tuple[np.ndarray, float
     flat = np.asarray(points, dtype=np.float64).reshape(-1, 3)
     if not flat.size:
         return np.zeros(3), 1.0
-    low = flat.min(axis=0)
-    size = float((flat.max(axis=0) - low).max())
+    low, high = meshdata.column_bounds(flat)
+    size = float((high - low).max())
     return low, 1.0 / (size if size > 0 else 1.0)
 
 

@@ -313,7 +313,11 @@ def _weld(uv, corner_vert, face_start) -> int:
     of the layout's size) to one value, exactly, so that the layout's faces share their UV points;
     ``returns`` the number of edges the walk did not cross whose two sides still differ (the layout's
     seams)."""
-    size = float(np.ptp(uv, axis=0).max()) if uv.size else 0.0
+    if uv.size:
+        low, high = meshdata.column_bounds(uv)
+        size = float((high - low).max())
+    else:
+        size = 0.0
     step = max(size * WELD_SHARE, np.finfo(np.float64).tiny)
     # The corners of each vertex in order of u, then v: those that landed together end up next to each
     # other, and runs of them that lie within a step are one point.

@@ -135,7 +135,8 @@ def _apart(positions, original, vertex_of_corner, corner_vert, face_start) -> np
     copies = np.ones(vertices.shape[0], dtype=bool)
     copies[np.unique(original, return_index=True)[1]] = False  # the first copy of each vertex stays put
     length = np.linalg.norm(towards, axis=1, keepdims=True)
-    step = SEAM_NUDGE * float(np.ptp(positions[corner_vert], axis=0).max() or 1.0)
+    low, high = meshdata.column_bounds(positions[corner_vert])
+    step = SEAM_NUDGE * float((high - low).max() or 1.0)
     moved = copies[:, None] & (length > 0)
     vertices += np.where(moved, towards / np.where(length > 0, length, 1.0) * step, 0.0)
     return vertices
@@ -162,8 +163,7 @@ def prepare(positions, corner_vert, face_start, seams=None, respect_seams=True):
         vertex_of_corner, vertices = corner_vert, positions
     # xatlas works in single precision with tolerances in absolute units: it sees the mesh moved to the
     # origin and scaled to a unit size, so millimetres and kilometres give the same layout.
-    used = positions[corner_vert]
-    low, high = used.min(axis=0), used.max(axis=0)
+    low, high = meshdata.column_bounds(positions[corner_vert])
     size = float((high - low).max()) or 1.0
     vertices = (np.asarray(vertices, dtype=np.float64) - (low + high) / 2) / size
     triangles = vertex_of_corner[triangle_corners]
