@@ -14,11 +14,13 @@ axes and its smallest box, and the charts are nested into the unit square by the
 
 Faces with a triangle tilted more than :data:`MAX_TILT_DEGREES` from their chart's plane are drawn in
 their own plane as charts of their own, so no face turns over. A chart can still fold over itself where
-the surface winds round (a spiral ramp, an ear, a pleat in a scan): every layout is checked
-(:func:`overlap.prove` clears most charts from their vertices and boundaries; the faces of the others
-are searched exactly, or, when they are much of the mesh, the faces the proof marks become charts of
-their own at once); every face that lies over another of its chart becomes a chart of its own, what is
-left of the chart falls apart into its connected pieces, and the charts are packed again.
+the surface winds round (a spiral ramp, an ear, a pleat in a scan). So the charts are checked, laid
+side by side on shelves, before they are packed (packing only turns and moves a chart and keeps charts
+apart, so nothing overlaps once packed that did not there): :func:`overlap.prove` clears most charts from
+their vertices and boundaries; the faces of the others are searched exactly, or, when they are much of
+the mesh, the faces the proof marks become charts of their own at once; every face that lies over
+another of its chart becomes a chart of its own, what is left of the chart falls apart into its
+connected pieces, and the charts are checked again. The square is packed once, at the end.
 """
 
 import functools
@@ -59,7 +61,7 @@ TURN_STEPS = 18
 @dataclass
 class ChartLayout:
     """``corner_uv (c, 2) float64`` in the unit square; ``chart_of_face (f,) int64``; ``charts``;
-    ``utilization``: the share of the square the charts cover; ``rounds``: layouts made (1 + splits);
+    ``utilization``: the share of the square the charts cover; ``rounds``: layouts checked (1 + splits);
     ``overlapping``: faces the final check still found lying over another (0 unless every round failed)."""
 
     corner_uv: np.ndarray
@@ -153,17 +155,60 @@ def _principal(axis_u, axis_v, normal, anchor, weight, chart, n_chart):
     return turned, _cross(normal, turned)
 
 
-def _layout(points, corner_vert, xyz, face_start, face_of_corner, following, area_vectors, triangles, gap_share,
-            chart, boundary=None):
-    """Project, turn and pack the charts: ``returns (corner_uv (c, 2), utilization)``. A chart of one
-    face is seen along the sum of its triangles' unit normals (``triangles``: their vectors and faces),
-    which keeps every triangle of a folded polygon facing the plane. Each chart is turned to its
-    principal axes, then, given the corners on the charts' borders (``boundary (k,)``, where the hull
-    lies), to the nearest of :data:`TURN_STEPS` turns that gives it the smallest box.
+@dataclass
+class _Projection:
+    """Every chart projected onto its own plane, as :func:`_project` found it: the (u, v) of each vertex in
+    its ``vertex_chart`` and of each ``border`` corner (a vertex on a border between charts, in its face's
+    chart ``border_chart``); each chart's box ``low, size (k, 2)``, its projected ``area (k,)`` and axes."""
+
+    vertex_chart: np.ndarray
+    border: np.ndarray
+    border_chart: np.ndarray
+    at_vertex: tuple
+    at_border: tuple
+    low: np.ndarray
+    size: np.ndarray
+    area: np.ndarray
+    axis_u: np.ndarray
+    axis_v: np.ndarray
+    corner_chart: np.ndarray
+
+    def corners(self, corner_vert, cos, sin, shift_u, shift_v, scale) -> np.ndarray:
+        """Each chart turned (``cos, sin (k,)``), moved by ``shift_u, shift_v (k,)`` and scaled by ``scale``:
+        ``returns corner_uv (c, 2)``, u' = (cos u - sin v + shift_u) / scale, v' = (sin u + cos v + shift_v) /
+        scale."""
+        (u_vertex, u_border), (v_vertex, v_border) = zip(self.at_vertex, self.at_border, strict=True)
+        corner_uv = np.empty((self.corner_chart.shape[0], 2))
+        vertex_chart, border_chart = self.vertex_chart, self.border_chart
+        for k, (shift, a, b) in enumerate(((shift_u, cos, -sin), (shift_v, sin, cos))):
+            at_vertex = (a[vertex_chart] * u_vertex + b[vertex_chart] * v_vertex + shift[vertex_chart]) / scale
+            corner_uv[:, k] = at_vertex[corner_vert]
+            at_border = a[border_chart] * u_border + b[border_chart] * v_border + shift[border_chart]
+            corner_uv[self.border, k] = at_border / scale
+        return corner_uv
+
+    def side_by_side(self, corner_vert) -> np.ndarray:
+        """The charts unturned, on shelves, apart from each other (the overlap check's layout: a face lies
+        over another of its chart here exactly when it does once packed, which only turns and moves each
+        chart by quarter turns and keeps charts apart): ``returns corner_uv (c, 2)`` in the charts' units."""
+        n_chart = self.size.shape[0]
+        gap = 0.01 * float(self.size.max(initial=0.0)) or 1.0
+        across = math.sqrt(float(np.sum((self.size[:, 0] + gap) * (self.size[:, 1] + gap))))
+        x, y = nesting.shelves(self.size, gap, across)
+        one, zero = np.ones(n_chart), np.zeros(n_chart)
+        return self.corners(corner_vert, one, zero, x - self.low[:, 0], y - self.low[:, 1], 1.0)
+
+
+def _project(points, corner_vert, xyz, face_start, face_of_corner, area_vectors, triangles, chart,
+             boundary=None) -> _Projection:
+    """Project and turn the charts (see :class:`_Projection`). A chart of one face is seen along the sum of
+    its triangles' unit normals (``triangles``: their vectors and faces), which keeps every triangle of a
+    folded polygon facing the plane. Each chart is turned to its principal axes, then, given the corners on
+    the charts' borders (``boundary (k,)``, where the hull lies), to the nearest of :data:`TURN_STEPS` turns
+    that gives it the smallest box.
 
     Most vertices lie in one chart: they are projected once, as vertices (``points (n, 3) float64``),
-    and only the corners of vertices on a border between charts are projected corner by corner.
-    ``following (c,)``: each corner's next in its face."""
+    and only the corners of vertices on a border between charts are projected corner by corner."""
     n_chart = int(chart.max()) + 1
     area_sum = _group_sums(chart, area_vectors, n_chart)
     areas = _lengths(area_sum) / 2  # each chart's area as projected (along its mean normal)
@@ -185,7 +230,7 @@ def _layout(points, corner_vert, xyz, face_start, face_of_corner, following, are
     used[corner_vert] = True
     low = np.full((n_chart, 2), np.inf)
     high = np.full((n_chart, 2), -np.inf)
-    projected = []
+    at_vertices, at_borders = [], []
     for k, axis in enumerate((axis_u, axis_v)):
         at_vertex = np.einsum("ij,ij->i", points, axis[vertex_chart])
         at_border = sum(component[border] * axis[border_chart, j] for j, component in enumerate(xyz))
@@ -193,23 +238,26 @@ def _layout(points, corner_vert, xyz, face_start, face_of_corner, following, are
         np.maximum.at(high[:, k], vertex_chart[used], at_vertex[used])
         np.minimum.at(low[:, k], border_chart, at_border)
         np.maximum.at(high[:, k], border_chart, at_border)
-        projected.append((at_vertex, at_border))
-    size = high - low
-    place, item, box, low = _nest(size, low, corner_chart, xyz, axis_u, axis_v, boundary, following, gap_share)
+        at_vertices.append(at_vertex)
+        at_borders.append(at_border)
+    return _Projection(vertex_chart, border, border_chart, tuple(at_vertices), tuple(at_borders), low, high - low,
+                       areas, axis_u, axis_v, corner_chart)
+
+
+def _pack(projection: _Projection, corner_vert, xyz, following, gap_share, boundary=None):
+    """Nest the projected charts into the unit square (``boundary (b,)``: the corners on the charts'
+    borders, ``following (c,)``: each corner's next in its face): ``returns (corner_uv (c, 2),
+    utilization)``."""
+    size, low = projection.size, projection.low
+    place, item, box, low = _nest(size, low, projection.corner_chart, xyz, projection.axis_u, projection.axis_v,
+                                  boundary, following, gap_share)
     # Each chart turned by its quarter turns and moved to its place: u' = cos u - sin v + shift, and so on
     # (a small chart packed in a bundle moves with it: its box is the bundle's, its corner offset in it).
     cos, sin, turn_u, turn_v = nesting.quarter_turn(place.turn[item], box[:, 0], box[:, 1])
     shift_u = turn_u + place.x[item] - cos * low[:, 0] + sin * low[:, 1]
     shift_v = turn_v + place.y[item] - sin * low[:, 0] - cos * low[:, 1]
-    (u_vertex, u_border), (v_vertex, v_border) = projected
-    corner_uv = np.empty((corner_chart.shape[0], 2))
-    for k, (shift, a, b) in enumerate(((shift_u, cos, -sin), (shift_v, sin, cos))):
-        at_vertex = (a[vertex_chart] * u_vertex + b[vertex_chart] * v_vertex + shift[vertex_chart]) / place.side
-        corner_uv[:, k] = at_vertex[corner_vert]
-        at_border = a[border_chart] * u_border + b[border_chart] * v_border + shift[border_chart]
-        corner_uv[border, k] = at_border / place.side
-    covered = float(areas.sum()) / place.side ** 2
-    return corner_uv, covered
+    corner_uv = projection.corners(corner_vert, cos, sin, shift_u, shift_v, place.side)
+    return corner_uv, float(projection.area.sum()) / place.side ** 2
 
 
 def _nest(size, low, corner_chart, xyz, axis_u, axis_v, boundary, following, gap_share):
@@ -338,33 +386,43 @@ def layout(mesh: meshdata.MeshArrays, seams=None, resolution: int = 1024, paddin
         crossable[cut[cut >= 0]] = False
     triangle_vectors, face_of_triangle = _triangle_vectors(xyz, face_start, sizes, area_vectors)
     points = np.asarray(mesh.positions, dtype=np.float64)
-    place = functools.partial(_layout, points, corner_vert, xyz, face_start, face_of_corner, mesh_edges.next_corner,
-                              area_vectors, (triangle_vectors, face_of_triangle), padding / resolution)
+    project = functools.partial(_project, points, corner_vert, xyz, face_start, face_of_corner, area_vectors,
+                                (triangle_vectors, face_of_triangle))
+
+    def projected(chart, internal):
+        """The charts projected, their border corners and their side-by-side layout for the check."""
+        boundary = np.flatnonzero(~internal[mesh_edges.corner_edge])
+        projection = project(chart, boundary)
+        return projection, boundary, projection.side_by_side(corner_vert)
+
     _, chart, joined = _connect(direction, first, second, crossable, area_vectors, merge=True)
     chart = _detach_tilted(chart, area_vectors, triangle_vectors, face_of_triangle)
     internal = joined & (chart[first] == chart[second])
-    corner_uv, covered = place(chart, np.flatnonzero(~internal[mesh_edges.corner_edge]))
-    report(0.6)
+    projection, boundary, apart = projected(chart, internal)
+    report(0.5)
     rounds = 1
+    # The check runs on the charts side by side, before they are packed: packing only turns and moves each
+    # chart, and keeps the charts apart, so what overlaps there overlaps once packed, and the square is
+    # packed once, whatever the check splits.
     # Where the proof cannot clear a chart it marks the faces round the trouble: a vertex whose faces
     # wind round it more than once (a pleat in a scan), boundaries that cross. When the charts it marks
     # are a small part of the mesh they are searched face by face; when they are much of it (a scan
-    # pleated all over), searching would take several layouts' time, so the marked faces become charts
-    # of their own at once, and what still overlaps is searched below.
-    proof = overlap.prove(corner_uv, corner_vert, face_start, mesh_edges)
+    # pleated all over), the marked faces become charts of their own at once (a search would take several
+    # times longer), and what still overlaps is searched below.
+    proof = overlap.prove(apart, corner_vert, face_start, mesh_edges)
     suspect = proof[0]
     if not suspect.any():  # proved clean: no face lies over another
         overlapping = suspect
     elif np.count_nonzero(np.isin(chart, np.unique(chart[suspect]))) <= SEARCHED_SHARE * n_face:
-        overlapping = overlap.layout_faces(corner_uv, corner_vert, face_start, mesh_edges, one_way=True,
+        overlapping = overlap.layout_faces(apart, corner_vert, face_start, mesh_edges, one_way=True,
                                            within=chart, proof=proof)
     else:
         rounds += 1
         internal = internal & ~suspect[first] & ~suspect[second]
         chart = meshdata.pair_components(first[internal], second[internal], n_face)
-        corner_uv, covered = place(chart, np.flatnonzero(~internal[mesh_edges.corner_edge]))
-        report(0.7)
-        overlapping = _overlapping(corner_uv, corner_vert, face_start, mesh_edges, chart)
+        projection, boundary, apart = projected(chart, internal)
+        overlapping = _overlapping(apart, corner_vert, face_start, mesh_edges, chart)
+    report(0.6)
     # Every face that lies over another of its chart becomes a chart of its own, and what is left of each
     # chart falls apart into its connected pieces: no two faces that overlapped stay together.
     while overlapping.any() and rounds <= CHECK_ROUNDS:
@@ -377,15 +435,16 @@ def layout(mesh: meshdata.MeshArrays, seams=None, resolution: int = 1024, paddin
             kept = internal & ~overlapping[first] & ~overlapping[second]
         chart = meshdata.pair_components(first[kept], second[kept], n_face)  # kept edges lie within charts
         internal = kept
-        corner_uv, covered = place(chart, np.flatnonzero(~internal[mesh_edges.corner_edge]))
-        report(min(0.9, 0.6 + 0.1 * rounds))
-        overlapping = _overlapping(corner_uv, corner_vert, face_start, mesh_edges, chart)
+        projection, boundary, apart = projected(chart, internal)
+        report(min(0.8, 0.6 + 0.05 * rounds))
+        overlapping = _overlapping(apart, corner_vert, face_start, mesh_edges, chart)
+    corner_uv, covered = _pack(projection, corner_vert, xyz, mesh_edges.next_corner, padding / resolution, boundary)
     return ChartLayout(corner_uv, chart, int(chart.max()) + 1, covered, rounds, int(np.count_nonzero(overlapping)))
 
 
 def _overlapping(corner_uv, corner_vert, face_start, mesh_edges, chart) -> np.ndarray:
-    """The faces that lie over another face of their chart (the packing keeps charts apart, so no others
-    can): ``returns (f,) bool``. The proof of :func:`overlap.suspects` clears most charts at once; the
+    """The faces that lie over another face of their chart (the charts are kept apart, so no others can):
+    ``returns (f,) bool``. The proof of :func:`overlap.suspects` clears most charts at once; the
     faces of the charts it cannot clear are searched pair by pair, exactly."""
     return overlap.layout_faces(corner_uv, corner_vert, face_start, mesh_edges, one_way=True, within=chart)
 

@@ -79,13 +79,11 @@ def bundled(size, cell, gap) -> tuple[np.ndarray, float]:
     return small, across
 
 
-def bundles(size, gap, across) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Boxes ``size (k, 2)`` on next-fit shelves, tallest first, each ``gap`` from the next, in bundles
-    about ``across`` wide and tall: ``returns (bundle (k,) of each box, its offset in it (k, 2), each
-    bundle's size (b, 2))``."""
+def shelves(size, gap, across) -> tuple[np.ndarray, np.ndarray]:
+    """Boxes ``size (k, 2)`` on next-fit shelves ``across`` wide (a box wider than that has a shelf of its
+    own), tallest first, each ``gap`` from the next: ``returns (x (k,), y (k,))``, each box's lower left
+    corner."""
     count = size.shape[0]
-    if not count:
-        return np.zeros(0, dtype=np.int64), np.zeros((0, 2)), np.zeros((0, 2))
     width, height = size[:, 0] + gap, size[:, 1] + gap
     order = np.lexsort((-width, -height))
     cumulative = np.concatenate([[0.0], np.cumsum(width[order])])
@@ -98,6 +96,15 @@ def bundles(size, gap, across) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         y[boxes] = top
         top += float(height[order[first]])
         first = last
+    return x, y
+
+
+def bundles(size, gap, across) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Boxes ``size (k, 2)`` on next-fit shelves (:func:`shelves`), in bundles about ``across`` wide and
+    tall: ``returns (bundle (k,) of each box, its offset in it (k, 2), each bundle's size (b, 2))``."""
+    if not size.shape[0]:
+        return np.zeros(0, dtype=np.int64), np.zeros((0, 2)), np.zeros((0, 2))
+    x, y = shelves(size, gap, across)
     # A shelf belongs to the bundle its floor is in; each bundle starts at its lowest shelf.
     bundle = np.unique((y / across).astype(np.int64), return_inverse=True)[1].reshape(-1)
     n_bundle = int(bundle.max()) + 1

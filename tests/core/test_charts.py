@@ -290,22 +290,24 @@ def test_more_loose_triangles_than_fit_with_their_padding_is_a_clear_error():
 
 def test_a_chart_without_a_border_is_packed_as_its_box(monkeypatch):
     # A quad doubled with the same winding shares all its edges with its copy: one chart, no border. The
-    # check splits it later, but every layout on the way keeps it a padding from the other charts.
+    # check splits it before packing; packed unsplit (the proof made to clear it), it still keeps a padding
+    # from the other chart.
     positions = np.array([[0, 0, 0], [2, 0, 0], [2, 2, 0], [0, 2, 0],
                           [3, 0, 0.2], [4, 0, 0.2], [4, 1, 0.2], [3, 1, 0.2]], dtype=float)
     mesh = meshdata.MeshArrays(positions, np.array([0, 1, 2, 3, 0, 1, 2, 3, 4, 5, 6, 7]), np.array([0, 4, 8]))
-    made = []
-    original = charts._layout
-
-    def recorded(*args, **kwargs):
-        result = original(*args, **kwargs)
-        made.append(result[0])
-        return result
-
-    monkeypatch.setattr(charts, "_layout", recorded)
     layout = charts.layout(mesh, resolution=64, padding=2)
-    assert layout.overlapping == 0 and len(made) >= 2
-    for uv in made:
-        doubled, other = uv[:8], uv[8:]
-        apart = max((other.min(axis=0) - doubled.max(axis=0)).max(), (doubled.min(axis=0) - other.max(axis=0)).max())
-        assert apart >= 2 / 64 * (1 - 1e-6)
+    assert layout.overlapping == 0 and layout.charts == 3
+    assert layout.chart_of_face[0] != layout.chart_of_face[1]
+    original = overlap.prove
+
+    def cleared(*args, **kwargs):
+        marked, group, safe = original(*args, **kwargs)
+        assert marked[:2].all()  # the doubled quad is what the proof marks
+        return np.zeros_like(marked), group, safe
+
+    monkeypatch.setattr(overlap, "prove", cleared)
+    unsplit = charts.layout(mesh, resolution=64, padding=2)
+    assert unsplit.charts == 2 and unsplit.chart_of_face[0] == unsplit.chart_of_face[1]
+    doubled, other = unsplit.corner_uv[:8], unsplit.corner_uv[8:]
+    apart = max((other.min(axis=0) - doubled.max(axis=0)).max(), (doubled.min(axis=0) - other.max(axis=0)).max())
+    assert apart >= 2 / 64 * (1 - 1e-6)
