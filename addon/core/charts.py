@@ -413,7 +413,7 @@ def layout(mesh: meshdata.MeshArrays, seams=None, resolution: int = 1024, paddin
     suspect = proof[0]
     if not suspect.any():  # proved clean: no face lies over another
         overlapping = suspect
-    elif np.count_nonzero(np.isin(chart, np.unique(chart[suspect]))) <= SEARCHED_SHARE * n_face:
+    elif np.count_nonzero(np.isin(chart, meshdata.distinct(chart[suspect]))) <= SEARCHED_SHARE * n_face:
         overlapping = overlap.layout_faces(apart, corner_vert, face_start, mesh_edges, one_way=True,
                                            within=chart, proof=proof)
     else:
@@ -526,7 +526,7 @@ def _merge_neighbours(chart, first, second, crossable, area_vectors):
     length = _lengths(area_vectors)
     across = crossable & (chart[first] != chart[second])
     one, two = chart[first[across]], chart[second[across]]
-    pairs = np.unique(np.minimum(one, two) * n_chart + np.maximum(one, two))
+    pairs = meshdata.distinct(np.minimum(one, two) * n_chart + np.maximum(one, two))
     one, two = pairs // n_chart, pairs % n_chart
     limit = math.radians(MERGE_DEGREES)
     group = np.arange(n_chart)
@@ -570,7 +570,7 @@ def _merge_neighbours(chart, first, second, crossable, area_vectors):
             rename[gone] = keep
             one, two = rename[one], rename[two]
             distinct = one != two
-            pairs = np.unique(np.minimum(one, two)[distinct] * n_chart + np.maximum(one, two)[distinct])
+            pairs = meshdata.distinct(np.minimum(one, two)[distinct] * n_chart + np.maximum(one, two)[distinct])
             one, two = pairs // n_chart, pairs % n_chart
         if not merged:
             break

@@ -14,7 +14,7 @@ import numpy as np
 
 from . import charts, distortion, unfold, unwrap
 from .errors import DependencyError, MeshError, OptionError
-from .meshdata import MeshArrays, column_bounds, face_sizes, validate
+from .meshdata import MeshArrays, column_bounds, distinct, face_sizes, validate
 from .meshdata import problems as meshdata_problems
 
 TWO_PI = 2.0 * np.pi
@@ -362,7 +362,7 @@ def repair_poles(corner_u: np.ndarray, pole_corner: np.ndarray, face_start: np.n
     if poles.size == 0:
         return 0
     sizes = face_sizes(face_start, corner_u.shape[0])
-    faces = np.unique(np.searchsorted(face_start, poles, side="right") - 1)
+    faces = distinct(np.searchsorted(face_start, poles, side="right") - 1)
     corners = face_corners(face_start, sizes, faces)
     counts = sizes[faces]
     regular = ~pole_corner[corners]

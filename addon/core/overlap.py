@@ -234,9 +234,9 @@ class _Grid:
         level (``probe`` False), and in the occupied cells of the coarser levels (``probe`` True)."""
         everyone = np.arange(self.level.shape[0])
         triangle, cell = self._cells(everyone, self.level)
-        occupied = np.unique(cell)
+        occupied = meshdata.distinct(cell)
         parts = [(triangle, cell, np.zeros(triangle.shape[0], dtype=bool))]
-        for level in np.unique(self.level)[1:]:
+        for level in meshdata.distinct(self.level)[1:]:
             below = np.flatnonzero(self.level < level)
             looking, where = self._cells(below, np.full(below.shape[0], level))
             hit = np.isin(where, occupied)
@@ -274,7 +274,7 @@ def layout_faces(corner_uv, corner_vert, face_start, mesh_edges=None, resolution
         return suspect
     shared = (group[triangles], safe)
     if one_way and within is not None:  # only the charts the proof could not clear
-        picked = np.isin(within, np.unique(within[suspect]))[face_of]
+        picked = np.isin(within, meshdata.distinct(within[suspect]))[face_of]
         return faces(tri_uv[picked], face_of[picked], n_faces, resolution, cancel, any_only=any_only,
                      shared=(shared[0][picked], safe))
     if one_way and any_only:  # an overlap among the suspects alone settles it, at a fraction of the cost

@@ -282,7 +282,7 @@ def _close_split_faces(corner_uv, triangle_uv, triangle_corners, chart_of_triang
     and is laid by a rotation and scale onto the diagonal it shares with the triangle before it, in
     place. ``returns`` the number of polygons closed this way."""
     split = chart_of_triangle != chart_of_triangle[first_of_face[face_of_triangle]]
-    faces = np.unique(face_of_triangle[split])
+    faces = meshdata.distinct(face_of_triangle[split])
     if faces.size == 0:
         return 0
     in_split = np.isin(face_of_triangle, faces)
@@ -334,7 +334,7 @@ def _move_islands(corner_uv, triangle_corners, island_of_triangle, faces, face_o
     column beside it, then fit everything back into the unit square (one scale), in place. A polygon
     closed across a chart border reaches into a neighbouring chart; this keeps xatlas's packing for all
     the others. ``island_of_triangle (t,)`` labels the islands."""
-    moving = np.unique(island_of_triangle[faces[face_of_triangle]])
+    moving = meshdata.distinct(island_of_triangle[faces[face_of_triangle]])
     corner_island = np.full(corner_uv.shape[0], -1, dtype=np.int64)
     corner_island[triangle_corners.reshape(-1)] = np.repeat(island_of_triangle, 3)
     x = float(corner_uv[:, 0].max()) + gap
