@@ -345,7 +345,8 @@ def nest(shapes: Outlines, area, gap, turns=(0, 1, 2, 3)) -> Placement:
     strip widths: largest ``area (k,)`` first, each chart where its top ends lowest; and longest short
     side first, each chart where its top plus :data:`SNUG` times the area it leaves empty under it is
     least (each wins on some meshes: CAD parts of flat pieces, scans of blobs). A strip that rises above
-    the best square so far stops there; the squarest wins (ties: the first)."""
+    the best square so far stops there; the squarest wins (ties: the first). The second packing starts at
+    the width the first one's best strip points to, and tries one width fewer."""
     area = np.asarray(area, dtype=np.float64)
     short_side = np.minimum(shapes.width[0], shapes.height[0])
     cell = shapes.cell
@@ -356,11 +357,12 @@ def nest(shapes: Outlines, area, gap, turns=(0, 1, 2, 3)) -> Placement:
     items = _items(shapes, turns)
     scratch = {}
     best = None
-    for key, snug in ((area, 0.0), (short_side, SNUG)):
+    start = first_columns  # the second packing starts at the width the first one's best strip points to
+    for index, (key, snug) in enumerate(((area, 0.0), (short_side, SNUG))):
         order = np.argsort(-key, kind="stable")
-        columns = first_columns
+        columns = start
         tried = set()
-        for _ in range(WIDTH_TRIES):
+        for _ in range(WIDTH_TRIES if index == 0 else WIDTH_TRIES - 1):
             tried.add(columns)
             packed = _strip(shapes, items, order, columns, scratch, best[0] if best else np.inf, snug)
             if packed is None:  # it rose above the best square so far: a wider strip next
@@ -368,10 +370,12 @@ def nest(shapes: Outlines, area, gap, turns=(0, 1, 2, 3)) -> Placement:
             else:
                 column_of, y_of, turn_of, used_w, used_h = packed
                 side = max(used_w, used_h)
-                if best is None or side < best[0]:
-                    best = (side, column_of, y_of, turn_of, columns)
                 # The next strip: as wide as a square of the area this one took.
                 following = max(widest, int(np.ceil(np.sqrt(columns * cell * used_h) / cell)))
+                if best is None or side < best[0]:
+                    best = (side, column_of, y_of, turn_of, columns)
+                    if index == 0:
+                        start = following
             if following in tried:
                 break
             columns = following
