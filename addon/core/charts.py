@@ -8,7 +8,8 @@ joined across manifold edges that are not marked as seams; neighbouring charts t
 while every face of the merged chart stays within :data:`MERGE_DEGREES` of its mean normal, and the
 crumbs that pairing leaves join a larger neighbour where the bound still holds. Each chart is projected
 orthographically onto the plane across its mean normal, which keeps lengths up to the tilt of each face
-(a face tilted by t shrinks by cos t across the tilt and not at all along it), turned to its principal
+(a face tilted by t shrinks by cos t across the tilt and not at all along it), scaled by the factor that
+makes the whole atlas's L2 stretch least (:func:`_even_scale`, a closed form), turned to its principal
 axes and its smallest box, and the charts are nested into the unit square by their outlines
 (:mod:`.nesting`) with a padding of whole texels.
 
@@ -199,13 +200,32 @@ class _Projection:
         return self.corners(corner_vert, one, zero, x - self.low[:, 0], y - self.low[:, 1], 1.0)
 
 
+def _even_scale(chart, area_vectors, normal, n_chart) -> np.ndarray:
+    """Each chart's scale ``(k,)`` that makes Sander's L2 stretch of the whole atlas least. Projected
+    along its normal, a face tilted by t keeps lengths along the tilt's axis and shrinks by cos t across
+    it: the map from texture to surface stretches by 1 and 1 / cos t, and a chart scaled by s by 1 / s
+    and 1 / (s cos t). Over the mesh, L2^2 = (sum_k a_k / s_k^2) (sum_k b_k s_k^2) / A^2, with a_k the
+    chart's sum of A (1 + 1 / cos^2 t) / 2 and b_k its sum of A cos t over its faces (A their areas);
+    by Cauchy-Schwarz that is least, (sum_k sqrt(a_k b_k))^2 / A^2, at s_k^2 proportional to
+    sqrt(a_k / b_k). A flat chart keeps scale 1; a chart whose faces all tilt by 30 degrees grows by 8 %,
+    which also evens out the texels per unit of surface from chart to chart. Scale-free: angles only."""
+    length = _lengths(area_vectors)
+    facing = np.einsum("ij,ij->i", area_vectors, normal[chart])
+    cos = np.clip(np.divide(facing, length, out=np.ones_like(length), where=length > 0),
+                  math.cos(math.radians(MAX_TILT_DEGREES)), 1.0)
+    a = np.bincount(chart, weights=length * 0.5 * (1.0 + 1.0 / cos ** 2), minlength=n_chart)
+    b = np.bincount(chart, weights=length * cos, minlength=n_chart)
+    ratio = np.divide(a, b, out=np.ones(n_chart), where=b > 0)
+    return np.sqrt(np.sqrt(np.maximum(ratio, 1.0)))
+
+
 def _project(points, corner_vert, xyz, face_start, face_of_corner, area_vectors, triangles, chart,
              boundary=None) -> _Projection:
     """Project and turn the charts (see :class:`_Projection`). A chart of one face is seen along the sum of
     its triangles' unit normals (``triangles``: their vectors and faces), which keeps every triangle of a
     folded polygon facing the plane. Each chart is turned to its principal axes, then, given the corners on
     the charts' borders (``boundary (k,)``, where the hull lies), to the nearest of :data:`TURN_STEPS` turns
-    that gives it the smallest box.
+    that gives it the smallest box, and scaled by :func:`_even_scale`.
 
     Most vertices lie in one chart: they are projected once, as vertices (``points (n, 3) float64``),
     and only the corners of vertices on a border between charts are projected corner by corner."""
@@ -222,6 +242,9 @@ def _project(points, corner_vert, xyz, face_start, face_of_corner, area_vectors,
     corner_chart = chart[face_of_corner]
     if boundary is not None and boundary.size:
         axis_u, axis_v = _smallest_box(axis_u, axis_v, xyz, boundary, corner_chart[boundary], n_chart)
+    scale = _even_scale(chart, area_vectors, normal, n_chart)
+    axis_u, axis_v = axis_u * scale[:, None], axis_v * scale[:, None]
+    areas = areas * scale ** 2
     vertex_chart = np.zeros(points.shape[0], dtype=np.int64)
     vertex_chart[corner_vert] = corner_chart  # one of each vertex's charts (any will do)
     border = np.flatnonzero(vertex_chart[corner_vert] != corner_chart)

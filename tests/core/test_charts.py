@@ -311,3 +311,41 @@ def test_a_chart_without_a_border_is_packed_as_its_box(monkeypatch):
     doubled, other = unsplit.corner_uv[:8], unsplit.corner_uv[8:]
     apart = max((other.min(axis=0) - doubled.max(axis=0)).max(), (doubled.min(axis=0) - other.max(axis=0)).max())
     assert apart >= 2 / 64 * (1 - 1e-6)
+
+
+def _roof_and_square(tilt_degrees):
+    """A unit square far from a roof of two unit squares tilted by +-tilt about their common ridge (one
+    chart, seen along the vertical): ``returns (mesh, faces of the roof)``."""
+    c, h = np.cos(np.radians(tilt_degrees)), np.sin(np.radians(tilt_degrees))
+    roof = [[-c, 0, 0], [0, 0, h], [c, 0, 0], [-c, 1, 0], [0, 1, h], [c, 1, 0]]
+    square = [[10, 0, 0], [11, 0, 0], [11, 1, 0], [10, 1, 0]]
+    corner_vert = np.array([0, 1, 4, 3, 1, 2, 5, 4, 6, 7, 8, 9])
+    mesh = meshdata.MeshArrays(np.array(roof + square, dtype=float), corner_vert, np.array([0, 4, 8]))
+    return mesh, np.array([0, 1])
+
+
+def _scaled_chart(uv, corners, factor):
+    centre = uv[corners].mean(axis=0)
+    scaled = uv.copy()
+    scaled[corners] = centre + factor * (uv[corners] - centre)
+    return scaled
+
+
+def test_each_chart_is_scaled_to_the_least_l2_stretch_of_the_atlas():
+    tilt = np.radians(25.0)
+    mesh, roof = _roof_and_square(25.0)
+    layout = charts.layout(mesh)
+    assert layout.charts == 2 and layout.chart_of_face[0] == layout.chart_of_face[1] != layout.chart_of_face[2]
+    measured = _measure(mesh, layout.corner_uv)
+    assert measured.summary().clean
+    # The closed form: the roof, projected, shrinks by cos t across the ridge; the map from texture to
+    # surface then stretches by 1 and 1 / cos t, and L2 over the atlas is least with the roof scaled by
+    # s, s^4 = ((1 + 1 / cos^2 t) / 2) / cos t, against the flat square's 1.
+    s = (((1 + 1 / np.cos(tilt) ** 2) / 2) / np.cos(tilt)) ** 0.25
+    uv_area = np.abs(measured.uv_area)
+    assert uv_area[:2].sum() / uv_area[2] == pytest.approx(2 * s ** 2 * np.cos(tilt), rel=1e-9)
+    # ... and no other scale of the roof stretches less (the independent measure of L2).
+    l2 = measured.summary().l2
+    corners = np.arange(8)
+    for factor in (0.97, 0.99, 1.01, 1.03):
+        assert _measure(mesh, _scaled_chart(layout.corner_uv, corners, factor)).summary().l2 > l2
