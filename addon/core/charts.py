@@ -442,9 +442,10 @@ def layout(mesh: meshdata.MeshArrays, seams=None, resolution: int = 1024, paddin
     else:
         rounds += 1
         internal = internal & ~suspect[first] & ~suspect[second]
+        recheck = _faces_of_charts(chart, suspect)
         chart = meshdata.pair_components(first[internal], second[internal], n_face)
         projection, boundary, apart = projected(chart, internal)
-        overlapping = _overlapping(apart, corner_vert, face_start, mesh_edges, chart)
+        overlapping = _overlapping(apart, corner_vert, face_start, mesh_edges, chart, recheck)
     report(0.6)
     # Every face that lies over another of its chart becomes a chart of its own, and what is left of each
     # chart falls apart into its connected pieces: no two faces that overlapped stay together.
@@ -456,20 +457,46 @@ def layout(mesh: meshdata.MeshArrays, seams=None, resolution: int = 1024, paddin
             kept = internal & (overlapping[first] == overlapping[second])
         else:
             kept = internal & ~overlapping[first] & ~overlapping[second]
+        recheck = _faces_of_charts(chart, overlapping)
         chart = meshdata.pair_components(first[kept], second[kept], n_face)  # kept edges lie within charts
         internal = kept
         projection, boundary, apart = projected(chart, internal)
         report(min(0.8, 0.6 + 0.05 * rounds))
-        overlapping = _overlapping(apart, corner_vert, face_start, mesh_edges, chart)
+        overlapping = _overlapping(apart, corner_vert, face_start, mesh_edges, chart, recheck)
     corner_uv, covered = _pack(projection, corner_vert, xyz, mesh_edges.next_corner, padding / resolution, boundary)
     return ChartLayout(corner_uv, chart, int(chart.max()) + 1, covered, rounds, int(np.count_nonzero(overlapping)))
 
 
-def _overlapping(corner_uv, corner_vert, face_start, mesh_edges, chart) -> np.ndarray:
-    """The faces that lie over another face of their chart (the charts are kept apart, so no others can):
-    ``returns (f,) bool``. The proof of :func:`overlap.suspects` clears most charts at once; the
-    faces of the charts it cannot clear are searched pair by pair, exactly."""
-    return overlap.layout_faces(corner_uv, corner_vert, face_start, mesh_edges, one_way=True, within=chart)
+def _faces_of_charts(chart, marked) -> np.ndarray:
+    """The faces of every chart that holds a ``marked (f,) bool`` face: ``returns (f,) bool``."""
+    return np.isin(chart, meshdata.distinct(chart[marked]))
+
+
+def _overlapping(apart, corner_vert, face_start, mesh_edges, chart, faces) -> np.ndarray:
+    """The faces that lie over another face of their chart, among ``faces (f,) bool`` (whole charts; the
+    others were cleared before and have not changed since), in the charts' side-by-side layout ``apart``
+    (charts apart from each other, so no face can lie over another chart's): ``returns (f,) bool``. The
+    chosen faces are checked as a mesh of their own (the proof of :func:`overlap.prove` clears most charts
+    at once; the faces of the others are searched pair by pair, exactly), at the same depth tolerance as
+    the whole layout's."""
+    n_face, n_corner = face_start.shape[0], corner_vert.shape[0]
+    result = np.zeros(n_face, dtype=bool)
+    chosen = np.flatnonzero(faces)
+    if not chosen.size:
+        return result
+    sizes = meshdata.face_sizes(face_start, n_corner)
+    corners = meshdata.face_corners(face_start, sizes, chosen)
+    sub_start = np.concatenate([[0], np.cumsum(sizes[chosen], dtype=np.int64)[:-1]])
+    sub_edges = meshdata.edges_from(mesh_edges.corner_edge[corners], mesh_edges.vertices, sub_start)
+    sub_uv = apart[corners]
+    # The depth tolerance is a share of the checked layout's bounding square: the same share of the whole.
+    low, high = meshdata.column_bounds(apart)
+    sub_low, sub_high = meshdata.column_bounds(sub_uv)
+    whole, part = float((high - low).max()), float((sub_high - sub_low).max())
+    resolution = overlap.DEFAULT_RESOLUTION * (part / whole if whole > 0 and part > 0 else 1.0)
+    result[chosen] = overlap.layout_faces(sub_uv, corner_vert[corners], sub_start, sub_edges, resolution=resolution,
+                                          one_way=True, within=chart[chosen])
+    return result
 
 
 def _triangle_vectors(xyz, face_start, sizes, area_vectors):

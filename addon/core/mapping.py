@@ -14,7 +14,7 @@ import numpy as np
 
 from . import charts, distortion, unfold, unwrap
 from .errors import DependencyError, MeshError, OptionError
-from .meshdata import MeshArrays, column_bounds, distinct, face_sizes, validate
+from .meshdata import MeshArrays, column_bounds, distinct, face_corners, face_sizes, validate
 from .meshdata import problems as meshdata_problems
 
 TWO_PI = 2.0 * np.pi
@@ -285,14 +285,6 @@ def wrap(uv, mode="REPEAT", tiles=(1.0, 1.0), window=None) -> np.ndarray:
     if window is not None:
         out = to_window(out, window[0], window[1])
     return out
-
-
-def face_corners(face_start: np.ndarray, sizes: np.ndarray, faces: np.ndarray) -> np.ndarray:
-    """The corner indices of the given faces, face after face: ``returns (k,) int64``."""
-    counts = sizes[faces].astype(np.int64)
-    first = face_start[faces].astype(np.int64)
-    shift = np.repeat(first - (np.cumsum(counts) - counts), counts)
-    return shift + np.arange(int(counts.sum()))
 
 
 # Faces with up to this many corners are reduced column by column; larger n-gons with reduceat.

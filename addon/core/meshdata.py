@@ -80,6 +80,14 @@ def face_sizes(face_start: np.ndarray, n_corners: int) -> np.ndarray:
     return sizes
 
 
+def face_corners(face_start: np.ndarray, sizes: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """The corner indices of the given faces, face after face: ``returns (k,) int64``."""
+    counts = sizes[faces].astype(np.int64)
+    first = face_start[faces].astype(np.int64)
+    shift = np.repeat(first - (np.cumsum(counts) - counts), counts)
+    return shift + np.arange(int(counts.sum()))
+
+
 def validate(mesh: MeshArrays) -> np.ndarray:
     """Raise :class:`MeshError` with a message for people when the mesh cannot be mapped.
 

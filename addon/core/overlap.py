@@ -26,8 +26,9 @@ import numpy as np
 from . import meshdata
 
 # Depth below which two triangles count as touching, not overlapping, as a share of a texel at the
-# check resolution (see :func:`faces`).
+# check resolution (see :func:`faces`), DEFAULT_RESOLUTION texels across the layout unless told.
 TEXEL_SHARE = 1e-3
+DEFAULT_RESOLUTION = 2048
 # Cells per axis at the finest level are kept to this many (the grids are hashes, never allocated); the
 # coarsest level has cells as large as the layout.
 MAX_CELLS = 1 << 15
@@ -38,7 +39,7 @@ PAIR_CHUNK = 1 << 18
 EMPTY_SHARE = 1e-12
 
 
-def faces(triangle_uvs, face_of, n_faces: int, resolution: int = 2048, cancel=None, stats=None,
+def faces(triangle_uvs, face_of, n_faces: int, resolution: float = DEFAULT_RESOLUTION, cancel=None, stats=None,
           any_only: bool = False, shared=None) -> np.ndarray:
     """The faces whose UV triangles overlap a triangle of another face: ``returns (f,) bool``.
 
@@ -244,8 +245,8 @@ class _Grid:
         return tuple(np.concatenate(column) for column in zip(*parts, strict=True))
 
 
-def layout_faces(corner_uv, corner_vert, face_start, mesh_edges=None, resolution: int = 2048, one_way=False,
-                 any_only=False, cancel=None, within=None, proof=None) -> np.ndarray:
+def layout_faces(corner_uv, corner_vert, face_start, mesh_edges=None, resolution: float = DEFAULT_RESOLUTION,
+                 one_way=False, any_only=False, cancel=None, within=None, proof=None) -> np.ndarray:
     """The faces of a polygon layout that lie over another face: ``returns (f,) bool``.
 
     ``one_way``: the caller knows that every triangle keeps its winding (none flipped or collapsed); then
@@ -293,7 +294,7 @@ def certified_clean(corner_uv, corner_vert, face_start, mesh_edges) -> bool:
     return not suspects(corner_uv, corner_vert, face_start, mesh_edges, first_only=True).any()
 
 
-def prove(corner_uv, corner_vert, face_start, mesh_edges, resolution: int = 2048):
+def prove(corner_uv, corner_vert, face_start, mesh_edges, resolution: float = DEFAULT_RESOLUTION):
     """The whole proof of :func:`suspects` with what the exact search reuses: ``returns (suspects (f,)
     bool, corner group (c,), safe (g,) bool)``, to hand to :func:`layout_faces` as ``proof``."""
     return _prove(corner_uv, corner_vert, face_start, mesh_edges, resolution=resolution)
@@ -319,7 +320,8 @@ def suspects(corner_uv, corner_vert, face_start, mesh_edges, first_only=False) -
     return _prove(corner_uv, corner_vert, face_start, mesh_edges, first_only)[0]
 
 
-def _prove(corner_uv, corner_vert, face_start, mesh_edges, first_only=False, points_only=False, resolution=2048):
+def _prove(corner_uv, corner_vert, face_start, mesh_edges, first_only=False, points_only=False,
+           resolution=DEFAULT_RESOLUTION):
     """:func:`suspects`, and what the exact search can use: ``returns (marked (f,) bool, group (c,) int64,
     safe (g,) bool)``: each corner's UV point and, per point, whether the faces meeting there were found
     not to overlap there (then two triangles that share the point cannot overlap at all: each lies in its
