@@ -37,9 +37,10 @@ MAX_BUNDLES = 100
 # Columns across the square (fewer when the gap is wider than a 512th of the side: a cell is never
 # narrower than the gap, since half-gap cells cost twice the time for a percent more of the square).
 COLUMNS = 512
-# Strip widths tried: the first from the charts' box area at EXPECTED_DENSITY, each next one from the
-# area the one before took; a strip that rises above the best square so far stops at once.
-WIDTH_TRIES = 3
+# Strip widths tried per packing: the first from the charts' box area at EXPECTED_DENSITY (the second
+# packing: where the first one's best strip points), the next from the area the one before took; a
+# strip that rises above the best square so far stops at once.
+WIDTH_TRIES = 2
 EXPECTED_DENSITY = 1.0
 # A chart spanning m columns is tried at every place at once when m times the columns is at most
 # FULL_SEARCH; a wider one at every max(STRIDE, m // STRIDE_SHARE)-th place first, then round the best.
@@ -346,7 +347,7 @@ def nest(shapes: Outlines, area, gap, turns=(0, 1, 2, 3)) -> Placement:
     side first, each chart where its top plus :data:`SNUG` times the area it leaves empty under it is
     least (each wins on some meshes: CAD parts of flat pieces, scans of blobs). A strip that rises above
     the best square so far stops there; the squarest wins (ties: the first). The second packing starts at
-    the width the first one's best strip points to, and tries one width fewer."""
+    the width the first one's best strip points to."""
     area = np.asarray(area, dtype=np.float64)
     short_side = np.minimum(shapes.width[0], shapes.height[0])
     cell = shapes.cell
@@ -362,7 +363,7 @@ def nest(shapes: Outlines, area, gap, turns=(0, 1, 2, 3)) -> Placement:
         order = np.argsort(-key, kind="stable")
         columns = start
         tried = set()
-        for _ in range(WIDTH_TRIES if index == 0 else WIDTH_TRIES - 1):
+        for _ in range(WIDTH_TRIES):
             tried.add(columns)
             packed = _strip(shapes, items, order, columns, scratch, best[0] if best else np.inf, snug)
             if packed is None:  # it rose above the best square so far: a wider strip next
