@@ -47,6 +47,9 @@ EXPECTED_DENSITY = 1.0
 FULL_SEARCH = 4096
 STRIDE = 4
 STRIDE_SHARE = 4
+# Charts spanning up to ACROSS_COLUMNS columns reduce their (columns, turns, places) differences over the
+# columns as the outermost axis (a few contiguous maxima); wider ones over the middle axis.
+ACROSS_COLUMNS = 64
 # The weight of the area a chart leaves empty under it, in the second packing tried (see _strip).
 SNUG = 1.0
 # ... for charts at least SNUG_COLUMNS columns wide (narrower ones leave little under them).
@@ -270,7 +273,7 @@ def _items(shapes: Outlines, turns) -> list:
         span = spans[k][:, None]
         mean_low = np.where(low[:, :, 0] < _CLOSED, low[:, :, 0], 0.0).sum(axis=1)[:, None] / span
         items.append((m, low, raised, heights[k][:, None], heights[k].tolist(), span, mean_low,
-                      shapes.columns[:, k][:, None]))
+                      shapes.columns[:, k][:, None], np.ascontiguousarray(low.transpose(1, 0, 2))))
     return items
 
 
@@ -299,7 +302,7 @@ def _strip(shapes: Outlines, items, order, columns: int, scratch: dict, limit=np
         running = np.zeros(columns + 1)  # the skyline's running sum, for its sum under any place
         places = np.arange(columns)
     for k in order.tolist():
-        m, low, raised, height, heights, span, mean_low, span_columns = items[k]
+        m, low, raised, height, heights, span, mean_low, span_columns, low_across = items[k]
         window = windows.get(m)
         if window is None:
             view = views.get(m)
@@ -309,7 +312,10 @@ def _strip(shapes: Outlines, items, order, columns: int, scratch: dict, limit=np
         # Narrow charts try every place at once; wider ones every stride-th place first (wider charts
         # take longer strides), then the places round the best of those.
         stride = 1 if m * columns <= FULL_SEARCH else max(STRIDE, m // STRIDE_SHARE)
-        need = (window[:, ::stride] - low).max(axis=1)
+        if m <= ACROSS_COLUMNS:  # differences as (m, 4, places), reduced over the first axis: twice as fast
+            need = (window[:, None, ::stride] - low_across).max(axis=0)
+        else:
+            need = (window[:, ::stride] - low).max(axis=1)
         top = need + height
         if snug and m >= SNUG_COLUMNS:
             np.cumsum(sky, out=running[1:])
