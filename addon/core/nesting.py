@@ -256,24 +256,31 @@ def outlines(chart, x0, y0, x1, y1, width, height, cell, gap) -> Outlines:
 
 
 def _items(shapes: Outlines, turns) -> list:
-    """Per chart, what :func:`_strip` reads at each step, sliced once: ``(columns spanned, lower profiles
-    (4, m, 1), its four raised upper profiles, its height in each turn (4, 1), the same as floats)``;
-    a turn not in ``turns`` has an infinite height, so it never wins."""
+    """Per chart, what :func:`_strip` reads at each step, sliced once: ``(columns spanned m, lower profiles
+    (4, m, 1), its four raised upper profiles, its height in each turn (4, 1), the same as floats, the
+    columns each turn spans (4, 1) as floats, the mean height of each lower profile (4, 1), the columns
+    each turn spans (4, 1) as integers, the lower profiles laid across (m, 4, 1))``; a turn not in
+    ``turns`` has an infinite height, so it never wins."""
     allowed = np.full(4, np.inf)
     allowed[list(turns)] = 0.0
     heights = (shapes.height + allowed[:, None]).T.copy()
     lower_start = shapes.lower_start.tolist()
     raised_starts = [s.tolist() for s in shapes.raised_start]
     spans = shapes.columns.T.astype(np.float64)
+    # Per chart and turn: its lower profile's mean height over the columns it spans (for the area left
+    # under it), all at once: the profiles lie chart after chart, turn after turn, each widest[k] long.
+    n_chart = spans.shape[0]
+    first = (shapes.lower_start[:-1, None] + np.arange(4)[None, :] * shapes.widest[:, None]).reshape(-1)
+    present = np.where(shapes.lower < _CLOSED, shapes.lower, 0.0)
+    sums = np.add.reduceat(present, first).reshape(n_chart, 4) if n_chart else np.zeros((0, 4))
+    mean_lows = sums / spans
+    spans_columns = shapes.columns.T.copy()
     items = []
     for k, m in enumerate(shapes.widest.tolist()):
         low = shapes.lower[lower_start[k]:lower_start[k + 1]].reshape(4, m, 1)
         raised = [shapes.raised[t][raised_starts[t][k]:raised_starts[t][k + 1]] for t in range(4)]
-        # Per turn: the columns it spans and its lower profile's mean height (for the area left under it).
-        span = spans[k][:, None]
-        mean_low = np.where(low[:, :, 0] < _CLOSED, low[:, :, 0], 0.0).sum(axis=1)[:, None] / span
-        items.append((m, low, raised, heights[k][:, None], heights[k].tolist(), span, mean_low,
-                      shapes.columns[:, k][:, None], np.ascontiguousarray(low.transpose(1, 0, 2))))
+        items.append((m, low, raised, heights[k][:, None], heights[k].tolist(), spans[k][:, None],
+                      mean_lows[k][:, None], spans_columns[k][:, None], np.ascontiguousarray(low.transpose(1, 0, 2))))
     return items
 
 
