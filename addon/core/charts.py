@@ -564,6 +564,20 @@ def _gentle(first, second, area_vectors) -> np.ndarray:
     return dot >= length[first] * length[second] * math.cos(math.radians(CREASE_DEGREES))
 
 
+def _best_of(group, score, value, n_group) -> np.ndarray:
+    """Per group, the least ``value`` among its entries of least ``score`` (``group, score, value (p,)``):
+    ``returns (n_group,) int64``, -1 where a group has no entry. Two passes of ``ufunc.at``, where a
+    three-key ``lexsort`` would take twenty times as long."""
+    least = np.full(n_group, np.inf)
+    np.minimum.at(least, group, score)
+    tied = score == least[group]
+    none = np.iinfo(np.int64).max
+    best = np.full(n_group, none, dtype=np.int64)
+    np.minimum.at(best, group[tied], value[tied].astype(np.int64))
+    best[best == none] = -1
+    return best
+
+
 def _merge_neighbours(chart, first, second, crossable, area_vectors):
     """Unite neighbouring charts in pairs, each with the neighbour it fits best, while the merged chart's
     faces are sure to lie within :data:`MERGE_DEGREES` of its mean normal. Within a pass the test is a
@@ -601,11 +615,7 @@ def _merge_neighbours(chart, first, second, crossable, area_vectors):
             chooser = np.concatenate([candidate_one, candidate_two])
             chosen = np.concatenate([candidate_two, candidate_one])
             scores = np.concatenate([candidate_bound, candidate_bound])
-            order = np.lexsort((chosen, scores, chooser))
-            chooser, chosen = chooser[order], chosen[order]
-            firsts = np.r_[True, chooser[1:] != chooser[:-1]]
-            best = np.full(n_chart, -1)
-            best[chooser[firsts]] = chosen[firsts]
+            best = _best_of(chooser, scores, chosen, n_chart)
             mutual = (best[candidate_one] == candidate_two) & (best[candidate_two] == candidate_one)
             if not mutual.any():
                 break
@@ -648,9 +658,9 @@ def _absorb_small(group, chart, first, second, crossable, area_vectors, length, 
     sums = _group_sums(current, area_vectors, n_chart)
     normal = _basis(sums)[0]
     fit = np.einsum("ij,ij->i", normal[one], normal[two])
-    order = np.lexsort((-fit, one))
-    firsts = order[np.r_[True, one[order][1:] != one[order][:-1]]]
-    crumb, host = one[firsts], two[firsts]
+    best = _best_of(one, -fit, np.arange(one.shape[0]), n_chart)  # the first of the best fits
+    crumb = np.flatnonzero(best >= 0)
+    host = two[best[crumb]]
     into = np.arange(n_chart)
     into[crumb] = host
     merged = into[current]
