@@ -329,8 +329,10 @@ def pair_components(first, second, n: int) -> np.ndarray:
         for _ in range(2):
             label = label[label]
     label = roots(label)
-    _, renumbered = np.unique(label, return_inverse=True)
-    return renumbered.reshape(-1).astype(np.int64)
+    # Labels only ever fall to another element of the component, so each root is its component's first
+    # element: numbering the roots in order numbers the components in order of their first elements.
+    rank = np.cumsum(label == np.arange(n)) - 1
+    return rank[label]
 
 
 def roots(label) -> np.ndarray:
