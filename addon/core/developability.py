@@ -27,6 +27,10 @@ DEFAULT_TOLERANCE = 1e-4
 # even when every vertex is below the tolerance: rounding noise of either sign cancels far below it.
 SPREAD_CURVATURE = 0.5
 WORST_LISTED = 10
+# (island, vertex) keys are numbered through a table of every possible key when there are at most this
+# many per corner (plus DENSE_KEYS): no sort; past that, by np.unique.
+DENSE_KEYS_PER_CORNER = 8
+DENSE_KEYS = 1 << 20
 
 
 def corner_angles(positions, corner_vert, face_start) -> np.ndarray:
@@ -154,12 +158,23 @@ def analyse(positions, corner_vert, face_start, seams=None, tolerance: float = D
         found = mesh_edges.lookup(seams)
         cut[found[found >= 0]] = True
     face_of_corner = np.repeat(np.arange(n_face), meshdata.face_sizes(face_start, n_corner))
-    island_of_face = face_islands(face_of_corner, mesh_edges.corner_edge, cut, n_face)
+    # Islands: faces joined across the edges that are not cut (each has exactly two face sides).
+    side_first, side_last = mesh_edges.side_corners()
+    joined = np.flatnonzero(~cut)
+    island_of_face = meshdata.pair_components(face_of_corner[side_first[joined]], face_of_corner[side_last[joined]],
+                                              n_face)
 
     # Angle sums per (island, vertex): a vertex shared by two islands is a boundary vertex of each.
     key = island_of_face[face_of_corner] * n_vert + corner_vert
-    pair, pair_of_corner = np.unique(key, return_inverse=True)
-    pair_of_corner = pair_of_corner.reshape(-1)
+    n_key = (int(island_of_face.max()) + 1 if n_face else 0) * n_vert
+    if n_key <= DENSE_KEYS_PER_CORNER * n_corner + DENSE_KEYS:  # a table of every key: no sort
+        present = np.zeros(n_key, dtype=bool)
+        present[key] = True
+        pair = np.flatnonzero(present)
+        pair_of_corner = (np.cumsum(present) - 1)[key]
+    else:
+        pair, pair_of_corner = np.unique(key, return_inverse=True)
+        pair_of_corner = pair_of_corner.reshape(-1)
     angle_sum = np.bincount(pair_of_corner, weights=angles, minlength=pair.shape[0])
     on_cut = np.zeros(pair.shape[0], dtype=bool)
     cut_corner = cut[mesh_edges.corner_edge]
@@ -220,10 +235,3 @@ def _isolated(curved, edge_vertices) -> np.ndarray:
     touching[a[both]] = True
     touching[b[both]] = True
     return curved & ~touching
-
-
-def face_islands(face_of_corner, corner_edge, cut, n_face) -> np.ndarray:
-    """Connected components of faces across edges that are not ``cut``: ``returns (f,) int64`` labels
-    0 .. k-1 numbered in order of each island's first face."""
-    keep = ~cut[corner_edge]
-    return meshdata.linked_components(face_of_corner[keep], corner_edge[keep], n_face)
