@@ -263,17 +263,17 @@ def seam_edges(corner_vert, face_start, corner_uv, tolerance: float = 1e-6,
     same_start = corner_vert[one] == corner_vert[two]
     two_a = np.where(same_start, two, following[two])
     two_b = np.where(same_start, following[two], two)
-    start = corner_uv[one] - corner_uv[two_a]
-    end = corner_uv[following[one]] - corner_uv[two_b]
-    def either(mask):  # per row of a (k, 2) mask: faster than any(axis=1)
-        return mask[:, 0] | mask[:, 1]
-
-    def both(mask):
-        return mask[:, 0] & mask[:, 1]
-
-    differs = either(np.abs(start) > tolerance) & either(np.abs(end) > tolerance)
-    whole = both(np.abs(start - np.round(start)) <= tolerance) & both(np.abs(end - start) <= tolerance)
-    seam[manifold] = differs & ~whole
+    one_next = following[one]
+    # Column by column (u, then v): per-row work on (k, 2) arrays costs several times more.
+    equal_start = equal_end = whole = True
+    for column in (np.ascontiguousarray(corner_uv[:, 0]), np.ascontiguousarray(corner_uv[:, 1])):
+        start = column[one] - column[two_a]
+        end = column[one_next] - column[two_b]
+        equal_start = equal_start & (np.abs(start) <= tolerance)
+        equal_end = equal_end & (np.abs(end) <= tolerance)
+        whole = whole & (np.abs(start - np.round(start)) <= tolerance) & (np.abs(end - start) <= tolerance)
+    # Different at both ends (in u or in v), and not one whole-number shift.
+    seam[manifold] = ~equal_start & ~equal_end & ~whole
     return mesh_edges, seam
 
 
