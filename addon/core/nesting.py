@@ -15,9 +15,12 @@ second packing, longest short side first); the strip's width is tried a few time
 result wins.
 
 Turns are quarter turns, never mirrors, so every face keeps its winding. Charts fill the gaps between the
-charts below them, not the caves under an overhang (a skyline has none), which keeps this a loop over
-charts rather than over texels. The smallest charts (specks a few cells across, hundreds on a scan) are
-first put on shelves in bundles, and each bundle is nested as one box.
+charts below them; a skyline cannot reach the caves under an overhang (an arch, a truck's wheel arches,
+the hollow side of a crescent), so as each chart goes down, the largest box between its underside and
+the skyline is kept, a gap from everything, and a later chart whose box fits one goes there instead of
+onto the skyline (the box left over is cut in two, a guillotine cut). All this keeps the packing a loop
+over charts rather than over texels. The smallest charts (specks a few cells across, hundreds on a scan)
+are first put on shelves in bundles, and each bundle is nested as one box.
 """
 
 import math
@@ -50,6 +53,11 @@ STRIDE_SHARE = 4
 # Charts spanning up to ACROSS_COLUMNS columns reduce their (columns, turns, places) differences over the
 # columns as the outermost axis (a few contiguous maxima); wider ones over the middle axis.
 ACROSS_COLUMNS = 64
+# Boxes of free space under the charts (caves the skyline cannot reach) take the charts that fit them
+# (CAVES False leaves them empty: for comparisons). A cave is kept when both its sides are at least the
+# CAVE_QUANTILE quantile of the charts' shorter sides.
+CAVES = True
+CAVE_QUANTILE = 0.1
 # The weight of the area a chart leaves empty under it, in the second packing tried (see _strip).
 SNUG = 1.0
 # ... for charts at least SNUG_COLUMNS columns wide (narrower ones leave little under them).
@@ -223,6 +231,7 @@ class Outlines:
     raised: list
     cell: float
     reach: int  # columns the raised profiles reach past each side (the gap in whole columns)
+    gap: float = 0.0
 
 
 def outlines(chart, x0, y0, x1, y1, width, height, cell, gap) -> Outlines:
@@ -252,7 +261,7 @@ def outlines(chart, x0, y0, x1, y1, width, height, cell, gap) -> Outlines:
         rank = np.arange(int(count.sum())) - np.repeat(np.cumsum(count) - count, count)
         lower[np.repeat(lower_start[:-1] + turn * widest, count) + rank] = lows[turn]
     return Outlines(np.stack(widths), np.stack(heights), columns, widest, lower_start, lower, raised_starts,
-                    raiseds, cell, reach)
+                    raiseds, cell, reach, gap)
 
 
 def _items(shapes: Outlines, turns) -> list:
@@ -287,8 +296,9 @@ def _items(shapes: Outlines, turns) -> list:
 def _strip(shapes: Outlines, items, order, columns: int, scratch: dict, limit=np.inf, snug=0.0):
     """Charts in ``order`` down a strip ``columns`` wide (``items``: from :func:`_items`; ``scratch``: the
     skyline's buffer and its sliding windows, kept from one strip of a packing to the next): ``returns
-    (column (k,), y (k,), turn (k,), used width, used height)``, or None as soon as a chart's top passes
-    ``limit``. Every turn of a chart is tried in one step: its lower profiles, padded to its widest turn,
+    (x (k,), y (k,), turn (k,), used width, used height)``, each chart's turned box's lower left corner,
+    or None as soon as a chart's top passes ``limit``. A chart that fits a cave (:class:`_Caves`) goes
+    there, costing no height. Every turn of a chart is tried in one step: its lower profiles, padded to its widest turn,
     slide along a skyline closed past the strip's end; a turn wider than the strip is closed out by it.
     A place's score is the chart's top there, plus ``snug`` times the area it would leave empty between
     its lower profile and the skyline, over its widest span (so a chart that fits a hollow can win over
@@ -302,14 +312,23 @@ def _strip(shapes: Outlines, items, order, columns: int, scratch: dict, limit=np
     sky[:] = 0.0
     sky_ends[columns:] = _CLOSED
     windows = {}
-    column_of = np.zeros(n_chart, dtype=np.int64)
+    x_of = np.zeros(n_chart)
     y_of = np.zeros(n_chart)
     turn_of = np.zeros(n_chart, dtype=np.int64)
+    cell, gap, reach = shapes.cell, shapes.gap, shapes.reach
+    caves = _Caves(2 * n_chart + 8, gap, bool(np.isfinite(items[0][4]).all()) if items else True) if CAVES else None
+    short = np.minimum(shapes.width[0], shapes.height[0])
+    smallest = float(np.quantile(short, CAVE_QUANTILE)) if short.size else 0.0
     if snug:
         running = np.zeros(columns + 1)  # the skyline's running sum, for its sum under any place
         places = np.arange(columns)
     for k in order.tolist():
         m, low, raised, height, heights, span, mean_low, span_columns, low_across = items[k]
+        if caves is not None and caves.count:
+            found = caves.take(shapes.width[:, k], shapes.height[:, k], heights)
+            if found is not None:
+                x_of[k], y_of[k], turn_of[k] = found
+                continue
         window = windows.get(m)
         if window is None:
             view = views.get(m)
@@ -341,16 +360,105 @@ def _strip(shapes: Outlines, items, order, columns: int, scratch: dict, limit=np
         if y + heights[turn] > limit:
             return None
         profile = raised[turn]
-        lo = x - shapes.reach
+        lo = x - reach
         hi = lo + profile.shape[0]
         cut_lo, cut_hi = max(0, -lo), max(0, hi - columns)
         covered = sky[lo + cut_lo:hi - cut_hi]
+        if caves is not None:
+            spanned = span_columns[turn, 0]
+            caves.under(x, sky[x:x + spanned], y + low[turn, :spanned, 0], cell, reach, smallest)
         np.maximum(covered, profile[cut_lo:profile.shape[0] - cut_hi] + y, out=covered)
-        column_of[k], y_of[k], turn_of[k] = x, y, turn
+        x_of[k], y_of[k], turn_of[k] = x * cell, y, turn
     every = np.arange(n_chart)
-    used_width = float((column_of * shapes.cell + shapes.width[turn_of, every]).max(initial=0.0))
+    used_width = float((x_of + shapes.width[turn_of, every]).max(initial=0.0))
     used_height = float((y_of + shapes.height[turn_of, every]).max(initial=0.0))
-    return column_of, y_of, turn_of, used_width, used_height
+    return x_of, y_of, turn_of, used_width, used_height
+
+
+class _Caves:
+    """Free boxes under the charts, where the skyline cannot reach, each a gap from everything round it;
+    a chart that fits one goes there, in its box, and what is left of the box is split in two."""
+
+    def __init__(self, capacity, gap, all_turns):
+        self.box = np.zeros((4, capacity))  # x0, y0, x1, y1
+        self.short = np.zeros(capacity)  # each box's shorter and longer side, for the quick test
+        self.long = np.zeros(capacity)
+        self.count = 0
+        self.gap = gap
+        self.all_turns = all_turns
+        self.failed = None  # the sorted sides of a chart no box could hold, since the last box came
+
+    def _put(self, r, x0, y0, x1, y1):
+        self.box[:, r] = (x0, y0, x1, y1)
+        w, h = x1 - x0, y1 - y0
+        self.short[r], self.long[r] = min(w, h), max(w, h)
+
+    def under(self, x, floor, bottom, cell, reach, smallest):
+        """Record the largest box between the skyline ``floor`` and a chart's ``bottom`` over its columns
+        from ``x`` (before the skyline rises over it): over the run of columns round the deepest where
+        the cave is at least half as deep, a gap below the chart (also sideways) and inset by half a gap
+        at each end, so that boxes of caves side by side are a gap apart."""
+        if bottom.shape[0] < 2 * reach + 2 or float((bottom - floor).max()) - self.gap < smallest:
+            return
+        ceiling = bottom.copy()
+        for shift in range(1, reach + 1):
+            np.minimum(ceiling[shift:], bottom[:-shift], out=ceiling[shift:])
+            np.minimum(ceiling[:-shift], bottom[shift:], out=ceiling[:-shift])
+        ceiling -= self.gap
+        depth = ceiling - floor
+        deepest = int(depth.argmax())
+        if depth[deepest] < smallest:
+            return
+        shallow = depth < 0.5 * depth[deepest]
+        before, after = shallow[deepest::-1], shallow[deepest:]
+        left = deepest - int(before.argmax()) + 1 if before.any() else 0
+        right = deepest + int(after.argmax()) if after.any() else shallow.shape[0]
+        y0, y1 = float(floor[left:right].max()), float(ceiling[left:right].min())
+        x0, x1 = (x + left) * cell + self.gap / 2, (x + right) * cell - self.gap / 2
+        if y1 - y0 >= smallest and x1 - x0 >= smallest and self.count < self.box.shape[1]:
+            self._put(self.count, x0, y0, x1, y1)
+            self.count += 1
+            self.failed = None
+
+    def take(self, width, height, heights):
+        """The tightest box that holds a chart of ``width, height (4,)`` in some allowed turn (``heights``:
+        infinite for a turn not allowed): ``returns (x, y, turn)`` with the box split round it, or None."""
+        n = self.count
+        if self.all_turns:  # a box holds the chart in some turn when its sides, sorted, hold the chart's
+            a, b = sorted((float(width[0]), float(height[0])))
+            failed = self.failed
+            if failed is not None and a >= failed[0] and b >= failed[1]:
+                return None  # no smaller than a chart that found no box, and no box came since
+            fits = (self.short[:n] >= a) & (self.long[:n] >= b)
+            if not fits.any():
+                self.failed = (a, b)
+                return None
+        else:
+            x0, y0, x1, y1 = self.box[:, :n]
+            room_w, room_h = x1 - x0, y1 - y0
+            allowed = np.isfinite(np.asarray(heights))
+            fits = np.zeros(n, dtype=bool)
+            for turn in range(4):
+                if allowed[turn]:
+                    fits |= (room_w >= width[turn]) & (room_h >= height[turn])
+            if not fits.any():
+                return None
+        r = int(np.where(fits, self.short[:n] * self.long[:n], np.inf).argmin())
+        bx0, by0, bx1, by1 = (float(v) for v in self.box[:, r])
+        for turn in range(4):  # the first allowed turn that fits this box
+            if np.isfinite(heights[turn]) and bx1 - bx0 >= width[turn] and by1 - by0 >= height[turn]:
+                break
+        w, h, gap = float(width[turn]), float(height[turn]), self.gap
+        # What is left, as two boxes a gap from the chart, the larger one whole (a guillotine cut).
+        if bx1 - bx0 - w > by1 - by0 - h:
+            first, second = (bx0 + w + gap, by0, bx1, by1), (bx0, by0 + h + gap, bx0 + w, by1)
+        else:
+            first, second = (bx0, by0 + h + gap, bx1, by1), (bx0 + w + gap, by0, bx1, by0 + h)
+        self._put(r, *first)
+        if self.count < self.box.shape[1]:
+            self._put(self.count, *second)
+            self.count += 1
+        return bx0, by0, turn
 
 
 def nest(shapes: Outlines, area, gap, turns=(0, 1, 2, 3)) -> Placement:
@@ -382,16 +490,16 @@ def nest(shapes: Outlines, area, gap, turns=(0, 1, 2, 3)) -> Placement:
             if packed is None:  # it rose above the best square so far: a wider strip next
                 following = int(columns * 1.05) + 1
             else:
-                column_of, y_of, turn_of, used_w, used_h = packed
+                x_of, y_of, turn_of, used_w, used_h = packed
                 side = max(used_w, used_h)
                 # The next strip: as wide as a square of the area this one took.
                 following = max(widest, int(np.ceil(np.sqrt(columns * cell * used_h) / cell)))
                 if best is None or side < best[0]:
-                    best = (side, column_of, y_of, turn_of, columns)
+                    best = (side, x_of, y_of, turn_of, columns)
                     if index == 0:
                         start = following
             if following in tried:
                 break
             columns = following
-    side, column_of, y_of, turn_of, _ = best
-    return Placement(column_of * cell + gap / 2, y_of + gap / 2, turn_of, side + gap)
+    side, x_of, y_of, turn_of, _ = best
+    return Placement(x_of + gap / 2, y_of + gap / 2, turn_of, side + gap)

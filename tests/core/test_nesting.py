@@ -91,6 +91,10 @@ def test_nested_charts_stay_a_gap_apart_inside_the_square_and_are_never_mirrored
     rng = np.random.default_rng(11)
     polygons = [_star_polygon(rng) for _ in range(30)]
     placement, placed = _place(polygons, gap, cell=cell)
+    _assert_apart(polygons, placement, placed, gap)
+
+
+def _assert_apart(polygons, placement, placed, gap):
     samples = [_outline_samples(p, gap / 10) for p in placed]
     for k, polygon in enumerate(placed):
         assert _signed_area(polygon) == pytest.approx(_signed_area(polygons[k]))  # turned, not mirrored
@@ -105,6 +109,36 @@ def test_nested_charts_stay_a_gap_apart_inside_the_square_and_are_never_mirrored
             assert d.min(initial=np.inf) >= gap * (1 - 1e-6) - gap / 10
             # ... and neither inside the other.
             assert not _inside(placed[other][0], polygon) and not _inside(polygon[0], placed[other])
+
+
+def _arch(width, height, leg, roof):
+    """An arch: a box of ``width`` by ``height`` with a cave ``width - 2 leg`` wide and ``height - roof``
+    tall cut from the middle of its bottom side, counter-clockwise."""
+    return np.array([[0, 0], [leg, 0], [leg, height - roof], [width - leg, height - roof], [width - leg, 0],
+                     [width, 0], [width, height], [0, height]], dtype=float)
+
+
+@pytest.mark.parametrize("columns_per_gap", [1, 3])
+def test_small_charts_go_into_the_caves_under_arches_and_stay_a_gap_apart(monkeypatch, columns_per_gap):
+    # A skyline cannot reach under an arch; the caves keep free boxes there, and the small squares that fit
+    # go in (in one of the four turns), still a gap from everything.
+    gap = 0.05
+    polygons = [_arch(3.0, 2.0, 0.5, 0.5) for _ in range(6)]
+    polygons += [np.array([[0, 0], [0.4, 0], [0.4, 0.4], [0, 0.4]], dtype=float) for _ in range(40)]
+    # Slabs a hair shorter than a cave is tall (1.5): each would touch the roof, so none may go in.
+    polygons += [np.array([[0, 0], [0.3, 0], [0.3, 1.48], [0, 1.48]], dtype=float) for _ in range(6)]
+    placement, placed = _place(polygons, gap, cell=gap / columns_per_gap)
+    _assert_apart(polygons, placement, placed, gap)
+    arches = [(p.min(axis=0), p.max(axis=0)) for p in placed[:6]]
+
+    def in_a_cave(p):
+        return any((p.min(axis=0) > low).all() and (p.max(axis=0) < high).all() for low, high in arches)
+
+    assert sum(in_a_cave(p) for p in placed[6:46]) >= 12  # each cave holds two squares side by side, or more
+    covered = sum(_signed_area(p) for p in placed) / placement.side ** 2
+    monkeypatch.setattr(nesting, "CAVES", False)
+    without, placed_without = _place(polygons, gap, cell=gap / columns_per_gap)
+    assert covered > 1.1 * sum(_signed_area(p) for p in placed_without) / without.side ** 2
 
 
 def test_right_triangles_nest_in_pairs_where_their_boxes_could_not():
