@@ -58,6 +58,8 @@ ACROSS_COLUMNS = 64
 # CAVE_QUANTILE quantile of the charts' shorter sides.
 CAVES = True
 CAVE_QUANTILE = 0.1
+# Boxes kept per cave: round its deepest place, then round the deepest places beside the ones before.
+CAVE_BOXES = 3
 # The weight of the area a chart leaves empty under it, in the second packing tried (see _strip).
 SNUG = 1.0
 # ... for charts at least SNUG_COLUMNS columns wide (narrower ones leave little under them).
@@ -316,7 +318,8 @@ def _strip(shapes: Outlines, items, order, columns: int, scratch: dict, limit=np
     y_of = np.zeros(n_chart)
     turn_of = np.zeros(n_chart, dtype=np.int64)
     cell, gap, reach = shapes.cell, shapes.gap, shapes.reach
-    caves = _Caves(2 * n_chart + 8, gap, bool(np.isfinite(items[0][4]).all()) if items else True) if CAVES else None
+    all_turns = bool(np.isfinite(items[0][4]).all()) if items else True
+    caves = _Caves((CAVE_BOXES + 1) * n_chart + 8, gap, all_turns) if CAVES else None
     short = np.minimum(shapes.width[0], shapes.height[0])
     smallest = float(np.quantile(short, CAVE_QUANTILE)) if short.size else 0.0
     if snug:
@@ -394,10 +397,10 @@ class _Caves:
         self.short[r], self.long[r] = min(w, h), max(w, h)
 
     def under(self, x, floor, bottom, cell, reach, smallest):
-        """Record the largest box between the skyline ``floor`` and a chart's ``bottom`` over its columns
-        from ``x`` (before the skyline rises over it): over the run of columns round the deepest where
-        the cave is at least half as deep, a gap below the chart (also sideways) and inset by half a gap
-        at each end, so that boxes of caves side by side are a gap apart."""
+        """Record boxes between the skyline ``floor`` and a chart's ``bottom`` over its columns from ``x``
+        (before the skyline rises over it): each over the run of columns round the deepest place left
+        where the cave is at least half as deep (up to :data:`CAVE_BOXES`), a gap below the chart (also
+        sideways) and inset by half a gap at each end, so that boxes side by side are a gap apart."""
         if bottom.shape[0] < 2 * reach + 2 or float((bottom - floor).max()) - self.gap < smallest:
             return
         ceiling = bottom.copy()
@@ -406,19 +409,21 @@ class _Caves:
             np.minimum(ceiling[:-shift], bottom[shift:], out=ceiling[:-shift])
         ceiling -= self.gap
         depth = ceiling - floor
-        deepest = int(depth.argmax())
-        if depth[deepest] < smallest:
-            return
-        shallow = depth < 0.5 * depth[deepest]
-        before, after = shallow[deepest::-1], shallow[deepest:]
-        left = deepest - int(before.argmax()) + 1 if before.any() else 0
-        right = deepest + int(after.argmax()) if after.any() else shallow.shape[0]
-        y0, y1 = float(floor[left:right].max()), float(ceiling[left:right].min())
-        x0, x1 = (x + left) * cell + self.gap / 2, (x + right) * cell - self.gap / 2
-        if y1 - y0 >= smallest and x1 - x0 >= smallest and self.count < self.box.shape[1]:
-            self._put(self.count, x0, y0, x1, y1)
-            self.count += 1
-            self.failed = None
+        for _ in range(CAVE_BOXES):  # the deepest run, then the deepest beside those before
+            deepest = int(depth.argmax())
+            if depth[deepest] < smallest:
+                return
+            shallow = depth < 0.5 * depth[deepest]
+            before, after = shallow[deepest::-1], shallow[deepest:]
+            left = deepest - int(before.argmax()) + 1 if before.any() else 0
+            right = deepest + int(after.argmax()) if after.any() else shallow.shape[0]
+            y0, y1 = float(floor[left:right].max()), float(ceiling[left:right].min())
+            x0, x1 = (x + left) * cell + self.gap / 2, (x + right) * cell - self.gap / 2
+            if y1 - y0 >= smallest and x1 - x0 >= smallest and self.count < self.box.shape[1]:
+                self._put(self.count, x0, y0, x1, y1)
+                self.count += 1
+                self.failed = None
+            depth[left:right] = -np.inf
 
     def take(self, width, height, heights):
         """The tightest box that holds a chart of ``width, height (4,)`` in some allowed turn (``heights``:
