@@ -319,6 +319,7 @@ def _strip(shapes: Outlines, items, order, columns: int, scratch: dict, limit=np
     turn_of = np.zeros(n_chart, dtype=np.int64)
     cell, gap, reach = shapes.cell, shapes.gap, shapes.reach
     all_turns = bool(np.isfinite(items[0][4]).all()) if items else True
+    widths, heights_of = shapes.width.T.tolist(), shapes.height.T.tolist()  # per chart, per turn
     caves = _Caves((CAVE_BOXES + 1) * n_chart + 8, gap, all_turns) if CAVES else None
     short = np.minimum(shapes.width[0], shapes.height[0])
     smallest = float(np.quantile(short, CAVE_QUANTILE)) if short.size else 0.0
@@ -328,7 +329,7 @@ def _strip(shapes: Outlines, items, order, columns: int, scratch: dict, limit=np
     for k in order.tolist():
         m, low, raised, height, heights, span, mean_low, span_columns, low_across = items[k]
         if caves is not None and caves.count:
-            found = caves.take(shapes.width[:, k], shapes.height[:, k], heights)
+            found = caves.take(widths[k], heights_of[k], heights)
             if found is not None:
                 x_of[k], y_of[k], turn_of[k] = found
                 continue
@@ -386,6 +387,7 @@ class _Caves:
         self.box = np.zeros((4, capacity))  # x0, y0, x1, y1
         self.short = np.zeros(capacity)  # each box's shorter and longer side, for the quick test
         self.long = np.zeros(capacity)
+        self.area = np.zeros(capacity)
         self.count = 0
         self.gap = gap
         self.all_turns = all_turns
@@ -394,7 +396,7 @@ class _Caves:
     def _put(self, r, x0, y0, x1, y1):
         self.box[:, r] = (x0, y0, x1, y1)
         w, h = x1 - x0, y1 - y0
-        self.short[r], self.long[r] = min(w, h), max(w, h)
+        self.short[r], self.long[r], self.area[r] = min(w, h), max(w, h), w * h
 
     def under(self, x, floor, bottom, cell, reach, smallest):
         """Record boxes between the skyline ``floor`` and a chart's ``bottom`` over its columns from ``x``
@@ -426,11 +428,12 @@ class _Caves:
             depth[left:right] = -np.inf
 
     def take(self, width, height, heights):
-        """The tightest box that holds a chart of ``width, height (4,)`` in some allowed turn (``heights``:
-        infinite for a turn not allowed): ``returns (x, y, turn)`` with the box split round it, or None."""
+        """The tightest box that holds a chart of ``width, height`` (4 floats each, per turn) in some
+        allowed turn (``heights``: infinite for a turn not allowed): ``returns (x, y, turn)`` with the
+        box split round it, or None."""
         n = self.count
         if self.all_turns:  # a box holds the chart in some turn when its sides, sorted, hold the chart's
-            a, b = sorted((float(width[0]), float(height[0])))
+            a, b = (width[0], height[0]) if width[0] <= height[0] else (height[0], width[0])
             failed = self.failed
             if failed is not None and a >= failed[0] and b >= failed[1]:
                 return None  # no smaller than a chart that found no box, and no box came since
@@ -441,19 +444,18 @@ class _Caves:
         else:
             x0, y0, x1, y1 = self.box[:, :n]
             room_w, room_h = x1 - x0, y1 - y0
-            allowed = np.isfinite(np.asarray(heights))
             fits = np.zeros(n, dtype=bool)
             for turn in range(4):
-                if allowed[turn]:
+                if math.isfinite(heights[turn]):
                     fits |= (room_w >= width[turn]) & (room_h >= height[turn])
             if not fits.any():
                 return None
-        r = int(np.where(fits, self.short[:n] * self.long[:n], np.inf).argmin())
-        bx0, by0, bx1, by1 = (float(v) for v in self.box[:, r])
+        r = int(np.where(fits, self.area[:n], np.inf).argmin())
+        bx0, by0, bx1, by1 = self.box[:, r].tolist()
         for turn in range(4):  # the first allowed turn that fits this box
-            if np.isfinite(heights[turn]) and bx1 - bx0 >= width[turn] and by1 - by0 >= height[turn]:
+            if math.isfinite(heights[turn]) and bx1 - bx0 >= width[turn] and by1 - by0 >= height[turn]:
                 break
-        w, h, gap = float(width[turn]), float(height[turn]), self.gap
+        w, h, gap = width[turn], height[turn], self.gap
         # What is left, as two boxes a gap from the chart, the larger one whole (a guillotine cut).
         if bx1 - bx0 - w > by1 - by0 - h:
             first, second = (bx0 + w + gap, by0, bx1, by1), (bx0, by0 + h + gap, bx0 + w, by1)
