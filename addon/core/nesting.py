@@ -59,7 +59,7 @@ ACROSS_COLUMNS = 64
 CAVES = True
 CAVE_QUANTILE = 0.1
 # Boxes kept per cave: round its deepest place, then round the deepest places beside the ones before.
-CAVE_BOXES = 3
+CAVE_BOXES = 8
 # The weight of the area a chart leaves empty under it, in the second packing tried (see _strip).
 SNUG = 1.0
 # ... for charts at least SNUG_COLUMNS columns wide (narrower ones leave little under them).
