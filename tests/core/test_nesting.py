@@ -53,11 +53,11 @@ def test_profiles_are_each_columns_exact_extremes():
             np.testing.assert_allclose(high[first[k] + j], max(e[1] for e in found), atol=1e-12)
 
 
-def _place(polygons, gap, cell):
+def _place(polygons, gap, cell, turns=(0, 1, 2, 3)):
     chart, start, end, size = _segments(polygons)
     shapes = nesting.outlines(chart, start[:, 0], start[:, 1], end[:, 0], end[:, 1], size[:, 0], size[:, 1],
                               cell, gap)
-    placement = nesting.nest(shapes, size[:, 0] * size[:, 1], gap)
+    placement = nesting.nest(shapes, size[:, 0] * size[:, 1], gap, turns)
     placed = []
     for k, polygon in enumerate(polygons):
         x, y = nesting.turned(polygon[:, 0], polygon[:, 1], size[k, 0], size[k, 1], int(placement.turn[k]))
@@ -139,6 +139,34 @@ def test_small_charts_go_into_the_caves_under_arches_and_stay_a_gap_apart(monkey
     monkeypatch.setattr(nesting, "CAVES", False)
     without, placed_without = _place(polygons, gap, cell=gap / columns_per_gap)
     assert covered > 1.1 * sum(_signed_area(p) for p in placed_without) / without.side ** 2
+
+
+def test_charts_allowed_only_half_turns_keep_to_them_in_caves_too():
+    gap = 0.05
+    polygons = [_arch(3.0, 2.0, 0.5, 0.5) for _ in range(4)]
+    polygons += [np.array([[0, 0], [0.25, 0], [0.25, 0.25], [0, 0.25]], dtype=float) for _ in range(20)]
+    # Bars that fit a cave (under 1.5 tall) only lying down, a quarter turn they may not take; they come
+    # before the squares in both packings (larger, and with the longer short side).
+    polygons += [np.array([[0, 0], [0.3, 0], [0.3, 1.55], [0, 1.55]], dtype=float) for _ in range(10)]
+    placement, placed = _place(polygons, gap, cell=gap, turns=(0, 2))
+    assert set(placement.turn.tolist()) <= {0, 2}
+    _assert_apart(polygons, placement, placed, gap)
+    arches = [(p.min(axis=0), p.max(axis=0)) for p in placed[:4]]
+
+    def in_a_cave(p):
+        return any((p.min(axis=0) > low).all() and (p.max(axis=0) < high).all() for low, high in arches)
+
+    assert any(in_a_cave(p) for p in placed[4:24]) and not any(in_a_cave(p) for p in placed[24:])
+    # A cave alone (the packing above may stand the arches on their heads, where the bars need no cave): a
+    # bar that fits a cave's box only turned goes there only when the turn is allowed.
+    width, height = [0.3, 1.55, 0.3, 1.55], [1.55, 0.3, 1.55, 0.3]
+    for allowed, expected in (((0, 2), None), ((0, 1, 2, 3), 1)):
+        caves = nesting._Caves(8, gap, all_turns=len(allowed) == 4)
+        caves._put(0, 0.0, 0.0, 1.8, 1.45)
+        caves.count = 1
+        heights = [height[t] if t in allowed else np.inf for t in range(4)]
+        found = caves.take(width, height, heights)
+        assert (found if found is None else found[2]) == expected
 
 
 def test_right_triangles_nest_in_pairs_where_their_boxes_could_not():
