@@ -357,11 +357,13 @@ def _prove(corner_uv, corner_vert, face_start, mesh_edges, first_only=False, poi
     # angles add up to at most a turn; where several fans meet at one point, their angles must not overlap.
     previous = np.empty_like(following)
     previous[following] = np.arange(n)
-    to_next, to_previous = uv[following] - uv, uv[previous] - uv
-    angle = np.arctan2(to_next[:, 0] * to_previous[:, 1] - to_next[:, 1] * to_previous[:, 0],
-                       to_next[:, 0] * to_previous[:, 0] + to_next[:, 1] * to_previous[:, 1])
+    # Column by column (u, then v): per-row work on (c, 2) arrays costs several times more.
+    u, v = np.ascontiguousarray(uv[:, 0]), np.ascontiguousarray(uv[:, 1])
+    next_u, next_v = u[following] - u, v[following] - v
+    previous_u, previous_v = u[previous] - u, v[previous] - v
+    angle = np.arctan2(next_u * previous_v - next_v * previous_u, next_u * previous_u + next_v * previous_v)
     # Faces with no area in UV cover nothing: their corners take no angle at any point.
-    twice_area = np.add.reduceat(uv[:, 0] * uv[following, 1] - uv[following, 0] * uv[:, 1], face_start)
+    twice_area = np.add.reduceat(u * v[following] - u[following] * v, face_start)
     empty = np.abs(twice_area) <= EMPTY_SHARE * np.abs(twice_area).sum() / max(n_face, 1)
     present = ~empty[face_of_corner]
     angle = np.where(present, angle, 0.0)
@@ -372,7 +374,7 @@ def _prove(corner_uv, corner_vert, face_start, mesh_edges, first_only=False, poi
     # length, so each point allows the tolerance over its longest edge.
     uv_low, uv_high = meshdata.column_bounds(uv) if n else (np.zeros(2), np.zeros(2))
     side = float((uv_high - uv_low).max()) or 1.0
-    edge_length = np.sqrt(to_next[:, 0] ** 2 + to_next[:, 1] ** 2)
+    edge_length = np.sqrt(next_u ** 2 + next_v ** 2)
     longest = np.maximum.reduceat(edge_length[by_point], point_start) if n else np.zeros(0)
     slack = TEXEL_SHARE / resolution * side / np.maximum(longest, 1e-300)
     bad_group = np.bincount(group, weights=angle, minlength=n_group) > 2 * np.pi + slack
@@ -380,7 +382,7 @@ def _prove(corner_uv, corner_vert, face_start, mesh_edges, first_only=False, poi
     pinched = np.flatnonzero(np.isin(group, np.flatnonzero(np.bincount(group[boundary], minlength=n_group) > 1))
                              & present)
     if pinched.size:
-        heading = np.mod(np.arctan2(to_next[pinched, 1], to_next[pinched, 0]), 2 * np.pi)
+        heading = np.mod(np.arctan2(next_v[pinched], next_u[pinched]), 2 * np.pi)
         order = np.lexsort((heading, group[pinched]))
         where, begin = group[pinched][order], heading[order]
         reach = begin + angle[pinched][order]
