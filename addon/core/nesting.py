@@ -381,7 +381,14 @@ def _strip(shapes: Outlines, items, order, columns: int, scratch: dict, limit=np
 
 class _Caves:
     """Free boxes under the charts, where the skyline cannot reach, each a gap from everything round it;
-    a chart that fits one goes there, in its box, and what is left of the box is split in two."""
+    a chart that fits one goes there, in its box, and what is left of the box is split in two.
+
+    Why a box under chart K is a gap from everything: below it, the skyline it rests on already holds
+    every chart under it raised by the gap and widened by the gap's columns; above it, K's underside
+    less the gap, widened the same way; sideways, a chart that goes down later in the gap's columns
+    beside K lands on the skyline K's own widened top has raised above the box, and anything farther
+    off is the gap's columns away; boxes of other caves are inset half a gap at their ends. A chart in a
+    box keeps the gap to what else goes into that box by the cut."""
 
     def __init__(self, capacity, gap, all_turns):
         self.box = np.zeros((4, capacity))  # x0, y0, x1, y1
