@@ -300,11 +300,11 @@ def _strip(shapes: Outlines, items, order, columns: int, scratch: dict, limit=np
     skyline's buffer and its sliding windows, kept from one strip of a packing to the next): ``returns
     (x (k,), y (k,), turn (k,), used width, used height)``, each chart's turned box's lower left corner,
     or None as soon as a chart's top passes ``limit``. A chart that fits a cave (:class:`_Caves`) goes
-    there, costing no height. Every turn of a chart is tried in one step: its lower profiles, padded to its widest turn,
-    slide along a skyline closed past the strip's end; a turn wider than the strip is closed out by it.
-    A place's score is the chart's top there, plus ``snug`` times the area it would leave empty between
-    its lower profile and the skyline, over its widest span (so a chart that fits a hollow can win over
-    one that bridges it)."""
+    there, costing no height. Every turn of a chart is tried in one step: its lower profiles, padded to
+    its widest turn, slide along a skyline closed past the strip's end; a turn wider than the strip is
+    closed out by it. A place's score is the chart's top there, plus ``snug`` times the area it would
+    leave empty between its lower profile and the skyline, over its widest span (so a chart that fits a
+    hollow can win over one that bridges it)."""
     n_chart = shapes.width.shape[1]
     longest = int(shapes.widest.max(initial=1))
     if scratch.get("sky") is None or scratch["sky"].shape[0] < columns + longest:
