@@ -434,15 +434,15 @@ def layout(mesh: meshdata.MeshArrays, seams=None, resolution: int = 1024, paddin
     # times longer), and what still overlaps is searched below.
     proof = overlap.prove(apart, corner_vert, face_start, mesh_edges)
     suspect = proof[0]
+    recheck = _faces_of_charts(chart, suspect) if suspect.any() else suspect
     if not suspect.any():  # proved clean: no face lies over another
         overlapping = suspect
-    elif np.count_nonzero(np.isin(chart, meshdata.distinct(chart[suspect]))) <= SEARCHED_SHARE * n_face:
+    elif np.count_nonzero(recheck) <= SEARCHED_SHARE * n_face:
         overlapping = overlap.layout_faces(apart, corner_vert, face_start, mesh_edges, one_way=True,
                                            within=chart, proof=proof)
     else:
         rounds += 1
         internal = internal & ~suspect[first] & ~suspect[second]
-        recheck = _faces_of_charts(chart, suspect)
         chart = meshdata.pair_components(first[internal], second[internal], n_face)
         projection, boundary, apart = projected(chart, internal)
         overlapping = _overlapping(apart, corner_vert, face_start, mesh_edges, chart, recheck)
