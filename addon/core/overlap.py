@@ -326,7 +326,8 @@ def _prove(corner_uv, corner_vert, face_start, mesh_edges, first_only=False, poi
     safe (g,) bool)``: each corner's UV point and, per point, whether the faces meeting there were found
     not to overlap there (then two triangles that share the point cannot overlap at all: each lies in its
     own angle at the point). With ``points_only`` only that first part is done."""
-    uv = np.asarray(corner_uv, dtype=np.float32).astype(np.float64)  # as a UV map stores it
+    stored = np.ascontiguousarray(np.asarray(corner_uv, dtype=np.float32))  # as a UV map stores it
+    uv = stored.astype(np.float64)
     corner_vert = np.asarray(corner_vert, dtype=np.int64)
     n = corner_vert.shape[0]
     n_face = len(face_start)
@@ -334,7 +335,7 @@ def _prove(corner_uv, corner_vert, face_start, mesh_edges, first_only=False, poi
     marked = np.zeros(n_face, dtype=bool)
     following = mesh_edges.next_corner
     # Corner groups: the corners at one UV point (of one vertex, or of copies of it, as split meshes have).
-    bits = np.ascontiguousarray(np.asarray(corner_uv, dtype=np.float32)).view(np.int64).reshape(-1)
+    bits = stored.view(np.int64).reshape(-1)
     by_point = np.argsort(bits)
     new_point = np.r_[True, bits[by_point][1:] != bits[by_point][:-1]] if n else np.zeros(0, dtype=bool)
     group = np.empty(n, dtype=np.int64)
