@@ -234,6 +234,7 @@ class Outlines:
     cell: float
     reach: int  # columns the raised profiles reach past each side (the gap in whole columns)
     gap: float = 0.0
+    least: float = 0.0  # the least side of a cave's box worth keeping (see CAVE_QUANTILE)
 
 
 def outlines(chart, x0, y0, x1, y1, width, height, cell, gap) -> Outlines:
@@ -262,16 +263,19 @@ def outlines(chart, x0, y0, x1, y1, width, height, cell, gap) -> Outlines:
         count = columns[turn]
         rank = np.arange(int(count.sum())) - np.repeat(np.cumsum(count) - count, count)
         lower[np.repeat(lower_start[:-1] + turn * widest, count) + rank] = lows[turn]
+    short = np.minimum(width, height)
+    least = float(np.quantile(short, CAVE_QUANTILE)) if short.size else 0.0
     return Outlines(np.stack(widths), np.stack(heights), columns, widest, lower_start, lower, raised_starts,
-                    raiseds, cell, reach, gap)
+                    raiseds, cell, reach, gap, least)
 
 
 def _items(shapes: Outlines, turns) -> list:
     """Per chart, what :func:`_strip` reads at each step, sliced once: ``(columns spanned m, lower profiles
     (4, m, 1), its four raised upper profiles, its height in each turn (4, 1), the same as floats, the
     columns each turn spans (4, 1) as floats, the mean height of each lower profile (4, 1), the columns
-    each turn spans (4, 1) as integers, the lower profiles laid across (m, 4, 1))``; a turn not in
-    ``turns`` has an infinite height, so it never wins."""
+    each turn spans (4, 1) as integers, the lower profiles laid across (m, 4, 1), its box's width and
+    height in each turn as two lists of floats)``; a turn not in ``turns`` has an infinite height, so it
+    never wins."""
     allowed = np.full(4, np.inf)
     allowed[list(turns)] = 0.0
     heights = (shapes.height + allowed[:, None]).T.copy()
@@ -286,12 +290,14 @@ def _items(shapes: Outlines, turns) -> list:
     sums = np.add.reduceat(present, first).reshape(n_chart, 4) if n_chart else np.zeros((0, 4))
     mean_lows = sums / spans
     spans_columns = shapes.columns.T.copy()
+    widths, box_heights = shapes.width.T.tolist(), shapes.height.T.tolist()  # per chart, per turn
     items = []
     for k, m in enumerate(shapes.widest.tolist()):
         low = shapes.lower[lower_start[k]:lower_start[k + 1]].reshape(4, m, 1)
         raised = [shapes.raised[t][raised_starts[t][k]:raised_starts[t][k + 1]] for t in range(4)]
         items.append((m, low, raised, heights[k][:, None], heights[k].tolist(), spans[k][:, None],
-                      mean_lows[k][:, None], spans_columns[k][:, None], np.ascontiguousarray(low.transpose(1, 0, 2))))
+                      mean_lows[k][:, None], spans_columns[k][:, None], np.ascontiguousarray(low.transpose(1, 0, 2)),
+                      (widths[k], box_heights[k])))
     return items
 
 
@@ -317,19 +323,16 @@ def _strip(shapes: Outlines, items, order, columns: int, scratch: dict, limit=np
     x_of = np.zeros(n_chart)
     y_of = np.zeros(n_chart)
     turn_of = np.zeros(n_chart, dtype=np.int64)
-    cell, gap, reach = shapes.cell, shapes.gap, shapes.reach
+    cell, gap, reach, smallest = shapes.cell, shapes.gap, shapes.reach, shapes.least
     all_turns = bool(np.isfinite(items[0][4]).all()) if items else True
-    widths, heights_of = shapes.width.T.tolist(), shapes.height.T.tolist()  # per chart, per turn
     caves = _Caves((CAVE_BOXES + 1) * n_chart + 8, gap, all_turns) if CAVES else None
-    short = np.minimum(shapes.width[0], shapes.height[0])
-    smallest = float(np.quantile(short, CAVE_QUANTILE)) if short.size else 0.0
     if snug:
         running = np.zeros(columns + 1)  # the skyline's running sum, for its sum under any place
         places = np.arange(columns)
     for k in order.tolist():
-        m, low, raised, height, heights, span, mean_low, span_columns, low_across = items[k]
+        m, low, raised, height, heights, span, mean_low, span_columns, low_across, sides = items[k]
         if caves is not None and caves.count:
-            found = caves.take(widths[k], heights_of[k], heights)
+            found = caves.take(*sides, heights)
             if found is not None:
                 x_of[k], y_of[k], turn_of[k] = found
                 continue
