@@ -327,7 +327,7 @@ def _nest(size, low, corner_chart, xyz, axis_u, axis_v, boundary, following, gap
         shapes = nesting.outlines(np.concatenate([item[chart[keep]], boxed, boxed]),
                                   np.concatenate([u0[keep], zero, zero]), np.concatenate([v0[keep], zero, tall]),
                                   np.concatenate([u1[keep], wide, wide]), np.concatenate([v1[keep], zero, tall]),
-                                  item_size[:, 0], item_size[:, 1], cell, gap)
+                                  item_size[:, 0], item_size[:, 1], cell, gap, hollow=bordered)
         place = nesting.nest(shapes, item_size[:, 0] * item_size[:, 1], gap)
         if gap >= gap_share * place.side * (1 - 1e-9):
             break

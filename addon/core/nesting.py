@@ -60,6 +60,8 @@ CAVES = True
 CAVE_QUANTILE = 0.1
 # Boxes kept per cave: round its deepest place, then round the deepest places beside the ones before.
 CAVE_BOXES = 8
+# Boxes kept per chart and turn in the pockets of its outline (holes, and hollows its columns close over).
+POCKET_BOXES = 4
 # The weight of the area a chart leaves empty under it, in the second packing tried (see _strip).
 SNUG = 1.0
 # ... for charts at least SNUG_COLUMNS columns wide (narrower ones leave little under them).
@@ -192,6 +194,114 @@ def profiles(chart, x0, y0, x1, y1, width, cell) -> tuple[np.ndarray, np.ndarray
     return start, low, high
 
 
+def _column_runs(free) -> tuple[np.ndarray, np.ndarray]:
+    """The longest run of free cells in each column of ``free (rows, columns) bool``: ``returns (first
+    row, end row) (columns,)`` each, equal where a column has none."""
+    rows, n_col = free.shape
+    edged = np.zeros((n_col, rows + 2), dtype=np.int8)
+    edged[:, 1:-1] = free.T
+    edges = edged[:, 1:] - edged[:, :-1]
+    column, first = np.nonzero(edges == 1)
+    end = np.nonzero(edges == -1)[1]  # runs pair up in order: each column's starts and ends alternate
+    best_first, best_end = np.zeros(n_col, dtype=np.int64), np.zeros(n_col, dtype=np.int64)
+    if column.size:
+        order = np.lexsort((end - first, column))  # per column, its longest run last
+        last = order[np.r_[column[order][1:] != column[order][:-1], True]]
+        best_first[column[last]], best_end[column[last]] = first[last], end[last]
+    return best_first, best_end
+
+
+class _Pockets:
+    """One chart's pockets: where its columns close over empty space, between a column's lowest and
+    highest outline point yet outside the chart (an even number of border crossings to the left). A
+    skyline never reaches a pocket, and every other chart stays a gap from the column profiles, so a box
+    in one is a gap from everything but this chart; it is kept a gap from this chart's border by blocking
+    every cell near it. The boxes of a turn are found the first time the chart is put down in it."""
+
+    def __init__(self, segments, profiles, cell, gap, least):
+        self.segments = segments  # per turn, the chart-local border segments (ax, ay, bx, by), closed loops
+        self.profiles = profiles  # per turn, the column profiles (low, high)
+        self.cell, self.gap, self.least = cell, gap, least
+        self.found = [None] * 4
+
+    def boxes(self, turn) -> list:
+        """Up to :data:`POCKET_BOXES` boxes ``(x0, y0, x1, y1)`` in the pockets of the chart in ``turn``
+        (chart-local), a gap apart, both sides at least the least side worth keeping."""
+        if self.found[turn] is None:  # a turn whose columns enclose too little has none
+            self.found[turn] = self._find(*self.segments[turn], *self.profiles[turn]) if self.segments[turn] else []
+        return self.found[turn]
+
+    def _find(self, ax, ay, bx, by, low, high) -> list:
+        cell, gap = self.cell, self.gap
+        n_col = low.shape[0]
+        n_row = int(float(high.max()) / cell) + 1
+        # Outside the chart: an even number of crossings along the row through each cell's centre, leftwards.
+        y_lo, y_hi = np.minimum(ay, by), np.maximum(ay, by)
+        first_row = np.ceil(y_lo / cell - 0.5).astype(np.int64)
+        count = np.maximum(np.ceil(y_hi / cell - 0.5).astype(np.int64) - first_row, 0)
+        segment = np.repeat(np.arange(ax.shape[0]), count)
+        row = np.repeat(first_row, count) + np.arange(segment.shape[0]) - np.repeat(np.cumsum(count) - count, count)
+        sx, sy = ax[segment], ay[segment]
+        # count > 0: the segment is not horizontal
+        at = sx + ((row + 0.5) * cell - sy) / (by[segment] - sy) * (bx[segment] - sx)
+        flips = np.zeros((n_row, n_col + 1), dtype=np.int64)
+        np.add.at(flips, (row, np.clip(np.ceil(at / cell - 0.5).astype(np.int64), 0, n_col)), 1)
+        free = np.cumsum(flips[:, :n_col], axis=1) % 2 == 0
+        # Between the column's extremes, whole cells.
+        bottom = np.arange(n_row)[:, None] * cell
+        free &= (bottom >= low) & (bottom + cell <= high)
+        if not free.any():
+            return []
+        # Blocked: every cell within the gap of a cell the border passes through (sampled at half a cell,
+        # so a cell it only clips has a sampled neighbour: one cell more).
+        samples = np.ceil(np.hypot(bx - ax, by - ay) / (0.5 * cell)).astype(np.int64) + 1
+        owner = np.repeat(np.arange(ax.shape[0]), samples)
+        t = (np.arange(owner.shape[0]) - np.repeat(np.cumsum(samples) - samples, samples)) / np.repeat(
+            np.maximum(samples - 1, 1), samples)
+        reach = 1 + int(math.ceil(gap / cell * (1 - 1e-12)))
+        span = 2 * reach + 1
+        sums = np.zeros((n_row + span, n_col + span), dtype=np.int64)
+        sums[reach + 1 + np.clip(((ay[owner] + t * (by - ay)[owner]) / cell).astype(np.int64), 0, n_row - 1),
+             reach + 1 + np.clip(((ax[owner] + t * (bx - ax)[owner]) / cell).astype(np.int64), 0, n_col - 1)] = 1
+        sums.cumsum(axis=0, out=sums)
+        sums.cumsum(axis=1, out=sums)
+        free &= (sums[span:, span:] - sums[:-span, span:] - sums[span:, :-span] + sums[:-span, :-span]) == 0
+        if not free.any():
+            return []
+        first, end = _column_runs(free)
+        depth = (end - first).astype(np.float64)
+        boxes = []
+        need = self.least / cell
+        for _ in range(POCKET_BOXES):
+            deepest = int(depth.argmax())
+            if depth[deepest] < need:
+                break
+            # Widen round the deepest column, to the side that keeps more rows, while the box grows.
+            left = right = deepest
+            lo, hi = int(first[deepest]), int(end[deepest])
+            best, best_area = (left, right + 1, lo, hi), hi - lo
+            while True:
+                options = []
+                for beside in (left - 1, right + 1):
+                    if 0 <= beside < n_col and depth[beside] > 0:
+                        rows = min(hi, int(end[beside])) - max(lo, int(first[beside]))
+                        if rows >= need:
+                            options.append((rows, beside))
+                if not options:
+                    break
+                _, beside = max(options)
+                lo, hi = max(lo, int(first[beside])), min(hi, int(end[beside]))
+                left, right = min(left, beside), max(right, beside)
+                if (hi - lo) * (right + 1 - left) > best_area:
+                    best, best_area = (left, right + 1, lo, hi), (hi - lo) * (right + 1 - left)
+            left, right, lo, hi = best
+            if right - left >= need:
+                boxes.append((left * cell, lo * cell, right * cell, hi * cell))
+            # The next box a gap away: the columns this one spans, and the gap's beside them, are taken.
+            depth[max(0, left - reach):right + reach] = -np.inf
+        return boxes
+
+
 def _raised(start, high, gap, reach) -> tuple[np.ndarray, np.ndarray]:
     """Each chart's upper profile widened by ``reach`` columns on each side and raised by ``gap``:
     ``returns (start (k + 1,), raised (n + 2 reach k,))``, chart k's ``raised[start[k]:start[k + 1]]``
@@ -235,19 +345,41 @@ class Outlines:
     reach: int  # columns the raised profiles reach past each side (the gap in whole columns)
     gap: float = 0.0
     least: float = 0.0  # the least side of a cave's box worth keeping (see CAVE_QUANTILE)
+    pockets: list | None = None  # per chart, None or its :class:`_Pockets`
 
 
-def outlines(chart, x0, y0, x1, y1, width, height, cell, gap) -> Outlines:
+def outlines(chart, x0, y0, x1, y1, width, height, cell, gap, hollow=None) -> Outlines:
     """The profiles of every chart in its four quarter turns: border segments as for :func:`profiles`
     (chart-local, inside each chart's box ``width, height (k,)``); columns ``cell`` wide; charts end up
-    ``gap`` apart."""
+    ``gap`` apart. Charts marked ``hollow (k,) bool`` have borders of closed loops (not a box standing for
+    a bundle), so their pockets may hold boxes (:func:`_pockets_of`)."""
     reach = max(1, int(np.ceil(gap / cell * (1 - 1e-12))))
+    n_chart = width.shape[0]
+    short = np.minimum(width, height)
+    least = float(np.quantile(short, CAVE_QUANTILE)) if short.size else 0.0
+    pockets = [None] * n_chart
+    if CAVES and hollow is not None and chart.size:
+        # A chart may have a pocket worth a box when its column profiles enclose more than its own area
+        # by a box of the least side with a gap round it, beyond what the columns' slant adds.
+        area = np.abs(np.bincount(chart, weights=x0 * y1 - x1 * y0, minlength=n_chart)) / 2
+        perimeter = np.bincount(chart, weights=np.hypot(x1 - x0, y1 - y0), minlength=n_chart)
+        spare = area + (least + 2 * gap) ** 2 + perimeter * cell
+        by_chart = np.argsort(chart, kind="stable")
+        bounds = np.searchsorted(chart[by_chart], np.arange(n_chart + 1))
+        segments, extremes = {}, {}
     widths, heights, columns, lows, raised_starts, raiseds = [], [], [], [], [], []
     for turn in range(4):
         ax, ay = turned(x0, y0, width[chart], height[chart], turn)
         bx, by = turned(x1, y1, width[chart], height[chart], turn)
         w, h = (width, height) if turn % 2 == 0 else (height, width)
         start, low, high = profiles(chart, ax, ay, bx, by, w, cell)
+        if CAVES and hollow is not None and chart.size:
+            owner = np.repeat(np.arange(n_chart), np.diff(start))
+            enclosed = np.bincount(owner, weights=high - low, minlength=n_chart) * cell
+            for k in np.flatnonzero(hollow & (enclosed > spare)).tolist():
+                mine = by_chart[bounds[k]:bounds[k + 1]]
+                segments.setdefault(k, [None] * 4)[turn] = (ax[mine], ay[mine], bx[mine], by[mine])
+                extremes.setdefault(k, [None] * 4)[turn] = (low[start[k]:start[k + 1]], high[start[k]:start[k + 1]])
         raised_start, raised = _raised(start, high, gap, reach)
         widths.append(w)
         heights.append(h)
@@ -263,10 +395,11 @@ def outlines(chart, x0, y0, x1, y1, width, height, cell, gap) -> Outlines:
         count = columns[turn]
         rank = np.arange(int(count.sum())) - np.repeat(np.cumsum(count) - count, count)
         lower[np.repeat(lower_start[:-1] + turn * widest, count) + rank] = lows[turn]
-    short = np.minimum(width, height)
-    least = float(np.quantile(short, CAVE_QUANTILE)) if short.size else 0.0
+    if CAVES and hollow is not None and chart.size:
+        for k, found in segments.items():
+            pockets[k] = _Pockets(found, extremes[k], cell, gap, least)
     return Outlines(np.stack(widths), np.stack(heights), columns, widest, lower_start, lower, raised_starts,
-                    raiseds, cell, reach, gap, least)
+                    raiseds, cell, reach, gap, least, pockets)
 
 
 def _items(shapes: Outlines, turns) -> list:
@@ -291,13 +424,14 @@ def _items(shapes: Outlines, turns) -> list:
     mean_lows = sums / spans
     spans_columns = shapes.columns.T.copy()
     widths, box_heights = shapes.width.T.tolist(), shapes.height.T.tolist()  # per chart, per turn
+    pockets = shapes.pockets or [None] * n_chart
     items = []
     for k, m in enumerate(shapes.widest.tolist()):
         low = shapes.lower[lower_start[k]:lower_start[k + 1]].reshape(4, m, 1)
         raised = [shapes.raised[t][raised_starts[t][k]:raised_starts[t][k + 1]] for t in range(4)]
         items.append((m, low, raised, heights[k][:, None], heights[k].tolist(), spans[k][:, None],
                       mean_lows[k][:, None], spans_columns[k][:, None], np.ascontiguousarray(low.transpose(1, 0, 2)),
-                      (widths[k], box_heights[k])))
+                      (widths[k], box_heights[k]), pockets[k]))
     return items
 
 
@@ -325,16 +459,19 @@ def _strip(shapes: Outlines, items, order, columns: int, scratch: dict, limit=np
     turn_of = np.zeros(n_chart, dtype=np.int64)
     cell, gap, reach, smallest = shapes.cell, shapes.gap, shapes.reach, shapes.least
     all_turns = bool(np.isfinite(items[0][4]).all()) if items else True
-    caves = _Caves((CAVE_BOXES + 1) * n_chart + 8, gap, all_turns) if CAVES else None
+    in_pockets = sum(p is not None for p in shapes.pockets or ()) * POCKET_BOXES
+    caves = _Caves((CAVE_BOXES + 1) * n_chart + 2 * in_pockets + 8, gap, all_turns) if CAVES else None
     if snug:
         running = np.zeros(columns + 1)  # the skyline's running sum, for its sum under any place
         places = np.arange(columns)
     for k in order.tolist():
-        m, low, raised, height, heights, span, mean_low, span_columns, low_across, sides = items[k]
+        m, low, raised, height, heights, span, mean_low, span_columns, low_across, sides, pockets = items[k]
         if caves is not None and caves.count:
             found = caves.take(*sides, heights)
             if found is not None:
                 x_of[k], y_of[k], turn_of[k] = found
+                if pockets is not None:
+                    caves.pockets(pockets.boxes(found[2]), found[0], found[1])
                 continue
         window = windows.get(m)
         if window is None:
@@ -376,6 +513,8 @@ def _strip(shapes: Outlines, items, order, columns: int, scratch: dict, limit=np
             caves.under(x, sky[x:x + spanned], y + low[turn, :spanned, 0], cell, reach, smallest)
         np.maximum(covered, profile[cut_lo:profile.shape[0] - cut_hi] + y, out=covered)
         x_of[k], y_of[k], turn_of[k] = x * cell, y, turn
+        if pockets is not None and caves is not None:
+            caves.pockets(pockets.boxes(turn), x * cell, y)
     every = np.arange(n_chart)
     used_width = float((x_of + shapes.width[turn_of, every]).max(initial=0.0))
     used_height = float((y_of + shapes.height[turn_of, every]).max(initial=0.0))
@@ -407,6 +546,14 @@ class _Caves:
         self.box[:, r] = (x0, y0, x1, y1)
         w, h = x1 - x0, y1 - y0
         self.short[r], self.long[r], self.area[r] = min(w, h), max(w, h), w * h
+
+    def pockets(self, boxes, x, y):
+        """Record the boxes in the pockets of a chart put down with its box's corner at ``x, y``."""
+        for x0, y0, x1, y1 in boxes:
+            if self.count < self.box.shape[1]:
+                self._put(self.count, x + x0, y + y0, x + x1, y + y1)
+                self.count += 1
+                self.failed = None
 
     def under(self, x, floor, bottom, cell, reach, smallest):
         """Record boxes between the skyline ``floor`` and a chart's ``bottom`` over its columns from ``x``

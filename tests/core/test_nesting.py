@@ -197,3 +197,166 @@ def test_bundles_keep_boxes_a_gap_apart_within_their_extent():
                                    low[right, 1] - high[left, 1], low[left, 1] - high[right, 1]])
         assert apart.min(initial=np.inf) >= gap * (1 - 1e-9)
     assert (extent[:, 0] <= 4.0 + 1e-9).all()
+
+
+def _square(low, high, clockwise=False):
+    (x0, y0), (x1, y1) = low, high
+    loop = np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], dtype=float)
+    return loop[::-1] if clockwise else loop
+
+
+def _ring(side, hole):
+    """A square frame ``side`` across round a square hole ``hole`` across (its inner loop clockwise)."""
+    inset = (side - hole) / 2
+    return [_square((0, 0), (side, side)), _square((inset, inset), (side - inset, side - inset), clockwise=True)]
+
+
+def _hollow_c(side, wall):
+    """A C: a square ``side`` across with a slot ``wall`` from three of its sides, open to the right."""
+    return [np.array([[0, 0], [side, 0], [side, wall], [wall, wall], [wall, side - wall], [side, side - wall],
+                      [side, side], [0, side]], dtype=float)]
+
+
+def _place_loops(charts, gap, cell, hollow=True):
+    """Charts of one or more loops each (the outer one counter-clockwise, holes clockwise), nested."""
+    chart = np.concatenate([np.full(len(loop), k) for k, loops in enumerate(charts) for loop in loops])
+    start = np.concatenate([loop for loops in charts for loop in loops])
+    end = np.concatenate([np.roll(loop, -1, axis=0) for loops in charts for loop in loops])
+    size = np.array([loops[0].max(axis=0) for loops in charts])
+    shapes = nesting.outlines(chart, start[:, 0], start[:, 1], end[:, 0], end[:, 1], size[:, 0], size[:, 1],
+                              cell, gap, hollow=np.full(len(charts), True) if hollow else None)
+    placement = nesting.nest(shapes, size[:, 0] * size[:, 1], gap)
+    placed = []
+    for k, loops in enumerate(charts):
+        moved = []
+        for loop in loops:
+            x, y = nesting.turned(loop[:, 0], loop[:, 1], size[k, 0], size[k, 1], int(placement.turn[k]))
+            moved.append(np.stack([x + placement.x[k], y + placement.y[k]], axis=1))
+        placed.append(moved)
+    return placement, placed
+
+
+def _in_region(point, loops):
+    """Inside a chart of loops: an odd number of its loops round the point."""
+    return sum(_inside(point, loop) for loop in loops) % 2 == 1
+
+
+def _assert_loops_apart(placement, placed, gap):
+    samples = [np.concatenate([_outline_samples(loop, gap / 10) for loop in loops]) for loops in placed]
+    for k, loops in enumerate(placed):
+        assert samples[k].min() >= gap / 2 - 1e-9 and samples[k].max() <= placement.side - gap / 2 + 1e-9
+        for other in range(k + 1, len(placed)):
+            low, high = placed[other][0].min(axis=0), placed[other][0].max(axis=0)
+            if (loops[0].min(axis=0) > high + gap).any() or (loops[0].max(axis=0) < low - gap).any():
+                continue  # boxes a gap apart: so are the outlines
+            near = samples[k][((samples[k] > low - gap) & (samples[k] < high + gap)).all(axis=1)]
+            d = np.abs(near[:, None, :] - samples[other][None, :, :]).max(axis=2)
+            assert d.min(initial=np.inf) >= gap * (1 - 1e-6) - gap / 10
+            assert not _in_region(placed[other][0][0], loops) and not _in_region(loops[0][0], placed[other])
+
+
+@pytest.mark.parametrize("columns_per_gap", [1, 3])
+def test_small_charts_go_into_holes_and_hollows_and_stay_a_gap_apart(monkeypatch, columns_per_gap):
+    # A skyline sees a ring as solid and a C as closed over its slot: the pockets keep free boxes in both,
+    # a gap from the chart's border and from everything else, and the small squares go in.
+    gap = 0.05
+    charts = [_ring(2.0, 1.4) for _ in range(4)] + [_hollow_c(2.0, 0.3) for _ in range(2)]
+    charts += [[_square((0, 0), (0.4, 0.4))] for _ in range(40)]
+    # Squares a hair too large for a hole with a gap round it (1.4 - 2 gaps): none may go into one.
+    charts += [[_square((0, 0), (1.31, 1.31))] for _ in range(4)]
+    placement, placed = _place_loops(charts, gap, cell=gap / columns_per_gap)
+    _assert_loops_apart(placement, placed, gap)
+    holes = [(loops[1].min(axis=0), loops[1].max(axis=0)) for loops in placed[:4]]
+    slots = [(loops[0].min(axis=0), loops[0].max(axis=0)) for loops in placed[4:6]]
+
+    def in_a_hole(loops, pockets=holes):
+        return any((loops[0].min(axis=0) > low).all() and (loops[0].max(axis=0) < high).all() for low, high in pockets)
+
+    # Each hole holds two by two, or more; each slot some (the rest go in the caves between the rings).
+    assert sum(in_a_hole(loops) for loops in placed[6:46]) >= 12
+    assert sum(in_a_hole(loops, holes + slots) for loops in placed[6:46]) >= 16
+    assert not any(in_a_hole(loops) for loops in placed[46:])
+    covered = 4 * (2.0 ** 2 - 1.4 ** 2) + 2 * (4.0 - 1.4 * 1.7) + 40 * 0.16 + 4 * 1.31 ** 2
+    _, placed_solid = _place_loops(charts, gap, cell=gap / columns_per_gap, hollow=False)
+    without = _place_loops(charts, gap, cell=gap / columns_per_gap, hollow=False)[0]
+    assert not any(in_a_hole(loops) for loops in placed_solid[6:])
+    assert covered / placement.side ** 2 > 1.1 * covered / without.side ** 2
+
+
+def _pockets(loops_of_charts, gap, cell, hollow=None):
+    chart = np.concatenate([np.full(len(loop), k) for k, loops in enumerate(loops_of_charts) for loop in loops])
+    start = np.concatenate([loop for loops in loops_of_charts for loop in loops])
+    end = np.concatenate([np.roll(loop, -1, axis=0) for loops in loops_of_charts for loop in loops])
+    size = np.array([loops[0].max(axis=0) for loops in loops_of_charts])
+    hollow = np.full(len(loops_of_charts), True) if hollow is None else np.asarray(hollow)
+    return nesting.outlines(chart, start[:, 0], start[:, 1], end[:, 0], end[:, 1], size[:, 0], size[:, 1], cell,
+                            gap, hollow=hollow).pockets
+
+
+def test_pockets_are_in_holes_and_hollows_only_and_a_gap_from_the_border():
+    # A thick ring: its one box per turn is in the hole, not in the ring's own thickness, not outside it.
+    gap, cell = 0.05, 0.05
+    small = [[_square((0, 0), (0.2, 0.2))] for _ in range(12)]  # so that a box 0.2 across is worth keeping
+    ring = _ring(4.0, 1.4)
+    # An L: what its columns leave above its foot is open to the skyline, no pocket.
+    ell = [np.array([[0, 0], [3, 0], [3, 0.5], [0.5, 0.5], [0.5, 3], [0, 3]], dtype=float)]
+    pockets = _pockets([ring, ell, *small], gap, cell)
+    assert pockets[1] is None or not any(pockets[1].boxes(turn) for turn in range(4))
+    for turn in range(4):
+        (x0, y0, x1, y1), = pockets[0].boxes(turn)
+        assert min(x0, y0) >= 1.3 + gap - 1e-9 and max(x1, y1) <= 2.7 - gap + 1e-9
+        assert min(x1 - x0, y1 - y0) >= 1.4 - 2 * gap - 4 * cell
+    # A ring with a slot from its top: the slot is a pocket only in the turns where it opens sideways.
+    slotted = [np.array([[0, 0], [4, 0], [4, 4], [3.5, 4], [3.5, 2.2], [2.5, 2.2], [2.5, 4], [0, 4]], dtype=float),
+               _square((0.5, 0.5), (1.9, 1.9), clockwise=True)]
+    pockets = _pockets([slotted, *small], gap, cell)
+    for turn in (0, 2):
+        hole = (0.5, 0.5, 1.9, 1.9) if turn == 0 else (2.1, 2.1, 3.5, 3.5)
+        boxes = pockets[0].boxes(turn)
+        assert boxes and all(x0 >= hole[0] and y0 >= hole[1] and x1 <= hole[2] and y1 <= hole[3]
+                             for x0, y0, x1, y1 in boxes)
+    assert all(len(pockets[0].boxes(turn)) == 2 for turn in (1, 3))  # the hole's and the slot's
+    # A box standing for a bundle (its floor and roof alone) has no inside to tell a pocket by; a solid
+    # square has no pocket.
+    floor_roof = [np.array([[0.0, 0.0], [2.0, 0.0]]), np.array([[2.0, 2.0], [0.0, 2.0]])]
+    pockets = _pockets([floor_roof, [_square((0, 0), (2, 2))], *small], gap, cell, hollow=[False] + [True] * 13)
+    assert pockets[0] is None and pockets[1] is None
+
+
+@pytest.mark.parametrize("columns_per_gap", [1, 3])
+def test_pocket_boxes_keep_a_gap_from_a_slanting_border(columns_per_gap):
+    # A diamond-shaped hole, its sides at every slant to the cells: each box in it keeps the gap (measured
+    # along x or y, as texels are) from the hole's border, wherever the border only clips a cell.
+    gap = 0.05
+    cell = gap / columns_per_gap
+    rng = np.random.default_rng(3)
+    small = [[_square((0, 0), (0.1, 0.1))] for _ in range(12)]
+    for _ in range(6):
+        centre, radius = 1.5 + rng.uniform(0, cell, 2), rng.uniform(0.8, 1.0)
+        angle = rng.uniform(0, np.pi / 2) + np.arange(8)[::-1] * np.pi / 4  # clockwise
+        hole = centre + radius * np.stack([np.cos(angle), np.sin(angle)], axis=1)
+        pockets = _pockets([[_square((0, 0), (3.0 + cell, 3.0 + cell)), hole], *small], gap, cell)
+        for turn in range(4):
+            boxes = pockets[0].boxes(turn)
+            assert boxes
+            for x0, y0, x1, y1 in boxes:
+                # The box's corners in the turn's frame, back in the chart's own (a quarter turn the other way).
+                x, y = nesting.turned(np.array([x0, x1, x1, x0]), np.array([y0, y0, y1, y1]), 3.0 + cell,
+                                      3.0 + cell, (4 - turn) % 4)
+                assert all(_inside(point, hole) for point in zip(x, y, strict=True))  # the hole is convex
+                grown = (x.min() - gap * (1 - 1e-9), y.min() - gap * (1 - 1e-9), x.max() + gap * (1 - 1e-9),
+                         y.max() + gap * (1 - 1e-9))
+                assert not any(_meets_box(a, b, grown) for a, b in zip(hole, np.roll(hole, -1, axis=0), strict=True))
+
+
+def _meets_box(a, b, box):
+    """Whether segment a -> b meets the open box (x0, y0, x1, y1), by clipping it (Liang and Barsky)."""
+    low, high = 0.0, 1.0
+    for start, step, lo, hi in ((a[0], b[0] - a[0], box[0], box[2]), (a[1], b[1] - a[1], box[1], box[3])):
+        if step == 0:
+            if not lo < start < hi:
+                return False
+            continue
+        t0, t1 = sorted(((lo - start) / step, (hi - start) / step))
+        low, high = max(low, t0), min(high, t1)
+    return low < high
