@@ -60,6 +60,9 @@ CAVES = True
 CAVE_QUANTILE = 0.1
 # Boxes kept per cave: round its deepest place, then round the deepest places beside the ones before.
 CAVE_BOXES = 8
+# When the first box of a cave (round its deepest place) is less tall than CAVE_TALL of the cave's depth
+# there (its floor or roof uneven), it is found again as the box of most area round that place.
+CAVE_TALL = 0.6
 # Boxes kept per chart and turn in the pockets of its outline (holes, and hollows its columns close over).
 POCKET_BOXES = 4
 # The weight of the area a chart leaves empty under it, in the second packing tried (see _strip).
@@ -558,8 +561,10 @@ class _Caves:
     def under(self, x, floor, bottom, cell, reach, smallest):
         """Record boxes between the skyline ``floor`` and a chart's ``bottom`` over its columns from ``x``
         (before the skyline rises over it): each over the run of columns round the deepest place left
-        where the cave is at least half as deep (up to :data:`CAVE_BOXES`), a gap below the chart (also
-        sideways) and inset by half a gap at each end, so that boxes side by side are a gap apart."""
+        where the cave is at least half as deep (up to :data:`CAVE_BOXES`; the first, where that run's
+        floor or roof is uneven, the box of most area round the deepest place: :meth:`_roomiest`), a gap
+        below the chart (also sideways) and inset by half a gap at each end, so that boxes side by side
+        are a gap apart."""
         if bottom.shape[0] < 2 * reach + 2 or float((bottom - floor).max()) - self.gap < smallest:
             return
         ceiling = bottom.copy()
@@ -568,7 +573,7 @@ class _Caves:
             np.minimum(ceiling[:-shift], bottom[shift:], out=ceiling[:-shift])
         ceiling -= self.gap
         depth = ceiling - floor
-        for _ in range(CAVE_BOXES):  # the deepest run, then the deepest beside those before
+        for found in range(CAVE_BOXES):  # the deepest run, then the deepest beside those before
             deepest = int(depth.argmax())
             if depth[deepest] < smallest:
                 return
@@ -577,12 +582,33 @@ class _Caves:
             left = deepest - int(before.argmax()) + 1 if before.any() else 0
             right = deepest + int(after.argmax()) if after.any() else shallow.shape[0]
             y0, y1 = float(floor[left:right].max()), float(ceiling[left:right].min())
+            if found == 0 and y1 - y0 < CAVE_TALL * depth[deepest]:
+                left, right = self._roomiest(deepest, floor, ceiling, depth, cell, smallest)
+                y0, y1 = float(floor[left:right].max()), float(ceiling[left:right].min())
             x0, x1 = (x + left) * cell + self.gap / 2, (x + right) * cell - self.gap / 2
             if y1 - y0 >= smallest and x1 - x0 >= smallest and self.count < self.box.shape[1]:
                 self._put(self.count, x0, y0, x1, y1)
                 self.count += 1
                 self.failed = None
             depth[left:right] = -np.inf
+
+    def _roomiest(self, deepest, floor, ceiling, depth, cell, smallest):
+        """Of the runs of columns round the ``deepest`` (none through a box before, where ``depth`` is
+        -inf), the one whose box has the most area: ``returns (left, right)`` columns."""
+        low_floor = np.where(depth == -np.inf, np.inf, floor)
+        left_floor = np.maximum.accumulate(low_floor[deepest::-1])
+        left_ceiling = np.minimum.accumulate(ceiling[deepest::-1])
+        right_floor = np.maximum.accumulate(low_floor[deepest:])
+        right_ceiling = np.minimum.accumulate(ceiling[deepest:])
+        # Each side only as far as a box could still be tall enough there (the room only shrinks outwards).
+        n_left = max(1, int(np.searchsorted(left_floor - left_ceiling, -smallest, side="right")))
+        n_right = max(1, int(np.searchsorted(right_floor - right_ceiling, -smallest, side="right")))
+        rows = (np.minimum(left_ceiling[:n_left, None], right_ceiling[None, :n_right])
+                - np.maximum(left_floor[:n_left, None], right_floor[None, :n_right]))
+        across = (np.arange(n_left)[:, None] + np.arange(1, n_right + 1)) * cell - self.gap
+        area = np.where((rows >= smallest) & (across >= smallest), rows * across, -1.0)
+        i, j = divmod(int(area.argmax()), n_right)
+        return deepest - i, deepest + j + 1
 
     def take(self, width, height, heights):
         """The tightest box that holds a chart of ``width, height`` (4 floats each, per turn) in some

@@ -360,3 +360,34 @@ def _meets_box(a, b, box):
         t0, t1 = sorted(((lo - start) / step, (hi - start) / step))
         low, high = max(low, t0), min(high, t1)
     return low < high
+
+
+def test_a_caves_first_box_is_the_roomiest_round_its_deepest_place():
+    # An uneven floor under a flat roof: the run of columns at least half as deep as the deepest holds a
+    # shallow box only; the box kept instead has the most area of all runs round the deepest column (by
+    # brute force), and lies between the floor and the roof less the gap.
+    rng = np.random.default_rng(8)
+    gap, cell, least = 0.05, 0.05, 0.1
+    roomier = 0
+    for _ in range(30):
+        m = int(rng.integers(8, 40))
+        floor = rng.uniform(0.0, 1.0, m) * rng.uniform(0.2, 1.0)
+        roof = 2.0 + gap
+        caves = nesting._Caves(16, gap, all_turns=True)
+        caves.under(0, floor, np.full(m, roof), cell, 1, least)
+        x0, y0, x1, y1 = caves.box[:, 0]
+        left, right = int(round((x0 - gap / 2) / cell)), int(round((x1 + gap / 2) / cell))
+        assert y0 == pytest.approx(floor[left:right].max()) and y1 == pytest.approx(roof - gap)
+        depth = roof - gap - floor
+        deepest = int(depth.argmax())
+        half = depth >= 0.5 * depth[deepest]
+        run_left = deepest - (np.flatnonzero(~half[:deepest + 1][::-1])[:1].tolist() or [deepest + 1])[0] + 1
+        run_right = deepest + (np.flatnonzero(~half[deepest:])[:1].tolist() or [m - deepest])[0]
+        if roof - gap - floor[run_left:run_right].max() < nesting.CAVE_TALL * depth[deepest]:
+            best = max(((r - l) * cell - gap) * (roof - gap - floor[l:r].max())
+                       for l in range(deepest + 1) for r in range(deepest + 1, m + 1) if (r - l) * cell - gap >= least)
+            assert (x1 - x0) * (y1 - y0) == pytest.approx(best)
+            roomier += 1
+        else:
+            assert (left, right) == (run_left, run_right)
+    assert roomier >= 5
