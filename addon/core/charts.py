@@ -126,11 +126,17 @@ def edge_faces(mesh_edges: meshdata.Edges, face_of_corner: np.ndarray) -> tuple[
     return (np.where(first >= 0, face_of_corner[first], -1), np.where(last >= 0, face_of_corner[last], -1))
 
 
-def _basis(area_sum):
-    """An orthonormal frame per chart from its summed area vector: ``returns (normal, u axis, v axis)``."""
+def _normals(area_sum) -> np.ndarray:
+    """Each chart's unit normal from its summed area vector ``(k, 3)`` (+z where the sum is zero)."""
     length = _lengths(area_sum)[:, None]
     normal = np.divide(area_sum, length, out=np.zeros_like(area_sum), where=length > 0)
     normal[length[:, 0] <= 0] = (0.0, 0.0, 1.0)
+    return normal
+
+
+def _basis(area_sum):
+    """An orthonormal frame per chart from its summed area vector: ``returns (normal, u axis, v axis)``."""
+    normal = _normals(area_sum)
     helper = np.eye(3)[np.argmin(np.abs(normal), axis=1)]
     axis_u = _cross(helper, normal)
     axis_u /= _lengths(axis_u)[:, None]
@@ -586,7 +592,7 @@ def _merge_neighbours(chart, first, second, crossable, area_vectors):
     chart went into, or None when nothing merges."""
     n_chart = int(chart.max()) + 1
     sums = _group_sums(chart, area_vectors, n_chart)
-    normal = _basis(sums)[0]
+    normal = _normals(sums)
     length = _lengths(area_vectors)
     across = crossable & (chart[first] != chart[second])
     one, two = chart[first[across]], chart[second[across]]
@@ -605,7 +611,7 @@ def _merge_neighbours(chart, first, second, crossable, area_vectors):
         for _ in range(MERGE_ROUNDS):
             if one.size == 0:
                 break
-            unit = _basis(sums[one] + sums[two])[0]
+            unit = _normals(sums[one] + sums[two])
             bound = np.maximum(_angle(unit, normal[one]) + spread[one], _angle(unit, normal[two]) + spread[two])
             fits = bound <= limit
             if not fits.any():
@@ -623,7 +629,7 @@ def _merge_neighbours(chart, first, second, crossable, area_vectors):
             merged = True
             spread[keep] = candidate_bound[mutual]  # the merged chart's widest angle, as far as known
             sums[keep] += sums[gone]
-            normal[keep] = _basis(sums[keep])[0]
+            normal[keep] = _normals(sums[keep])
             group[gone] = keep
             # The pairs of the charts that merged now start from the chart they merged into.
             rename = np.arange(n_chart)
@@ -656,7 +662,7 @@ def _absorb_small(group, chart, first, second, crossable, area_vectors, length, 
     if not one.size:
         return False
     sums = _group_sums(current, area_vectors, n_chart)
-    normal = _basis(sums)[0]
+    normal = _normals(sums)
     fit = np.einsum("ij,ij->i", normal[one], normal[two])
     best = _best_of(one, -fit, np.arange(one.shape[0]), n_chart)  # the first of the best fits
     crumb = np.flatnonzero(best >= 0)
@@ -664,7 +670,7 @@ def _absorb_small(group, chart, first, second, crossable, area_vectors, length, 
     into = np.arange(n_chart)
     into[crumb] = host
     merged = into[current]
-    new_normal = _basis(_group_sums(merged, area_vectors, n_chart))[0]
+    new_normal = _normals(_group_sums(merged, area_vectors, n_chart))
     facing = np.einsum("ij,ij->i", area_vectors, new_normal[merged])
     wrong = (length > 0) & (facing < length * math.cos(limit))
     refused = np.zeros(n_chart, dtype=bool)
@@ -683,7 +689,7 @@ def _detach_tilted(chart, area_vectors, triangle_vectors, face_of_triangle):
     each face."""
     n_chart = int(chart.max()) + 1
     area_sum = _group_sums(chart, area_vectors, n_chart)
-    normal = _basis(area_sum)[0]
+    normal = _normals(area_sum)
     length = _lengths(triangle_vectors)
     facing = np.einsum("ij,ij->i", triangle_vectors, normal[chart[face_of_triangle]])
     tilted_triangle = (length > 0) & (facing <= length * math.cos(math.radians(MAX_TILT_DEGREES)))

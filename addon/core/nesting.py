@@ -247,9 +247,9 @@ class _Pockets:
         sx, sy = ax[segment], ay[segment]
         # count > 0: the segment is not horizontal
         at = sx + ((row + 0.5) * cell - sy) / (by[segment] - sy) * (bx[segment] - sx)
-        flips = np.zeros((n_row, n_col + 1), dtype=np.int64)
-        np.add.at(flips, (row, np.clip(np.ceil(at / cell - 0.5).astype(np.int64), 0, n_col)), 1)
-        free = np.cumsum(flips[:, :n_col], axis=1) % 2 == 0
+        flips = np.zeros((n_row, n_col + 1), dtype=np.uint8)
+        np.bitwise_xor.at(flips, (row, np.clip(np.ceil(at / cell - 0.5).astype(np.int64), 0, n_col)), 1)
+        free = np.bitwise_xor.accumulate(flips[:, :n_col], axis=1) == 0
         # Between the column's extremes, whole cells.
         bottom = np.arange(n_row)[:, None] * cell
         free &= (bottom >= low) & (bottom + cell <= high)
@@ -262,17 +262,24 @@ class _Pockets:
         t = (np.arange(owner.shape[0]) - np.repeat(np.cumsum(samples) - samples, samples)) / np.repeat(
             np.maximum(samples - 1, 1), samples)
         reach = 1 + int(math.ceil(gap / cell * (1 - 1e-12)))
-        span = 2 * reach + 1
-        sums = np.zeros((n_row + span, n_col + span), dtype=np.int64)
-        sums[reach + 1 + np.clip(((ay[owner] + t * (by - ay)[owner]) / cell).astype(np.int64), 0, n_row - 1),
-             reach + 1 + np.clip(((ax[owner] + t * (bx - ax)[owner]) / cell).astype(np.int64), 0, n_col - 1)] = 1
-        sums.cumsum(axis=0, out=sums)
-        sums.cumsum(axis=1, out=sums)
-        free &= (sums[span:, span:] - sums[:-span, span:] - sums[span:, :-span] + sums[:-span, :-span]) == 0
+        near = np.zeros((n_row + 2 * reach, n_col + 2 * reach), dtype=bool)
+        near[reach + np.clip(((ay[owner] + t * (by - ay)[owner]) / cell).astype(np.int64), 0, n_row - 1),
+             reach + np.clip(((ax[owner] + t * (bx - ax)[owner]) / cell).astype(np.int64), 0, n_col - 1)] = True
+        tall = near[reach:reach + n_row].copy()  # widened up and down by reach rows, then sideways
+        for shift in range(1, reach + 1):
+            tall |= near[reach - shift:reach - shift + n_row]
+            tall |= near[reach + shift:reach + shift + n_row]
+        blocked = tall[:, reach:reach + n_col].copy()
+        for shift in range(1, reach + 1):
+            blocked |= tall[:, reach - shift:reach - shift + n_col]
+            blocked |= tall[:, reach + shift:reach + shift + n_col]
+        free &= ~blocked
         if not free.any():
             return []
         first, end = _column_runs(free)
         depth = (end - first).astype(np.float64)
+        first, end = first.tolist(), end.tolist()  # the widening below steps column by column
+        open_ = [e > f for f, e in zip(first, end, strict=True)]  # a column with room, not yet taken
         boxes = []
         need = self.least / cell
         for _ in range(POCKET_BOXES):
@@ -281,19 +288,19 @@ class _Pockets:
                 break
             # Widen round the deepest column, to the side that keeps more rows, while the box grows.
             left = right = deepest
-            lo, hi = int(first[deepest]), int(end[deepest])
+            lo, hi = first[deepest], end[deepest]
             best, best_area = (left, right + 1, lo, hi), hi - lo
             while True:
                 options = []
                 for beside in (left - 1, right + 1):
-                    if 0 <= beside < n_col and depth[beside] > 0:
-                        rows = min(hi, int(end[beside])) - max(lo, int(first[beside]))
+                    if 0 <= beside < n_col and open_[beside]:
+                        rows = min(hi, end[beside]) - max(lo, first[beside])
                         if rows >= need:
                             options.append((rows, beside))
                 if not options:
                     break
                 _, beside = max(options)
-                lo, hi = max(lo, int(first[beside])), min(hi, int(end[beside]))
+                lo, hi = max(lo, first[beside]), min(hi, end[beside])
                 left, right = min(left, beside), max(right, beside)
                 if (hi - lo) * (right + 1 - left) > best_area:
                     best, best_area = (left, right + 1, lo, hi), (hi - lo) * (right + 1 - left)
@@ -301,7 +308,9 @@ class _Pockets:
             if right - left >= need:
                 boxes.append((left * cell, lo * cell, right * cell, hi * cell))
             # The next box a gap away: the columns this one spans, and the gap's beside them, are taken.
-            depth[max(0, left - reach):right + reach] = -np.inf
+            taken = slice(max(0, left - reach), min(n_col, right + reach))
+            depth[taken] = -np.inf
+            open_[taken] = [False] * (taken.stop - taken.start)
         return boxes
 
 
@@ -575,14 +584,17 @@ class _Caves:
         depth = ceiling - floor
         for found in range(CAVE_BOXES):  # the deepest run, then the deepest beside those before
             deepest = int(depth.argmax())
-            if depth[deepest] < smallest:
+            deep = float(depth[deepest])
+            if deep < smallest:
                 return
-            shallow = depth < 0.5 * depth[deepest]
-            before, after = shallow[deepest::-1], shallow[deepest:]
-            left = deepest - int(before.argmax()) + 1 if before.any() else 0
-            right = deepest + int(after.argmax()) if after.any() else shallow.shape[0]
+            shallow = depth < 0.5 * deep
+            # The first shallow column on each side (argmax finds the first True, or 0 when there is none).
+            left = deepest - int(shallow[deepest::-1].argmax())
+            left = left + 1 if shallow[left] else 0
+            right = deepest + int(shallow[deepest:].argmax())
+            right = right if shallow[right] else shallow.shape[0]
             y0, y1 = float(floor[left:right].max()), float(ceiling[left:right].min())
-            if found == 0 and y1 - y0 < CAVE_TALL * depth[deepest]:
+            if found == 0 and y1 - y0 < CAVE_TALL * deep:
                 left, right = self._roomiest(deepest, floor, ceiling, depth, cell, smallest)
                 y0, y1 = float(floor[left:right].max()), float(ceiling[left:right].min())
             x0, x1 = (x + left) * cell + self.gap / 2, (x + right) * cell - self.gap / 2
