@@ -273,13 +273,14 @@ def _project(points, corner_vert, xyz, face_start, face_of_corner, area_vectors,
                        areas, axis_u, axis_v, corner_chart)
 
 
-def _pack(projection: _Projection, corner_vert, xyz, following, gap_share, boundary=None):
+def _pack(projection: _Projection, corner_vert, xyz, following, gap_share, boundary=None, pockets=True):
     """Nest the projected charts into the unit square (``boundary (b,)``: the corners on the charts'
-    borders, ``following (c,)``: each corner's next in its face): ``returns (corner_uv (c, 2),
-    utilization)``."""
+    borders, ``following (c,)``: each corner's next in its face; ``pockets``: whether charts may go into
+    each other's holes, which needs every chart's border to bound exactly its faces, so no face lying
+    over another): ``returns (corner_uv (c, 2), utilization)``."""
     size, low = projection.size, projection.low
     place, item, box, low = _nest(size, low, projection.corner_chart, xyz, projection.axis_u, projection.axis_v,
-                                  boundary, following, gap_share)
+                                  boundary, following, gap_share, pockets)
     # Each chart turned by its quarter turns and moved to its place: u' = cos u - sin v + shift, and so on
     # (a small chart packed in a bundle moves with it: its box is the bundle's, its corner offset in it).
     cos, sin, turn_u, turn_v = nesting.quarter_turn(place.turn[item], box[:, 0], box[:, 1])
@@ -289,13 +290,14 @@ def _pack(projection: _Projection, corner_vert, xyz, following, gap_share, bound
     return corner_uv, float(projection.area.sum()) / place.side ** 2
 
 
-def _nest(size, low, corner_chart, xyz, axis_u, axis_v, boundary, following, gap_share):
+def _nest(size, low, corner_chart, xyz, axis_u, axis_v, boundary, following, gap_share, pockets=True):
     """Pack the charts by their outlines (:mod:`.nesting`): ``size (k, 2)`` and ``low (k, 2)`` each chart's
     box in its own (u, v); ``boundary (b,)`` the corners whose side is on a chart's border (``following``:
     each corner's next in its face), so the border segments run from each to its next. The smallest
-    charts are first packed on shelves into bundles (:func:`nesting.bundles`), which are nested as boxes.
-    ``returns (placement of the items, item (k,) of each chart, the item's box (k, 2), each chart's low
-    corner moved by its offset in its item (k, 2))``."""
+    charts are first packed on shelves into bundles (:func:`nesting.bundles`), which are nested as boxes;
+    with ``pockets``, charts also go into the holes of others (:func:`nesting.outlines`). ``returns
+    (placement of the items, item (k,) of each chart, the item's box (k, 2), each chart's low corner moved
+    by its offset in its item (k, 2))``."""
     n_chart = size.shape[0]
     if boundary is None:
         boundary = np.zeros(0, dtype=np.int64)
@@ -333,7 +335,7 @@ def _nest(size, low, corner_chart, xyz, axis_u, axis_v, boundary, following, gap
         shapes = nesting.outlines(np.concatenate([item[chart[keep]], boxed, boxed]),
                                   np.concatenate([u0[keep], zero, zero]), np.concatenate([v0[keep], zero, tall]),
                                   np.concatenate([u1[keep], wide, wide]), np.concatenate([v1[keep], zero, tall]),
-                                  item_size[:, 0], item_size[:, 1], cell, gap, hollow=bordered)
+                                  item_size[:, 0], item_size[:, 1], cell, gap, hollow=bordered if pockets else None)
         place = nesting.nest(shapes, item_size[:, 0] * item_size[:, 1], gap)
         if gap >= gap_share * place.side * (1 - 1e-9):
             break
@@ -469,7 +471,9 @@ def layout(mesh: meshdata.MeshArrays, seams=None, resolution: int = 1024, paddin
         projection, boundary, apart = projected(chart, internal)
         report(min(0.8, 0.6 + 0.05 * rounds))
         overlapping = _overlapping(apart, corner_vert, face_start, mesh_edges, chart, recheck)
-    corner_uv, covered = _pack(projection, corner_vert, xyz, mesh_edges.next_corner, padding / resolution, boundary)
+    # A chart whose faces still lie over each other has no hole to tell by its border's crossings.
+    corner_uv, covered = _pack(projection, corner_vert, xyz, mesh_edges.next_corner, padding / resolution, boundary,
+                               pockets=not overlapping.any())
     return ChartLayout(corner_uv, chart, int(chart.max()) + 1, covered, rounds, int(np.count_nonzero(overlapping)))
 
 

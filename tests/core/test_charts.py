@@ -349,3 +349,53 @@ def test_each_chart_is_scaled_to_the_least_l2_stretch_of_the_atlas():
     corners = np.arange(8)
     for factor in (0.97, 0.99, 1.01, 1.03):
         assert _measure(mesh, _scaled_chart(layout.corner_uv, corners, factor)).summary().l2 > l2
+
+
+def test_small_charts_go_into_a_rings_hole_and_keep_the_padding():
+    # A flat square frame (a 10 x 10 grid with its middle 6 x 6 cut out) and loose unit squares: the
+    # squares are charts of their own, and some go into the frame's hole, still the padding from it.
+    frame = _grid(10, 10)
+    keep = [k for k in range(100) if not (2 <= k % 10 < 8 and 2 <= k // 10 < 8)]
+    faces = [tuple(frame.corner_vert[4 * k:4 * k + 4]) for k in keep]
+    positions = [frame.positions]
+    for k in range(40):
+        base = frame.positions.shape[0] + 4 * k
+        x = 20.0 + 2 * k
+        positions.append(np.array([[x, 0, 0], [x + 1, 0, 0], [x + 1, 1, 0], [x, 1, 0]]))
+        faces.append((base, base + 1, base + 2, base + 3))
+    mesh = meshes._mesh(np.concatenate(positions), faces, "Frame and squares")
+    layout = charts.layout(mesh, resolution=1024, padding=2)
+    summary = _measure(mesh, layout.corner_uv).summary()
+    assert summary.overlapping == 0 and summary.flipped == 0 and summary.degenerate == 0
+    _charts_are_apart(layout, mesh, 2 / 1024)
+    frame_uv = layout.corner_uv[:4 * len(keep)]
+    inner = np.isin(mesh.corner_vert[:4 * len(keep)], [r * 11 + c for r in range(2, 9) for c in range(2, 9)])
+    low, high = frame_uv[inner].min(axis=0), frame_uv[inner].max(axis=0)
+    squares = layout.corner_uv[4 * len(keep):].reshape(-1, 4, 2)
+    inside = ((squares.min(axis=1) > low) & (squares.max(axis=1) < high)).all(axis=1)
+    assert inside.sum() >= 4
+
+
+def test_charts_that_still_overlap_get_no_pockets(monkeypatch):
+    # When the check has no rounds left and faces still lie over others (made so here: every face found
+    # overlapping), a chart's border's crossings no longer tell its inside from a hole, so nothing is put
+    # in its pockets.
+    seen = []
+    outlines = charts.nesting.outlines
+
+    def recorded(*args, **kwargs):
+        seen.append(kwargs.get("hollow"))
+        return outlines(*args, **kwargs)
+
+    monkeypatch.setattr(charts.nesting, "outlines", recorded)
+    clean = charts.layout(_ramp())
+    assert clean.overlapping == 0 and seen[-1] is not None
+
+    def everything(apart, *args, **kwargs):
+        return np.ones(len(args[1]), dtype=bool)  # face_start: one per face
+
+    monkeypatch.setattr(charts, "CHECK_ROUNDS", 0)
+    monkeypatch.setattr(charts, "_overlapping", everything)
+    monkeypatch.setattr(charts.overlap, "layout_faces", everything)
+    overlapping = charts.layout(_ramp())
+    assert overlapping.overlapping > 0 and seen[-1] is None
