@@ -18,9 +18,12 @@ Turns are quarter turns, never mirrors, so every face keeps its winding. Charts 
 charts below them; a skyline cannot reach the caves under an overhang (an arch, a truck's wheel arches,
 the hollow side of a crescent), so as each chart goes down, the largest box between its underside and
 the skyline is kept, a gap from everything, and a later chart whose box fits one goes there instead of
-onto the skyline (the box left over is cut in two, a guillotine cut). All this keeps the packing a loop
-over charts rather than over texels. The smallest charts (specks a few cells across, hundreds on a scan)
-are first put on shelves in bundles, and each bundle is nested as one box.
+onto the skyline (the box left over is cut in two, a guillotine cut). Nor can it reach a chart's
+pockets (a ring's hole, a window frame's opening, a C's slot where the columns close over it), which the
+profiles take as solid: their free boxes, found from the chart's own border, are kept the same way once
+the chart is down. All this keeps the packing a loop over charts rather than over texels. The smallest
+charts (specks a few cells across, hundreds on a scan) are first put on shelves in bundles, and each
+bundle is nested as one box.
 """
 
 import math
@@ -542,7 +545,9 @@ class _Caves:
     less the gap, widened the same way; sideways, a chart that goes down later in the gap's columns
     beside K lands on the skyline K's own widened top has raised above the box, and anything farther
     off is the gap's columns away; boxes of other caves are inset half a gap at their ends. A chart in a
-    box keeps the gap to what else goes into that box by the cut."""
+    box keeps the gap to what else goes into that box by the cut. The boxes in a chart's pockets
+    (:class:`_Pockets`) join the same list once the chart is down: they lie inside its column profiles,
+    which everything else, and every cave, keeps the gap from."""
 
     def __init__(self, capacity, gap, all_turns):
         self.box = np.zeros((4, capacity))  # x0, y0, x1, y1
