@@ -30,7 +30,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.lib.stride_tricks import sliding_window_view
+from numpy.lib.stride_tricks import as_strided
 
 # Charts no larger than BUNDLED_CELLS cells either way go on shelves into bundles BUNDLE_CELLS cells
 # wide and about as tall, each nested as a box (placing a speck costs as much as placing a large chart).
@@ -492,7 +492,10 @@ def _strip(shapes: Outlines, items, order, columns: int, scratch: dict, limit=np
         if window is None:
             view = views.get(m)
             if view is None:
-                view = views[m] = sliding_window_view(sky_ends, m).T  # (m, places)
+                # (m, places): row i is the skyline from column i on (as sliding_window_view(sky_ends, m).T,
+                # read only, without its checks, which cost more than the search for a chart)
+                step = sky_ends.strides[0]
+                view = views[m] = as_strided(sky_ends, (m, sky_ends.shape[0] - m + 1), (step, step), writeable=False)
             window = windows[m] = view[:, :columns]
         # Narrow charts try every place at once; wider ones every stride-th place first (wider charts
         # take longer strides), then the places round the best of those.
