@@ -81,6 +81,36 @@ def test_every_layout_of_every_real_mesh_is_clean(scene, name, kind):
         assert found["inside"]
 
 
+def _share_of_square(mesh, layer: str) -> float:
+    """The share of its layout's bounding square a UV map covers: the sum of its fan triangles' areas
+    (shoelace, over the slow API) over the square's area. Faces lying over others count twice, which only
+    flatters a layout that overlaps."""
+    arrays = slow_arrays(mesh)
+    uv = uv_of(mesh, layer).astype(np.float64)
+    sizes = np.diff(np.r_[arrays.face_start, len(arrays.corner_vert)])
+    start = np.repeat(arrays.face_start, sizes - 2)
+    step = np.arange(len(start)) - np.repeat(np.cumsum(sizes - 2) - (sizes - 2), sizes - 2)
+    a, b, c = uv[start], uv[start + step + 1], uv[start + step + 2]
+    area = 0.5 * np.abs((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]))
+    return float(area.sum() / np.ptp(uv, axis=0).max() ** 2)
+
+
+@pytest.mark.parametrize("name", MESHES)
+def test_the_fast_atlas_covers_at_least_smart_uv_projects_share_of_the_square(scene, name):
+    # Smart UV Project as it comes (no margin, which a baked texture bleeds across) against the Fast atlas
+    # with its padding, on the same object, each share measured the same independent way.
+    obj = _largest(CORPUS / name)
+    assert bpy.ops.textury.map_uv(mapping="ATLAS", unwrap_preset="FAST", uv_layer="Fast") == {"FINISHED"}
+    obj.data.uv_layers.new(name="Smart")
+    obj.data.uv_layers.active = obj.data.uv_layers["Smart"]
+    bpy.ops.object.mode_set(mode="EDIT")
+    bpy.ops.mesh.select_all(action="SELECT")
+    assert bpy.ops.uv.smart_project() == {"FINISHED"}
+    bpy.ops.object.mode_set(mode="OBJECT")
+    fast, smart = _share_of_square(obj.data, "Fast"), _share_of_square(obj.data, "Smart")
+    assert fast >= smart, (fast, smart)
+
+
 def _scaled_layouts(name, scales):
     layouts = {}
     for scale in scales:
