@@ -550,7 +550,8 @@ class _Caves:
     off is the gap's columns away; boxes of other caves are inset half a gap at their ends. A chart in a
     box keeps the gap to what else goes into that box by the cut. The boxes in a chart's pockets
     (:class:`_Pockets`) join the same list once the chart is down: they lie inside its column profiles,
-    which everything else, and every cave, keeps the gap from."""
+    which everything else, and every cave, keeps the gap from (on the skyline: its raised profile; in a
+    box: the box's own gap and the cut round the chart's box)."""
 
     def __init__(self, capacity, gap, all_turns):
         self.box = np.zeros((4, capacity))  # x0, y0, x1, y1
