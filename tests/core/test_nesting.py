@@ -217,7 +217,7 @@ def _hollow_c(side, wall):
                       [side, side], [0, side]], dtype=float)]
 
 
-def _place_loops(charts, gap, cell, hollow=True):
+def _place_loops(charts, gap, cell, hollow=True, turns=(0, 1, 2, 3)):
     """Charts of one or more loops each (the outer one counter-clockwise, holes clockwise), nested."""
     chart = np.concatenate([np.full(len(loop), k) for k, loops in enumerate(charts) for loop in loops])
     start = np.concatenate([loop for loops in charts for loop in loops])
@@ -225,7 +225,7 @@ def _place_loops(charts, gap, cell, hollow=True):
     size = np.array([loops[0].max(axis=0) for loops in charts])
     shapes = nesting.outlines(chart, start[:, 0], start[:, 1], end[:, 0], end[:, 1], size[:, 0], size[:, 1],
                               cell, gap, hollow=np.full(len(charts), True) if hollow else None)
-    placement = nesting.nest(shapes, size[:, 0] * size[:, 1], gap)
+    placement = nesting.nest(shapes, size[:, 0] * size[:, 1], gap, turns)
     placed = []
     for k, loops in enumerate(charts):
         moved = []
@@ -391,3 +391,23 @@ def test_a_caves_first_box_is_the_roomiest_round_its_deepest_place():
         else:
             assert (left, right) == (run_left, run_right)
     assert roomier >= 5
+
+
+def test_a_ring_that_went_into_a_cave_still_takes_squares_in_its_hole():
+    # Arches first (largest), then rings small enough for their caves, then squares that fit a ring's
+    # hole: a ring in a cave brings its hole's box along, and everything stays a gap apart. Unturned,
+    # an arch's cave opens downwards, so what lies in one went there through the cave.
+    gap = 0.05
+    charts = [[_arch(3.0, 2.0, 0.5, 0.5)] for _ in range(3)] + [_ring(1.2, 0.8) for _ in range(6)]
+    charts += [[_square((0, 0), (0.3, 0.3))] for _ in range(30)]
+    placement, placed = _place_loops(charts, gap, cell=gap, turns=(0,))
+    _assert_loops_apart(placement, placed, gap)
+
+    def within(loops, low, high):  # a cave's floor may be the square's border, where its arch stands too
+        return (loops[0].min(axis=0) >= low - 1e-9).all() and (loops[0].max(axis=0) <= high + 1e-9).all()
+
+    caves = [(loops[0].min(axis=0), loops[0].max(axis=0)) for loops in placed[:3]]
+    rings_in_caves = [loops for loops in placed[3:9] if any(within(loops, *cave) for cave in caves)]
+    assert rings_in_caves
+    holes = [(loops[1].min(axis=0), loops[1].max(axis=0)) for loops in rings_in_caves]
+    assert any(within(square, *hole) for square in placed[9:] for hole in holes)
