@@ -442,7 +442,7 @@ def layout(mesh: meshdata.MeshArrays, seams=None, resolution: int = 1024, paddin
     # times longer), and what still overlaps is searched below.
     proof = overlap.prove(apart, corner_vert, face_start, mesh_edges)
     suspect = proof[0]
-    recheck = _faces_of_charts(chart, suspect) if suspect.any() else suspect
+    recheck = meshdata.in_marked_groups(chart, suspect) if suspect.any() else suspect
     if not suspect.any():  # proved clean: no face lies over another
         overlapping = suspect
     elif np.count_nonzero(recheck) <= SEARCHED_SHARE * n_face:
@@ -465,7 +465,7 @@ def layout(mesh: meshdata.MeshArrays, seams=None, resolution: int = 1024, paddin
             kept = internal & (overlapping[first] == overlapping[second])
         else:
             kept = internal & ~overlapping[first] & ~overlapping[second]
-        recheck = _faces_of_charts(chart, overlapping)
+        recheck = meshdata.in_marked_groups(chart, overlapping)
         chart = meshdata.pair_components(first[kept], second[kept], n_face)  # kept edges lie within charts
         internal = kept
         projection, boundary, apart = projected(chart, internal)
@@ -475,11 +475,6 @@ def layout(mesh: meshdata.MeshArrays, seams=None, resolution: int = 1024, paddin
     corner_uv, covered = _pack(projection, corner_vert, xyz, mesh_edges.next_corner, padding / resolution, boundary,
                                pockets=not overlapping.any())
     return ChartLayout(corner_uv, chart, int(chart.max()) + 1, covered, rounds, int(np.count_nonzero(overlapping)))
-
-
-def _faces_of_charts(chart, marked) -> np.ndarray:
-    """The faces of every chart that holds a ``marked (f,) bool`` face: ``returns (f,) bool``."""
-    return np.isin(chart, meshdata.distinct(chart[marked]))
 
 
 def _overlapping(apart, corner_vert, face_start, mesh_edges, chart, faces) -> np.ndarray:

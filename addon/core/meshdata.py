@@ -198,6 +198,12 @@ def distinct(values) -> np.ndarray:
     return ordered[np.r_[True, ordered[1:] != ordered[:-1]]] if ordered.size else ordered
 
 
+def in_marked_groups(group, marked) -> np.ndarray:
+    """Every entry of each group that holds a ``marked`` entry (``group (n,) int``, ``marked (n,) bool``):
+    ``returns (n,) bool``; the faces of the charts a check marked, say."""
+    return np.isin(group, distinct(group[marked]))
+
+
 def fan_triangles(face_start: np.ndarray, n_corners: int) -> np.ndarray:
     """Split every face into a fan of triangles over its corners.
 

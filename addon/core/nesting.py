@@ -367,13 +367,14 @@ def outlines(chart, x0, y0, x1, y1, width, height, cell, gap, hollow=None) -> Ou
     """The profiles of every chart in its four quarter turns: border segments as for :func:`profiles`
     (chart-local, inside each chart's box ``width, height (k,)``); columns ``cell`` wide; charts end up
     ``gap`` apart. Charts marked ``hollow (k,) bool`` have borders of closed loops (not a box standing for
-    a bundle), so their pockets may hold boxes (:func:`_pockets_of`)."""
+    a bundle), so their pockets may hold boxes (:class:`_Pockets`)."""
     reach = max(1, int(np.ceil(gap / cell * (1 - 1e-12))))
     n_chart = width.shape[0]
     short = np.minimum(width, height)
     least = float(np.quantile(short, CAVE_QUANTILE)) if short.size else 0.0
     pockets = [None] * n_chart
-    if CAVES and hollow is not None and chart.size:
+    find_pockets = CAVES and hollow is not None and chart.size > 0
+    if find_pockets:
         # A chart may have a pocket worth a box when its column profiles enclose more than its own area
         # by a box of the least side with a gap round it, beyond what the columns' slant adds.
         area = np.abs(np.bincount(chart, weights=x0 * y1 - x1 * y0, minlength=n_chart)) / 2
@@ -388,7 +389,7 @@ def outlines(chart, x0, y0, x1, y1, width, height, cell, gap, hollow=None) -> Ou
         bx, by = turned(x1, y1, width[chart], height[chart], turn)
         w, h = (width, height) if turn % 2 == 0 else (height, width)
         start, low, high = profiles(chart, ax, ay, bx, by, w, cell)
-        if CAVES and hollow is not None and chart.size:
+        if find_pockets:
             owner = np.repeat(np.arange(n_chart), np.diff(start))
             enclosed = np.bincount(owner, weights=high - low, minlength=n_chart) * cell
             for k in np.flatnonzero(hollow & (enclosed > spare)).tolist():
@@ -410,7 +411,7 @@ def outlines(chart, x0, y0, x1, y1, width, height, cell, gap, hollow=None) -> Ou
         count = columns[turn]
         rank = np.arange(int(count.sum())) - np.repeat(np.cumsum(count) - count, count)
         lower[np.repeat(lower_start[:-1] + turn * widest, count) + rank] = lows[turn]
-    if CAVES and hollow is not None and chart.size:
+    if find_pockets:
         for k, found in segments.items():
             pockets[k] = _Pockets(found, extremes[k], cell, gap, least)
     return Outlines(np.stack(widths), np.stack(heights), columns, widest, lower_start, lower, raised_starts,

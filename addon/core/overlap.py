@@ -275,7 +275,7 @@ def layout_faces(corner_uv, corner_vert, face_start, mesh_edges=None, resolution
         return suspect
     shared = (group[triangles], safe)
     if one_way and within is not None:  # only the charts the proof could not clear
-        picked = np.isin(within, meshdata.distinct(within[suspect]))[face_of]
+        picked = meshdata.in_marked_groups(within, suspect)[face_of]
         return faces(tri_uv[picked], face_of[picked], n_faces, resolution, cancel, any_only=any_only,
                      shared=(shared[0][picked], safe))
     if one_way and any_only:  # an overlap among the suspects alone settles it, at a fraction of the cost
