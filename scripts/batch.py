@@ -22,8 +22,9 @@ from pathlib import Path
 from addon.batch import assets as assets_module
 from addon.batch import jobfile, report, runner
 from addon.batch import settings as settings_module
-from addon.core import files, procedural
 from addon.core.errors import TexturyError
+from addon.core.io import files
+from addon.core.texture import procedural
 
 
 class Log:
@@ -197,7 +198,7 @@ def memory_share(gib, workers: int, scheduler) -> int | None:
     if scheduler:
         return None if gib is None else int(gib * 2**30)
     if gib is None:
-        from addon.core import bake  # noqa: PLC0415
+        from addon.core.texture import bake  # noqa: PLC0415
 
         free = bake.available_memory()
         return None if free is None else int(free * bake.MEMORY_SHARE / workers)

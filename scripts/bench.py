@@ -151,7 +151,7 @@ def suite_meshio(repeat: int, faces: int) -> list[dict]:
 def _peak_mapping_memory(obj, kind: str) -> int:
     """Peak bytes NumPy allocates while Textury reads, maps and writes (tracemalloc sees NumPy's heap)."""
     from addon.blender import mesh_io  # noqa: PLC0415
-    from addon.core import mapping  # noqa: PLC0415
+    from addon.core.uv import mapping  # noqa: PLC0415
 
     tracemalloc.start()
     arrays = mesh_io.read_mesh(obj.data, normals=kind in ("CUBE", "CYLINDRICAL"))
@@ -239,7 +239,7 @@ def _cycles_noise_bake(obj, size: int, samples: int):
 
 
 def suite_bake(repeat: int, faces: int) -> list[dict]:
-    from addon.core import bake  # noqa: PLC0415
+    from addon.core.texture import bake  # noqa: PLC0415
 
     obj, source = _globe_arrays()
     size = 2048
@@ -291,7 +291,7 @@ def _make_active(obj) -> None:
 
 def _l2(obj) -> float:
     from addon.blender import mesh_io  # noqa: PLC0415
-    from addon.core import distortion  # noqa: PLC0415
+    from addon.core.uv import distortion  # noqa: PLC0415
 
     arrays = mesh_io.read_mesh(obj.data)
     uv = mesh_io.read_uv(obj.data, obj.data.uv_layers.active.name)
@@ -371,7 +371,7 @@ def _import_largest(path):
 def _layout_facts(obj, layer) -> dict:
     """L2 stretch, the square's usage and whether the layout is clean (the product's exact check)."""
     from addon.blender import mesh_io  # noqa: PLC0415
-    from addon.core import distortion  # noqa: PLC0415
+    from addon.core.uv import distortion  # noqa: PLC0415
 
     arrays = mesh_io.read_mesh(obj.data, edges=True)
     summary = distortion.measure(arrays.positions, arrays.corner_vert, arrays.face_start,
@@ -452,7 +452,7 @@ def suite_memory(repeat: int, faces: int) -> list[dict]:
     """The peak memory of a whole bake (the kernel and the PNG files it writes), measured as the process's
     peak resident memory above where it started, at 2048, 4096 and 8192 texels a side, against the
     estimate the memory check uses before any bake starts. Linux (reads /proc)."""
-    from addon.core import bake  # noqa: PLC0415
+    from addon.core.texture import bake  # noqa: PLC0415
 
     rows = []
     for side in (2048, 4096, 8192):
@@ -460,7 +460,8 @@ def suite_memory(repeat: int, faces: int) -> list[dict]:
             "import numpy as np\n"
             "from pathlib import Path\n"
             "import tempfile\n"
-            "from addon.core import shapes, mapping, meshdata\n"
+            "from addon.core import meshdata, shapes\n"
+            "from addon.core.uv import mapping\n"
             "from addon.blender import baking\n"
             "m = shapes.uv_sphere(64, 32)\n"
             "uv, _ = mapping.map_mesh(m, mapping.MappingOptions(mapping='SPHERICAL'))\n"
@@ -563,7 +564,8 @@ def suite_bump(repeat: int, faces: int) -> list[dict]:
     import bpy  # noqa: PLC0415
 
     from addon.blender import baking  # noqa: PLC0415
-    from addon.core import bake, bump, images  # noqa: PLC0415
+    from addon.core.io import images  # noqa: PLC0415
+    from addon.core.texture import bake, bump  # noqa: PLC0415
 
     obj, _ = _globe_arrays()
     source = baking.read_bake_input(obj, "", "TANGENT")
@@ -604,7 +606,9 @@ def suite_bump(repeat: int, faces: int) -> list[dict]:
         "import numpy as np\n"
         "from pathlib import Path\n"
         "import tempfile\n"
-        "from addon.core import shapes, mapping, meshdata, bump\n"
+        "from addon.core import meshdata, shapes\n"
+        "from addon.core.texture import bump\n"
+        "from addon.core.uv import mapping\n"
         "from addon.blender import baking\n"
         "m = shapes.uv_sphere(64, 32)\n"
         "uv, _ = mapping.map_mesh(m, mapping.MappingOptions(mapping='SPHERICAL'))\n"
@@ -705,7 +709,7 @@ def _py360_faces(faces):
     """Textury's faces arranged as py360convert reads a 'dict' cube: F (Blender +X) = +x, R (-Y) = +z,
     B (-X) = -x, L (+Y) = -z, U (+Z) = +y, D (-Z) = -y; U and D turned so that each meets F along its
     edge (found once by trying the four turns of each against the panorama, see suite_envmap)."""
-    from addon.core import envmap  # noqa: PLC0415
+    from addon.core.texture import envmap  # noqa: PLC0415
 
     named = dict(zip(envmap.FACES, faces, strict=True))
     return {"F": named["+x"], "R": named["+z"], "B": named["-x"], "L": named["-z"],
@@ -726,7 +730,8 @@ def suite_envmap(repeat: int, faces: int) -> list[dict]:
     import py360convert  # noqa: PLC0415  (a benchmark-only dependency: requirements/bench.txt)
 
     import addon  # noqa: PLC0415
-    from addon.core import envmap, images  # noqa: PLC0415
+    from addon.core.io import images  # noqa: PLC0415
+    from addon.core.texture import envmap  # noqa: PLC0415
 
     addon.register()
     try:
@@ -801,7 +806,7 @@ def suite_hypertexture(repeat: int, faces: int) -> list[dict]:
     density) against Geometry Nodes' Volume Cube with a noise-driven density on the same grid; and the
     peak memory of a whole 512^3 bake (distance, density and the .vdb file)."""
     from addon.blender import volumes  # noqa: PLC0415
-    from addon.core import hypertexture  # noqa: PLC0415
+    from addon.core.texture import hypertexture  # noqa: PLC0415
 
     if volumes.available() is not None:
         print(f"hypertexture: skipped: {volumes.available()}")

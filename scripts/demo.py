@@ -66,7 +66,9 @@ def environment_scene(out: Path, preview: int) -> dict:
     import bpy  # noqa: PLC0415
 
     from addon.blender import cubemap, materials, pipeline, uvmap  # noqa: PLC0415
-    from addon.core import envmap, files, images, mapping  # noqa: PLC0415
+    from addon.core.io import files, images  # noqa: PLC0415
+    from addon.core.texture import envmap  # noqa: PLC0415
+    from addon.core.uv import mapping  # noqa: PLC0415
 
     bpy.ops.wm.read_factory_settings(use_empty=True)
     files.ensure_folder(out)
@@ -116,7 +118,7 @@ def furry_sample(out: Path, preview: int):
     import bpy  # noqa: PLC0415
 
     from addon.blender import pipeline, volumes  # noqa: PLC0415
-    from addon.core import files  # noqa: PLC0415
+    from addon.core.io import files  # noqa: PLC0415
 
     if volumes.available() is not None:
         print(f"hypertexture: skipped: {volumes.available()}")
@@ -172,7 +174,7 @@ def material_sample(out: Path, preview: int) -> dict:
 
     import addon  # noqa: PLC0415
     from addon.blender import pipeline  # noqa: PLC0415
-    from addon.core import files  # noqa: PLC0415
+    from addon.core.io import files  # noqa: PLC0415
 
     bpy.ops.wm.read_factory_settings(use_empty=True)
     addon.register()
@@ -198,7 +200,8 @@ def material_sample(out: Path, preview: int) -> dict:
 def write_sheet(out: Path, environment=None, furry=None, material=None) -> Path:
     """The contact sheet of the demo: a row per sample (its folder's preview, layout and colour and normal
     maps); with ``environment`` a last row: the mirror ball, its equirectangular map and its cube's cross."""
-    from addon.core import images, sheet  # noqa: PLC0415  (after bpy has set up the process)
+    from addon.core.io import images  # noqa: PLC0415  (after bpy has set up the process)
+    from addon.core.texture import sheet  # noqa: PLC0415  (after bpy has set up the process)
 
     rows = []
     for name, says in SAYS.items():
@@ -223,7 +226,8 @@ def write_sheet(out: Path, environment=None, furry=None, material=None) -> Path:
 def _shown(path):
     """A picture for the sheet, as an image viewer shows the file: a normal map's stored values are its
     colours (the sheet is sRGB-encoded, so they are decoded first to come back unchanged)."""
-    from addon.core import colour, images  # noqa: PLC0415
+    from addon.core import colour  # noqa: PLC0415
+    from addon.core.io import images  # noqa: PLC0415
 
     if path is None:
         return None

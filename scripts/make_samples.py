@@ -75,7 +75,8 @@ def test_grid(size: int = GRID_SIZE) -> np.ndarray:
 
 
 def write_grid(path: Path) -> None:
-    from addon.core import colour, images
+    from addon.core import colour
+    from addon.core.io import images
 
     images.write_image(path, colour.srgb_to_linear(test_grid()), kind="color", bits=8)
 

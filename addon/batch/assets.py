@@ -6,7 +6,7 @@ import fnmatch
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..core import files
+from ..core.io import files
 
 MESH_SUFFIXES = (".obj", ".glb", ".gltf", ".fbx", ".ply", ".stl", ".blend")
 

@@ -8,7 +8,7 @@ import html
 import json
 from pathlib import Path
 
-from ..core import files
+from ..core.io import files
 
 STATUSES = ("failed", "ok", "skipped")
 # The HTML report's tables say these of each object (record 'objects'), with their headings.

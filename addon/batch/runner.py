@@ -19,8 +19,8 @@ import tomllib
 from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
 from pathlib import Path
 
-from ..core import child, files
 from ..core.errors import TexturyError
+from ..core.io import child, files
 
 ROOT = Path(__file__).resolve().parents[2]
 _LOCK = threading.Lock()

@@ -13,8 +13,9 @@ import json
 import math
 from dataclasses import dataclass, field
 
-from ..core import bake, bump, hypertexture, mapping, procedural
 from ..core.errors import OptionError
+from ..core.texture import bake, bump, hypertexture, procedural
+from ..core.uv import mapping
 
 CHANNELS = ("COLOR", "SPECULAR", "ALPHA", "HEIGHT", "NORMAL")
 DEFAULT_CHANNELS = ("COLOR", "SPECULAR")

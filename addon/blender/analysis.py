@@ -5,8 +5,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..core import auto, developability, distortion, mapping, meshdata
+from ..core import meshdata
 from ..core.errors import MeshError
+from ..core.uv import auto, developability, distortion, mapping
 from . import mesh_io
 
 DEFAULT_COLOUR_ATTRIBUTE = "Textury Distortion"

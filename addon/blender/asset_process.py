@@ -4,7 +4,7 @@
 FOLDER (made by :func:`addon.batch.runner.run_asset`) holds ``task.json``: ``input``, ``id``,
 ``folder`` (the asset's output folder), ``settings`` (:meth:`AssetSettings.as_dict`) and ``threads``. The
 process says READY once Blender is up, STAGE as each stage begins, then DONE with what the record needs or
-ERROR with a message for people (:func:`addon.core.child.say`); whatever Blender prints goes to the job
+ERROR with a message for people (:func:`addon.core.io.child.say`); whatever Blender prints goes to the job
 folder's stdout.txt, never to the batch's own output.
 """
 
@@ -36,7 +36,7 @@ def cached_bytecode(folder: str | None):
 
 
 def main(folder: Path) -> int:
-    from ..core import child  # noqa: PLC0415
+    from ..core.io import child  # noqa: PLC0415
 
     task = json.loads((folder / "task.json").read_text(encoding="utf-8"))
     try:

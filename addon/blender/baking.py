@@ -12,8 +12,10 @@ from pathlib import Path
 import bpy
 import numpy as np
 
-from ..core import bake, bump, files, images, meshdata
+from ..core import meshdata
 from ..core.errors import MeshError, TexturyError
+from ..core.io import files, images
+from ..core.texture import bake, bump
 from . import materials, mesh_io
 
 FORMATS = {

@@ -18,8 +18,9 @@ import bpy
 import numpy as np
 from mathutils import Matrix, Vector
 
-from ..core import bake, envmap, files, images
 from ..core.errors import TexturyError
+from ..core.io import files, images
+from ..core.texture import bake, envmap
 from . import materials, mesh_io
 
 # Output formats: suffix and bits, and whether the file holds linear light (the default for lighting).

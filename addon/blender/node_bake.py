@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Baking a material's own node tree with NumPy (``textury.bake_material``): the tree read into
-:mod:`addon.core.shadernodes` (node groups and reroutes flattened, muted nodes passed through), each
+:mod:`addon.core.texture.shadernodes` (node groups and reroutes flattened, muted nodes passed through), each
 connected input of its Principled BSDF evaluated at every bake sample, one map per input, and a copy of
 the material wired to the maps."""
 
@@ -14,8 +14,9 @@ from typing import NamedTuple
 import bpy
 import numpy as np
 
-from ..core import bake, bump, files, shadernodes
 from ..core.errors import MeshError, TexturyError
+from ..core.io import files
+from ..core.texture import bake, bump, shadernodes
 from . import baking, materials, mesh_io
 
 # The Principled BSDF inputs baked: (socket name, socket type, file word, colour image or data).
@@ -441,7 +442,7 @@ def bake_material(obj, plan: MaterialPlan, uv_layer: str, resolution, supersampl
     def chunk_progress(done, total, first=0.0):
         return True if progress is None else progress(first + share * done / max(total, 1))
 
-    from ..core import images  # noqa: PLC0415
+    from ..core.io import images  # noqa: PLC0415
 
     if mapped is not None and mapped.space == "TANGENT":
         node_uv, baked_uv = mapped.uv_map or active, uv_layer or active
@@ -519,7 +520,7 @@ def cycles_fallback(obj, plan: MaterialPlan, resolution, margin: int, folder, im
     Emission bake of what feeds each, a tangent-space NORMAL bake for Normal) through ``uv_layer`` (empty:
     the active one), into the same file names; the material, the scene's engine and samples and the active
     UV map are as they were afterwards. ``returns {input: path}``."""
-    from ..core import images  # noqa: PLC0415
+    from ..core.io import images  # noqa: PLC0415
 
     scene = bpy.context.scene
     tree = plan.material.node_tree

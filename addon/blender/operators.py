@@ -5,8 +5,9 @@ from pathlib import Path
 
 import bpy
 
-from ..core import bake, distortion, hypertexture, procedural
 from ..core.errors import TexturyError
+from ..core.texture import bake, hypertexture, procedural
+from ..core.uv import distortion
 from . import analysis, baking, cubemap, materials, modes, node_bake, preferences, uvmap, volumes
 from .jobs import ModalJob
 from .properties import (

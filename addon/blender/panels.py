@@ -6,7 +6,7 @@ from pathlib import Path
 import bpy
 from bl_operators.presets import AddPresetBase
 
-from ..core import procedural
+from ..core.texture import procedural
 from .properties import (
     BAKE_KEYS,
     BUMP_KEYS,
@@ -305,7 +305,7 @@ class TEXTURY_PT_environment(TexturyPanel, bpy.types.Panel):
 
 def draw_hypertexture_options(layout, props, context):
     """The hypertexture, its own parameters (drawn from its description), the voxel size and the frames."""
-    from ..core import hypertexture  # noqa: PLC0415
+    from ..core.texture import hypertexture  # noqa: PLC0415
 
     layout.use_property_split = True
     layout.use_property_decorate = False

@@ -11,8 +11,10 @@ import bpy
 import numpy as np
 from mathutils import Vector
 
-from ..core import bump, distortion, files, images, sheet
 from ..core.errors import TexturyError
+from ..core.io import files, images
+from ..core.texture import bump, sheet
+from ..core.uv import distortion
 from . import baking, materials, mesh_io, uvmap
 
 # Material baking, cube maps and hypertextures (node_bake, cubemap, volumes, core.hypertexture) are
@@ -394,7 +396,7 @@ def bake_hypertexture(obj, name: str, folder: Path, stem: str, voxel_size=None) 
     """The hypertexture ``name`` (its default parameters, in object units) round ``obj`` as
     ``<stem>_<name>.vdb``, shown by a Volume object beside it (so the preview renders it): ``returns`` the
     paths. ``voxel_size`` defaults to the object's longest side over :data:`HYPERTEXTURE_VOXELS`."""
-    from ..core import hypertexture  # noqa: PLC0415
+    from ..core.texture import hypertexture  # noqa: PLC0415
     from . import volumes  # noqa: PLC0415
 
     spec = hypertexture.hypertexture_spec(name)

@@ -17,7 +17,8 @@ from bpy.props import (
     StringProperty,
 )
 
-from ..core import bump, hypertexture, mapping, procedural
+from ..core.texture import bump, hypertexture, procedural
+from ..core.uv import mapping
 
 # Blender 4.5 and newer want paths that may start with "//" (the .blend's folder) to say so; 4.2 has no
 # such option and accepts them anyway.
@@ -54,7 +55,7 @@ NODE_EXTENSION = {"REPEAT": "REPEAT", "CLAMP": "EXTEND", "CLIP": "CLIP", "MIRROR
 
 
 class MappingProperties:
-    """The options of ``textury.map_uv``; see :class:`addon.core.mapping.MappingOptions`."""
+    """The options of ``textury.map_uv``; see :class:`addon.core.uv.mapping.MappingOptions`."""
 
     mapping: EnumProperty(name="Mapping", items=MAPPING_ITEMS, default="CYLINDRICAL",
                           description="The texture mapping to compute")
@@ -150,7 +151,7 @@ class SolidProperties:
 
 
 def _param_property(param):
-    """The Blender property for one :class:`addon.core.procedural.Param`."""
+    """The Blender property for one :class:`addon.core.texture.procedural.Param`."""
     label = param.name.replace("_", " ").title()
     if param.kind == "enum":
         items = tuple((item, item, f"{param.description}: {item}") for item in param.items)

@@ -5,8 +5,8 @@ from dataclasses import dataclass
 
 import bpy
 
-from ..core import auto, distortion, mapping
 from ..core.errors import MeshError
+from ..core.uv import auto, distortion, mapping
 from . import mesh_io
 
 DEFAULT_LAYER = "UVMap"
@@ -77,7 +77,7 @@ def plan_mapping(objects, options: mapping.MappingOptions, uv_layer: str = "", s
 @dataclass(frozen=True)
 class Compute:
     """How to compute a mapping: the options, AUTO's time budget (seconds per mesh) and the resolution its
-    overlap check judges at (see :mod:`addon.core.auto`)."""
+    overlap check judges at (see :mod:`addon.core.uv.auto`)."""
 
     options: mapping.MappingOptions
     budget: float = auto.DEFAULT_BUDGET
@@ -120,7 +120,7 @@ def map_objects(objects, options: mapping.MappingOptions, uv_layer: str = "", se
 
     Everything is computed first and written only when every mesh succeeded, so a bad mesh changes
     nothing. A mesh shared by several objects is mapped once. With ``selected_only`` only the faces
-    selected in Edit Mode change. ``options.auto``: AUTO (see :mod:`addon.core.auto`) within ``budget``
+    selected in Edit Mode change. ``options.auto``: AUTO (see :mod:`addon.core.uv.auto`) within ``budget``
     seconds per mesh; its reason joins the report's notes. ``returns [(object name, layer name,
     MappingReport)]``; raises :class:`~addon.core.errors.TexturyError` with a message for people.
     """

@@ -18,8 +18,9 @@ from pathlib import Path
 import bpy
 import numpy as np
 
-from ..core import files, hypertexture
 from ..core.errors import DependencyError, MeshError
+from ..core.io import files
+from ..core.texture import hypertexture
 from . import materials, mesh_io
 
 _MODULE = {}

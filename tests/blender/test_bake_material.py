@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 from addon.blender import node_bake
-from addon.core import images, shadernodes
+from addon.core.io import images
+from addon.core.texture import shadernodes
 from tests.blender.helpers import load_sample, select_only
 from tests.blender.test_bump_maps import _cycles_normal_bake, _interior, _plane
 
@@ -614,7 +615,7 @@ def _normal_angles(obj, plan, tmp_path):
     """``plan``'s normal map baked at Cycles' sample positions against Cycles' NORMAL bake of the material:
     ``returns (angles (k,) degrees, Cycles' normals (k, 3))`` on the texels both reach, away from the
     islands' borders."""
-    from addon.core import bump  # noqa: PLC0415
+    from addon.core.texture import bump  # noqa: PLC0415
 
     written = node_bake.bake_material(obj, plan, "", (SIZE, SIZE), 1, 0, tmp_path, "EXR_FLOAT",
                                       sample_offset=CYCLES_SAMPLES)
@@ -775,7 +776,7 @@ def test_a_normal_map_node_bakes_into_cycles_normal_map(scene, tmp_path, mesh, s
     """An image normal map through a Normal Map node (tangent space on the UV map baked through, or object
     or world space on a turned plane): the baked map against Cycles' NORMAL bake of the material (at
     Strength 1 in tangent space the same normals, re-encoded; otherwise read and blended as Cycles does)."""
-    from addon.core import bump  # noqa: PLC0415
+    from addon.core.texture import bump  # noqa: PLC0415
 
     obj = _plane() if mesh == "plane" else _globe()
     if space != "TANGENT":  # object and world space differ on a turned object

@@ -5,7 +5,9 @@ import bpy
 import numpy as np
 import pytest
 
-from addon.core import bake, colour, images
+from addon.core import colour
+from addon.core.io import images
+from addon.core.texture import bake
 from tests.blender.helpers import load_sample, slow_arrays, uv_of
 
 

@@ -62,7 +62,7 @@ def test_the_demo_runs_the_sample_job_and_writes_one_contact_sheet(tmp_path):
     """make demo: samples/job.toml through the batch (each sample in its folder, with what its override
     asks), the report, the environment and fur scenes, and a contact sheet with a row for each."""
     from addon.batch import jobfile  # noqa: PLC0415
-    from addon.core import images  # noqa: PLC0415
+    from addon.core.io import images  # noqa: PLC0415
     from scripts.demo import JOB, SAYS  # noqa: PLC0415
 
     done = subprocess.run([sys.executable, str(ROOT / "scripts" / "demo.py"), "--out", str(tmp_path), "--preview",
@@ -110,7 +110,8 @@ def test_bumps_bake_alike_at_any_size_and_directx_flips_green(tmp_path):
     """--channels with HEIGHT and NORMAL: the crate in metres and in millimetres gives the same maps (the
     texture and its bump fitted to each object's size), and a DirectX map is the OpenGL one with green
     flipped."""
-    from addon.core import bump, images  # noqa: PLC0415
+    from addon.core.io import images  # noqa: PLC0415
+    from addon.core.texture import bump  # noqa: PLC0415
 
     small = _scaled_obj(ROOT / "samples" / "crate.obj", tmp_path / "crate.obj", 0.001)
     runs = {}
@@ -154,7 +155,8 @@ def test_a_cube_map_per_file_sees_round_the_largest_object(tmp_path):
     """--cubemap SIZE: the six faces and the equirectangular map of what surrounds the file's largest
     object, from inside it (it is hidden from its own views): here only the grey sky the batch gives a
     file without a World, so every texel is that grey."""
-    from addon.core import envmap, images  # noqa: PLC0415
+    from addon.core.io import images  # noqa: PLC0415
+    from addon.core.texture import envmap  # noqa: PLC0415
 
     done = _batch(ROOT / "samples" / "crate.glb", "--mapping", "CUBE", "--cubemap", "8", "--out", tmp_path,
                   "--preview", "0")
@@ -394,8 +396,8 @@ def test_assets_share_the_bytecode_of_textury_modules_and_nothing_else_is_writte
     code = ("import sys\n"
             "from addon.blender.asset_process import cached_bytecode\n"
             "with cached_bytecode(sys.argv[1]):\n"
-            "    import addon.core.raster as module\n"
-            "import addon.core.charts as outside\n"
+            "    import addon.core.texture.raster as module\n"
+            "import addon.core.uv.charts as outside\n"
             "print(module.__cached__, outside.__cached__, sys.dont_write_bytecode, sys.pycache_prefix)\n")
     env = {**os.environ, "PYTHONDONTWRITEBYTECODE": "1", "PYTHONPATH": str(ROOT)}
     env.pop("PYTHONPYCACHEPREFIX", None)

@@ -8,7 +8,8 @@ import bpy
 import numpy as np
 import pytest
 
-from addon.core import bump, images
+from addon.core.io import images
+from addon.core.texture import bump
 from tests.blender.helpers import load_sample, select_only
 
 SIZE = 128
@@ -310,7 +311,7 @@ def test_bad_height_images_are_refused_by_name(scene, tmp_path, capsys, make, me
 
 
 def test_a_height_image_with_an_absurd_size_is_refused_before_it_is_read(scene, tmp_path, monkeypatch):
-    from addon.core import bake  # noqa: PLC0415
+    from addon.core.texture import bake  # noqa: PLC0415
 
     _plane()
     path = images.write_image(tmp_path / "big.png", np.zeros((64, 64, 1), np.float32), kind="data")
@@ -409,7 +410,7 @@ def test_the_wired_normal_map_renders_like_the_bump_node_and_lights_the_sunny_si
 
 
 def test_a_height_image_larger_than_the_memory_free_is_refused_before_it_is_read(scene, tmp_path, monkeypatch):
-    from addon.core import bake  # noqa: PLC0415
+    from addon.core.texture import bake  # noqa: PLC0415
 
     _plane()
     path = images.write_image(tmp_path / "tall.png", np.zeros((4096, 4096, 1), np.float32), kind="data")

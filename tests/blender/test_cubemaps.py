@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 from addon.blender import cubemap, panels
-from addon.core import envmap, images
+from addon.core.io import images
+from addon.core.texture import envmap
 from tests.blender.helpers import select_only
 
 
@@ -330,7 +331,7 @@ def test_a_cube_map_at_the_active_object_needs_one(scene, tmp_path):
 
 
 def test_a_cube_map_larger_than_the_memory_free_is_refused_before_it_renders(scene, tmp_path, monkeypatch):
-    from addon.core import bake  # noqa: PLC0415
+    from addon.core.texture import bake  # noqa: PLC0415
 
     ball = _small_scene(scene)
     before = _scene_state(scene, ball)

@@ -16,7 +16,8 @@ import numpy as np
 import pytest
 
 from addon.blender import mesh_io
-from addon.core import bake, files
+from addon.core.io import files
+from addon.core.texture import bake
 from tests.blender.helpers import SAMPLES, load_sample, select_only, uv_of
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -102,7 +103,7 @@ def test_what_the_system_refuses_is_said_in_words_and_leaves_no_file(tmp_path, m
         raise OSError(number, os.strerror(number))
 
     monkeypatch.setattr(os, "replace", refuse)
-    from addon.core import images  # noqa: PLC0415
+    from addon.core.io import images  # noqa: PLC0415
 
     with pytest.raises(files.TexturyError, match=f"Could not write '.*map.png': .*{reason}"):
         images.write_image(tmp_path / "map.png", np.zeros((4, 4, 3), np.float32))

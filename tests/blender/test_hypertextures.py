@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 from addon.blender import operators, panels, volumes
-from addon.core import hypertexture, images
+from addon.core.io import images
+from addon.core.texture import hypertexture
 from tests.blender.helpers import select_only
 
 HAVE_VDB = volumes.available() is None

@@ -12,7 +12,7 @@ from types import SimpleNamespace
 import numpy as np
 
 from addon.blender.jobs import Job, ModalJob
-from addon.core import bake
+from addon.core.texture import bake
 
 
 class Recorder:

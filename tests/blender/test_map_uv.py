@@ -5,8 +5,8 @@ import bpy
 import numpy as np
 import pytest
 
-from addon.core import mapping
 from addon.core.errors import MeshError
+from addon.core.uv import mapping
 from tests.blender.helpers import (
     SAMPLES,
     load_sample,

@@ -8,7 +8,7 @@ import bpy
 import pytest
 
 from addon.blender import operators, panels, properties, registration
-from addon.core import procedural
+from addon.core.texture import procedural
 from tests.blender.helpers import load_sample, select_only
 
 
@@ -139,7 +139,7 @@ def test_the_normal_maps_options_show_when_normal_is_ticked(scene):
 
 
 def test_the_menus_offer_exactly_what_the_core_maps():
-    from addon.core import mapping  # noqa: PLC0415
+    from addon.core.uv import mapping  # noqa: PLC0415
 
     assert [item[0] for item in properties.MAPPING_ITEMS] == [*mapping.MAPPINGS, "AUTO"]
     assert [item[0] for item in properties.PRESET_ITEMS] == list(mapping.ATLAS_PRESETS)
@@ -284,7 +284,7 @@ def test_the_environment_panel_passes_its_settings_and_works_without_a_mesh(scen
 @pytest.mark.parametrize("hypertexture", ["FUR", "FIRE"])
 def test_the_hypertexture_panel_draws_each_ones_parameters_or_says_why_it_cannot(scene, hypertexture):
     from addon.blender import volumes  # noqa: PLC0415
-    from addon.core import hypertexture as hyper  # noqa: PLC0415
+    from addon.core.texture import hypertexture as hyper  # noqa: PLC0415
 
     select_only(load_sample("globe"))
     settings = bpy.context.scene.textury

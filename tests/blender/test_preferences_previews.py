@@ -8,7 +8,8 @@ import bpy
 import numpy as np
 
 from addon.blender import preferences
-from addon.core import bake, distortion
+from addon.core.texture import bake
+from addon.core.uv import distortion
 from tests.blender.helpers import load_sample, select_only, slow_arrays, uv_of
 
 

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from addon.blender import pipeline
-from addon.core import raster
+from addon.core.texture import raster
 from tests.blender.helpers import select_only, slow_arrays, uv_of
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -188,7 +188,7 @@ def test_instanced_and_emissive_gltf_meshes_are_mapped_and_show_the_new_texture(
     objects = pipeline.import_mesh_file(path)
     assert len(objects) == 2 and all(obj.data.users == 1 for obj in objects)
     from addon.blender import materials, uvmap  # noqa: PLC0415
-    from addon.core import mapping  # noqa: PLC0415
+    from addon.core.uv import mapping  # noqa: PLC0415
 
     uvmap.map_objects(objects, mapping.MappingOptions(mapping="SPHERICAL"), "Textury")
     image = bpy.data.images.new("grid", 8, 8)

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from mathutils import Vector
 
-from addon.core import images
+from addon.core.io import images
 from scripts.make_samples import GRID_CELLS, grid_cell_colour
 from tests.blender.helpers import SAMPLES, load_sample
 

@@ -5,7 +5,7 @@ import bpy
 import numpy as np
 import pytest
 
-from addon.core import distortion
+from addon.core.uv import distortion
 from tests.blender.helpers import load_sample, map_selected_faces, slow_arrays, uv_of
 
 

@@ -4,8 +4,8 @@
 import numpy as np
 import pytest
 
-from addon.core import bake, bump, procedural, sampling, shading
 from addon.core.errors import OptionError
+from addon.core.texture import bake, bump, procedural, sampling, shading
 
 SIDE = 2.0  # the test plane's side in object units: |Su| = |Sv| = SIDE
 PLANE = np.array([[0, 0, 0], [SIDE, 0, 0], [SIDE, SIDE, 0], [0, SIDE, 0]], dtype=float)

@@ -4,8 +4,9 @@
 import numpy as np
 import pytest
 
-from addon.core import charts, distortion, mapping, meshdata, overlap
+from addon.core import meshdata
 from addon.core.errors import MeshError
+from addon.core.uv import charts, distortion, mapping, overlap
 from tests.core import meshes
 
 

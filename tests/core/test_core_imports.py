@@ -26,15 +26,19 @@ print('imported', len(sys.argv) - 1)
 
 
 def core_modules():
-    """Every module of addon.core and of addon.batch (the batch's side that runs before any Blender)."""
+    """Every module of addon.core, its subpackages included, and of addon.batch (the batch's side that runs
+    before any Blender)."""
     import addon.batch  # noqa: PLC0415
+    import addon.core  # noqa: PLC0415
 
-    return sorted([f"addon.core.{info.name}" for info in pkgutil.iter_modules(addon.core.__path__)]
-                  + [f"addon.batch.{info.name}" for info in pkgutil.iter_modules(addon.batch.__path__)])
+    return sorted([info.name for info in pkgutil.walk_packages(addon.core.__path__, "addon.core.")]
+                  + [info.name for info in pkgutil.walk_packages(addon.batch.__path__, "addon.batch.")])
 
 
 def test_core_has_the_expected_modules():
-    assert "addon.core.mapping" in core_modules() and "addon.batch.runner" in core_modules()
+    found = core_modules()
+    assert {"addon.core.meshdata", "addon.core.uv.mapping", "addon.core.texture.bake", "addon.core.io.images",
+            "addon.core.io.xatlas_adapter", "addon.batch.runner"} <= set(found)
 
 
 def test_every_core_module_imports_without_blender():

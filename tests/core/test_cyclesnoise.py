@@ -6,7 +6,7 @@ tests/blender/test_bake_material.py.)"""
 import numpy as np
 import pytest
 
-from addon.core import cyclesnoise
+from addon.core.texture import cyclesnoise
 
 MASK = 0xFFFFFFFF
 

@@ -4,7 +4,7 @@
 import numpy as np
 import pytest
 
-from addon.core import developability
+from addon.core.uv import developability
 from tests.core import meshes
 
 

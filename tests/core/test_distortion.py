@@ -4,8 +4,8 @@
 import numpy as np
 import pytest
 
-from addon.core import distortion
 from addon.core.errors import OptionError
+from addon.core.uv import distortion
 
 # The surface triangle: a right triangle in the z = 0 plane with legs 1 (x) and 1 (y).
 SURFACE = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0]])

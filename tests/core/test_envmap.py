@@ -5,8 +5,8 @@ engines' face selection table, equirectangular and sphere maps, reflection looku
 import numpy as np
 import pytest
 
-from addon.core import envmap
 from addon.core.errors import OptionError
+from addon.core.texture import envmap
 
 # CONVENTIONS.md section 6, written out again: face -> (forward, right (a), up (b)) in the cube frame.
 TABLE = {"+x": ((1, 0, 0), (0, 0, 1), (0, 1, 0)), "-x": ((-1, 0, 0), (0, 0, -1), (0, 1, 0)),

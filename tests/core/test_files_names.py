@@ -3,7 +3,7 @@
 
 import pytest
 
-from addon.core import files
+from addon.core.io import files
 
 
 @pytest.mark.parametrize(("given", "safe"), [
@@ -23,7 +23,7 @@ def test_a_write_killed_midway_leaves_a_temporary_that_the_next_run_can_remove(t
     import os  # noqa: PLC0415
     import tempfile  # noqa: PLC0415
 
-    from addon.core import files  # noqa: PLC0415
+    from addon.core.io import files  # noqa: PLC0415
 
     target = tmp_path / "report.json"
     handle, left = tempfile.mkstemp(prefix=".report-", suffix=".json", dir=tmp_path)  # as atomic_write makes it

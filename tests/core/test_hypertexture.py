@@ -5,8 +5,8 @@ distance field, the grid and the memory check."""
 import numpy as np
 import pytest
 
-from addon.core import hypertexture
 from addon.core.errors import OptionError
+from addon.core.texture import hypertexture
 
 
 def test_bias_and_gain_are_perlin_and_hofferts():

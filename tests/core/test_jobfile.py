@@ -27,7 +27,7 @@ def test_the_sample_job_gives_each_sample_what_its_overrides_say():
     assert job.settings_for("other/thing.fbx").resolution == 256
     assert Path(can.grid) == ROOT / "samples" / "uv_grid.png"  # relative to the job file
     # Every texture parameter is there, defaults filled in and checked.
-    assert set(crate.textures[0].params) == {p.name for p in __import__("addon.core.procedural", fromlist=["x"])
+    assert set(crate.textures[0].params) == {p.name for p in __import__("addon.core.texture.procedural", fromlist=["x"])
                                              .TEXTURES["WOOD"].params}
 
 

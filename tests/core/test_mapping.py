@@ -4,9 +4,9 @@
 import numpy as np
 import pytest
 
-from addon.core import mapping
 from addon.core.errors import MeshError, OptionError
 from addon.core.meshdata import MeshArrays
+from addon.core.uv import mapping
 from tests.core import meshes
 
 

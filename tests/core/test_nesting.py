@@ -4,7 +4,7 @@
 import numpy as np
 import pytest
 
-from addon.core import nesting
+from addon.core.uv import nesting
 
 
 def _star_polygon(rng, points=12):

@@ -5,7 +5,8 @@ where every face lies over every other."""
 import numpy as np
 import pytest
 
-from addon.core import meshdata, overlap
+from addon.core import meshdata
+from addon.core.uv import overlap
 from tests.core import meshes
 
 

@@ -4,8 +4,8 @@
 import numpy as np
 import pytest
 
-from addon.core import procedural
 from addon.core.errors import OptionError
+from addon.core.texture import procedural
 
 
 def test_perlin_reproduces_the_reference_values_exactly():

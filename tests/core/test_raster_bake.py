@@ -4,9 +4,12 @@
 import numpy as np
 import pytest
 
-from addon.core import bake, colour, images, mapping, procedural, raster
+from addon.core import colour
 from addon.core.errors import OptionError
+from addon.core.io import images
 from addon.core.meshdata import fan_triangles
+from addon.core.texture import bake, procedural, raster
+from addon.core.uv import mapping
 from tests.core import meshes
 
 

@@ -5,7 +5,8 @@ import numpy as np
 import OpenImageIO as oiio
 import pytest
 
-from addon.core import images, sampling
+from addon.core.io import images
+from addon.core.texture import sampling
 
 # A 3 x 2 texture T(u, v) = texture[v, u]: row v = 0 is [0, 10, 20], row v = 1 is [100, 110, 120].
 GRID = np.array([[0.0, 10.0, 20.0], [100.0, 110.0, 120.0]])
@@ -104,7 +105,7 @@ def test_box_projection_weights_sum_to_one_and_survive_a_broken_normal():
     """Box projection's face weights: one face alone along an axis, a third each on the diagonal with a
     Blend, X alone without one, always summing to 1; a zero or NaN normal (a collapsed face) reads X
     alone instead of putting NaN in the map."""
-    from addon.core import shadernodes  # noqa: PLC0415
+    from addon.core.texture import shadernodes  # noqa: PLC0415
 
     rng = np.random.default_rng(3)
     normals = np.concatenate([rng.normal(size=(500, 3)), [[0, 0, 2.0], [0, -1.0, 0], [1, 1, 1.0], [0, 0, 0],

@@ -5,8 +5,8 @@ the values themselves in tests/blender/test_bake_material.py.)"""
 
 import numpy as np
 
-from addon.core import cyclesnoise, shadernodes
-from addon.core.shadernodes import Link, Node, Samples
+from addon.core.texture import cyclesnoise, shadernodes
+from addon.core.texture.shadernodes import Link, Node, Samples
 
 
 def _noise(name, detail, scale=5.0, lacunarity=2.0, distortion=0.0):

@@ -3,7 +3,7 @@
 
 import numpy as np
 
-from addon.core import sheet
+from addon.core.texture import sheet
 
 
 def test_a_layout_is_drawn_where_its_faces_are_with_their_outlines():

@@ -4,8 +4,9 @@
 import numpy as np
 import pytest
 
-from addon.core import auto, distortion, mapping, unfold, unwrap
 from addon.core.errors import MeshError, OptionError
+from addon.core.io import xatlas_adapter
+from addon.core.uv import auto, distortion, mapping, unfold, unwrap
 from tests.core import meshes
 
 
@@ -89,10 +90,10 @@ def test_xatlas_charts_never_cross_marked_seams():
 
 def test_a_crash_or_a_cancel_in_xatlas_is_an_error_not_the_end(monkeypatch):
     mesh = meshes.torus(12, 6)
-    monkeypatch.setattr(unwrap, "_CHILD", "import os; os.abort()")
+    monkeypatch.setattr(xatlas_adapter, "_CHILD", "import os; os.abort()")
     with pytest.raises(MeshError, match="xatlas stopped on this mesh"):
         unwrap.unwrap(mesh.positions, mesh.corner_vert, mesh.face_start)
-    monkeypatch.setattr(unwrap, "_CHILD", "import time; time.sleep(60)")
+    monkeypatch.setattr(xatlas_adapter, "_CHILD", "import time; time.sleep(60)")
     with pytest.raises(InterruptedError):
         unwrap.unwrap(mesh.positions, mesh.corner_vert, mesh.face_start, progress=lambda fraction: False)
     with pytest.raises(TimeoutError):
@@ -157,7 +158,7 @@ def test_bad_meshes_get_clear_notes_or_errors():
 
 
 def test_auto_stops_xatlas_at_the_end_of_its_budget(monkeypatch):
-    monkeypatch.setattr(unwrap, "_CHILD", "import time; time.sleep(60)")
+    monkeypatch.setattr(xatlas_adapter, "_CHILD", "import time; time.sleep(60)")
     monkeypatch.setattr(auto, "XATLAS_SECONDS_PER_TRIANGLE", 0.0)
     candidates, _ = auto.evaluate(meshes.torus(12, 6), mapping.MappingOptions(unwrap_preset="BALANCED"), budget=1.5)
     xatlas = next(c for c in candidates if c.mapping == "XATLAS")
@@ -182,8 +183,8 @@ def test_a_stray_face_far_away_still_gets_a_clean_atlas_within_the_time_limit(mo
     corner_vert = np.concatenate([torus.corner_vert, len(torus.positions) + np.arange(3)])
     face_start = np.append(torus.face_start, len(torus.corner_vert))
     stray = meshes.MeshArrays(positions, corner_vert, face_start)
-    monkeypatch.setattr(unwrap, "TIME_LIMIT_SECONDS", 20.0)
-    monkeypatch.setattr(unwrap, "TIME_LIMIT_PER_TRIANGLE", 0.0)
+    monkeypatch.setattr(xatlas_adapter, "TIME_LIMIT_SECONDS", 20.0)
+    monkeypatch.setattr(xatlas_adapter, "TIME_LIMIT_PER_TRIANGLE", 0.0)
     uv, report = mapping.map_mesh(stray, mapping.MappingOptions(mapping="ATLAS", unwrap_preset="BALANCED"))
     assert "so the Fast atlas was used instead" in report.summary() and "projection charts" in report.summary()
     assert np.isfinite(uv).all() and _measure(stray, uv).summary().clean

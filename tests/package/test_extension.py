@@ -25,7 +25,7 @@ def test_zip_holds_manifest_package_and_every_wheel(built_zip):
     manifest = build_extension.read_manifest()
     assert built_zip.name == f"textury-{manifest['version']}.zip"
     names = set(zipfile.ZipFile(built_zip).namelist())
-    assert {"blender_manifest.toml", "__init__.py", "core/mapping.py", "blender/operators.py"} <= names
+    assert {"blender_manifest.toml", "__init__.py", "core/uv/mapping.py", "blender/operators.py"} <= names
     for wheel in manifest["wheels"]:
         assert wheel.removeprefix("./") in names
     assert not any("__pycache__" in name for name in names)

@@ -16,7 +16,7 @@ import tempfile
 from contextlib import contextmanager
 from pathlib import Path
 
-from .errors import TexturyError
+from ..errors import TexturyError
 
 
 def _read_umask() -> int:

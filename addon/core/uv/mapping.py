@@ -12,10 +12,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..errors import DependencyError, MeshError, OptionError
+from ..meshdata import MeshArrays, column_bounds, distinct, face_corners, face_sizes, validate
+from ..meshdata import problems as meshdata_problems
 from . import charts, distortion, unfold, unwrap
-from .errors import DependencyError, MeshError, OptionError
-from .meshdata import MeshArrays, column_bounds, distinct, face_corners, face_sizes, validate
-from .meshdata import problems as meshdata_problems
 
 TWO_PI = 2.0 * np.pi
 
@@ -461,7 +461,7 @@ def map_mesh(
 ) -> tuple[np.ndarray, MappingReport]:
     """Map a mesh's corners to UVs with every repair, as the operator and the batch pipeline do.
 
-    ``mesh``: see :mod:`.meshdata`; ``face_mask : (f,) bool`` limits the work to some faces (Edit Mode's
+    ``mesh``: see :mod:`..meshdata`; ``face_mask : (f,) bool`` limits the work to some faces (Edit Mode's
     selection), whose vertices alone then define the bounds; ``out : (c, 2) float32``, the layer's current
     UVs, is written only at the mapped faces' corners (a new array when omitted). ``seams : (k, 2)``
     vertex pairs of marked seams (UNFOLD and ATLAS honour them when ``respect_seams``); ``progress`` as

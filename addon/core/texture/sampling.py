@@ -15,7 +15,7 @@ repeated once at the turn, as OpenGL's mirrored repeat), 'BLACK' (zero outside).
 
 import numpy as np
 
-from .errors import OptionError
+from ..errors import OptionError
 
 WRAP_MODES = ("REPEAT", "CLAMP", "MIRROR", "BLACK")
 FILTERS = ("BILINEAR", "NEAREST", "BICUBIC")

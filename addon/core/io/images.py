@@ -11,8 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .colour import linear_to_srgb, srgb_to_linear
-from .errors import DependencyError, TexturyError
+from ..colour import linear_to_srgb, srgb_to_linear
+from ..errors import DependencyError, TexturyError
 from .files import atomic_write
 
 KINDS = ("color", "data")

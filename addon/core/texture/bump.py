@@ -19,7 +19,7 @@ from functools import cached_property
 
 import numpy as np
 
-from .errors import OptionError
+from ..errors import OptionError
 
 WRAPS = ("REPEAT", "CLAMP", "MIRROR")
 NORMAL_SPACES = ("TANGENT", "OBJECT")

@@ -30,8 +30,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import meshdata, nesting, overlap
-from .errors import MeshError
+from .. import meshdata
+from ..errors import MeshError
+from . import nesting, overlap
 
 # k-means rounds that move the 26 starting directions to the mesh's own; each runs on at most
 # _SAMPLE_FACES faces (a regular sample), the last assignment on every face.
@@ -387,7 +388,7 @@ def _smallest_box(axis_u, axis_v, xyz, corners, corner_chart, n_chart):
 
 def layout(mesh: meshdata.MeshArrays, seams=None, resolution: int = 1024, padding: int = 2,
            progress=None) -> ChartLayout:
-    """Projection charts for a polygon mesh (see :mod:`.meshdata`; validated); ``seams (k, 2)`` vertex
+    """Projection charts for a polygon mesh (see :mod:`..meshdata`; validated); ``seams (k, 2)`` vertex
     pairs no chart may cross; ``padding`` texels between charts at ``resolution`` texels a side;
     ``progress(fraction)`` may return False to cancel (:class:`InterruptedError`). ``returns``
     :class:`ChartLayout`."""

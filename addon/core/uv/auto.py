@@ -26,9 +26,9 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from ..errors import OptionError, TexturyError
+from ..meshdata import MeshArrays, column_bounds, validate
 from . import developability, distortion, mapping
-from .errors import OptionError, TexturyError
-from .meshdata import MeshArrays, column_bounds, validate
 
 SEAM_WEIGHT = 0.05
 OVERLAP_WEIGHT = 10.0

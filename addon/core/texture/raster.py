@@ -13,8 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import meshdata
-from .errors import OptionError
+from .. import meshdata
+from ..errors import OptionError
 
 
 @dataclass

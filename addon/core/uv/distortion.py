@@ -20,8 +20,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import meshdata, overlap
-from .errors import OptionError
+from .. import meshdata
+from ..errors import OptionError
+from . import overlap
 
 # A UV triangle with less than this share of the texture area its surface area deserves (at the layout's
 # overall scale) counts as collapsed: it shows no texture.

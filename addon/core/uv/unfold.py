@@ -19,8 +19,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import distortion, meshdata
-from .errors import MeshError
+from .. import meshdata
+from ..errors import MeshError
+from . import distortion
 
 # Corners of the same vertex whose unfolded positions differ by less than this share of the layout's
 # size are one UV point (flat cuts close up exactly; a single-precision mesh unfolds with rounding of about

@@ -23,7 +23,7 @@ vertices and boundaries alone that a layout whose faces all keep their winding c
 
 import numpy as np
 
-from . import meshdata
+from .. import meshdata
 
 # Depth below which two triangles count as touching, not overlapping, as a share of a texel at the
 # check resolution (see :func:`faces`), DEFAULT_RESOLUTION texels across the layout unless told.

@@ -16,8 +16,8 @@ from statistics import NormalDist
 
 import numpy as np
 
+from ..errors import OptionError
 from . import bake, procedural
-from .errors import OptionError
 from .procedural import Param
 
 # What a density needs per voxel: the distance (4 bytes), the density and, for fire, the temperature (4

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import OptionError
+from ..errors import OptionError
 
 # Ken Perlin's permutation (the reference implementation of "Improving Noise", SIGGRAPH 2002).
 PERLIN_PERMUTATION = np.array([

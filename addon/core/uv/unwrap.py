@@ -1,11 +1,10 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""The one adapter for xatlas: charts, parametrisation and packing for meshes that cannot be unrolled.
+"""xatlas's atlases: charts, parametrisation and packing for meshes that cannot be unrolled.
 
-xatlas works on triangles and holds Python's lock while it runs, and some inputs make it crash. So every
-call runs in a child Python process (the same interpreter, with this package loaded from its folder):
-the interface stays responsive, Esc kills the child, and a crash becomes an error message instead of
-taking Blender down. Triangles of polygons are handed over as the fan triangles of each face; marked
-seams are honoured by giving the vertices on them one copy per side, so no chart can cross them.
+xatlas itself is called through its one adapter, :mod:`..io.xatlas_adapter`, in a child process (a crash
+or a hang there becomes an error, never Blender's). Triangles of polygons are handed over as the fan
+triangles of each face; marked seams are honoured by giving the vertices on them one copy per side, so no
+chart can cross them.
 
 xatlas splits vertices where charts meet; its output is mapped back to face corners through the
 triangle each corner belongs to. xatlas charts triangles, so it may put two triangles of one polygon in
@@ -17,28 +16,17 @@ island becomes an island of its own, and when xatlas itself laid charts over eac
 with smaller charts (:data:`ATTEMPTS`).
 """
 
-import json
-import os
-import sys
-import tempfile
-import time
 from dataclasses import asdict, dataclass
-from pathlib import Path
 
 import numpy as np
 
-from . import child, distortion, meshdata, unfold
-from .errors import DependencyError, MeshError, OptionError
+from .. import meshdata
+from ..errors import MeshError, OptionError
+from ..io import xatlas_adapter
+from . import distortion, unfold
 
 # xatlas's presets (the Atlas mapping's Fast preset is :mod:`.charts`, not xatlas).
 PRESETS = ("BALANCED", "QUALITY")
-# About this many triangles per chart (0: no limit): small charts are fast to flatten and nearly flat.
-_PRESET_CHART_TRIANGLES = {"BALANCED": 400, "QUALITY": 0}
-_PRESET_ITERATIONS = {"BALANCED": 1, "QUALITY": 2}
-_PRESET_BRUTE_FORCE = {"BALANCED": False, "QUALITY": True}
-# The time xatlas may take when the caller sets no limit (see :func:`time_limit`).
-TIME_LIMIT_SECONDS = 60.0
-TIME_LIMIT_PER_TRIANGLE = 1e-3
 # What changes from one try to the next when xatlas lays charts over each other (see :func:`unwrap`):
 # smaller charts (a multiple of the preset's size), or fewer chart-growing iterations. Every retry is
 # cheaper than the try before it; none starts once the tries so far took RETRY_SECONDS.
@@ -175,106 +163,6 @@ def prepare(positions, corner_vert, face_start, seams=None, respect_seams=True):
             triangle_corners)
 
 
-def _run_xatlas(vertices, triangles, options: dict) -> dict:
-    """Inside the child: call xatlas and return plain arrays."""
-    try:
-        import xatlas  # noqa: PLC0415
-    except ImportError as error:
-        raise DependencyError("xatlas is not installed; reinstall the Textury extension") from error
-    p = vertices[triangles].astype(np.float64)
-    area = 0.5 * np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1).sum()
-    chart, pack = xatlas.ChartOptions(), xatlas.PackOptions()
-    target = _PRESET_CHART_TRIANGLES[options.get("preset_charts", options["preset"])] * options.get("chart_scale", 1)
-    share = options["max_chart_area"] or target / max(len(triangles), 1)
-    if 0 < share < 1:
-        chart.max_chart_area = float(area * share)
-    chart.max_iterations = options.get("iterations", _PRESET_ITERATIONS[options["preset"]])
-    pack.bruteForce = options.get("brute_force", _PRESET_BRUTE_FORCE[options["preset"]])
-    pack.resolution = int(options["resolution"])
-    pack.padding = int(options["padding"])
-    # xatlas's packer "rotates" a chart by swapping u and v, which mirrors it: keep charts as they are
-    # (they are still turned to their hull's axis before packing).
-    pack.rotate_charts = False
-    chart.fix_winding = True  # LSCM may return a chart mirrored; this keeps every chart counter-clockwise
-    start = time.perf_counter()
-    atlas = xatlas.Atlas()
-    atlas.add_mesh(vertices, triangles)
-    atlas.generate(chart, pack)
-    mapping, indices, uvs = (np.asarray(array) for array in atlas[0])
-    chart_of_vertex = np.asarray(atlas.get_mesh_vertex_assignment(0)[1], dtype=np.int64)
-    charts, utilization = atlas.chart_count, atlas.utilization
-    return {"mapping": mapping.astype(np.int64), "indices": indices.astype(np.int64),
-            "uvs": uvs.astype(np.float64), "chart_of_vertex": chart_of_vertex,
-            "charts": np.int64(charts), "utilization": np.float64(utilization),
-            "seconds": np.float64(time.perf_counter() - start)}
-
-
-# The child: load this package from its folder under a private name, run, write the result.
-_CHILD = """
-import importlib.util, sys, json
-import numpy as np
-folder, job = sys.argv[1], sys.argv[2]
-spec = importlib.util.spec_from_file_location("_textury_core", folder + "/__init__.py",
-                                              submodule_search_locations=[folder])
-package = importlib.util.module_from_spec(spec)
-sys.modules["_textury_core"] = package
-spec.loader.exec_module(package)
-from _textury_core import unwrap
-from _textury_core.errors import TexturyError
-data = np.load(job + "/in.npz")
-options = json.loads(open(job + "/options.json").read())
-try:
-    result = unwrap._run_xatlas(data["vertices"], data["triangles"], options)
-except TexturyError as error:
-    open(job + "/error.txt", "w").write(str(error))
-    sys.exit(3)
-np.savez(job + "/partial.npz", **result)
-import os
-os.replace(job + "/partial.npz", job + "/out.npz")
-"""
-
-
-def run_isolated(vertices, triangles, options: UnwrapOptions, progress=None, timeout=None, change=None) -> dict:
-    """Run xatlas in a supervised child process (:mod:`.child`: it dies with Blender, and its folder goes
-    with it). ``progress(fraction)`` is polled (an estimate: xatlas reports none) and may return False to
-    cancel (:class:`InterruptedError`); ``timeout`` seconds end it too (:class:`TimeoutError`; by default
-    :func:`time_limit` of the triangles). A crash in xatlas becomes :class:`MeshError`."""
-    folder = str(Path(__file__).resolve().parent)
-    job = tempfile.mkdtemp(prefix="textury-xatlas-")
-    np.savez(os.path.join(job, "in.npz"), vertices=vertices, triangles=triangles)
-    Path(job, "options.json").write_text(json.dumps(dict(asdict(options), **(change or {}))))
-    environment = dict(os.environ, PYTHONPATH=os.pathsep.join(p for p in sys.path if p))
-    limit = time_limit(triangles.shape[0]) if timeout is None else timeout
-    expected = 2.0 + 2e-5 * triangles.shape[0]  # seconds, for the progress estimate only
-
-    def poll(elapsed):
-        return progress is None or progress(min(0.95, elapsed / expected)) is not False
-
-    with child.Supervised([sys.executable, "-c", _CHILD, folder, job], job, environment) as worker:
-        try:
-            status = worker.wait(limit, poll)
-        except TimeoutError:
-            raise TimeoutError(f"xatlas took longer than {limit:.0f} s") from None
-        except InterruptedError:
-            raise InterruptedError("The unwrap was cancelled") from None
-        error_file = Path(job, "error.txt")
-        if error_file.is_file():
-            raise DependencyError(error_file.read_text())
-        if status != 0 or not Path(job, "out.npz").is_file():
-            how = f"signal {-status}" if status < 0 else f"exit status {status}"
-            last = worker.stderr().strip().splitlines()[-1:] or [""]
-            raise MeshError(f"xatlas stopped on this mesh ({how}) {last[0]}".strip()
-                            + "; try Unfold, or clean the mesh (Merge by Distance, Delete Loose)")
-        with np.load(os.path.join(job, "out.npz")) as data:
-            return {key: data[key] for key in data.files}
-
-
-def time_limit(triangles: int) -> float:
-    """How long xatlas may take on a mesh of ``triangles`` when no limit is given: far beyond what it needs
-    on any mesh it can lay out (about 1e-4 s a triangle here), so only a hang reaches it."""
-    return TIME_LIMIT_SECONDS + TIME_LIMIT_PER_TRIANGLE * triangles
-
-
 def _close_split_faces(corner_uv, triangle_uv, triangle_corners, chart_of_triangle, first_of_face,
                        face_of_triangle) -> int:
     """Give every polygon whose fan triangles xatlas put in different charts the chart of its first
@@ -393,7 +281,8 @@ def _attempt(positions, corner_vert, face_start, vertices, triangles, triangle_c
              timeout, first_of_face, face_of_triangle):
     """One xatlas run mapped back to corners: ``returns (problems, corner_uv, chart_of_face, charts,
     closed polygons, utilization, seconds)``; problems counts flipped and overlapping faces."""
-    result = run_isolated(vertices, triangles, options, progress, timeout, change)
+    result = xatlas_adapter.run_isolated(vertices, triangles, dict(asdict(options), **(change or {})), progress,
+                                         timeout)
     indices, uvs, mapping = result["indices"], result["uvs"], result["mapping"]
     if indices.shape != triangles.shape or not np.array_equal(mapping[indices], triangles.astype(np.int64)):
         raise MeshError("xatlas returned triangles that do not match the mesh; try Unfold instead")

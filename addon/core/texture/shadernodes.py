@@ -17,8 +17,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import colour, cyclesnoise, sampling
-from .errors import TexturyError
+from .. import colour
+from ..errors import TexturyError
+from . import cyclesnoise, sampling
 
 # Cycles' luminance of linear Rec.709 (what a colour plugged into a float socket becomes): Blender 4.x's
 # colour configuration gives the sRGB standard's rounded weights, 5.x's (ACES-based) the exact ones.

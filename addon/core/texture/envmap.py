@@ -15,7 +15,7 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
-from .errors import OptionError
+from ..errors import OptionError
 from .shading import reflect as _reflect
 
 FACES = ("+x", "-x", "+y", "-y", "+z", "-z")

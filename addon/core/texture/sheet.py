@@ -5,7 +5,9 @@ float32``, linear, row 0 at the bottom (v = 0)."""
 
 import numpy as np
 
-from . import images, meshdata, raster
+from .. import meshdata
+from ..io import images
+from . import raster
 
 BACKGROUND = (0.02, 0.02, 0.025)
 FACE = (0.45, 0.5, 0.6)

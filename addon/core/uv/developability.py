@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import meshdata
+from .. import meshdata
 
 # Angle defects below this (radians) are flat: 1e-4 rad is 0.006 degrees, far above float rounding.
 DEFAULT_TOLERANCE = 1e-4

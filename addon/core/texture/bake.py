@@ -14,8 +14,9 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
-from . import bump, meshdata, procedural, raster, sampling
-from .errors import OptionError
+from .. import meshdata
+from ..errors import OptionError
+from . import bump, procedural, raster, sampling
 
 CHANNELS = ("R", "G", "B", "specular", "alpha", "height")
 # With a normal map, its colour follows the other channels.
