@@ -3,6 +3,8 @@
 
 import numpy as np
 
+__all__ = ["srgb_to_linear", "linear_to_srgb"]
+
 
 def srgb_to_linear(values) -> np.ndarray:
     """Decode sRGB-encoded values in [0, 1] to linear light: ``(...) -> (...) float32``."""

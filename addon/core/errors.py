@@ -1,6 +1,8 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """The project's own exception types; every message is written for the person who will read it."""
 
+__all__ = ["TexturyError", "MeshError", "OptionError", "DependencyError"]
+
 
 class TexturyError(Exception):
     """Base class of every error Textury raises on purpose; its message is fit to show a user."""

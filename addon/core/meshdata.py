@@ -17,6 +17,10 @@ import numpy as np
 
 from .errors import MeshError
 
+__all__ = ["MeshArrays", "face_sizes", "face_corners", "validate", "newell_normals", "corner_coordinates",
+           "area_vectors", "finite_rows", "column_bounds", "distinct", "in_marked_groups", "fan_triangles",
+           "next_corners", "Edges", "edges", "edges_from", "linked_components", "pair_components", "roots", "problems"]
+
 
 @dataclass
 class MeshArrays:

@@ -5,6 +5,8 @@ import numpy as np
 
 from .meshdata import MeshArrays
 
+__all__ = ["uv_sphere", "cone"]
+
 
 def uv_sphere(segments: int = 32, rings: int = 16, radius: float = 1.0) -> MeshArrays:
     """A UV sphere with one vertex exactly at each pole, triangle fans around the poles and quads

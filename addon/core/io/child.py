@@ -28,6 +28,8 @@ import threading
 import time
 from pathlib import Path
 
+__all__ = ["Supervised", "say", "Messages"]
+
 POLL_SECONDS = 0.02
 # How long the parent waits for the supervisor to tidy up before it kills the whole process group.
 TIDY_SECONDS = 5.0

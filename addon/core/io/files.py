@@ -18,6 +18,9 @@ from pathlib import Path
 
 from ..errors import TexturyError
 
+__all__ = ["explain", "output_folder", "ensure_folder", "check_targets", "atomic_write", "discard_abandoned_writes",
+           "staging", "discard_staging", "discard_abandoned_staging", "publish", "safe_name"]
+
 
 def _read_umask() -> int:
     mask = os.umask(0o022)

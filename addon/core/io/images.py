@@ -15,6 +15,8 @@ from ..colour import linear_to_srgb, srgb_to_linear
 from ..errors import DependencyError, TexturyError
 from .files import atomic_write
 
+__all__ = ["write_image", "read_image", "resized", "with_text"]
+
 KINDS = ("color", "data")
 FORMATS = {".png": (8, 16), ".exr": ("half", "float"), ".hdr": ("float",)}
 # Texels encoded and handed to OpenImageIO at a time: the writer's memory stays this small.

@@ -21,6 +21,8 @@ import numpy as np
 from ..errors import DependencyError, MeshError
 from . import child
 
+__all__ = ["run", "run_isolated", "time_limit"]
+
 # About this many triangles per chart (0: no limit): small charts are fast to flatten and nearly flat.
 _PRESET_CHART_TRIANGLES = {"BALANCED": 400, "QUALITY": 0}
 _PRESET_ITERATIONS = {"BALANCED": 1, "QUALITY": 2}

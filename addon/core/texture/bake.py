@@ -18,6 +18,11 @@ from .. import meshdata
 from ..errors import OptionError
 from . import bump, procedural, raster, sampling
 
+__all__ = ["memory_needed", "available_memory", "check_request", "default_threads", "bake_texture",
+           "bake_height_image", "Interpolated", "bake_attributes", "bake_attribute_bump", "bake_attribute_normal_map",
+           "texture_frame", "repeat_copies", "pad_islands", "CHANNELS", "NORMAL_CHANNELS", "MAX_SIDE", "MEMORY_SHARE",
+           "SCALE_MODES"]
+
 CHANNELS = ("R", "G", "B", "specular", "alpha", "height")
 # With a normal map, its colour follows the other channels.
 NORMAL_CHANNELS = ("normal_r", "normal_g", "normal_b")
@@ -52,7 +57,7 @@ def memory_needed(width: int, height: int, threads=None, channels: int = len(CHA
     per_texel = 4 * int(channels) + BYTES_PER_TEXEL_BESIDES_SUMS
     # Any other channel count than the plain bake's is a normal map's (with the colour, or from a height image).
     per_worker = BYTES_PER_WORKER if channels == len(CHANNELS) else BYTES_PER_NORMAL_WORKER
-    return int(width) * int(height) * per_texel + (threads or _default_threads()) * per_worker
+    return int(width) * int(height) * per_texel + (threads or default_threads()) * per_worker
 
 
 def available_memory() -> int | None:
@@ -110,7 +115,7 @@ def check_request(resolution, supersample=1, margin=16, memory_limit=None, threa
     return width, height
 
 
-def _default_threads() -> int:
+def default_threads() -> int:
     return max(1, min(8, os.cpu_count() or 1))
 
 
@@ -374,7 +379,7 @@ class _Job:
 
         total = len(chunks)
         done = 0
-        workers = self.threads or _default_threads()
+        workers = self.threads or default_threads()
         with ThreadPoolExecutor(max_workers=workers) as pool:
             pending = []
             for group in chunks.groups:

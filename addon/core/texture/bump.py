@@ -21,6 +21,9 @@ import numpy as np
 
 from ..errors import OptionError
 
+__all__ = ["height_gradients", "triangle_tangents", "perturb", "normalized", "to_tangent_space", "normal_map_colours",
+           "encode", "decode", "BumpSettings", "NormalBake", "bumped_colours", "NORMAL_SPACES", "GREENS"]
+
 WRAPS = ("REPEAT", "CLAMP", "MIRROR")
 NORMAL_SPACES = ("TANGENT", "OBJECT")
 GREENS = ("OPENGL", "DIRECTX")

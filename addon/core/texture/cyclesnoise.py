@@ -10,6 +10,11 @@ float32 unless it says otherwise.
 
 import numpy as np
 
+__all__ = ["hash_uint", "hash_to_float", "hash_floats", "Lattice", "perlin", "snoise", "random_offset", "Octaves",
+           "fbm", "multi_fractal", "hetero_terrain", "hybrid_multi_fractal", "ridged_multi_fractal", "fractal",
+           "noise_texture", "white_noise", "hash_cells", "voronoi_octave", "voronoi_distance_to_edge",
+           "voronoi_n_sphere_radius", "voronoi_texture", "FRACTALS", "VORONOI_FEATURES", "VORONOI_METRICS"]
+
 _SEEDS = {1: 0xdeadbeef + (1 << 2) + 13, 2: 0xdeadbeef + (2 << 2) + 13, 3: 0xdeadbeef + (3 << 2) + 13,
           4: 0xdeadbeef + (4 << 2) + 13}
 _SCALES = {1: 0.2500, 2: 0.6616, 3: 0.9820, 4: 0.8344}  # Perlin's output into about -1..1, per dimension

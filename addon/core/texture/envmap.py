@@ -18,6 +18,11 @@ import numpy as np
 from ..errors import OptionError
 from .shading import reflect as _reflect
 
+__all__ = ["blender_to_cube", "cube_to_blender", "reflect", "cube_face_uv", "cube_direction", "sphere_map_uv",
+           "sphere_map_direction", "equirect_direction", "equirect_position", "padded_faces", "sample_cube",
+           "cube_to_equirect", "equirect_to_cube", "cube_to_sphere_map", "sphere_map_to_cube", "lookup_reflection",
+           "assemble", "disassemble", "to_engine_faces", "from_engine_faces", "FACES", "FORWARD", "UP", "LAYOUTS"]
+
 FACES = ("+x", "-x", "+y", "-y", "+z", "-z")
 # Per face, in the cube frame: the axis it looks along, its right (u) and its up (v) directions.
 FORWARD = np.array([(1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)], dtype=np.float64)

@@ -20,6 +20,9 @@ from ..errors import OptionError
 from . import bake, procedural
 from .procedural import Param
 
+__all__ = ["bias", "gain", "Field", "HypertextureSpec", "hypertexture_spec", "grid_shape", "memory_needed",
+           "check_grid", "densities", "HYPERTEXTURES"]
+
 # What a density needs per voxel: the distance (4 bytes), the density and, for fire, the temperature (4
 # each), and the surface frame and noise of the slab at work (about 60 bytes a voxel of one slab).
 BYTES_PER_VOXEL = 12
@@ -78,7 +81,7 @@ class HypertextureSpec:
 
 
 def _noise(points, scale, t, seed, octaves=1, absolute=False):
-    return procedural._layered(points * scale, octaves, 2.0, 0.5, t, seed, np.float32, absolute)
+    return procedural.layered(points * scale, octaves, 2.0, 0.5, t, seed, np.float32, absolute)
 
 
 def _soft_shell(f: Field, v, t, seed):
@@ -106,7 +109,7 @@ def _fur(f: Field, v, t, seed):
 
 def _fire(f: Field, v, t, seed):
     rising = f.points - np.array([0.0, 0.0, v["speed"] * t])  # the turbulence moves up (+Z) as time goes on
-    turbulence = procedural._layered(rising * v["scale"], v["octaves"], 2.0, 0.5, 0.0, seed, np.float32, True)
+    turbulence = procedural.layered(rising * v["scale"], v["octaves"], 2.0, 0.5, 0.0, seed, np.float32, True)
     turbulence /= sum(0.5 ** o for o in range(int(v["octaves"])))
     height = np.clip(1.0 - f.distance / v["height"], 0.0, 1.0)
     flame = np.clip(height - v["flicker"] * turbulence, 0.0, 1.0)
@@ -116,7 +119,7 @@ def _fire(f: Field, v, t, seed):
 
 
 def _moss(f: Field, v, t, seed):
-    relief = 0.5 + 0.5 * procedural._layered(f.surface * v["scale"], 4, 2.0, 0.5, t, seed, np.float32, False)
+    relief = 0.5 + 0.5 * procedural.layered(f.surface * v["scale"], 4, 2.0, 0.5, t, seed, np.float32, False)
     top = v["thickness"] * np.clip(relief, 0.0, 1.0)
     density = np.clip((top - f.distance) / max(v["softness"], 1e-9), 0.0, 1.0)  # solid below, empty above
     return np.where(f.distance < 0, 0.0, density), None
@@ -182,7 +185,7 @@ def memory_needed(shape, hot=False, threads=None) -> int:
     """Bytes a density of ``shape`` voxels needs at its peak: the grids and one slab per thread."""
     voxels = int(np.prod(shape))
     slab = int(shape[0]) * int(shape[1]) * SLAB_BYTES_PER_VOXEL
-    return voxels * (BYTES_PER_VOXEL + (4 if hot else 0)) + (threads or bake._default_threads()) * slab
+    return voxels * (BYTES_PER_VOXEL + (4 if hot else 0)) + (threads or bake.default_threads()) * slab
 
 
 def check_grid(shape, hot=False, memory_limit=None, threads=None) -> None:
@@ -238,7 +241,7 @@ def densities(spec: HypertextureSpec, distance, origin, voxel: float, params=Non
             temperature[:, :, k] = np.asarray(heat, dtype=np.float32).reshape(nx, ny)
 
     done = 0
-    with ThreadPoolExecutor(max_workers=threads or bake._default_threads()) as pool:
+    with ThreadPoolExecutor(max_workers=threads or bake.default_threads()) as pool:
         for _ in pool.map(slab, range(nz)):
             done += 1
             if progress is not None and progress(done, nz) is False:

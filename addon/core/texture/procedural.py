@@ -16,6 +16,9 @@ import numpy as np
 
 from ..errors import OptionError
 
+__all__ = ["fade", "layered", "perlin", "noise", "fbm", "turbulence", "color_ramp", "smoothstep", "Param",
+           "resolve_params", "TextureSpec", "Shade", "texture_spec", "TEXTURES"]
+
 # Ken Perlin's permutation (the reference implementation of "Improving Noise", SIGGRAPH 2002).
 PERLIN_PERMUTATION = np.array([
     151, 160, 137, 91, 90, 15, 131, 13, 201, 95, 96, 53, 194, 233, 7, 225, 140, 36, 103, 30, 69, 142, 8, 99, 37,
@@ -201,7 +204,7 @@ def _time_slices(t):
     return here, (step + 1) * _TIME_OFFSET, fade(fraction)
 
 
-def _layered(points, octaves, lacunarity, gain, t, seed, dtype, absolute, gradient=False):
+def layered(points, octaves, lacunarity, gain, t, seed, dtype, absolute, gradient=False):
     """``sum_i gain^i * f(noise(lacunarity^i * p, t))`` with f the identity or abs, chunk by chunk: each
     chunk's points stay in cache through all the octaves and time slices. ``returns (n,)`` of ``dtype``;
     with ``gradient`` also its exact gradient, ``(value (n,), gradient (n, 3))`` (for |noise|, sign(noise)
@@ -256,7 +259,7 @@ def perlin(points, seed=None, dtype=np.float64) -> np.ndarray:
     keeps the lattice exact (cells are found in float64) and interpolates in single precision: about
     twice as fast, within 1e-5 of the float64 values.
     """
-    return _layered(points, 1, 1.0, 1.0, 0.0, seed, dtype, absolute=False)
+    return layered(points, 1, 1.0, 1.0, 0.0, seed, dtype, absolute=False)
 
 
 def noise(points, t=0.0, seed=None, dtype=np.float64) -> np.ndarray:
@@ -265,17 +268,17 @@ def noise(points, t=0.0, seed=None, dtype=np.float64) -> np.ndarray:
 
     ``points : (n, 3)``, ``t`` a number; ``returns (n,)`` of ``dtype``. ``noise(p, 0) == perlin(p)``.
     """
-    return _layered(points, 1, 1.0, 1.0, t, seed, dtype, absolute=False)
+    return layered(points, 1, 1.0, 1.0, t, seed, dtype, absolute=False)
 
 
 def fbm(points, octaves=6, lacunarity=2.0, gain=0.5, t=0.0, seed=None, dtype=np.float64) -> np.ndarray:
     """Fractional Brownian motion: ``sum_i gain^i * noise(lacunarity^i * p)`` over ``octaves`` octaves."""
-    return _layered(points, octaves, lacunarity, gain, t, seed, dtype, absolute=False)
+    return layered(points, octaves, lacunarity, gain, t, seed, dtype, absolute=False)
 
 
 def turbulence(points, octaves=6, lacunarity=2.0, gain=0.5, t=0.0, seed=None, dtype=np.float64) -> np.ndarray:
     """Perlin's turbulence: ``sum_i gain^i * |noise(lacunarity^i * p)|``."""
-    return _layered(points, octaves, lacunarity, gain, t, seed, dtype, absolute=True)
+    return layered(points, octaves, lacunarity, gain, t, seed, dtype, absolute=True)
 
 
 def _amplitude(octaves, gain) -> float:
@@ -438,8 +441,8 @@ AXIS_INDEX = {"X": 0, "Y": 1, "Z": 2}
 def _noise_field(p, t, seed, dtype, gradient, octaves=1, lacunarity=1.0, gain=1.0, absolute=False):
     """A layered noise and, when ``gradient`` is set, its exact gradient (else None)."""
     if gradient:
-        return _layered(p, octaves, lacunarity, gain, t, seed, dtype, absolute, gradient=True)
-    return _layered(p, octaves, lacunarity, gain, t, seed, dtype, absolute), None
+        return layered(p, octaves, lacunarity, gain, t, seed, dtype, absolute, gradient=True)
+    return layered(p, octaves, lacunarity, gain, t, seed, dtype, absolute), None
 
 
 def _clipped(value, slope):

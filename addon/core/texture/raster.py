@@ -16,6 +16,8 @@ import numpy as np
 from .. import meshdata
 from ..errors import OptionError
 
+__all__ = ["Fragments", "FragmentPlan", "iter_fragments", "rasterize", "uv_islands", "tangent_frames"]
+
 
 @dataclass
 class Fragments:

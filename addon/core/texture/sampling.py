@@ -17,6 +17,8 @@ import numpy as np
 
 from ..errors import OptionError
 
+__all__ = ["wrap_index", "bilinear", "bicubic", "sample", "sample_1d", "trilinear"]
+
 WRAP_MODES = ("REPEAT", "CLAMP", "MIRROR", "BLACK")
 FILTERS = ("BILINEAR", "NEAREST", "BICUBIC")
 

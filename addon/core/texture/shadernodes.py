@@ -21,6 +21,9 @@ from .. import colour
 from ..errors import TexturyError
 from . import cyclesnoise, sampling
 
+__all__ = ["Link", "Node", "Samples", "convert", "Evaluator", "evaluate", "unsupported", "rgb_to_hsv", "hsv_to_rgb",
+           "euler_matrix", "LUMINANCE", "LUMINANCE_5", "RAMP_TABLE", "IMAGE_FILTERS", "IMPLICIT_GENERATED"]
+
 # Cycles' luminance of linear Rec.709 (what a colour plugged into a float socket becomes): Blender 4.x's
 # colour configuration gives the sRGB standard's rounded weights, 5.x's (ACES-based) the exact ones.
 LUMINANCE = np.array([0.2126729, 0.7151522, 0.0721750])

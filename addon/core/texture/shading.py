@@ -10,6 +10,8 @@ import numpy as np
 
 from .bump import normalized
 
+__all__ = ["reflect", "phong"]
+
 
 def reflect(vectors, normals) -> np.ndarray:
     """``2 N (N . L) - L`` for ``vectors L (n, 3)`` about unit ``normals N (n, 3)``: ``returns (n, 3)``."""

@@ -9,6 +9,8 @@ from .. import meshdata
 from ..io import images
 from . import raster
 
+__all__ = ["layout_image", "contact_sheet", "BACKGROUND"]
+
 BACKGROUND = (0.02, 0.02, 0.025)
 FACE = (0.45, 0.5, 0.6)
 EDGE = (0.95, 0.95, 0.95)

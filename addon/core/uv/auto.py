@@ -30,6 +30,8 @@ from ..errors import OptionError, TexturyError
 from ..meshdata import MeshArrays, column_bounds, validate
 from . import developability, distortion, mapping
 
+__all__ = ["label", "Candidate", "Choice", "seam_ratio", "best", "evaluate", "choose", "DEFAULT_BUDGET"]
+
 SEAM_WEIGHT = 0.05
 OVERLAP_WEIGHT = 10.0
 # The candidates in the order they are tried; FAST and XATLAS are the Atlas mapping with its presets.

@@ -34,6 +34,8 @@ from .. import meshdata
 from ..errors import MeshError
 from . import nesting, overlap
 
+__all__ = ["ChartLayout", "start_directions", "cluster_directions", "edge_faces", "layout"]
+
 # k-means rounds that move the 26 starting directions to the mesh's own; each runs on at most
 # _SAMPLE_FACES faces (a regular sample), the last assignment on every face.
 KMEANS_ROUNDS = 3

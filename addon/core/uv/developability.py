@@ -21,6 +21,8 @@ import numpy as np
 
 from .. import meshdata
 
+__all__ = ["corner_angles", "Island", "Report", "analyse"]
+
 # Angle defects below this (radians) are flat: 1e-4 rad is 0.006 degrees, far above float rounding.
 DEFAULT_TOLERANCE = 1e-4
 # An island whose interior defects add up to more than this (radians; a sphere's add up to 4 pi) is curved

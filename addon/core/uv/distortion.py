@@ -24,6 +24,9 @@ from .. import meshdata
 from ..errors import OptionError
 from . import overlap
 
+__all__ = ["triangle_jacobians", "Summary", "Distortion", "measure", "overlapping_faces", "seam_edges", "seam_length",
+           "face_colours", "OVERLAP_RESOLUTION"]
+
 # A UV triangle with less than this share of the texture area its surface area deserves (at the layout's
 # overall scale) counts as collapsed: it shows no texture.
 DEGENERATE_SHARE = 1e-6

@@ -17,6 +17,10 @@ from ..meshdata import MeshArrays, column_bounds, distinct, face_corners, face_s
 from ..meshdata import problems as meshdata_problems
 from . import charts, distortion, unfold, unwrap
 
+__all__ = ["axis_frame", "planar", "to_window", "cylindrical", "spherical", "on_axis", "cube", "solid", "wrap",
+           "repair_seams", "repair_poles", "MappingOptions", "MappingReport", "select_faces", "map_mesh",
+           "planar_formula", "solid_corners", "MAPPINGS", "OLD_NAMES", "ATLAS_PRESETS", "AXES", "ORIGINS"]
+
 TWO_PI = 2.0 * np.pi
 
 MAPPINGS = ("PLANAR", "CYLINDRICAL", "SPHERICAL", "CUBE", "UNFOLD", "ATLAS")

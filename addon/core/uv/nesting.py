@@ -32,6 +32,9 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.lib.stride_tricks import as_strided
 
+__all__ = ["Placement", "bundled", "shelves", "bundles", "quarter_turn", "turned", "profiles", "Outlines", "outlines",
+           "nest", "COLUMNS"]
+
 # Charts no larger than BUNDLED_CELLS cells either way go on shelves into bundles BUNDLE_CELLS cells
 # wide and about as tall, each nested as a box (placing a speck costs as much as placing a large chart).
 BUNDLED_CELLS = 3

@@ -25,6 +25,8 @@ import numpy as np
 
 from .. import meshdata
 
+__all__ = ["faces", "layout_faces", "certified_clean", "prove", "suspects", "DEFAULT_RESOLUTION"]
+
 # Depth below which two triangles count as touching, not overlapping, as a share of a texel at the
 # check resolution (see :func:`faces`), DEFAULT_RESOLUTION texels across the layout unless told.
 TEXEL_SHARE = 1e-3

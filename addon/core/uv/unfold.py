@@ -23,6 +23,8 @@ from .. import meshdata
 from ..errors import MeshError
 from . import distortion
 
+__all__ = ["Unfolding", "plane_coordinates", "unfold", "mapping_corners"]
+
 # Corners of the same vertex whose unfolded positions differ by less than this share of the layout's
 # size are one UV point (flat cuts close up exactly; a single-precision mesh unfolds with rounding of about
 # a ten-millionth of its size, which faces laid from different sides do not share).

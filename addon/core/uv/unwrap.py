@@ -25,6 +25,8 @@ from ..errors import MeshError, OptionError
 from ..io import xatlas_adapter
 from . import distortion, unfold
 
+__all__ = ["UnwrapOptions", "UnwrapResult", "prepare", "unwrap", "PRESETS"]
+
 # xatlas's presets (the Atlas mapping's Fast preset is :mod:`.charts`, not xatlas).
 PRESETS = ("BALANCED", "QUALITY")
 # What changes from one try to the next when xatlas lays charts over each other (see :func:`unwrap`):
