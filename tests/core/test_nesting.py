@@ -393,6 +393,33 @@ def test_a_caves_first_box_is_the_roomiest_round_its_deepest_place():
     assert roomier >= 5
 
 
+def test_the_roomiest_box_round_a_column_is_the_largest_of_all_runs_by_brute_force():
+    # The search caves and pockets share: uneven floors and roofs, some columns no box may cross (an
+    # infinite floor), with and without an inset at the ends; the run it returns holds the box of most
+    # area of every run through the deepest column whose sides are both at least the least side.
+    rng = np.random.default_rng(11)
+    cell, least = 0.1, 0.25
+    for trial in range(60):
+        m = int(rng.integers(3, 30))
+        floor = rng.uniform(0.0, 1.0, m)
+        roof = floor + rng.uniform(0.0, 2.0, m)
+        floor[rng.random(m) < 0.15] = np.inf
+        deepest = int(np.argmax(roof - floor))
+        inset = 0.0 if trial % 2 else 0.05
+
+        def area(l, r, floor=floor, roof=roof, inset=inset):
+            rows, across = roof[l:r].min() - floor[l:r].max(), (r - l) * cell - inset
+            return rows * across if rows >= least and across >= least else -1.0
+
+        best = max(area(l, r) for l in range(deepest + 1) for r in range(deepest + 1, m + 1))
+        left, right = nesting._roomiest(deepest, floor, roof, cell, inset, least)
+        assert left <= deepest < right
+        if best > 0:
+            assert area(left, right) == pytest.approx(best)
+        else:
+            assert (left, right) == (deepest, deepest + 1)
+
+
 def test_a_ring_that_went_into_a_cave_still_takes_squares_in_its_hole():
     # Arches first (largest), then rings small enough for their caves, then squares that fit a ring's
     # hole: a ring in a cave brings its hole's box along, and everything stays a gap apart. Unturned,

@@ -220,12 +220,35 @@ def _column_runs(free) -> tuple[np.ndarray, np.ndarray]:
     return best_first, best_end
 
 
+def _roomiest(deepest, floor, roof, cell, inset, least) -> tuple[int, int]:
+    """Of the runs of columns round column ``deepest``, the one whose box (above the highest ``floor`` and
+    below the lowest ``roof`` over the run, ``(m,)`` each; a column no box may cross has an infinite
+    floor) has the most area, its width being the run's less ``inset``, both sides at least ``least``:
+    ``returns (left, right)`` columns, ``deepest, deepest + 1`` when no run holds such a box. Exact: every
+    pair of ends is tried, each side only as far as a box could still be tall enough (the room only
+    shrinks outwards)."""
+    left_floor = np.maximum.accumulate(floor[deepest::-1])
+    left_roof = np.minimum.accumulate(roof[deepest::-1])
+    right_floor = np.maximum.accumulate(floor[deepest:])
+    right_roof = np.minimum.accumulate(roof[deepest:])
+    n_left = max(1, int(np.searchsorted(left_floor - left_roof, -least, side="right")))
+    n_right = max(1, int(np.searchsorted(right_floor - right_roof, -least, side="right")))
+    rows = (np.minimum(left_roof[:n_left, None], right_roof[None, :n_right])
+            - np.maximum(left_floor[:n_left, None], right_floor[None, :n_right]))
+    across = (np.arange(n_left)[:, None] + np.arange(1, n_right + 1)) * cell - inset
+    area = np.where((rows >= least) & (across >= least), rows * across, -1.0)
+    i, j = divmod(int(area.argmax()), n_right)
+    return deepest - i, deepest + j + 1
+
+
 class _Pockets:
     """One chart's pockets: where its columns close over empty space, between a column's lowest and
     highest outline point yet outside the chart (an even number of border crossings to the left). A
     skyline never reaches a pocket, and every other chart stays a gap from the column profiles, so a box
     in one is a gap from everything but this chart; it is kept a gap from this chart's border by blocking
-    every cell near it. The boxes of a turn are found the first time the chart is put down in it."""
+    every cell near it. Each box is the roomiest (:func:`_roomiest`, as a cave's first) round the deepest
+    free column left, a gap from the boxes before. The boxes of a turn are found the first time the chart
+    is put down in it."""
 
     def __init__(self, segments, profiles, cell, gap, least):
         self.segments = segments  # per turn, the chart-local border segments (ax, ay, bx, by), closed loops
@@ -283,40 +306,21 @@ class _Pockets:
         if not free.any():
             return []
         first, end = _column_runs(free)
-        depth = (end - first).astype(np.float64)
-        first, end = first.tolist(), end.tolist()  # the widening below steps column by column
-        open_ = [e > f for f, e in zip(first, end, strict=True)]  # a column with room, not yet taken
+        floor, roof = first * cell, end * cell  # a column without room has none: no box crosses it
+        depth = roof - floor
         boxes = []
-        need = self.least / cell
         for _ in range(POCKET_BOXES):
             deepest = int(depth.argmax())
-            if depth[deepest] < need:
+            if depth[deepest] < self.least:
                 break
-            # Widen round the deepest column, to the side that keeps more rows, while the box grows.
-            left = right = deepest
-            lo, hi = first[deepest], end[deepest]
-            best, best_area = (left, right + 1, lo, hi), hi - lo
-            while True:
-                options = []
-                for beside in (left - 1, right + 1):
-                    if 0 <= beside < n_col and open_[beside]:
-                        rows = min(hi, end[beside]) - max(lo, first[beside])
-                        if rows >= need:
-                            options.append((rows, beside))
-                if not options:
-                    break
-                _, beside = max(options)
-                lo, hi = max(lo, first[beside]), min(hi, end[beside])
-                left, right = min(left, beside), max(right, beside)
-                if (hi - lo) * (right + 1 - left) > best_area:
-                    best, best_area = (left, right + 1, lo, hi), (hi - lo) * (right + 1 - left)
-            left, right, lo, hi = best
-            if right - left >= need:
-                boxes.append((left * cell, lo * cell, right * cell, hi * cell))
+            left, right = _roomiest(deepest, floor, roof, cell, 0.0, self.least)
+            lo, hi = float(floor[left:right].max()), float(roof[left:right].min())
+            if (right - left) * cell >= self.least and hi - lo >= self.least:
+                boxes.append((left * cell, lo, right * cell, hi))
             # The next box a gap away: the columns this one spans, and the gap's beside them, are taken.
             taken = slice(max(0, left - reach), min(n_col, right + reach))
             depth[taken] = -np.inf
-            open_[taken] = [False] * (taken.stop - taken.start)
+            floor[taken] = np.inf
         return boxes
 
 
@@ -584,7 +588,7 @@ class _Caves:
         """Record boxes between the skyline ``floor`` and a chart's ``bottom`` over its columns from ``x``
         (before the skyline rises over it): each over the run of columns round the deepest place left
         where the cave is at least half as deep (up to :data:`CAVE_BOXES`; the first, where that run's
-        floor or roof is uneven, the box of most area round the deepest place: :meth:`_roomiest`), a gap
+        floor or roof is uneven, the box of most area round the deepest place: :func:`_roomiest`), a gap
         below the chart (also sideways) and inset by half a gap at each end, so that boxes side by side
         are a gap apart."""
         if bottom.shape[0] < 2 * reach + 2 or float((bottom - floor).max()) - self.gap < smallest:
@@ -608,7 +612,8 @@ class _Caves:
             right = right if shallow[right] else shallow.shape[0]
             y0, y1 = float(floor[left:right].max()), float(ceiling[left:right].min())
             if found == 0 and y1 - y0 < CAVE_TALL * deep:
-                left, right = self._roomiest(deepest, floor, ceiling, depth, cell, smallest)
+                left, right = _roomiest(deepest, np.where(depth == -np.inf, np.inf, floor), ceiling, cell,
+                                        self.gap, smallest)
                 y0, y1 = float(floor[left:right].max()), float(ceiling[left:right].min())
             x0, x1 = (x + left) * cell + self.gap / 2, (x + right) * cell - self.gap / 2
             if y1 - y0 >= smallest and x1 - x0 >= smallest and self.count < self.box.shape[1]:
@@ -616,24 +621,6 @@ class _Caves:
                 self.count += 1
                 self.failed = None
             depth[left:right] = -np.inf
-
-    def _roomiest(self, deepest, floor, ceiling, depth, cell, smallest):
-        """Of the runs of columns round the ``deepest`` (none through a box before, where ``depth`` is
-        -inf), the one whose box has the most area: ``returns (left, right)`` columns."""
-        low_floor = np.where(depth == -np.inf, np.inf, floor)
-        left_floor = np.maximum.accumulate(low_floor[deepest::-1])
-        left_ceiling = np.minimum.accumulate(ceiling[deepest::-1])
-        right_floor = np.maximum.accumulate(low_floor[deepest:])
-        right_ceiling = np.minimum.accumulate(ceiling[deepest:])
-        # Each side only as far as a box could still be tall enough there (the room only shrinks outwards).
-        n_left = max(1, int(np.searchsorted(left_floor - left_ceiling, -smallest, side="right")))
-        n_right = max(1, int(np.searchsorted(right_floor - right_ceiling, -smallest, side="right")))
-        rows = (np.minimum(left_ceiling[:n_left, None], right_ceiling[None, :n_right])
-                - np.maximum(left_floor[:n_left, None], right_floor[None, :n_right]))
-        across = (np.arange(n_left)[:, None] + np.arange(1, n_right + 1)) * cell - self.gap
-        area = np.where((rows >= smallest) & (across >= smallest), rows * across, -1.0)
-        i, j = divmod(int(area.argmax()), n_right)
-        return deepest - i, deepest + j + 1
 
     def take(self, width, height, heights):
         """The tightest box that holds a chart of ``width, height`` (4 floats each, per turn) in some
