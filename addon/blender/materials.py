@@ -83,19 +83,44 @@ def target_materials(obj, every_material: bool):
 
 
 EMISSION_SOCKETS = ("Emission Color", "Emission")  # 4.0 and newer; before
+EMISSION_NODE = "Textury Emission"
+
+
+def _socket(sockets, identifier):
+    return next(socket for socket in sockets if socket.identifier == identifier)
 
 
 def show_in_emission(bsdf, texture_node) -> bool:
     """Where the Principled BSDF glows (an emissive glTF material: Emission Strength above 0 with a colour
-    that is not black, or a linked colour), let it glow with ``texture_node``'s colour, so the new texture
-    shows there too: ``returns`` whether it did."""
+    that is not black, or a linked colour), let it glow with its own colour times ``texture_node``'s,
+    through a Multiply node between them: the new texture shows where the material glowed and nowhere
+    else. A white glow (the white silhouette of an emissive glTF material) shows the texture; an emission
+    map keeps its dark parts dark, and a glTF export keeps it as the emissive texture (Blender's exporter
+    takes the first of two multiplied images, and a colour times an image as the factor and the image).
+    A second call reuses the node. ``returns`` whether it did."""
     socket = next((bsdf.inputs[name] for name in EMISSION_SOCKETS if name in bsdf.inputs), None)
     strength = bsdf.inputs.get("Emission Strength")
     if socket is None or strength is None or strength.default_value <= 0:
         return False
-    if not socket.is_linked and max(socket.default_value[:3]) <= 0:
-        return False
-    bsdf.id_data.links.new(texture_node.outputs["Color"], socket)
+    tree = bsdf.id_data
+    multiply = tree.nodes.get(EMISSION_NODE)
+    ours = multiply is not None and socket.is_linked and socket.links[0].from_node == multiply
+    if not ours:
+        if not socket.is_linked and max(socket.default_value[:3]) <= 0:
+            return False
+        if multiply is None:
+            multiply = tree.nodes.new("ShaderNodeMix")
+            multiply.name = multiply.label = EMISSION_NODE
+            multiply.data_type, multiply.blend_type = "RGBA", "MULTIPLY"
+            _socket(multiply.inputs, "Factor_Float").default_value = 1.0
+            multiply.location = (bsdf.location.x - 200, bsdf.location.y - 500)
+        glow = _socket(multiply.inputs, "A_Color")
+        if socket.is_linked:
+            tree.links.new(socket.links[0].from_socket, glow)
+        else:
+            glow.default_value = socket.default_value[:]
+        tree.links.new(_socket(multiply.outputs, "Result_Color"), socket)
+    tree.links.new(texture_node.outputs["Color"], _socket(multiply.inputs, "B_Color"))
     return True
 
 

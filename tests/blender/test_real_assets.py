@@ -197,9 +197,107 @@ def test_instanced_and_emissive_gltf_meshes_are_mapped_and_show_the_new_texture(
         assert obj.active_material.name.startswith("Glow")  # the file's own material, not a new one
         bsdf = materials.principled(obj.active_material)
         emission = next(name for name in materials.EMISSION_SOCKETS if name in bsdf.inputs)
-        shown = {link.to_socket.name for link in obj.active_material.node_tree.links
-                 if link.from_node.name == materials.IMAGE_NODE}
-        assert "Base Color" in shown and emission in shown
+        links = obj.active_material.node_tree.links
+        shown = {link.to_socket.name for link in links if link.from_node.name == materials.IMAGE_NODE}
+        glowing = {link.to_socket.name for link in links if link.from_node.name == materials.EMISSION_NODE}
+        assert "Base Color" in shown and emission in glowing
+
+
+def _glowing_plane(glow_map: bool):
+    """A plane whose material glows at strength 1: white all over, or (``glow_map``) through an emission
+    map black on the left half of the UV square and white on the right, as an engine's glTF material."""
+    bpy.ops.mesh.primitive_plane_add(size=2.0)
+    obj = bpy.context.active_object
+    material = bpy.data.materials.new("Glow")
+    if material.node_tree is None:
+        material.use_nodes = True
+    tree = material.node_tree
+    bsdf = next(node for node in tree.nodes if node.type == "BSDF_PRINCIPLED")
+    bsdf.inputs["Emission Strength"].default_value = 1.0
+    socket = bsdf.inputs["Emission Color" if "Emission Color" in bsdf.inputs else "Emission"]
+    if glow_map:
+        image = bpy.data.images.new("glow map", 8, 8, float_buffer=True)
+        pixels = np.ones((8, 8, 4), dtype=np.float32)
+        pixels[:, :4, :3] = 0.0
+        image.pixels.foreach_set(pixels.reshape(-1))
+        node = tree.nodes.new("ShaderNodeTexImage")
+        node.image, node.interpolation = image, "Closest"
+        tree.links.new(node.outputs["Color"], socket)
+    else:
+        socket.default_value = (1.0, 1.0, 1.0, 1.0)
+    obj.data.materials.append(material)
+    return obj, tree
+
+
+@pytest.mark.parametrize("glow_map", [False, True])
+def test_an_emissive_material_glows_with_the_new_texture_where_it_glowed_and_nowhere_else(scene, glow_map):
+    # Cycles' EMIT bake of the material once the preview's texture is wired in: a white glow shows the
+    # texture; an emission map keeps its black half black and shows the texture on its white half.
+    from addon.blender import materials  # noqa: PLC0415
+
+    obj, tree = _glowing_plane(glow_map)
+    colour = (0.2, 0.5, 0.8)
+    texture = bpy.data.images.new("new texture", 4, 4, float_buffer=True)
+    texture.pixels.foreach_set(np.tile([*colour, 1.0], 16).astype(np.float32))
+    materials.show_image(obj, texture, obj.data.uv_layers.active.name, "REPEAT", every_material=True)
+    materials.show_image(obj, texture, obj.data.uv_layers.active.name, "REPEAT", every_material=True)  # reused
+    assert sum(node.name.startswith(materials.EMISSION_NODE) for node in tree.nodes) == 1
+    scene.render.engine = "CYCLES"
+    scene.cycles.device, scene.cycles.samples = "CPU", 1
+    size = 16
+    target = bpy.data.images.new("emit", size, size, float_buffer=True)
+    node = tree.nodes.new("ShaderNodeTexImage")
+    node.image = target
+    tree.nodes.active = node
+    select_only(obj)
+    assert bpy.ops.object.bake(type="EMIT", margin=0) == {"FINISHED"}
+    pixels = np.empty(size * size * 4, dtype=np.float32)
+    target.pixels.foreach_get(pixels)
+    emitted = pixels.reshape(size, size, 4)[:, :, :3]
+    left, right = emitted[:, : size // 2 - 2], emitted[:, size // 2 + 2:]
+    np.testing.assert_allclose(right, np.broadcast_to(colour, right.shape), atol=1e-3)
+    np.testing.assert_allclose(left, 0.0 if glow_map else np.broadcast_to(colour, left.shape), atol=1e-3)
+
+
+_GLOW_EXPORT = """
+import json, struct, sys
+from pathlib import Path
+import bpy
+import numpy as np
+sys.path.insert(0, sys.argv[1])
+from tests.blender.test_real_assets import _glowing_plane
+from addon.blender import materials
+bpy.ops.wm.read_factory_settings(use_empty=True)
+obj, tree = _glowing_plane(glow_map=sys.argv[3] == "map")
+texture = bpy.data.images.new("new texture", 4, 4)
+texture.filepath_raw, texture.file_format = str(Path(sys.argv[2]).with_name("new texture.png")), "PNG"
+texture.save()
+materials.show_image(obj, texture, obj.data.uv_layers.active.name, "REPEAT", every_material=True)
+bpy.ops.export_scene.gltf(filepath=sys.argv[2], export_format="GLB")
+data = open(sys.argv[2], "rb").read()
+found = json.loads(data[20:20 + struct.unpack("<I", data[12:16])[0]])
+names = [found["images"][texture["source"]]["name"] for texture in found["textures"]]
+print("GLTF", json.dumps({"material": found["materials"][0], "textures": names}))
+"""
+
+
+@pytest.mark.parametrize("glow_map", [False, True])
+def test_an_exported_emissive_material_keeps_its_own_emission_map(tmp_path, glow_map):
+    # Blender's glTF exporter on the wired material: an emission map stays the emissive texture (the new
+    # texture is the base colour only); a white glow becomes the new texture at factor 1.
+    import json  # noqa: PLC0415
+
+    path = tmp_path / "glow.glb"
+    done = subprocess.run([sys.executable, "-c", _GLOW_EXPORT, str(ROOT), str(path), "map" if glow_map else "white"],
+                          capture_output=True, text=True, timeout=300, check=False, cwd=ROOT)
+    line = next((line for line in done.stdout.splitlines() if line.startswith("GLTF ")), None)
+    assert line is not None, done.stdout[-2000:] + done.stderr[-2000:]
+    found = json.loads(line[5:])
+    material, textures = found["material"], found["textures"]  # each texture's image's name
+    base = textures[material["pbrMetallicRoughness"]["baseColorTexture"]["index"]]
+    glow = textures[material["emissiveTexture"]["index"]]
+    assert base == "new texture" and glow == ("glow map" if glow_map else "new texture"), found
+    assert material["emissiveFactor"] == [1, 1, 1]
 
 
 def test_the_batch_maps_every_file_of_the_corpus(tmp_path):
