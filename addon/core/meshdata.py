@@ -19,7 +19,8 @@ from .errors import MeshError
 
 __all__ = ["MeshArrays", "face_sizes", "face_corners", "validate", "newell_normals", "corner_coordinates",
            "area_vectors", "finite_rows", "column_bounds", "distinct", "in_marked_groups", "fan_triangles",
-           "next_corners", "Edges", "edges", "edges_from", "linked_components", "pair_components", "roots", "problems"]
+           "polygon_triangles", "next_corners", "Edges", "edges", "edges_from", "linked_components", "pair_components",
+           "roots", "problems"]
 
 
 @dataclass
@@ -63,6 +64,12 @@ class MeshArrays:
         if "area_vectors" not in self._cache:
             self._cache["area_vectors"] = area_vectors(self.corner_xyz(), self.face_start)
         return self._cache["area_vectors"]
+
+    def triangles(self) -> np.ndarray:
+        """Triangles that tile each face (see :func:`polygon_triangles`): ``returns (t, 3) int64`` corners."""
+        if "triangles" not in self._cache:
+            self._cache["triangles"] = polygon_triangles(self.corner_xyz(), self.face_start, self.area_vectors())
+        return self._cache["triangles"]
 
     def mesh_edges(self) -> "Edges":
         """The mesh's edges, see :func:`edges` (or the mesh's own table, see :meth:`cache_edges`)."""
@@ -219,6 +226,123 @@ def fan_triangles(face_start: np.ndarray, n_corners: int) -> np.ndarray:
     first_tri = np.cumsum(n_tri) - n_tri
     k = np.arange(int(n_tri.sum())) - np.repeat(first_tri, n_tri)
     return np.stack([tri_face_start, tri_face_start + k + 1, tri_face_start + k + 2], axis=1)
+
+
+def polygon_triangles(corner_xyz, face_start, area=None) -> np.ndarray:
+    """Triangles that tile each polygon, as Blender triangulates faces to render them: ``corner_xyz`` the
+    corners' x, y and z (three ``(c,) float64`` arrays; for UVs, z zero), ``face_start (f,)``, ``area``
+    the faces' Newell vectors when the caller has them; ``returns (t, 3) int64`` corner indices, in the
+    order of :func:`fan_triangles` (each face's ``k - 2`` triangles together, faces in order), each wound
+    as its face; each triangle after a face's first adds one corner to the ones before it (its first two
+    corners are corners of an earlier triangle of the face, and their edge one of that triangle's), as the
+    fan's triangle ``(0, j + 1, j + 2)`` adds corner ``j + 2``.
+
+    A face keeps its fan from its first corner where every fan triangle faces the way the face does (all
+    convex polygons, most others); there a concave polygon's fan reaches outside it and covers its
+    neighbours, so its triangles would look flipped or overlapping where the polygon is neither. Those
+    faces are cut into ears in the plane across their normal (:func:`_ear_clipped`)."""
+    n_corners = corner_xyz[0].shape[0]
+    face_start = np.asarray(face_start, dtype=np.int64)
+    triangles = fan_triangles(face_start, n_corners)
+    sizes = face_sizes(face_start, n_corners).astype(np.int64)
+    if not (sizes > 3).any():
+        return triangles
+    if area is None:
+        area = area_vectors(corner_xyz, face_start)
+    face_of_triangle = np.repeat(np.arange(face_start.shape[0]), sizes - 2)
+    normal = area[face_of_triangle]
+    a, b, c = (triangles[:, k] for k in range(3))
+    e1 = [t[b] - t[a] for t in corner_xyz]
+    e2 = [t[c] - t[a] for t in corner_xyz]
+    facing = ((e1[1] * e2[2] - e1[2] * e2[1]) * normal[:, 0] + (e1[2] * e2[0] - e1[0] * e2[2]) * normal[:, 1]
+              + (e1[0] * e2[1] - e1[1] * e2[0]) * normal[:, 2])
+    concave = np.zeros(face_start.shape[0], dtype=bool)
+    concave[face_of_triangle[facing < 0]] = True
+    if not concave.any():
+        return triangles
+    first_triangle = np.cumsum(sizes - 2) - (sizes - 2)
+    for k in np.unique(sizes[concave]).tolist():  # faces of one size at a time, all at once
+        faces = np.flatnonzero(concave & (sizes == k))
+        corners = face_start[faces][:, None] + np.arange(k)
+        unit = area[faces] / np.linalg.norm(area[faces], axis=1, keepdims=True)
+        # Any two axes across the normal, right-handed round it, so the winding in the plane is the face's.
+        helper = np.where(np.abs(unit[:, :1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
+        axis_u = np.cross(helper, unit)
+        axis_u /= np.linalg.norm(axis_u, axis=1, keepdims=True)
+        axis_v = np.cross(unit, axis_u)
+        points = np.stack([corner_xyz[j][corners] for j in range(3)], axis=2)
+        plane = np.stack([np.einsum("fkj,fj->fk", points, axis) for axis in (axis_u, axis_v)], axis=2)
+        local = _ear_clipped(plane)
+        rows = first_triangle[faces][:, None] + np.arange(k - 2)
+        triangles[rows.reshape(-1)] = np.take_along_axis(corners[:, None, :].repeat(k - 2, axis=1), local,
+                                                         axis=2).reshape(-1, 3)
+    return triangles
+
+
+def _ear_clipped(plane) -> np.ndarray:
+    """Ear clipping of polygons of one size at once: ``plane (p, k, 2)`` each polygon's corners in its own
+    plane, counter-clockwise; ``returns (p, k - 2, 3) int64`` their triangles as corner numbers.
+
+    An ear is a corner whose triangle with its two neighbours turns counter-clockwise and holds no other
+    corner left. Each round cuts every other ear along each polygon at once (ears at an even place among
+    the corners left, so no two cut together are neighbours: their triangles cannot overlap, since each
+    cut's diagonal leaves the other ear on one side); then only the neighbours of the cut ears can have
+    changed, and only they are tested again. A polygon with ears at odd places only loses its first ear;
+    one without an ear (one that crosses itself) its first corner left. The triangles come last cut
+    first, each as (next, previous, ear corner): every ear adds its corner to the polygon left after its
+    round, across that polygon's edge."""
+    count, k = plane.shape[:2]
+    every = np.arange(count)
+    before = np.tile(np.roll(np.arange(k), 1), (count, 1))
+    after = np.tile(np.roll(np.arange(k), -1), (count, 1))
+    left = np.ones((count, k), dtype=bool)
+    x, y = plane[:, :, 0], plane[:, :, 1]
+
+    def ears(rows, candidate):
+        """Whether each corner ``candidate (m,)`` of polygon ``rows (m,)`` is an ear now: ``(m,) bool``."""
+        behind, ahead = before[rows, candidate], after[rows, candidate]
+        ax, ay, bx, by = x[rows, behind], y[rows, behind], x[rows, candidate], y[rows, candidate]
+        cx, cy = x[rows, ahead], y[rows, ahead]
+        ear = left[rows, candidate] & ((bx - ax) * (cy - by) - (by - ay) * (cx - bx) > 0)
+        # (m, corner): inside the candidate's triangle, its edges included, and still in the polygon?
+        px, py = x[rows], y[rows]
+        inside = left[rows].copy()
+        for x0, y0, x1, y1 in ((ax, ay, bx, by), (bx, by, cx, cy), (cx, cy, ax, ay)):
+            inside &= (x1 - x0)[:, None] * (py - y0[:, None]) - (y1 - y0)[:, None] * (px - x0[:, None]) >= 0
+        slot = np.arange(rows.shape[0])
+        for own in (candidate, behind, ahead):
+            inside[slot, own] = False
+        return ear & ~inside.any(axis=1)
+
+    rows, corners = np.repeat(every, k), np.tile(np.arange(k), count)
+    block = max(1, (1 << 22) // k)  # candidates tested at once: a few million cells
+    ear = np.concatenate([ears(rows[first:first + block], corners[first:first + block])
+                          for first in range(0, rows.shape[0], block)]).reshape(count, k)
+    out = np.empty((count, k - 2, 3), dtype=np.int64)
+    cut = np.zeros(count, dtype=np.int64)  # triangles cut from each polygon so far
+    while (cut < k - 3).any():
+        place = np.cumsum(left, axis=1) - 1  # each corner's place among the corners left
+        remaining = k - cut
+        chosen = ear & (place % 2 == 0) & ~((remaining % 2 == 1)[:, None] & (place == remaining[:, None] - 1))
+        # Where no ear stands at an even place, the first ear; where there is none at all, the first corner.
+        none = ~chosen.any(axis=1) & (cut < k - 3)
+        chosen[none, np.where(ear[none].any(axis=1), ear[none].argmax(axis=1), left[none].argmax(axis=1))] = True
+        # Never more than the triangles a polygon has left to give (three corners stay for the last).
+        chosen &= np.cumsum(chosen, axis=1) <= (k - 3 - cut)[:, None]
+        poly, corner = np.nonzero(chosen)
+        order = cut[poly] + (np.cumsum(chosen, axis=1)[poly, corner] - 1)
+        behind, ahead = before[poly, corner], after[poly, corner]
+        out[poly, k - 3 - order] = np.stack([ahead, behind, corner], axis=1)
+        cut += chosen.sum(axis=1)
+        left[poly, corner] = False
+        ear[poly, corner] = False
+        after[poly, behind] = ahead
+        before[poly, ahead] = behind
+        near_poly, near = np.concatenate([poly, poly]), np.concatenate([behind, ahead])
+        ear[near_poly, near] = ears(near_poly, near)
+    last = left.argmax(axis=1)
+    out[:, 0] = np.stack([before[every, last], last, after[every, last]], axis=1)
+    return out
 
 
 def next_corners(face_start: np.ndarray, n_corners: int) -> np.ndarray:

@@ -189,13 +189,12 @@ def test_the_fast_atlas_preset_maps_through_projection_charts():
     assert summary.clean and summary.l2 < 1.05
 
 
-def test_fan_triangle_vectors_follow_fan_triangles():
+def test_triangle_vectors_follow_the_triangles_that_tile_each_face():
     mesh = meshes._mesh(np.random.default_rng(5).normal(size=(9, 3)), [[0, 1, 2], [2, 3, 4, 5], [5, 6, 7, 8, 0, 1]],
                         "Mixed")
     sizes = meshdata.face_sizes(mesh.face_start, mesh.n_corners).astype(np.int64)
-    vectors, face_of = charts._triangle_vectors(mesh.corner_xyz(), mesh.face_start.astype(np.int64), sizes,
-                                                mesh.area_vectors())
-    corners = meshdata.fan_triangles(mesh.face_start, mesh.n_corners)
+    corners = mesh.triangles()
+    vectors, face_of = charts._triangle_vectors(mesh.corner_xyz(), corners, sizes, mesh.area_vectors())
     p = mesh.positions[mesh.corner_vert[corners]]
     np.testing.assert_allclose(vectors, np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), atol=1e-12)
     assert face_of.tolist() == [0, 1, 1, 2, 2, 2, 2]

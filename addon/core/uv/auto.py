@@ -224,7 +224,7 @@ def evaluate(mesh: MeshArrays, options: mapping.MappingOptions, seams=None, budg
         if not _try(candidate, mesh, options, seams, surface, clock, progress, index, steps):
             continue
         candidate.measured = distortion.measure(mesh.positions, mesh.corner_vert, mesh.face_start, candidate.uv,
-                                                overlap_resolution=0, mesh_edges=mesh_edges)
+                                                overlap_resolution=0, mesh_edges=mesh_edges, triangles=mesh.triangles())
         candidate.summary = candidate.measured.summary()
         if not candidate.summary.flipped:  # a flipped layout cannot win: its seams are never weighed
             candidate.seam_ratio = seam_ratio(mesh, candidate.uv, candidate.measured, mesh_edges)

@@ -169,7 +169,9 @@ def _principal(axis_u, axis_v, normal, anchor, weight, chart, n_chart):
 class _Projection:
     """Every chart projected onto its own plane, as :func:`_project` found it: the (u, v) of each vertex in
     its ``vertex_chart`` and of each ``border`` corner (a vertex on a border between charts, in its face's
-    chart ``border_chart``); each chart's box ``low, size (k, 2)``, its projected ``area (k,)`` and axes."""
+    chart ``border_chart``); each chart's box ``low, size (k, 2)``, its projected ``area (k,)`` and axes;
+    ``folded (k,) bool``: the charts of one face folded over itself, laid out as a convex polygon
+    (:func:`_unfolded_corners`) rather than projected, so packed by their box."""
 
     vertex_chart: np.ndarray
     border: np.ndarray
@@ -182,6 +184,7 @@ class _Projection:
     axis_u: np.ndarray
     axis_v: np.ndarray
     corner_chart: np.ndarray
+    folded: np.ndarray
 
     def corners(self, corner_vert, cos, sin, shift_u, shift_v, scale) -> np.ndarray:
         """Each chart turned (``cos, sin (k,)``), moved by ``shift_u, shift_v (k,)`` and scaled by ``scale``:
@@ -242,8 +245,10 @@ def _project(points, corner_vert, xyz, face_start, face_of_corner, area_vectors,
     area_sum = _group_sums(chart, area_vectors, n_chart)
     areas = _lengths(area_sum) / 2  # each chart's area as projected (along its mean normal)
     alone = np.flatnonzero(np.bincount(chart, minlength=n_chart)[chart] == 1)
+    folded = np.zeros(n_chart, dtype=bool)
     if alone.size:
         area_sum[chart[alone]] = _balanced(*triangles, alone)
+        folded[chart[alone[_tilted_from(area_sum[chart[alone]], *triangles, alone)]]] = True
     normal, axis_u, axis_v = _basis(area_sum)
     anchor = np.stack([component[face_start] for component in xyz], axis=1)
     axis_u, axis_v = _principal(axis_u, axis_v, normal, anchor, _lengths(area_vectors), chart,
@@ -272,8 +277,68 @@ def _project(points, corner_vert, xyz, face_start, face_of_corner, area_vectors,
         np.maximum.at(high[:, k], border_chart, at_border)
         at_vertices.append(at_vertex)
         at_borders.append(at_border)
+    if folded.any():  # laid out as convex polygons instead: each corner's (u, v) where its value is kept
+        faces = np.flatnonzero(folded[chart])
+        corners, local, surface = _unfolded_corners(faces, face_start, xyz, triangles)
+        owner = chart[faces]
+        in_border = np.full(corner_vert.shape[0], -1, dtype=np.int64)
+        in_border[border] = np.arange(border.shape[0])
+        at_corner = in_border[corners]
+        own = at_corner < 0  # the corner's vertex has this chart as its own
+        for k in range(2):
+            at_vertices[k][corner_vert[corners[own]]] = local[own, k]
+            at_borders[k][at_corner[~own]] = local[~own, k]
+        low[owner], high[owner] = 0.0, np.maximum.reduceat(local, np.searchsorted(corners, face_start[faces]))
+        areas[owner] = surface
     return _Projection(vertex_chart, border, border_chart, tuple(at_vertices), tuple(at_borders), low, high - low,
-                       areas, axis_u, axis_v, corner_chart)
+                       areas, axis_u, axis_v, corner_chart, folded)
+
+
+def _tilted_from(direction, vectors, face_of_triangle, faces) -> np.ndarray:
+    """Which of ``faces (k,)`` have a triangle (``vectors (t, 3)`` and ``face_of_triangle (t,)`` of all
+    faces) tilted more than :data:`MAX_TILT_DEGREES` from the face's ``direction (k, 3)``, the most any
+    plane could show it by: ``returns (k,) bool``."""
+    chosen = np.flatnonzero(np.isin(face_of_triangle, faces))
+    where = np.searchsorted(faces, face_of_triangle[chosen])
+    length = _lengths(vectors[chosen])
+    facing = np.einsum("ij,ij->i", vectors[chosen], direction[where])
+    bound = length * _lengths(direction)[where] * math.cos(math.radians(MAX_TILT_DEGREES))
+    tilted = np.zeros(faces.shape[0], dtype=bool)
+    tilted[where[(length > 0) & (facing <= bound)]] = True  # no direction at all (a flat bow tie): tilted
+    return tilted
+
+
+def _unfolded_corners(faces, face_start, xyz, triangles):
+    """A convex polygon for each of ``faces (k,)`` (folded over themselves: no plane shows all their
+    triangles): the corners on a circle, as far apart round it as they are along the face's border, its
+    area the face's surface area (``triangles``: the triangle vectors and their faces). Every triangle
+    of a face lists its corners in the face's order, so each keeps its winding on a convex polygon.
+    ``returns (corners (m,) of the faces in order, their (u, v) (m, 2) from the polygon's box's corner,
+    each face's area (k,))``."""
+    n_corner = xyz[0].shape[0]
+    sizes = np.diff(np.append(face_start, n_corner))[faces]
+    corners = meshdata.face_corners(face_start, np.diff(np.append(face_start, n_corner)), faces)
+    first = np.cumsum(sizes) - sizes
+    face_of = np.repeat(np.arange(faces.shape[0]), sizes)
+    following = corners + 1
+    following[first + sizes - 1] = corners[first]
+    edge = np.sqrt(sum((c[following] - c[corners]) ** 2 for c in xyz))
+    perimeter = np.add.reduceat(edge, first)
+    along = np.cumsum(edge) - np.repeat(np.cumsum(edge)[first] - edge[first], sizes)  # from each face's start
+    share = np.divide(along - edge, np.repeat(perimeter, sizes), out=np.repeat(1.0 / sizes, sizes) *
+                      (np.arange(corners.shape[0]) - np.repeat(first, sizes)), where=np.repeat(perimeter, sizes) > 0)
+    angle = 2 * math.pi * share
+    vectors, face_of_triangle = triangles
+    chosen = np.isin(face_of_triangle, faces)
+    surface = 0.5 * np.bincount(np.searchsorted(faces, face_of_triangle[chosen]), weights=_lengths(vectors[chosen]),
+                                minlength=faces.shape[0])
+    step = np.diff(np.append(angle, 0.0))
+    step[first + sizes - 1] = 2 * math.pi - angle[first + sizes - 1]
+    spread = np.add.reduceat(np.sin(step), first)  # twice the area of the unit circle's polygon
+    radius = np.sqrt(np.divide(2 * surface, spread, out=np.zeros_like(surface), where=spread > 1e-12))
+    local = np.stack([np.cos(angle), np.sin(angle)], axis=1) * radius[face_of, None]
+    local -= np.minimum.reduceat(local, first)[face_of]
+    return corners, local, surface
 
 
 def _pack(projection: _Projection, corner_vert, xyz, following, gap_share, boundary=None, pockets=True):
@@ -282,6 +347,8 @@ def _pack(projection: _Projection, corner_vert, xyz, following, gap_share, bound
     each other's holes, which needs every chart's border to bound exactly its faces, so no face lying
     over another): ``returns (corner_uv (c, 2), utilization)``."""
     size, low = projection.size, projection.low
+    if boundary is not None and projection.folded.any():  # a folded face's border is not its projection
+        boundary = boundary[~projection.folded[projection.corner_chart[boundary]]]
     place, item, box, low = _nest(size, low, projection.corner_chart, xyz, projection.axis_u, projection.axis_v,
                                   boundary, following, gap_share, pockets)
     # Each chart turned by its quarter turns and moved to its place: u' = cos u - sin v + shift, and so on
@@ -418,10 +485,19 @@ def layout(mesh: meshdata.MeshArrays, seams=None, resolution: int = 1024, paddin
     if seams is not None and len(seams):
         cut = mesh_edges.lookup(seams)
         crossable[cut[cut >= 0]] = False
-    triangle_vectors, face_of_triangle = _triangle_vectors(xyz, face_start, sizes, area_vectors)
+    triangles = mesh.triangles()
+    triangle_vectors, face_of_triangle = _triangle_vectors(xyz, triangles, sizes, area_vectors)
     points = np.asarray(mesh.positions, dtype=np.float64)
     project = functools.partial(_project, points, corner_vert, xyz, face_start, face_of_corner, area_vectors,
                                 (triangle_vectors, face_of_triangle))
+
+    def split(kept):
+        """Charts again from the edges ``kept`` (within the charts), each face whose triangles turned
+        away from its new chart's normal (a chart's normal changes as it splits) a chart of its own:
+        ``returns (chart, internal edges)``."""
+        chart = meshdata.pair_components(first[kept], second[kept], n_face)
+        chart = _detach_tilted(chart, area_vectors, triangle_vectors, face_of_triangle)
+        return chart, kept & (chart[first] == chart[second])
 
     def projected(chart, internal):
         """The charts projected, their border corners and their side-by-side layout for the check."""
@@ -443,20 +519,19 @@ def layout(mesh: meshdata.MeshArrays, seams=None, resolution: int = 1024, paddin
     # are a small part of the mesh they are searched face by face; when they are much of it (a scan
     # pleated all over), the marked faces become charts of their own at once (a search would take several
     # times longer), and what still overlaps is searched below.
-    proof = overlap.prove(apart, corner_vert, face_start, mesh_edges)
+    proof = overlap.prove(apart, corner_vert, face_start, mesh_edges, triangles=triangles)
     suspect = proof[0]
     recheck = meshdata.in_marked_groups(chart, suspect) if suspect.any() else suspect
     if not suspect.any():  # proved clean: no face lies over another
         overlapping = suspect
     elif np.count_nonzero(recheck) <= SEARCHED_SHARE * n_face:
         overlapping = overlap.layout_faces(apart, corner_vert, face_start, mesh_edges, one_way=True,
-                                           within=chart, proof=proof)
+                                           within=chart, proof=proof, triangles=triangles)
     else:
         rounds += 1
-        internal = internal & ~suspect[first] & ~suspect[second]
-        chart = meshdata.pair_components(first[internal], second[internal], n_face)
+        chart, internal = split(internal & ~suspect[first] & ~suspect[second])
         projection, boundary, apart = projected(chart, internal)
-        overlapping = _overlapping(apart, corner_vert, face_start, mesh_edges, chart, recheck)
+        overlapping = _overlapping(apart, corner_vert, face_start, mesh_edges, chart, recheck, triangles)
     report(0.6)
     # Every face that lies over another of its chart becomes a chart of its own, and what is left of each
     # chart falls apart into its connected pieces: no two faces that overlapped stay together.
@@ -469,21 +544,21 @@ def layout(mesh: meshdata.MeshArrays, seams=None, resolution: int = 1024, paddin
         else:
             kept = internal & ~overlapping[first] & ~overlapping[second]
         recheck = meshdata.in_marked_groups(chart, overlapping)
-        chart = meshdata.pair_components(first[kept], second[kept], n_face)  # kept edges lie within charts
-        internal = kept
+        chart, internal = split(kept)  # kept edges lie within charts
         projection, boundary, apart = projected(chart, internal)
         report(min(0.8, 0.6 + 0.05 * rounds))
-        overlapping = _overlapping(apart, corner_vert, face_start, mesh_edges, chart, recheck)
+        overlapping = _overlapping(apart, corner_vert, face_start, mesh_edges, chart, recheck, triangles)
     # A chart whose faces still lie over each other has no hole to tell by its border's crossings.
     corner_uv, covered = _pack(projection, corner_vert, xyz, mesh_edges.next_corner, padding / resolution, boundary,
                                pockets=not overlapping.any())
     return ChartLayout(corner_uv, chart, int(chart.max()) + 1, covered, rounds, int(np.count_nonzero(overlapping)))
 
 
-def _overlapping(apart, corner_vert, face_start, mesh_edges, chart, faces) -> np.ndarray:
+def _overlapping(apart, corner_vert, face_start, mesh_edges, chart, faces, triangles) -> np.ndarray:
     """The faces that lie over another face of their chart, among ``faces (f,) bool`` (whole charts; the
     others were cleared before and have not changed since), in the charts' side-by-side layout ``apart``
-    (charts apart from each other, so no face can lie over another chart's): ``returns (f,) bool``. The
+    (charts apart from each other, so no face can lie over another chart's), each face the ``triangles``
+    that tile it: ``returns (f,) bool``. The
     chosen faces are checked as a mesh of their own (the proof of :func:`overlap.prove` clears most charts
     at once; the faces of the others are searched pair by pair, exactly), at the same depth tolerance as
     the whole layout's."""
@@ -502,17 +577,21 @@ def _overlapping(apart, corner_vert, face_start, mesh_edges, chart, faces) -> np
     sub_low, sub_high = meshdata.column_bounds(sub_uv)
     whole, part = float((high - low).max()), float((sub_high - sub_low).max())
     resolution = overlap.DEFAULT_RESOLUTION * (part / whole if whole > 0 and part > 0 else 1.0)
+    renumbered = np.full(n_corner, -1, dtype=np.int64)
+    renumbered[corners] = np.arange(corners.shape[0])
+    first_triangle = np.cumsum(sizes - 2, dtype=np.int64) - (sizes - 2)
+    sub_triangles = renumbered[triangles[meshdata.face_corners(first_triangle, sizes - 2, chosen)]]
     result[chosen] = overlap.layout_faces(sub_uv, corner_vert[corners], sub_start, sub_edges, resolution=resolution,
-                                          one_way=True, within=chart[chosen])
+                                          one_way=True, within=chart[chosen], triangles=sub_triangles)
     return result
 
 
-def _triangle_vectors(xyz, face_start, sizes, area_vectors):
-    """``returns (triangle vectors (t, 3): normal times twice the area of each fan triangle, the face of
-    each triangle (t,))``, in the order of :func:`meshdata.fan_triangles`. A face's fan triangles add up
-    to its Newell vector, so the last triangle of each face is that vector less the others (half the
-    work on quads, none on triangles)."""
-    n_face = face_start.shape[0]
+def _triangle_vectors(xyz, triangles, sizes, area_vectors):
+    """``returns (triangle vectors (t, 3): normal times twice the area of each triangle that tiles a face
+    (``triangles (t, 3)``, see :func:`meshdata.polygon_triangles`), the face of each triangle (t,))``. A
+    face's triangles add up to its Newell vector, so the last triangle of each face is that vector less
+    the others (half the work on quads, none on triangles)."""
+    n_face = sizes.shape[0]
     fan = sizes - 2
     face_of_triangle = np.repeat(np.arange(n_face), fan)
     vectors = np.empty((face_of_triangle.shape[0], 3))
@@ -522,9 +601,10 @@ def _triangle_vectors(xyz, face_start, sizes, area_vectors):
     if others.any():
         face = np.repeat(np.arange(n_face), others)
         step = np.arange(face.shape[0]) - np.repeat(np.cumsum(others) - others, others)
-        apex, near = face_start[face], face_start[face] + step + 1
+        rows = triangles[last[face] - (others[face] - step)]
+        apex, near, far = rows[:, 0], rows[:, 1], rows[:, 2]
         x1, y1, z1 = (c[near] - c[apex] for c in xyz)
-        x2, y2, z2 = (c[near + 1] - c[apex] for c in xyz)
+        x2, y2, z2 = (c[far] - c[apex] for c in xyz)
         partial = np.stack([y1 * z2 - z1 * y2, z1 * x2 - x1 * z2, x1 * y2 - y1 * x2], axis=1)
         vectors[last[face] - (others[face] - step)] = partial
         vectors[last] -= _group_sums(face, partial, n_face)

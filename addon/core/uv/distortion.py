@@ -12,7 +12,8 @@ mapping progressive meshes", 2001). From them:
 
 Stretch is normalised by the layout's overall scale, ``sqrt(texture area / surface area)``, so a layout that
 is an isometry up to one uniform scale (what fitting into the unit square does) measures exactly 1.
-Polygons are measured on the fan triangles of :func:`meshdata.fan_triangles`; a face's value is the
+Polygons are measured on the triangles that tile them (:func:`meshdata.polygon_triangles`: the fan from
+the first corner, or ears where a concave polygon's fan would reach outside it); a face's value is the
 worst (or, for L2, the area-weighted mean square) of its triangles'.
 """
 
@@ -130,6 +131,7 @@ class Distortion:
     overlapping: np.ndarray
     scale: float
     usage: float = 0.0
+    triangles: np.ndarray | None = None  # (t, 3) the corners of the triangles measured
 
     def summary(self, threshold: float = 1.25) -> Summary:
         good = ~self.degenerate
@@ -158,7 +160,7 @@ class Distortion:
 
 
 def measure(positions, corner_vert, face_start, corner_uv, overlap_resolution: int = OVERLAP_RESOLUTION,
-            cancel=None, mesh_edges=None) -> Distortion:
+            cancel=None, mesh_edges=None, triangles=None) -> Distortion:
     """Measure the layout ``corner_uv : (c, 2)`` of a polygon mesh (``positions (n, 3)``, ``corner_vert
     (c,)``, ``face_start (f,)``).
 
@@ -166,14 +168,16 @@ def measure(positions, corner_vert, face_start, corner_uv, overlap_resolution: i
     ``overlap_resolution`` texels across the layout's bounding square (0: not looked for). A face is
     collapsed when its UVs have less than a millionth of the area its surface deserves. Faces of zero
     surface area are ignored (they show no texture). ``cancel()`` may return True to stop the overlap
-    search (:class:`InterruptedError`); ``mesh_edges``: the mesh's :class:`meshdata.Edges` when the caller
-    has them. ``returns`` :class:`Distortion`.
+    search (:class:`InterruptedError`); ``mesh_edges``: the mesh's :class:`meshdata.Edges` and
+    ``triangles``: its :func:`meshdata.polygon_triangles`, when the caller has them. ``returns``
+    :class:`Distortion`.
     """
     positions = np.asarray(positions, dtype=np.float64)
     corner_vert = np.asarray(corner_vert)
     face_start = np.asarray(face_start)
     corner_uv = np.asarray(corner_uv, dtype=np.float64)
-    triangles = meshdata.fan_triangles(face_start, corner_vert.shape[0])
+    if triangles is None:
+        triangles = meshdata.polygon_triangles(meshdata.corner_coordinates(positions, corner_vert), face_start)
     sizes = meshdata.face_sizes(face_start, corner_vert.shape[0]).astype(np.int64)
     big, small, signed, surface = (np.empty(triangles.shape[0]) for _ in range(4))
     for first in range(0, triangles.shape[0], TRIANGLE_CHUNK):  # in cache-sized chunks
@@ -218,7 +222,7 @@ def measure(positions, corner_vert, face_start, corner_uv, overlap_resolution: i
     stretch_min[~np.isfinite(stretch_min)] = 0.0
     measured = Distortion(face_surface, face_uv, stretch_max, stretch_min, l2, angle, area_ratio,
                           flipped & shown & ~degenerate, degenerate & shown, np.zeros(n_faces, dtype=bool), scale,
-                          _usage(corner_uv, uv_total))
+                          _usage(corner_uv, uv_total), triangles)
     if overlap_resolution:
         measured.overlapping = overlapping_faces(measured, corner_uv, corner_vert, face_start, mesh_edges,
                                                  overlap_resolution, cancel=cancel)
@@ -232,7 +236,7 @@ def overlapping_faces(measured: Distortion, corner_uv, corner_vert, face_start, 
     face to keep its winding is used when none is flipped or collapsed."""
     one_way = not (measured.flipped.any() or measured.degenerate.any())
     found = overlap.layout_faces(corner_uv, corner_vert, face_start, mesh_edges, resolution, one_way,
-                                 any_only=any_only, cancel=cancel)
+                                 any_only=any_only, cancel=cancel, triangles=measured.triangles)
     return found & (measured.surface_area > 0)
 
 

@@ -610,7 +610,7 @@ def _map_layout(mesh: MeshArrays, used, options: MappingOptions, report: Mapping
     report.overlapping = charted.overlapping
     if verify:  # the charts' own check has searched for overlaps; flipped and collapsed faces are measured here
         summary = distortion.measure(mesh.positions, mesh.corner_vert, mesh.face_start, work, 0,
-                                     mesh_edges=mesh.mesh_edges()).summary()
+                                     mesh_edges=mesh.mesh_edges(), triangles=mesh.triangles()).summary()
         summary.overlapping = charted.overlapping
         wrong = _describe_problems(summary)
         if wrong:
@@ -634,7 +634,8 @@ def _xatlas_layout(mesh, options, report, work, seams, progress, timeout, verify
     work[:] = result.corner_uv
     # Measured once: its overlaps searched when verifying, its coverage for the note either way.
     measured = distortion.measure(mesh.positions, mesh.corner_vert, mesh.face_start, work,
-                                  distortion.OVERLAP_RESOLUTION if verify else 0, mesh_edges=mesh.mesh_edges())
+                                  distortion.OVERLAP_RESOLUTION if verify else 0, mesh_edges=mesh.mesh_edges(),
+                                  triangles=mesh.triangles())
     wrong = _describe_problems(measured.summary()) if verify else None
     if wrong:
         report.notes.append(f"xatlas left {wrong} after {result.tries} tr{'ies' if result.tries > 1 else 'y'}, "
@@ -652,7 +653,7 @@ def _layout_problems(mesh: MeshArrays, corner_uv) -> str | None:
     """What is wrong with a layout, as words ('3 flipped and 12 overlapping faces'), or None when no face is
     flipped, collapsed or lying over another."""
     return _describe_problems(distortion.measure(mesh.positions, mesh.corner_vert, mesh.face_start, corner_uv,
-                                                 mesh_edges=mesh.mesh_edges()).summary())
+                                                 mesh_edges=mesh.mesh_edges(), triangles=mesh.triangles()).summary())
 
 
 def _describe_problems(summary) -> str | None:

@@ -248,7 +248,7 @@ class _Grid:
 
 
 def layout_faces(corner_uv, corner_vert, face_start, mesh_edges=None, resolution: float = DEFAULT_RESOLUTION,
-                 one_way=False, any_only=False, cancel=None, within=None, proof=None) -> np.ndarray:
+                 one_way=False, any_only=False, cancel=None, within=None, proof=None, triangles=None) -> np.ndarray:
     """The faces of a polygon layout that lie over another face: ``returns (f,) bool``.
 
     ``one_way``: the caller knows that every triangle keeps its winding (none flipped or collapsed); then
@@ -258,10 +258,14 @@ def layout_faces(corner_uv, corner_vert, face_start, mesh_edges=None, resolution
     from each other (as a packed atlas's are), so only the charts the proof cannot clear are searched.
     ``corner_uv (c, 2)``, ``corner_vert (c,)``, ``face_start (f,)``; ``mesh_edges``: the mesh's
     :class:`meshdata.Edges` (found here when not given); ``proof``: what :func:`prove` returned for this
-    layout, when the caller has it (``one_way`` only); the rest as for :func:`faces`.
+    layout, when the caller has it (``one_way`` only); ``triangles (t, 3)``: the corners of the triangles
+    that tile each face (the mesh's :func:`meshdata.polygon_triangles`; by default the UV polygons' own);
+    the rest as for :func:`faces`.
     """
     n_faces = len(face_start)
-    triangles = meshdata.fan_triangles(face_start, len(corner_vert))
+    if triangles is None:
+        uv = np.asarray(corner_uv, dtype=np.float64)
+        triangles = meshdata.polygon_triangles((uv[:, 0], uv[:, 1], np.zeros(uv.shape[0])), face_start)
     face_of = np.repeat(np.arange(n_faces), meshdata.face_sizes(face_start, len(corner_vert)) - 2)
     tri_uv = np.asarray(corner_uv)[triangles]
     if mesh_edges is None:
@@ -272,7 +276,7 @@ def layout_faces(corner_uv, corner_vert, face_start, mesh_edges=None, resolution
         suspect, group, safe = proof
     else:
         suspect, group, safe = _prove(corner_uv, corner_vert, face_start, mesh_edges, first_only=within is None,
-                                      points_only=not one_way, resolution=resolution)
+                                      points_only=not one_way, resolution=resolution, triangles=triangles)
     if one_way and not suspect.any():
         return suspect
     shared = (group[triangles], safe)
@@ -296,10 +300,11 @@ def certified_clean(corner_uv, corner_vert, face_start, mesh_edges) -> bool:
     return not suspects(corner_uv, corner_vert, face_start, mesh_edges, first_only=True).any()
 
 
-def prove(corner_uv, corner_vert, face_start, mesh_edges, resolution: float = DEFAULT_RESOLUTION):
+def prove(corner_uv, corner_vert, face_start, mesh_edges, resolution: float = DEFAULT_RESOLUTION, triangles=None):
     """The whole proof of :func:`suspects` with what the exact search reuses: ``returns (suspects (f,)
-    bool, corner group (c,), safe (g,) bool)``, to hand to :func:`layout_faces` as ``proof``."""
-    return _prove(corner_uv, corner_vert, face_start, mesh_edges, resolution=resolution)
+    bool, corner group (c,), safe (g,) bool)``, to hand to :func:`layout_faces` as ``proof``; ``triangles``
+    as for :func:`layout_faces` (then a concave polygon that they tile is proved like any other)."""
+    return _prove(corner_uv, corner_vert, face_start, mesh_edges, resolution=resolution, triangles=triangles)
 
 
 def suspects(corner_uv, corner_vert, face_start, mesh_edges, first_only=False) -> np.ndarray:
@@ -323,11 +328,14 @@ def suspects(corner_uv, corner_vert, face_start, mesh_edges, first_only=False) -
 
 
 def _prove(corner_uv, corner_vert, face_start, mesh_edges, first_only=False, points_only=False,
-           resolution=DEFAULT_RESOLUTION):
+           resolution=DEFAULT_RESOLUTION, triangles=None):
     """:func:`suspects`, and what the exact search can use: ``returns (marked (f,) bool, group (c,) int64,
     safe (g,) bool)``: each corner's UV point and, per point, whether the faces meeting there were found
     not to overlap there (then two triangles that share the point cannot overlap at all: each lies in its
-    own angle at the point). With ``points_only`` only that first part is done."""
+    own angle at the point). With ``points_only`` only that first part is done. Given the ``triangles
+    (t, 3)`` that tile each face, a reflex corner of a face they tile in UV (every one of them turning
+    counter-clockwise) takes its angle past a half turn, and its triangles at the corner lie inside it;
+    without them, or where they do not tile the face, a reflex corner is left to the exact search."""
     stored = np.ascontiguousarray(np.asarray(corner_uv, dtype=np.float32))  # as a UV map stores it
     uv = stored.astype(np.float64)
     corner_vert = np.asarray(corner_vert, dtype=np.int64)
@@ -370,8 +378,15 @@ def _prove(corner_uv, corner_vert, face_start, mesh_edges, first_only=False, poi
     empty = np.abs(twice_area) <= EMPTY_SHARE * np.abs(twice_area).sum() / max(n_face, 1)
     present = ~empty[face_of_corner]
     angle = np.where(present, angle, 0.0)
+    if triangles is not None and (angle < 0).any():
+        a, b, c = (uv[triangles[:, k]] for k in range(3))
+        turning = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
+        first_triangle = np.cumsum(meshdata.face_sizes(face_start, n) - 2) - (meshdata.face_sizes(face_start, n) - 2)
+        tiled = np.minimum.reduceat(turning, first_triangle) > 0 if turning.size else np.zeros(n_face, dtype=bool)
+        reflex = present & (angle < 0) & tiled[face_of_corner]
+        angle = np.where(reflex, angle + 2 * np.pi, angle)
     folded = present & (angle <= 0)
-    marked[face_of_corner[folded]] = True  # a reflex or flat polygon corner: left to the exact search
+    marked[face_of_corner[folded]] = True  # a reflex corner of a face not known to be tiled, or a flat one
     # Angles a hair past a turn (rounding: the map holds single precision) are let through where they could
     # only make an overlap shallower than the tolerance: its depth is the excess angle times the edge's
     # length, so each point allows the tolerance over its longest edge.

@@ -2,9 +2,9 @@
 """xatlas's atlases: charts, parametrisation and packing for meshes that cannot be unrolled.
 
 xatlas itself is called through its one adapter, :mod:`..io.xatlas_adapter`, in a child process (a crash
-or a hang there becomes an error, never Blender's). Triangles of polygons are handed over as the fan
-triangles of each face; marked seams are honoured by giving the vertices on them one copy per side, so no
-chart can cross them.
+or a hang there becomes an error, never Blender's). Triangles of polygons are handed over as the
+triangles that tile each face (:func:`meshdata.polygon_triangles`); marked seams are honoured by giving
+the vertices on them one copy per side, so no chart can cross them.
 
 xatlas splits vertices where charts meet; its output is mapped back to face corners through the
 triangle each corner belongs to. xatlas charts triangles, so it may put two triangles of one polygon in
@@ -145,7 +145,7 @@ def prepare(positions, corner_vert, face_start, seams=None, respect_seams=True):
         raise MeshError("The mesh has vertices with NaN or infinite coordinates; fix or delete them first")
     if positions.shape[0] >= 2**32 - 1 or corner_vert.shape[0] >= 2**31:
         raise MeshError("The mesh is too large for xatlas")
-    triangle_corners = meshdata.fan_triangles(face_start, corner_vert.shape[0])
+    triangle_corners = meshdata.polygon_triangles(meshdata.corner_coordinates(positions, corner_vert), face_start)
     if respect_seams and seams is not None and len(seams):
         vertex_of_corner, original = _split_along_seams(corner_vert, face_start, seams)
         vertices = _apart(positions, original, vertex_of_corner, corner_vert, face_start)
@@ -167,17 +167,18 @@ def prepare(positions, corner_vert, face_start, seams=None, respect_seams=True):
 
 def _close_split_faces(corner_uv, triangle_uv, triangle_corners, chart_of_triangle, first_of_face,
                        face_of_triangle) -> int:
-    """Give every polygon whose fan triangles xatlas put in different charts the chart of its first
+    """Give every polygon whose triangles xatlas put in different charts the chart of its first
     triangle: each later triangle keeps its own flattened shape from xatlas (``triangle_uv (t, 3, 2)``)
-    and is laid by a rotation and scale onto the diagonal it shares with the triangle before it, in
-    place. ``returns`` the number of polygons closed this way."""
+    and is laid by a rotation and scale onto the diagonal it shares with the triangles before it (its
+    first two corners, see :func:`meshdata.polygon_triangles`), in place. ``returns`` the number of
+    polygons closed this way."""
     split = chart_of_triangle != chart_of_triangle[first_of_face[face_of_triangle]]
     faces = meshdata.distinct(face_of_triangle[split])
     if faces.size == 0:
         return 0
     in_split = np.isin(face_of_triangle, faces)
     fan_index = np.arange(face_of_triangle.shape[0]) - first_of_face[face_of_triangle]
-    # Fan position by fan position (polygons have few corners): triangle j needs triangle j - 1 placed.
+    # Position by position in the face (polygons have few corners): triangle j needs those before it placed.
     for step in range(1, int(fan_index[in_split].max(initial=0)) + 1):
         triangle = np.flatnonzero(in_split & (fan_index == step))
         shape = triangle_uv[triangle]  # corners 0, j + 1, j + 2 of the face, as xatlas flattened them
@@ -193,7 +194,7 @@ def _close_split_faces(corner_uv, triangle_uv, triangle_corners, chart_of_triang
 
 
 def _split_faces(chart_of_triangle, first_of_face, face_of_triangle) -> np.ndarray:
-    """``(f,) bool``: polygons whose fan triangles xatlas put in more than one chart."""
+    """``(f,) bool``: polygons whose triangles xatlas put in more than one chart."""
     split = np.zeros(first_of_face.shape[0], dtype=bool)
     split[face_of_triangle[chart_of_triangle != chart_of_triangle[first_of_face[face_of_triangle]]]] = True
     return split
@@ -301,14 +302,14 @@ def _attempt(positions, corner_vert, face_start, vertices, triangles, triangle_c
     if low < 0.0 or high > 1.0:
         corner_uv -= low
         corner_uv /= high - low
-    measured = distortion.measure(positions, corner_vert, face_start, corner_uv)
+    measured = distortion.measure(positions, corner_vert, face_start, corner_uv, triangles=triangle_corners)
     gap = options.padding / options.resolution
     if closed and measured.overlapping.any():
         # Islands are xatlas's charts, each closed polygon with the chart of its first triangle.
         island_of_face = chart_of_triangle[first_of_face]
         _move_islands(corner_uv, triangle_corners, island_of_face[face_of_triangle], measured.overlapping,
                       face_of_triangle, gap)
-        measured = distortion.measure(positions, corner_vert, face_start, corner_uv)
+        measured = distortion.measure(positions, corner_vert, face_start, corner_uv, triangles=triangle_corners)
         # What still overlaps lies inside its own island: such polygons become islands of their own.
         split = _split_faces(chart_of_triangle, first_of_face, face_of_triangle)
         stuck = measured.overlapping & split
@@ -317,7 +318,7 @@ def _attempt(positions, corner_vert, face_start, vertices, triangles, triangle_c
             island_of_face = island_of_face.copy()
             island_of_face[stuck] = island_of_face.max() + 1 + np.arange(np.count_nonzero(stuck))
             _move_islands(corner_uv, triangle_corners, island_of_face[face_of_triangle], stuck, face_of_triangle, gap)
-            measured = distortion.measure(positions, corner_vert, face_start, corner_uv)
+            measured = distortion.measure(positions, corner_vert, face_start, corner_uv, triangles=triangle_corners)
     problems = int(np.count_nonzero(measured.flipped | measured.overlapping | measured.degenerate))
     return (problems, corner_uv, chart_of_triangle[first_of_face], int(result["charts"]), closed,
             float(result["utilization"]), float(result["seconds"]))
