@@ -228,6 +228,10 @@ def fan_triangles(face_start: np.ndarray, n_corners: int) -> np.ndarray:
     return np.stack([tri_face_start, tri_face_start + k + 1, tri_face_start + k + 2], axis=1)
 
 
+# A triangle whose corner angles' sine is below this is a sliver (three corners all but in a row).
+SLIVER_SINE = 1e-3
+
+
 def polygon_triangles(corner_xyz, face_start, area=None) -> np.ndarray:
     """Triangles that tile each polygon, as Blender triangulates faces to render them: ``corner_xyz`` the
     corners' x, y and z (three ``(c,) float64`` arrays; for UVs, z zero), ``face_start (f,)``, ``area``
@@ -237,10 +241,12 @@ def polygon_triangles(corner_xyz, face_start, area=None) -> np.ndarray:
     corners are corners of an earlier triangle of the face, and their edge one of that triangle's), as the
     fan's triangle ``(0, j + 1, j + 2)`` adds corner ``j + 2``.
 
-    A face keeps its fan from its first corner where every fan triangle faces the way the face does (all
-    convex polygons, most others); there a concave polygon's fan reaches outside it and covers its
-    neighbours, so its triangles would look flipped or overlapping where the polygon is neither. Those
-    faces are cut into ears in the plane across their normal (:func:`_ear_clipped`)."""
+    A face keeps its fan from its first corner where every fan triangle faces the way the face does and
+    none is a sliver (:data:`SLIVER_SINE`; all convex polygons without corners along their edges, most
+    others); elsewhere a concave polygon's fan reaches outside it and covers its neighbours, so its
+    triangles would look flipped or overlapping where the polygon is neither, and a sliver's normal is
+    no guide to its face's. Those faces are cut into ears in the plane across their normal
+    (:func:`_ear_clipped`), slivers last."""
     n_corners = corner_xyz[0].shape[0]
     face_start = np.asarray(face_start, dtype=np.int64)
     triangles = fan_triangles(face_start, n_corners)
@@ -256,8 +262,13 @@ def polygon_triangles(corner_xyz, face_start, area=None) -> np.ndarray:
     e2 = [t[c] - t[a] for t in corner_xyz]
     facing = ((e1[1] * e2[2] - e1[2] * e2[1]) * normal[:, 0] + (e1[2] * e2[0] - e1[0] * e2[2]) * normal[:, 1]
               + (e1[0] * e2[1] - e1[1] * e2[0]) * normal[:, 2])
+    # The fan turns over (a concave polygon), or lays a sliver along three corners in a row (a corner
+    # along a straight edge next to the first): a sliver's own normal is any way at all, and in another
+    # plane it may turn over or vanish.
+    spread = np.sqrt(sum(e * e for e in e1) * sum(e * e for e in e2) * np.einsum("ij,ij->i", normal, normal))
     concave = np.zeros(face_start.shape[0], dtype=bool)
-    concave[face_of_triangle[facing < 0]] = True
+    concave[face_of_triangle[facing < SLIVER_SINE * spread]] = True
+    concave &= np.einsum("ij,ij->i", area, area) > 0
     if not concave.any():
         return triangles
     first_triangle = np.cumsum(sizes - 2) - (sizes - 2)
@@ -284,7 +295,8 @@ def _ear_clipped(plane) -> np.ndarray:
     plane, counter-clockwise; ``returns (p, k - 2, 3) int64`` their triangles as corner numbers.
 
     An ear is a corner whose triangle with its two neighbours turns counter-clockwise and holds no other
-    corner left. Each round cuts every other ear along each polygon at once (ears at an even place among
+    corner left strictly inside; ears that are slivers (:data:`SLIVER_SINE`) wait while there are others.
+    Each round cuts every other ear along each polygon at once (ears at an even place among
     the corners left, so no two cut together are neighbours: their triangles cannot overlap, since each
     cut's diagonal leaves the other ear on one side); then only the neighbours of the cut ears can have
     changed, and only they are tested again. A polygon with ears at odd places only loses its first ear;
@@ -303,30 +315,39 @@ def _ear_clipped(plane) -> np.ndarray:
         behind, ahead = before[rows, candidate], after[rows, candidate]
         ax, ay, bx, by = x[rows, behind], y[rows, behind], x[rows, candidate], y[rows, candidate]
         cx, cy = x[rows, ahead], y[rows, ahead]
-        ear = left[rows, candidate] & ((bx - ax) * (cy - by) - (by - ay) * (cx - bx) > 0)
-        # (m, corner): inside the candidate's triangle, its edges included, and still in the polygon?
+        turn = (bx - ax) * (cy - by) - (by - ay) * (cx - bx)
+        ear = left[rows, candidate] & (turn > 0)
+        # (m, corner): strictly inside the candidate's triangle, and still in the polygon? (A corner on
+        # the cut itself, a straight corner along it, stays a corner of the polygon left: no harm.)
         px, py = x[rows], y[rows]
         inside = left[rows].copy()
         for x0, y0, x1, y1 in ((ax, ay, bx, by), (bx, by, cx, cy), (cx, cy, ax, ay)):
-            inside &= (x1 - x0)[:, None] * (py - y0[:, None]) - (y1 - y0)[:, None] * (px - x0[:, None]) >= 0
+            inside &= (x1 - x0)[:, None] * (py - y0[:, None]) - (y1 - y0)[:, None] * (px - x0[:, None]) > 0
         slot = np.arange(rows.shape[0])
         for own in (candidate, behind, ahead):
             inside[slot, own] = False
-        return ear & ~inside.any(axis=1)
+        ear &= ~inside.any(axis=1)
+        fat = turn >= SLIVER_SINE * np.hypot(bx - ax, by - ay) * np.hypot(cx - bx, cy - by)
+        return ear, ear & fat
 
     rows, corners = np.repeat(every, k), np.tile(np.arange(k), count)
     block = max(1, (1 << 22) // k)  # candidates tested at once: a few million cells
-    ear = np.concatenate([ears(rows[first:first + block], corners[first:first + block])
-                          for first in range(0, rows.shape[0], block)]).reshape(count, k)
+    found = [ears(rows[first:first + block], corners[first:first + block]) for first in range(0, rows.shape[0], block)]
+    ear = np.concatenate([one for one, _ in found]).reshape(count, k)
+    fat = np.concatenate([two for _, two in found]).reshape(count, k)
     out = np.empty((count, k - 2, 3), dtype=np.int64)
     cut = np.zeros(count, dtype=np.int64)  # triangles cut from each polygon so far
     while (cut < k - 3).any():
         place = np.cumsum(left, axis=1) - 1  # each corner's place among the corners left
         remaining = k - cut
-        chosen = ear & (place % 2 == 0) & ~((remaining % 2 == 1)[:, None] & (place == remaining[:, None] - 1))
-        # Where no ear stands at an even place, the first ear; where there is none at all, the first corner.
+        even = (place % 2 == 0) & ~((remaining % 2 == 1)[:, None] & (place == remaining[:, None] - 1))
+        # Ears that are no slivers at even places; else the first such ear, else the first ear, else
+        # (a polygon that crosses itself) the first corner.
+        chosen = fat & even
         none = ~chosen.any(axis=1) & (cut < k - 3)
-        chosen[none, np.where(ear[none].any(axis=1), ear[none].argmax(axis=1), left[none].argmax(axis=1))] = True
+        pick = np.where(fat[none].any(axis=1), fat[none].argmax(axis=1),
+                        np.where(ear[none].any(axis=1), ear[none].argmax(axis=1), left[none].argmax(axis=1)))
+        chosen[none, pick] = True
         # Never more than the triangles a polygon has left to give (three corners stay for the last).
         chosen &= np.cumsum(chosen, axis=1) <= (k - 3 - cut)[:, None]
         poly, corner = np.nonzero(chosen)
@@ -335,11 +356,11 @@ def _ear_clipped(plane) -> np.ndarray:
         out[poly, k - 3 - order] = np.stack([ahead, behind, corner], axis=1)
         cut += chosen.sum(axis=1)
         left[poly, corner] = False
-        ear[poly, corner] = False
+        ear[poly, corner] = fat[poly, corner] = False
         after[poly, behind] = ahead
         before[poly, ahead] = behind
         near_poly, near = np.concatenate([poly, poly]), np.concatenate([behind, ahead])
-        ear[near_poly, near] = ears(near_poly, near)
+        ear[near_poly, near], fat[near_poly, near] = ears(near_poly, near)
     last = left.argmax(axis=1)
     out[:, 0] = np.stack([before[every, last], last, after[every, last]], axis=1)
     return out

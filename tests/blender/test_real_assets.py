@@ -24,15 +24,19 @@ CHECK = 2048
 
 def independent_problems(mesh, layer: str) -> dict:
     """Flipped, collapsed and overlapping faces of a UV map, found without the product's own measures:
-    signed areas by the shoelace formula per fan triangle, and overlaps as texel centres of a 2048 x 2048
-    grid over the layout's square covered by two faces (the bake's rasteriser)."""
+    Blender's own triangles of each face (``loop_triangles``, as it renders them), their signed areas by
+    the shoelace formula, and overlaps as texel centres of a 2048 x 2048 grid over the layout's square
+    covered by two faces (the bake's rasteriser)."""
     arrays = slow_arrays(mesh)
     uv = uv_of(mesh, layer).astype(np.float64)
     sizes = np.diff(np.r_[arrays.face_start, len(arrays.corner_vert)])
-    face_of = np.repeat(np.arange(len(sizes)), sizes - 2)
-    start = np.repeat(arrays.face_start, sizes - 2)
-    step = np.arange(len(face_of)) - np.repeat(np.cumsum(sizes - 2) - (sizes - 2), sizes - 2)
-    corners = np.stack([start, start + step + 1, start + step + 2], axis=1)
+    mesh.calc_loop_triangles()
+    corners = np.empty(len(mesh.loop_triangles) * 3, dtype=np.int32)
+    mesh.loop_triangles.foreach_get("loops", corners)
+    corners = corners.reshape(-1, 3).astype(np.int64)
+    face_of = np.empty(len(mesh.loop_triangles), dtype=np.int32)
+    mesh.loop_triangles.foreach_get("polygon_index", face_of)
+    face_of = face_of.astype(np.int64)
     tri_uv = uv[corners]
     points = arrays.positions[arrays.corner_vert[corners]].astype(np.float64)
     surface = 0.5 * np.linalg.norm(np.cross(points[:, 1] - points[:, 0], points[:, 2] - points[:, 0]), axis=1)

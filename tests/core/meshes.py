@@ -148,3 +148,32 @@ def rotated_half_turn(mesh):
     """The same mesh turned 180 degrees about Z (its cylindrical and spherical u shift by exactly 0.5)."""
     positions = mesh.positions * np.array([-1.0, -1.0, 1.0])
     return MeshArrays(positions, mesh.corner_vert, mesh.face_start, name=mesh.name)
+
+
+def l_blocks(blocks=6, radius=30.0):
+    """A sheet of 2 x 2 blocks of unit cells, each block an L of three cells (a concave octagon whose
+    fan from its first corner turns over at its reflex corner) and a square, bent round a cylinder of
+    ``radius`` about the y axis: n-gons, concave, slightly non-planar, with corners along straight edges
+    where the blocks meet, as a CAD export or a limited dissolve leaves them."""
+    side = 2 * blocks + 1
+    x, y = np.meshgrid(np.arange(side, dtype=np.float64), np.arange(side, dtype=np.float64), indexing="ij")
+    angle = x.reshape(-1) / radius
+    positions = np.stack([radius * np.sin(angle), y.reshape(-1), radius * (1 - np.cos(angle))], axis=1)
+
+    def vertex(i, j):
+        return i * side + j
+
+    faces = []
+    for bi in range(blocks):
+        for bj in range(blocks):
+            i, j = 2 * bi, 2 * bj
+            ell = [(1, 2), (0, 2), (0, 1), (0, 0), (1, 0), (2, 0), (2, 1), (1, 1)]
+            faces.append([vertex(i + a, j + b) for a, b in ell])
+            faces.append([vertex(i + a, j + b) for a, b in [(1, 1), (2, 1), (2, 2), (1, 2)]])
+    return _mesh(positions, faces, "LBlocks")  # counter-clockwise seen from the cylinder's axis (+z)
+
+
+def polygon_area(points) -> float:
+    """The signed area of a closed polygon ``points (k, 2)`` by the shoelace formula."""
+    x, y = points[:, 0], points[:, 1]
+    return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))

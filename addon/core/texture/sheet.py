@@ -21,7 +21,9 @@ def layout_image(corner_uv, face_start, size: int = 512) -> np.ndarray:
     (where a texel's face differs from its neighbour's), the rest dark. ``corner_uv (c, 2)``, ``face_start
     (f,)``; ``returns (size, size, 3) float32``. What lies outside the unit square is not shown."""
     corner_uv = np.asarray(corner_uv, dtype=np.float64)
-    triangles = meshdata.fan_triangles(np.asarray(face_start), corner_uv.shape[0])
+    # The UV polygons' own triangles (a concave face's fan would paint over its neighbours).
+    triangles = meshdata.polygon_triangles((corner_uv[:, 0], corner_uv[:, 1], np.zeros(corner_uv.shape[0])),
+                                           np.asarray(face_start))
     face_of = np.repeat(np.arange(len(face_start)), meshdata.face_sizes(np.asarray(face_start),
                                                                         corner_uv.shape[0]) - 2)
     owner = np.full(size * size, -1, dtype=np.int64)

@@ -381,8 +381,16 @@ def _prove(corner_uv, corner_vert, face_start, mesh_edges, first_only=False, poi
     if triangles is not None and (angle < 0).any():
         a, b, c = (uv[triangles[:, k]] for k in range(3))
         turning = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
-        first_triangle = np.cumsum(meshdata.face_sizes(face_start, n) - 2) - (meshdata.face_sizes(face_start, n) - 2)
-        tiled = np.minimum.reduceat(turning, first_triangle) > 0 if turning.size else np.zeros(n_face, dtype=bool)
+        fan = meshdata.face_sizes(face_start, n) - 2
+        first_triangle = np.cumsum(fan) - fan
+        # Tiled: no triangle turns the other way deeper than the tolerance (a sliver of three corners
+        # along an edge that bends a little may turn over by a hair in another plane: its twice area is
+        # its depth times its longest side).
+        low, high = meshdata.column_bounds(uv)
+        depth = TEXEL_SHARE / resolution * float((high - low).max())
+        longest = np.sqrt(np.maximum.reduce([((q - r) ** 2).sum(axis=1) for q, r in ((a, b), (b, c), (c, a))]))
+        turned = (turning < -depth * longest).astype(np.int8)
+        tiled = np.maximum.reduceat(turned, first_triangle) == 0 if turning.size else np.zeros(n_face, dtype=bool)
         reflex = present & (angle < 0) & tiled[face_of_corner]
         angle = np.where(reflex, angle + 2 * np.pi, angle)
     folded = present & (angle <= 0)

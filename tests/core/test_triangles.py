@@ -1,0 +1,159 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""The triangles that tile each face (meshdata.polygon_triangles), and the layouts of meshes whose faces
+are concave n-gons or folded over themselves: checked against the polygons themselves (their shoelace
+areas, which no triangulation enters, and points inside them by their winding numbers)."""
+
+import numpy as np
+import pytest
+
+from addon.core import meshdata
+from addon.core.errors import MeshError
+from addon.core.uv import charts, distortion, mapping
+from tests.core import meshes
+
+
+def _in_plane(points, rng):
+    """Polygon corners ``points (k, 2)`` set into a random plane in space, turned and moved: (x, y, z)."""
+    frame, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+    if np.linalg.det(frame) < 0:
+        frame[:, 0] *= -1  # a rotation, so the winding round the plane's normal stays counter-clockwise
+    placed = np.c_[points, np.zeros(len(points))] @ frame.T + rng.normal(size=3) * 10
+    return tuple(np.ascontiguousarray(placed[:, k]) for k in range(3)), frame[:, 2]
+
+
+def _winding(polygon, point) -> int:
+    """How often the closed ``polygon (k, 2)`` winds round ``point (2,)`` (counter-clockwise positive)."""
+    angles = np.arctan2(polygon[:, 1] - point[1], polygon[:, 0] - point[0])
+    turn = np.diff(np.r_[angles, angles[0]])
+    return int(round(float(np.sum((turn + np.pi) % (2 * np.pi) - np.pi)) / (2 * np.pi)))
+
+
+def _star(k, rng):
+    """A random simple polygon: corners round a centre at increasing angles, no gap a half turn or more."""
+    while True:
+        angles = np.sort(rng.uniform(0, 2 * np.pi, k))
+        if np.max(np.diff(np.r_[angles, angles[0] + 2 * np.pi])) < 0.9 * np.pi:
+            radius = rng.uniform(0.2, 1.0, k)
+            return np.stack([radius * np.cos(angles), radius * np.sin(angles)], axis=1)
+
+
+def _comb(teeth):
+    """A comb: a spine along the bottom and ``teeth`` teeth up, no corner sees all the others."""
+    points = [(0.0, 0.0), (2.0 * teeth + 1, 0.0), (2.0 * teeth + 1, 1.0)]
+    for tooth in range(teeth, 0, -1):
+        x = 2.0 * tooth
+        points += [(x, 1.0), (x, 4.0), (x - 1, 4.0), (x - 1, 1.0)]
+    return np.array(points + [(0.0, 1.0)])
+
+
+def _spiral(turns, steps):
+    """A thick spiral: a strip wound ``turns`` times, its outer edge out and its inner edge back."""
+    t = np.linspace(0, 2 * np.pi * turns, steps)
+    outer = np.stack([(2 + t) * np.cos(t), (2 + t) * np.sin(t)], axis=1)
+    inner = np.stack([(1 + t) * np.cos(t), (1 + t) * np.sin(t)], axis=1)
+    return np.concatenate([outer, inner[::-1]])
+
+
+POLYGONS = {"comb": _comb(5), "spiral": _spiral(2.5, 60), **{f"star {k}": _star(k, np.random.default_rng(k))
+                                                             for k in (4, 5, 7, 12, 40)}}
+
+
+@pytest.mark.parametrize("name", POLYGONS)
+def test_the_triangles_of_a_polygon_tile_it_in_any_plane(name):
+    polygon = POLYGONS[name]
+    k = polygon.shape[0]
+    xyz, normal = _in_plane(polygon, np.random.default_rng(3))
+    triangles = meshdata.polygon_triangles(xyz, np.array([0]))
+    assert triangles.shape == (k - 2, 3)
+    points = np.stack(xyz, axis=1)[triangles]
+    facing = np.cross(points[:, 1] - points[:, 0], points[:, 2] - points[:, 0]) @ normal
+    # Every triangle faces the way the polygon does (or has no area: three corners in a row, as along the
+    # comb's spine), they add up to its area, and each lies inside it.
+    area = meshes.polygon_area(polygon)
+    assert (facing > -1e-12 * area).all()
+    assert 0.5 * facing.sum() == pytest.approx(area, rel=1e-9)
+    centres = polygon[triangles].mean(axis=1)
+    assert all(_winding(polygon, centre) == 1 for centre, twice in zip(centres, facing, strict=True) if twice > 1e-9)
+    # Each triangle lists its corners in the polygon's order, and each after the first adds one corner
+    # across an edge of the triangles before it.
+    for row in triangles:
+        assert ((np.roll(row, -np.argmin(row))[1:] - np.min(row)) > 0).all()
+        a, b, c = np.roll(row, -np.argmin(row))
+        assert a < b < c
+    seen, edges = set(triangles[0]), {frozenset(e) for e in ((0, 1), (1, 2), (2, 0)) for e in [triangles[0][list(e)]]}
+    for row in triangles[1:]:
+        assert row[0] in seen and row[1] in seen and row[2] not in seen
+        assert frozenset(row[:2]) in edges
+        seen.add(row[2])
+        edges |= {frozenset(row[[0, 2]]), frozenset(row[[1, 2]]), frozenset(row[:2])}
+
+
+def test_convex_faces_keep_their_fans_and_polygons_of_many_sizes_are_cut_together():
+    rng = np.random.default_rng(9)
+    polygons = [_star(k, rng) for k in (3, 4, 5, 5, 9, 9, 9, 16)] + [_comb(3), _spiral(1.5, 20)]
+    convex = [np.stack([np.cos(t), np.sin(t)], axis=1) for t in (np.linspace(0, 2 * np.pi, k, endpoint=False)
+                                                                for k in (3, 4, 6, 11))]
+    polygons += convex
+    corners = np.concatenate(polygons)
+    xyz = (corners[:, 0], corners[:, 1], np.zeros(corners.shape[0]))
+    sizes = np.array([len(p) for p in polygons])
+    face_start = np.cumsum(sizes) - sizes
+    together = meshdata.polygon_triangles(xyz, face_start)
+    alone = np.concatenate([meshdata.polygon_triangles(tuple(c[s:s + n] for c in xyz), np.array([0])) + s
+                            for s, n in zip(face_start, sizes, strict=True)])
+    np.testing.assert_array_equal(together, alone)
+    fan = meshdata.fan_triangles(face_start, corners.shape[0])
+    first = np.cumsum(sizes - 2) - (sizes - 2)
+    for start, count in zip(first[-4:], (sizes - 2)[-4:], strict=True):
+        np.testing.assert_array_equal(together[start:start + count], fan[start:start + count])
+
+
+def _polygons_clean(mesh, corner_uv):
+    """Every face's UV polygon turns the way the face does with a fair share of the texture (shoelace
+    areas against the surface's, no triangulation involved), and no grid point lies in two UV polygons."""
+    sizes = meshdata.face_sizes(mesh.face_start, mesh.n_corners)
+    uv = np.asarray(corner_uv, dtype=np.float64)
+    areas = np.array([meshes.polygon_area(uv[s:s + n]) for s, n in zip(mesh.face_start, sizes, strict=True)])
+    surface = np.linalg.norm(mesh.area_vectors(), axis=1) / 2
+    share = areas / surface / (areas.sum() / surface.sum())
+    grid = np.stack(np.meshgrid(np.linspace(0, 1, 97), np.linspace(0, 1, 97)), axis=-1).reshape(-1, 2)
+    covered = np.zeros(grid.shape[0], dtype=int)
+    for s, n in zip(mesh.face_start, sizes, strict=True):
+        polygon = uv[s:s + n]
+        low, high = polygon.min(axis=0), polygon.max(axis=0)
+        near = np.flatnonzero(((grid >= low) & (grid <= high)).all(axis=1))
+        covered[near] += [abs(_winding(polygon, point)) for point in grid[near]]
+    return share.min() > 0.2 and (covered <= 1).all()
+
+
+def test_the_fast_atlas_lays_out_concave_ngons_whose_fans_turn_over():
+    mesh = meshes.l_blocks()
+    fan = meshdata.fan_triangles(mesh.face_start, mesh.n_corners)
+    assert (mesh.triangles() != fan).any()  # the L's fan from its first corner turns over
+    corner_uv, report = mapping.map_mesh(mesh, mapping.MappingOptions(mapping="ATLAS", unwrap_preset="FAST"))
+    assert _polygons_clean(mesh, corner_uv)
+    measured = distortion.measure(mesh.positions, mesh.corner_vert, mesh.face_start, corner_uv)
+    assert measured.summary().clean and measured.summary().l2 < 1.01
+    # A sheet that bends by less than the tilt allowed is one chart: the concave faces do not split it.
+    assert charts.layout(mesh).charts == 1
+
+
+def test_a_face_folded_over_itself_gets_a_convex_polygon_of_its_own():
+    # Two quads of a strip, and between them a bow tie (a quad whose corners cross: its triangles face
+    # opposite ways) and a quad creased shut: no plane shows them without turning a triangle over.
+    positions = [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [2, 1, 0], [2, 0, 0], [3, 0, 0], [3, 1, 0],
+                 [2, 0.02, 0.999], [4, 0, 0], [4, 1, 0]]
+    faces = [[0, 1, 2, 3], [1, 4, 5, 2], [5, 6, 7, 4], [6, 9, 10, 8], [8, 10, 7, 6]]
+    mesh = meshes._mesh(positions, faces, "Folded")
+    corner_uv, _ = mapping.map_mesh(mesh, mapping.MappingOptions(mapping="ATLAS", unwrap_preset="FAST"))
+    measured = distortion.measure(mesh.positions, mesh.corner_vert, mesh.face_start, corner_uv)
+    assert measured.summary().clean, measured.summary().describe()
+    assert (corner_uv >= 0).all() and (corner_uv <= 1).all()
+
+
+def test_without_the_convex_polygon_a_bow_tie_is_refused(monkeypatch):
+    positions = [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [2, 1, 0], [2, 0, 0]]
+    mesh = meshes._mesh(positions, [[0, 1, 2, 3], [1, 4, 5, 2]], "BowTie")
+    monkeypatch.setattr(charts, "_tilted_from", lambda direction, *rest: np.zeros(direction.shape[0], dtype=bool))
+    with pytest.raises(MeshError, match="flipped|collapsed"):
+        mapping.map_mesh(mesh, mapping.MappingOptions(mapping="ATLAS", unwrap_preset="FAST"))
