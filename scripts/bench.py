@@ -375,7 +375,8 @@ def _layout_facts(obj, layer) -> dict:
 
     arrays = mesh_io.read_mesh(obj.data, edges=True)
     summary = distortion.measure(arrays.positions, arrays.corner_vert, arrays.face_start,
-                                 mesh_io.read_uv(obj.data, layer), mesh_edges=arrays.mesh_edges()).summary()
+                                 mesh_io.read_uv(obj.data, layer), mesh_edges=arrays.mesh_edges(),
+                                 triangles=arrays.triangles()).summary()
     return {"l2": round(summary.l2, 4), "usage": round(summary.usage, 3), "clean": summary.clean,
             "overlapping": summary.overlapping, "flipped": summary.flipped, "collapsed": summary.degenerate}
 

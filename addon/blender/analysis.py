@@ -58,7 +58,7 @@ def analyse(arrays, layer, uv, seams, candidates: bool = True, budget: float = a
         else:
             cancel = None if progress is None else (lambda: progress(0.0) is False)
             measured = distortion.measure(arrays.positions, arrays.corner_vert, arrays.face_start, uv,
-                                          cancel=cancel, mesh_edges=mesh_edges)
+                                          cancel=cancel, mesh_edges=mesh_edges, triangles=arrays.triangles())
             ratio = auto.seam_ratio(arrays, uv, measured, mesh_edges)
             lines.append(f"UV map '{layer}': {measured.summary().describe()}; seams {ratio:.2f}")
     else:

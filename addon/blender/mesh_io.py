@@ -31,7 +31,8 @@ _NAME_PROBE = 1024
 def read_mesh(mesh, normals: bool = False, edges: bool = False) -> MeshArrays:
     """The mesh's vertices, corners and faces (and face normals when asked) as :class:`MeshArrays`; with
     ``edges``, the mesh's own edge table too (what the unwrappers need; faster than finding the edges
-    again)."""
+    again), and Blender's own triangles of its faces (what it renders and bakes and every exporter
+    writes: a layout is judged on them, see :meth:`MeshArrays.triangles`)."""
     n_vert, n_corner, n_face = len(mesh.vertices), len(mesh.loops), len(mesh.polygons)
     positions = np.empty(n_vert * 3, dtype=np.float32)
     corner_vert = np.empty(n_corner, dtype=np.int32)
@@ -52,7 +53,20 @@ def read_mesh(mesh, normals: bool = False, edges: bool = False) -> MeshArrays:
         corner_edge = np.empty(n_corner, dtype=np.int32)
         mesh.attributes[".corner_edge"].data.foreach_get("value", corner_edge)
         arrays.cache_edges(meshdata.edges_from(corner_edge, _edge_vertices(mesh), face_start))
+        triangles = _face_triangles(mesh, face_start, n_corner)
+        if triangles is not None:
+            arrays.cache_triangles(triangles)
     return arrays
+
+
+def _face_triangles(mesh, face_start, n_corner):
+    """Blender's loop triangles as :func:`meshdata.polygon_triangles` orders them (each face's k - 2
+    together, faces in order), or None when they do not come so."""
+    corners = loop_triangles(mesh).astype(np.int64)
+    owner = np.empty(corners.shape[0], dtype=np.int32)
+    mesh.loop_triangles.foreach_get("polygon_index", owner)
+    expected = np.repeat(np.arange(face_start.shape[0]), meshdata.face_sizes(face_start, n_corner) - 2)
+    return corners if np.array_equal(owner, expected) else None
 
 
 def _edge_vertices(mesh) -> np.ndarray:

@@ -108,7 +108,7 @@ class TEXTURY_OT_map_uv(MappingProperties, ModalJob, bpy.types.Operator):
                     if obj is not None:
                         arrays = job.arrays
                         measured = distortion.measure(arrays.positions, arrays.corner_vert, arrays.face_start, uv,
-                                                      mesh_edges=arrays.mesh_edges())
+                                                      mesh_edges=arrays.mesh_edges(), triangles=arrays.triangles())
                         analysis.write_colours(obj, measured, "STRETCH")
         label = dict((key, name) for key, name, _ in MAPPING_ITEMS)[self.mapping]
         for name, layer, report in results:

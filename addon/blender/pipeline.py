@@ -280,9 +280,10 @@ def measure_objects(objects, uv_layer: str, reports, resolution: int, kind: str)
     said = {name: report for name, _, report in reports}
     measured = []
     for obj in objects:
-        arrays = mesh_io.read_mesh(obj.data)
+        arrays = mesh_io.read_mesh(obj.data, edges=True)
         uv = mesh_io.read_uv(obj.data, uv_layer)
-        found = distortion.measure(arrays.positions, arrays.corner_vert, arrays.face_start, uv)
+        found = distortion.measure(arrays.positions, arrays.corner_vert, arrays.face_start, uv,
+                                   mesh_edges=arrays.mesh_edges(), triangles=arrays.triangles())
         summary = found.summary()
         surface, covered = float(found.surface_area.sum()), float(np.abs(found.uv_area).sum())
         measured.append({

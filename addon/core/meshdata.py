@@ -66,7 +66,8 @@ class MeshArrays:
         return self._cache["area_vectors"]
 
     def triangles(self) -> np.ndarray:
-        """Triangles that tile each face (see :func:`polygon_triangles`): ``returns (t, 3) int64`` corners."""
+        """Triangles that tile each face: the ones the mesh came with (Blender's own, see
+        :meth:`cache_triangles`), else :func:`polygon_triangles`: ``returns (t, 3) int64`` corners."""
         if "triangles" not in self._cache:
             self._cache["triangles"] = polygon_triangles(self.corner_xyz(), self.face_start, self.area_vectors())
         return self._cache["triangles"]
@@ -80,6 +81,11 @@ class MeshArrays:
     def cache_edges(self, table: "Edges") -> None:
         """Keep the mesh's own edge table (see :func:`edges_from`) for :meth:`mesh_edges`."""
         self._cache["edges"] = table
+
+    def cache_triangles(self, corners: np.ndarray) -> None:
+        """Keep the mesh's own triangles ``(t, 3)`` corners, ordered as :func:`polygon_triangles` orders
+        them, for :meth:`triangles`."""
+        self._cache["triangles"] = np.asarray(corners, dtype=np.int64)
 
 
 def face_sizes(face_start: np.ndarray, n_corners: int) -> np.ndarray:

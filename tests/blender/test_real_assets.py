@@ -85,6 +85,40 @@ def test_every_layout_of_every_real_mesh_is_clean(scene, name, kind):
         assert found["inside"]
 
 
+# Meshes like the corpus's: its meshes with their nearly flat faces dissolved into n-gons, concave and
+# slightly bent (what a CAD export or a decimation leaves), and smoothed once (creases folded shut, faces
+# turned into bow ties where a sharp part is thin).
+VARIANTS = [(name, "DISSOLVE") for name in MESHES] + [(name, "SUBDIVIDE") for name in
+                                                       ("adis16480.obj", "fandisk.obj", "helmet.glb", "milktruck.glb",
+                                                        "spot.obj", "teapot.obj")]
+
+
+def _variant(name, kind):
+    obj = _largest(CORPUS / name)
+    if kind == "DISSOLVE":
+        modifier = obj.modifiers.new("Dissolve", "DECIMATE")
+        modifier.decimate_type, modifier.angle_limit = "DISSOLVE", np.radians(5.0)
+    else:
+        modifier = obj.modifiers.new("Smooth", "SUBSURF")
+        modifier.levels = 1
+    bpy.ops.object.modifier_apply(modifier=modifier.name)
+    return obj
+
+
+@pytest.mark.parametrize(("name", "variant"), VARIANTS)
+@pytest.mark.parametrize("kind", ["AUTO", "FAST"])
+def test_every_layout_of_meshes_like_the_corpus_is_clean(scene, name, variant, kind):
+    obj = _variant(name, variant)
+    if variant == "DISSOLVE":
+        assert max(len(polygon.vertices) for polygon in obj.data.polygons) > 8  # n-gons, as meant
+    options = {"mapping": "AUTO"} if kind == "AUTO" else {"mapping": "ATLAS", "unwrap_preset": kind}
+    assert bpy.ops.textury.map_uv(uv_layer="Checked", **options) == {"FINISHED"}
+    found = independent_problems(obj.data, "Checked")
+    assert (found["flipped"], found["collapsed"], found["overlapping"]) == (0, 0, 0), found
+    if kind != "AUTO":
+        assert found["inside"]
+
+
 def _share_of_square(mesh, layer: str) -> float:
     """The share of its layout's bounding square a UV map covers: the sum of its fan triangles' areas
     (shoelace, over the slow API) over the square's area. Faces lying over others count twice, which only

@@ -491,13 +491,24 @@ def layout(mesh: meshdata.MeshArrays, seams=None, resolution: int = 1024, paddin
     project = functools.partial(_project, points, corner_vert, xyz, face_start, face_of_corner, area_vectors,
                                 (triangle_vectors, face_of_triangle))
 
-    def split(kept):
-        """Charts again from the edges ``kept`` (within the charts), each face whose triangles turned
-        away from its new chart's normal (a chart's normal changes as it splits) a chart of its own:
+    def split(kept, changed):
+        """Charts again from the edges ``kept`` (within the charts), each face among the ``changed`` ones
+        whose triangles turned away from its new chart's normal (a chart's normal moves as it splits) a
+        chart of its own; the charts of the others stay as they were, and as they were checked:
         ``returns (chart, internal edges)``."""
         chart = meshdata.pair_components(first[kept], second[kept], n_face)
-        chart = _detach_tilted(chart, area_vectors, triangle_vectors, face_of_triangle)
-        return chart, kept & (chart[first] == chart[second])
+        return connected(chart, _detach_tilted(chart, area_vectors, triangle_vectors, face_of_triangle,
+                                               among=changed), kept)
+
+    def connected(pieces, chart, joined):
+        """The charts as connected pieces, joined across the edges ``joined`` within each, given the
+        connected ``pieces`` of ``joined`` and ``chart``, those with faces detached (a chart a face left
+        may fall apart): ``returns (chart, internal edges)``. A chart in pieces would be split only when
+        next checked, and each piece then seen along its own normal, unchecked."""
+        internal = joined & (chart[first] == chart[second])
+        if chart is pieces:  # nothing was detached
+            return chart, internal
+        return meshdata.pair_components(first[internal], second[internal], n_face), internal
 
     def projected(chart, internal):
         """The charts projected, their border corners and their side-by-side layout for the check."""
@@ -505,9 +516,9 @@ def layout(mesh: meshdata.MeshArrays, seams=None, resolution: int = 1024, paddin
         projection = project(chart, boundary)
         return projection, boundary, projection.side_by_side(corner_vert)
 
-    _, chart, joined = _connect(direction, first, second, crossable, area_vectors, merge=True)
-    chart = _detach_tilted(chart, area_vectors, triangle_vectors, face_of_triangle)
-    internal = joined & (chart[first] == chart[second])
+    _, pieces, joined = _connect(direction, first, second, crossable, area_vectors, merge=True)
+    chart, internal = connected(pieces, _detach_tilted(pieces, area_vectors, triangle_vectors, face_of_triangle),
+                                joined)
     projection, boundary, apart = projected(chart, internal)
     report(0.5)
     rounds = 1
@@ -529,7 +540,7 @@ def layout(mesh: meshdata.MeshArrays, seams=None, resolution: int = 1024, paddin
                                            within=chart, proof=proof, triangles=triangles)
     else:
         rounds += 1
-        chart, internal = split(internal & ~suspect[first] & ~suspect[second])
+        chart, internal = split(internal & ~suspect[first] & ~suspect[second], recheck)
         projection, boundary, apart = projected(chart, internal)
         overlapping = _overlapping(apart, corner_vert, face_start, mesh_edges, chart, recheck, triangles)
     report(0.6)
@@ -544,7 +555,7 @@ def layout(mesh: meshdata.MeshArrays, seams=None, resolution: int = 1024, paddin
         else:
             kept = internal & ~overlapping[first] & ~overlapping[second]
         recheck = meshdata.in_marked_groups(chart, overlapping)
-        chart, internal = split(kept)  # kept edges lie within charts
+        chart, internal = split(kept, recheck)  # kept edges lie within charts
         projection, boundary, apart = projected(chart, internal)
         report(min(0.8, 0.6 + 0.05 * rounds))
         overlapping = _overlapping(apart, corner_vert, face_start, mesh_edges, chart, recheck, triangles)
@@ -764,17 +775,19 @@ def _absorb_small(group, chart, first, second, crossable, area_vectors, length, 
     return True
 
 
-def _detach_tilted(chart, area_vectors, triangle_vectors, face_of_triangle):
+def _detach_tilted(chart, area_vectors, triangle_vectors, face_of_triangle, among=None):
     """Faces with a triangle tilted more than :data:`MAX_TILT_DEGREES` from their chart's mean normal
     become charts of their own (projected, they would shrink to slivers or turn over): ``area_vectors
-    (f, 3)``, ``triangle_vectors (t, 3)`` (normals times twice the area); ``returns`` the new chart of
-    each face."""
+    (f, 3)``, ``triangle_vectors (t, 3)`` (normals times twice the area); ``among (f,) bool``: only these
+    faces may go (charts of none of them keep every face); ``returns`` the new chart of each face."""
     n_chart = int(chart.max()) + 1
     area_sum = _group_sums(chart, area_vectors, n_chart)
     normal = _normals(area_sum)
     length = _lengths(triangle_vectors)
     facing = np.einsum("ij,ij->i", triangle_vectors, normal[chart[face_of_triangle]])
     tilted_triangle = (length > 0) & (facing <= length * math.cos(math.radians(MAX_TILT_DEGREES)))
+    if among is not None:
+        tilted_triangle &= among[face_of_triangle]
     if not tilted_triangle.any():
         return chart
     tilted = np.zeros(chart.shape[0], dtype=bool)
