@@ -81,6 +81,15 @@ def slow_arrays(mesh) -> MeshArrays:
     return MeshArrays(positions.reshape(-1, 3), corner_vert, face_start, normals.reshape(-1, 3), mesh.name)
 
 
+def loop_triangles(mesh) -> np.ndarray:
+    """Blender's own triangles of the faces (what it renders), read through ``loop_triangles``: ``returns
+    (t, 3) int64`` corners, in polygon order."""
+    mesh.calc_loop_triangles()
+    corners = np.empty(len(mesh.loop_triangles) * 3, dtype=np.int32)
+    mesh.loop_triangles.foreach_get("loops", corners)
+    return corners.reshape(-1, 3).astype(np.int64)
+
+
 def undo():
     """Blender's undo, which in background mode needs a screen in the context."""
     with bpy.context.temp_override(screen=bpy.data.screens[0]):

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from addon.core.uv import distortion
-from tests.blender.helpers import load_sample, select_only, slow_arrays, uv_of
+from tests.blender.helpers import load_sample, loop_triangles, select_only, slow_arrays, uv_of
 
 
 def test_analyse_reports_the_uv_map_the_candidates_and_the_recommendation(scene):
@@ -25,7 +25,8 @@ def test_analyse_reports_the_uv_map_the_candidates_and_the_recommendation(scene)
     # The numbers are the core's on the same layer.
     arrays = slow_arrays(obj.data)
     expected = distortion.measure(arrays.positions, arrays.corner_vert, arrays.face_start,
-                                  uv_of(obj.data, obj.data.uv_layers.active.name)).summary()
+                                  uv_of(obj.data, obj.data.uv_layers.active.name),
+                                  triangles=loop_triangles(obj.data)).summary()
     assert f"L2 stretch {expected.l2:.3f}" in lines[1]
 
 
@@ -42,7 +43,7 @@ def test_face_colours_go_into_their_own_attribute_and_nothing_else_changes(scene
     attribute.data.foreach_get("color", colours)
     arrays = slow_arrays(mesh)
     measured = distortion.measure(arrays.positions, arrays.corner_vert, arrays.face_start,
-                                  uv_of(mesh, mesh.uv_layers.active.name))
+                                  uv_of(mesh, mesh.uv_layers.active.name), triangles=loop_triangles(mesh))
     np.testing.assert_allclose(colours.reshape(-1, 4), distortion.face_colours(measured, "ANGLE"), atol=1e-6)
     assert mesh.attributes.active_color_name == "Textury Distortion"
     for name, uv in before.items():

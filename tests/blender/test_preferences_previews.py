@@ -10,7 +10,7 @@ import numpy as np
 from addon.blender import preferences
 from addon.core.texture import bake
 from addon.core.uv import distortion
-from tests.blender.helpers import load_sample, select_only, slow_arrays, uv_of
+from tests.blender.helpers import load_sample, loop_triangles, select_only, slow_arrays, uv_of
 
 
 def test_preferences_fall_back_to_defaults_when_the_add_on_is_not_enabled_through_blender():
@@ -50,5 +50,6 @@ def test_auto_can_show_its_distortion_as_face_colours(scene):
     colours = np.empty(len(obj.data.polygons) * 4, dtype=np.float32)
     attribute.data.foreach_get("color", colours)
     arrays = slow_arrays(obj.data)
-    measured = distortion.measure(arrays.positions, arrays.corner_vert, arrays.face_start, uv_of(obj.data, "Auto"))
+    measured = distortion.measure(arrays.positions, arrays.corner_vert, arrays.face_start, uv_of(obj.data, "Auto"),
+                                  triangles=loop_triangles(obj.data))
     np.testing.assert_allclose(colours.reshape(-1, 4), distortion.face_colours(measured), atol=1e-6)

@@ -13,7 +13,7 @@ import pytest
 
 from addon.blender import pipeline
 from addon.core.texture import raster
-from tests.blender.helpers import select_only, slow_arrays, uv_of
+from tests.blender.helpers import loop_triangles, select_only, slow_arrays, uv_of
 
 ROOT = Path(__file__).resolve().parents[2]
 CORPUS = ROOT / "tests" / "corpus"
@@ -30,10 +30,7 @@ def independent_problems(mesh, layer: str) -> dict:
     arrays = slow_arrays(mesh)
     uv = uv_of(mesh, layer).astype(np.float64)
     sizes = np.diff(np.r_[arrays.face_start, len(arrays.corner_vert)])
-    mesh.calc_loop_triangles()
-    corners = np.empty(len(mesh.loop_triangles) * 3, dtype=np.int32)
-    mesh.loop_triangles.foreach_get("loops", corners)
-    corners = corners.reshape(-1, 3).astype(np.int64)
+    corners = loop_triangles(mesh)
     face_of = np.empty(len(mesh.loop_triangles), dtype=np.int32)
     mesh.loop_triangles.foreach_get("polygon_index", face_of)
     face_of = face_of.astype(np.int64)
