@@ -25,8 +25,8 @@ CHECK = 2048
 def independent_problems(mesh, layer: str) -> dict:
     """Flipped, collapsed and overlapping faces of a UV map, found without the product's own measures:
     Blender's own triangles of each face (``loop_triangles``, as it renders them), their signed areas by
-    the shoelace formula, and overlaps as texel centres of a 2048 x 2048 grid over the layout's square
-    covered by two faces (the bake's rasteriser)."""
+    the shoelace formula (slivers left out), and overlaps as texel centres of a 2048 x 2048 grid over
+    the layout's square covered by two faces (the bake's rasteriser)."""
     arrays = slow_arrays(mesh)
     uv = uv_of(mesh, layer).astype(np.float64)
     sizes = np.diff(np.r_[arrays.face_start, len(arrays.corner_vert)])
@@ -40,7 +40,9 @@ def independent_problems(mesh, layer: str) -> dict:
     d1, d2 = tri_uv[:, 1] - tri_uv[:, 0], tri_uv[:, 2] - tri_uv[:, 0]
     area = 0.5 * (d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0])
     share = np.abs(area).sum() / surface.sum()
-    shown = surface > 0
+    # A triangle holding under a millionth of its face's surface (a sliver of corners all but in a row)
+    # shows nothing, and single-precision UVs cannot hold the sign of its area.
+    shown = surface > 1e-6 * np.bincount(face_of, surface, len(sizes))[face_of]
     collapsed = shown & (np.abs(area) < 1e-6 * surface * share)
     flipped = shown & (area < 0) & ~collapsed
     low = tri_uv.reshape(-1, 2).min(axis=0)
@@ -94,7 +96,7 @@ def _variant(name, kind):
     obj = _largest(CORPUS / name)
     if kind == "DISSOLVE":
         modifier = obj.modifiers.new("Dissolve", "DECIMATE")
-        modifier.decimate_type, modifier.angle_limit = "DISSOLVE", np.radians(5.0)
+        modifier.decimate_type, modifier.angle_limit = "DISSOLVE", 0.09  # radians, about 5 degrees
     else:
         modifier = obj.modifiers.new("Smooth", "SUBSURF")
         modifier.levels = 1

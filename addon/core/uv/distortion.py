@@ -167,7 +167,8 @@ def measure(positions, corner_vert, face_start, corner_uv, overlap_resolution: i
     Overlaps are found exactly (:func:`overlap.faces`), deeper than a thousandth of a texel at
     ``overlap_resolution`` texels across the layout's bounding square (0: not looked for). A face is
     collapsed when its UVs have less than a millionth of the area its surface deserves. Faces of zero
-    surface area are ignored (they show no texture). ``cancel()`` may return True to stop the overlap
+    surface area are ignored (they show no texture), and so are a face's triangles that hold less than a
+    millionth of its surface (slivers). ``cancel()`` may return True to stop the overlap
     search (:class:`InterruptedError`); ``mesh_edges``: the mesh's :class:`meshdata.Edges` and
     ``triangles``: its :func:`meshdata.polygon_triangles`, when the caller has them. ``returns``
     :class:`Distortion`.
@@ -189,13 +190,7 @@ def measure(positions, corner_vert, face_start, corner_uv, overlap_resolution: i
     uv_total = np.abs(signed).sum()
     surface_total = surface.sum()
     scale = float(np.sqrt(uv_total / surface_total)) if surface_total > 0 and uv_total > 0 else 1.0
-    # Each triangle's fair share of the texture: its surface area at the layout's overall scale.
-    tiny = DEGENERATE_SHARE * surface * (uv_total / surface_total if surface_total > 0 else 0.0)
-    degenerate_tri = (np.abs(signed) <= tiny) & (surface > 0)
-    big_n = np.where(degenerate_tri, np.inf, big * scale)
-    small_n = np.where(degenerate_tri, 0.0, small * scale)
-
-    # Per face from its fan triangles, which are consecutive: reduceat over each face's first triangle
+    # Per face from its triangles, which are consecutive: reduceat over each face's first triangle
     # (every face has one), or the triangles themselves when every face is a triangle.
     first_triangle = np.cumsum(sizes - 2) - (sizes - 2)
 
@@ -203,20 +198,30 @@ def measure(positions, corner_vert, face_start, corner_uv, overlap_resolution: i
         return values if values.shape[0] == n_faces else reduce.reduceat(values, first_triangle)
 
     face_surface = per_face(np.add, surface)
+    # A triangle shows its face's texture when it holds more than DEGENERATE_SHARE of the face's surface:
+    # a sliver along three corners all but in a row shows none, and its UVs, in single precision as a
+    # UV map keeps them, cannot even hold the sign of its area.
+    shown_tri = surface > DEGENERATE_SHARE * (face_surface if surface.shape[0] == n_faces else
+                                              np.repeat(face_surface, sizes - 2))
+    # Each triangle's fair share of the texture: its surface area at the layout's overall scale.
+    tiny = DEGENERATE_SHARE * surface * (uv_total / surface_total if surface_total > 0 else 0.0)
+    degenerate_tri = (np.abs(signed) <= tiny) & shown_tri
+    big_n = np.where(degenerate_tri, np.inf, big * scale)
+    small_n = np.where(degenerate_tri, 0.0, small * scale)
     face_uv = per_face(np.add, signed)
-    stretch_max = per_face(np.maximum, np.where(surface > 0, big_n, 0.0))
-    stretch_min = per_face(np.minimum, np.where(surface > 0, small_n, np.inf))
+    stretch_max = per_face(np.maximum, np.where(shown_tri, big_n, 0.0))
+    stretch_min = per_face(np.minimum, np.where(shown_tri, small_n, np.inf))
     finite = np.isfinite(big_n) & np.isfinite(small_n)
     l2_tri = np.sqrt(np.where(finite, (big_n ** 2 + small_n ** 2) / 2, 0.0))
     l2_sum = per_face(np.add, surface * l2_tri ** 2)
     l2 = np.sqrt(np.divide(l2_sum, face_surface, out=np.zeros(n_faces), where=face_surface > 0))
     ratio = np.ones_like(big_n)
-    np.divide(big_n, small_n, out=ratio, where=finite & (small_n > 0))
+    np.divide(big_n, small_n, out=ratio, where=finite & (small_n > 0) & shown_tri)
     angle = np.maximum(per_face(np.maximum, ratio), 1.0)
     area_ratio = np.divide(face_surface, np.abs(face_uv) * scale ** -2, out=np.ones(n_faces),
                            where=np.abs(face_uv) > 0)
     degenerate = per_face(np.logical_or, degenerate_tri)
-    flipped_tri = (signed < -tiny) & (surface > 0)
+    flipped_tri = (signed < -tiny) & shown_tri
     flipped = per_face(np.logical_or, flipped_tri)
     shown = face_surface > 0
     stretch_min[~np.isfinite(stretch_min)] = 0.0
