@@ -32,7 +32,7 @@ import numpy as np
 
 from .. import meshdata
 from ..errors import MeshError
-from . import nesting, overlap
+from . import distortion, nesting, overlap
 
 __all__ = ["ChartLayout", "start_directions", "cluster_directions", "edge_faces", "layout"]
 
@@ -41,6 +41,12 @@ __all__ = ["ChartLayout", "start_directions", "cluster_directions", "edge_faces"
 KMEANS_ROUNDS = 3
 _SAMPLE_FACES = 20000
 MAX_TILT_DEGREES = 75.0
+# A face of its own whose triangles (slivers aside) are not all within FOLDED_DEGREES of the one
+# direction that shows them best is folded over itself: no plane shows it without turning a triangle
+# over or squeezing it to nothing, and it is laid out as a convex polygon instead. Up to that, it is
+# projected (a triangle at 88 degrees keeps a thirtieth of its area: stretched, but far less than a big
+# curved n-gon drawn round a circle).
+FOLDED_DEGREES = 88.0
 # Neighbouring charts merge, in pairs, while every face of the merged chart is sure to lie within
 # MERGE_DEGREES of its mean normal (fewer, larger charts; the stretch stays below 1 / cos of it).
 MERGE_DEGREES = 60.0
@@ -234,8 +240,9 @@ def _even_scale(chart, area_vectors, normal, n_chart) -> np.ndarray:
 def _project(points, corner_vert, xyz, face_start, face_of_corner, area_vectors, triangles, chart,
              boundary=None) -> _Projection:
     """Project and turn the charts (see :class:`_Projection`). A chart of one face is seen along the sum of
-    its triangles' unit normals (``triangles``: their vectors and faces), which keeps every triangle of a
-    folded polygon facing the plane. Each chart is turned to its principal axes, then, given the corners on
+    its triangles' unit normals (``triangles``: their vectors, faces and corners), which keeps every
+    triangle of a folded polygon facing the plane, or, folded past that (:func:`_folded`), laid out as a
+    convex polygon. Each chart is turned to its principal axes, then, given the corners on
     the charts' borders (``boundary (k,)``, where the hull lies), to the nearest of :data:`TURN_STEPS` turns
     that gives it the smallest box, and scaled by :func:`_even_scale`.
 
@@ -247,8 +254,8 @@ def _project(points, corner_vert, xyz, face_start, face_of_corner, area_vectors,
     alone = np.flatnonzero(np.bincount(chart, minlength=n_chart)[chart] == 1)
     folded = np.zeros(n_chart, dtype=bool)
     if alone.size:
-        area_sum[chart[alone]] = _balanced(*triangles, alone)
-        folded[chart[alone[_tilted_from(area_sum[chart[alone]], *triangles, alone)]]] = True
+        area_sum[chart[alone]] = _balanced(*triangles[:2], alone)
+        folded[chart[alone[_folded(area_sum[chart[alone]], alone, face_start, xyz, triangles)]]] = True
     normal, axis_u, axis_v = _basis(area_sum)
     anchor = np.stack([component[face_start] for component in xyz], axis=1)
     axis_u, axis_v = _principal(axis_u, axis_v, normal, anchor, _lengths(area_vectors), chart,
@@ -294,18 +301,56 @@ def _project(points, corner_vert, xyz, face_start, face_of_corner, area_vectors,
                        areas, axis_u, axis_v, corner_chart, folded)
 
 
-def _tilted_from(direction, vectors, face_of_triangle, faces) -> np.ndarray:
+def _showing(vectors, face_of_triangle, n_face) -> np.ndarray:
+    """Which triangles (``vectors (t, 3)``, ``face_of_triangle (t,)``) hold more than
+    :data:`distortion.DEGENERATE_SHARE` of their face's surface: ``returns (t,) bool``. The others are
+    slivers, which show no texture (the measure leaves them out) and whose normals are no guide."""
+    length = _lengths(vectors)
+    return length > distortion.DEGENERATE_SHARE * np.bincount(face_of_triangle, length, n_face)[face_of_triangle]
+
+
+def _tilted_from(direction, vectors, face_of_triangle, faces, degrees) -> np.ndarray:
     """Which of ``faces (k,)`` have a triangle (``vectors (t, 3)`` and ``face_of_triangle (t,)`` of all
-    faces) tilted more than :data:`MAX_TILT_DEGREES` from the face's ``direction (k, 3)``, the most any
-    plane could show it by: ``returns (k,) bool``."""
+    faces; slivers aside) tilted more than ``degrees`` from the face's ``direction (k, 3)``: ``returns
+    (k,) bool``."""
     chosen = np.flatnonzero(np.isin(face_of_triangle, faces))
+    chosen = chosen[_showing(vectors, face_of_triangle, int(face_of_triangle.max(initial=-1)) + 1)[chosen]]
     where = np.searchsorted(faces, face_of_triangle[chosen])
     length = _lengths(vectors[chosen])
     facing = np.einsum("ij,ij->i", vectors[chosen], direction[where])
-    bound = length * _lengths(direction)[where] * math.cos(math.radians(MAX_TILT_DEGREES))
+    bound = length * _lengths(direction)[where] * math.cos(math.radians(degrees))
     tilted = np.zeros(faces.shape[0], dtype=bool)
     tilted[where[(length > 0) & (facing <= bound)]] = True  # no direction at all (a flat bow tie): tilted
     return tilted
+
+
+def _folded(direction, faces, face_start, xyz, triangles) -> np.ndarray:
+    """Which of the ``faces (k,)``, each a chart of its own seen along its ``direction (k, 3)``, are laid
+    out as convex polygons (:func:`_unfolded_corners`): those folded over themselves (a triangle tilted
+    past :data:`FOLDED_DEGREES`), and those tilted past :data:`MAX_TILT_DEGREES` somewhere that the
+    convex polygon stretches less (Sander's L2 over the face: a projection stretches a triangle tilted
+    by t by 1 / cos t across the tilt) than the projection would. ``returns (k,) bool``."""
+    vectors, face_of_triangle, corner_triangles = triangles
+    tilted = _tilted_from(direction, vectors, face_of_triangle, faces, MAX_TILT_DEGREES)
+    folded = _tilted_from(direction, vectors, face_of_triangle, faces, FOLDED_DEGREES)
+    weigh = tilted & ~folded
+    if weigh.any():
+        chosen = faces[weigh]
+        rows = np.flatnonzero(np.isin(face_of_triangle, chosen))
+        rows = rows[_showing(vectors, face_of_triangle, int(face_of_triangle.max()) + 1)[rows]]
+        where = np.searchsorted(chosen, face_of_triangle[rows])
+        area = _lengths(vectors[rows])
+        cos = np.einsum("ij,ij->i", vectors[rows], direction[weigh][where]) / np.maximum(
+            area * _lengths(direction[weigh])[where], 1e-300)
+        projected = np.bincount(where, area * (1 + 1 / np.maximum(cos, 1e-3) ** 2) / 2, chosen.shape[0])
+        corners, local, _ = _unfolded_corners(chosen, face_start, xyz, triangles)
+        tri = corner_triangles[rows]
+        points = np.stack([np.stack([c[tri[:, k]] for c in xyz], axis=1) for k in range(3)], axis=1)
+        big, small, _, _ = distortion.triangle_jacobians(points, local[np.searchsorted(corners, tri)])
+        stretch = np.where(np.isfinite(big) & np.isfinite(small), (big ** 2 + small ** 2) / 2, np.inf)
+        convex = np.bincount(where, area * stretch, chosen.shape[0])
+        folded[np.flatnonzero(weigh)[convex < projected]] = True
+    return folded
 
 
 def _unfolded_corners(faces, face_start, xyz, triangles):
@@ -328,7 +373,7 @@ def _unfolded_corners(faces, face_start, xyz, triangles):
     share = np.divide(along - edge, np.repeat(perimeter, sizes), out=np.repeat(1.0 / sizes, sizes) *
                       (np.arange(corners.shape[0]) - np.repeat(first, sizes)), where=np.repeat(perimeter, sizes) > 0)
     angle = 2 * math.pi * share
-    vectors, face_of_triangle = triangles
+    vectors, face_of_triangle = triangles[:2]
     chosen = np.isin(face_of_triangle, faces)
     surface = 0.5 * np.bincount(np.searchsorted(faces, face_of_triangle[chosen]), weights=_lengths(vectors[chosen]),
                                 minlength=faces.shape[0])
@@ -489,7 +534,7 @@ def layout(mesh: meshdata.MeshArrays, seams=None, resolution: int = 1024, paddin
     triangle_vectors, face_of_triangle = _triangle_vectors(xyz, triangles, sizes, area_vectors)
     points = np.asarray(mesh.positions, dtype=np.float64)
     project = functools.partial(_project, points, corner_vert, xyz, face_start, face_of_corner, area_vectors,
-                                (triangle_vectors, face_of_triangle))
+                                (triangle_vectors, face_of_triangle, triangles))
 
     def split(kept, changed):
         """Charts again from the edges ``kept`` (within the charts), each face among the ``changed`` ones
@@ -623,8 +668,10 @@ def _triangle_vectors(xyz, triangles, sizes, area_vectors):
 
 
 def _balanced(triangle_vectors, face_of_triangle, faces) -> np.ndarray:
-    """The sum of the unit normals of the triangles of ``faces (k,)``: ``returns (k, 3)``."""
-    chosen = np.isin(face_of_triangle, faces)
+    """The sum of the unit normals of the triangles of ``faces (k,)`` (slivers left out, see
+    :func:`_showing`): ``returns (k, 3)``."""
+    chosen = np.isin(face_of_triangle, faces) & _showing(triangle_vectors, face_of_triangle,
+                                                         int(face_of_triangle.max(initial=-1)) + 1)
     vectors = triangle_vectors[chosen]
     length = _lengths(vectors)
     unit = np.divide(vectors, length[:, None], out=np.zeros_like(vectors), where=length[:, None] > 0)
@@ -786,6 +833,7 @@ def _detach_tilted(chart, area_vectors, triangle_vectors, face_of_triangle, amon
     length = _lengths(triangle_vectors)
     facing = np.einsum("ij,ij->i", triangle_vectors, normal[chart[face_of_triangle]])
     tilted_triangle = (length > 0) & (facing <= length * math.cos(math.radians(MAX_TILT_DEGREES)))
+    tilted_triangle &= _showing(triangle_vectors, face_of_triangle, chart.shape[0])
     if among is not None:
         tilted_triangle &= among[face_of_triangle]
     if not tilted_triangle.any():

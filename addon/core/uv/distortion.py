@@ -25,8 +25,8 @@ from .. import meshdata
 from ..errors import OptionError
 from . import overlap
 
-__all__ = ["triangle_jacobians", "Summary", "Distortion", "measure", "overlapping_faces", "seam_edges", "seam_length",
-           "face_colours", "OVERLAP_RESOLUTION"]
+__all__ = ["DEGENERATE_SHARE", "triangle_jacobians", "Summary", "Distortion", "measure", "overlapping_faces",
+           "seam_edges", "seam_length", "face_colours", "OVERLAP_RESOLUTION"]
 
 # A UV triangle with less than this share of the texture area its surface area deserves (at the layout's
 # overall scale) counts as collapsed: it shows no texture.

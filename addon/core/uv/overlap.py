@@ -39,6 +39,8 @@ MAX_LEVEL = 16
 PAIR_CHUNK = 1 << 18
 # A face whose UVs hold less than this share of the mean face's area covers nothing (see :func:`suspects`).
 EMPTY_SHARE = 1e-12
+# The most, in radians, that the angles round a UV point may add up to past a turn and pass as rounding.
+ANGLE_SLACK = 1e-4
 
 
 def faces(triangle_uvs, face_of, n_faces: int, resolution: float = DEFAULT_RESOLUTION, cancel=None, stats=None,
@@ -402,7 +404,9 @@ def _prove(corner_uv, corner_vert, face_start, mesh_edges, first_only=False, poi
     side = float((uv_high - uv_low).max()) or 1.0
     edge_length = np.sqrt(next_u ** 2 + next_v ** 2)
     longest = np.maximum.reduceat(edge_length[by_point], point_start) if n else np.zeros(0)
-    slack = TEXEL_SHARE / resolution * side / np.maximum(longest, 1e-300)
+    # ... but never more than ANGLE_SLACK: tiny faces in a large layout (a sculpt's n-gons) allowed a
+    # thousandth of a radian let an overlap deeper than the tolerance through.
+    slack = np.minimum(TEXEL_SHARE / resolution * side / np.maximum(longest, 1e-300), ANGLE_SLACK)
     bad_group = np.bincount(group, weights=angle, minlength=n_group) > 2 * np.pi + slack
     bad_group[group[folded]] = True
     pinched = np.flatnonzero(np.isin(group, np.flatnonzero(np.bincount(group[boundary], minlength=n_group) > 1))
