@@ -72,16 +72,22 @@ def _largest(path):
     return obj
 
 
-@pytest.mark.parametrize("name", MESHES)
-@pytest.mark.parametrize("kind", ["AUTO", "FAST", "BALANCED"])
-def test_every_layout_of_every_real_mesh_is_clean(scene, name, kind):
-    obj = _largest(CORPUS / name)
+def _assert_maps_clean(obj, kind):
+    """Auto or an Atlas preset through the operator: no flipped, collapsed or overlapping face by the
+    independent check, and an atlas inside the unit square."""
     options = {"mapping": "AUTO"} if kind == "AUTO" else {"mapping": "ATLAS", "unwrap_preset": kind}
     assert bpy.ops.textury.map_uv(uv_layer="Checked", **options) == {"FINISHED"}
     found = independent_problems(obj.data, "Checked")
     assert (found["flipped"], found["collapsed"], found["overlapping"]) == (0, 0, 0), found
     if kind != "AUTO":
         assert found["inside"]
+
+
+@pytest.mark.parametrize("name", MESHES)
+@pytest.mark.parametrize("kind", ["AUTO", "FAST", "BALANCED"])
+def test_every_layout_of_every_real_mesh_is_clean(scene, name, kind):
+    obj = _largest(CORPUS / name)
+    _assert_maps_clean(obj, kind)
 
 
 # Meshes like the corpus's: its meshes with their nearly flat faces dissolved into n-gons, concave and
@@ -110,12 +116,7 @@ def test_every_layout_of_meshes_like_the_corpus_is_clean(scene, name, variant, k
     obj = _variant(name, variant)
     if variant == "DISSOLVE":
         assert max(len(polygon.vertices) for polygon in obj.data.polygons) > 8  # n-gons, as meant
-    options = {"mapping": "AUTO"} if kind == "AUTO" else {"mapping": "ATLAS", "unwrap_preset": kind}
-    assert bpy.ops.textury.map_uv(uv_layer="Checked", **options) == {"FINISHED"}
-    found = independent_problems(obj.data, "Checked")
-    assert (found["flipped"], found["collapsed"], found["overlapping"]) == (0, 0, 0), found
-    if kind != "AUTO":
-        assert found["inside"]
+    _assert_maps_clean(obj, kind)
 
 
 def _share_of_square(mesh, layer: str) -> float:
