@@ -239,12 +239,12 @@ def _even_scale(chart, area_vectors, normal, n_chart) -> np.ndarray:
 
 def _project(points, corner_vert, xyz, face_start, face_of_corner, area_vectors, triangles, chart,
              boundary=None) -> _Projection:
-    """Project and turn the charts (see :class:`_Projection`). A chart of one face is seen along the sum of
-    its triangles' unit normals (``triangles``: their vectors, faces and corners), which keeps every
-    triangle of a folded polygon facing the plane, or, folded past that (:func:`_folded`), laid out as a
-    convex polygon. Each chart is turned to its principal axes, then, given the corners on
-    the charts' borders (``boundary (k,)``, where the hull lies), to the nearest of :data:`TURN_STEPS` turns
-    that gives it the smallest box, and scaled by :func:`_even_scale`.
+    """Project and turn the charts (see :class:`_Projection`). A chart of one face is seen along the sum of its
+    triangles' unit normals (``triangles``: their vectors, faces, corners and which are no slivers), which keeps
+    every triangle of a folded polygon facing the plane, or, folded past that (:func:`_folded`), laid out as a
+    convex polygon. Each chart is turned to its principal axes, then, given the corners on the charts' borders
+    (``boundary (k,)``, where the hull lies), to the nearest of :data:`TURN_STEPS` turns that gives it the smallest
+    box, and scaled by :func:`_even_scale`.
 
     Most vertices lie in one chart: they are projected once, as vertices (``points (n, 3) float64``),
     and only the corners of vertices on a border between charts are projected corner by corner."""
@@ -254,7 +254,7 @@ def _project(points, corner_vert, xyz, face_start, face_of_corner, area_vectors,
     alone = np.flatnonzero(np.bincount(chart, minlength=n_chart)[chart] == 1)
     folded = np.zeros(n_chart, dtype=bool)
     if alone.size:
-        area_sum[chart[alone]] = _balanced(*triangles[:2], alone)
+        area_sum[chart[alone]] = _balanced(*triangles[:2], triangles[3], alone)
         folded[chart[alone[_folded(area_sum[chart[alone]], alone, face_start, xyz, triangles)]]] = True
     normal, axis_u, axis_v = _basis(area_sum)
     anchor = np.stack([component[face_start] for component in xyz], axis=1)
@@ -309,12 +309,11 @@ def _showing(vectors, face_of_triangle, n_face) -> np.ndarray:
     return length > distortion.DEGENERATE_SHARE * np.bincount(face_of_triangle, length, n_face)[face_of_triangle]
 
 
-def _tilted_from(direction, vectors, face_of_triangle, faces, degrees) -> np.ndarray:
+def _tilted_from(direction, vectors, face_of_triangle, showing, faces, degrees) -> np.ndarray:
     """Which of ``faces (k,)`` have a triangle (``vectors (t, 3)`` and ``face_of_triangle (t,)`` of all
-    faces; slivers aside) tilted more than ``degrees`` from the face's ``direction (k, 3)``: ``returns
-    (k,) bool``."""
-    chosen = np.flatnonzero(np.isin(face_of_triangle, faces))
-    chosen = chosen[_showing(vectors, face_of_triangle, int(face_of_triangle.max(initial=-1)) + 1)[chosen]]
+    faces; slivers aside, ``showing (t,)`` from :func:`_showing`) tilted more than ``degrees`` from the
+    face's ``direction (k, 3)``: ``returns (k,) bool``."""
+    chosen = np.flatnonzero(np.isin(face_of_triangle, faces) & showing)
     where = np.searchsorted(faces, face_of_triangle[chosen])
     length = _lengths(vectors[chosen])
     facing = np.einsum("ij,ij->i", vectors[chosen], direction[where])
@@ -330,14 +329,13 @@ def _folded(direction, faces, face_start, xyz, triangles) -> np.ndarray:
     past :data:`FOLDED_DEGREES`), and those tilted past :data:`MAX_TILT_DEGREES` somewhere that the
     convex polygon stretches less (Sander's L2 over the face: a projection stretches a triangle tilted
     by t by 1 / cos t across the tilt) than the projection would. ``returns (k,) bool``."""
-    vectors, face_of_triangle, corner_triangles = triangles
-    tilted = _tilted_from(direction, vectors, face_of_triangle, faces, MAX_TILT_DEGREES)
-    folded = _tilted_from(direction, vectors, face_of_triangle, faces, FOLDED_DEGREES)
+    vectors, face_of_triangle, corner_triangles, showing = triangles
+    tilted = _tilted_from(direction, vectors, face_of_triangle, showing, faces, MAX_TILT_DEGREES)
+    folded = _tilted_from(direction, vectors, face_of_triangle, showing, faces, FOLDED_DEGREES)
     weigh = tilted & ~folded
     if weigh.any():
         chosen = faces[weigh]
-        rows = np.flatnonzero(np.isin(face_of_triangle, chosen))
-        rows = rows[_showing(vectors, face_of_triangle, int(face_of_triangle.max()) + 1)[rows]]
+        rows = np.flatnonzero(np.isin(face_of_triangle, chosen) & showing)
         where = np.searchsorted(chosen, face_of_triangle[rows])
         area = _lengths(vectors[rows])
         cos = np.einsum("ij,ij->i", vectors[rows], direction[weigh][where]) / np.maximum(
@@ -532,9 +530,10 @@ def layout(mesh: meshdata.MeshArrays, seams=None, resolution: int = 1024, paddin
         crossable[cut[cut >= 0]] = False
     triangles = mesh.triangles()
     triangle_vectors, face_of_triangle = _triangle_vectors(xyz, triangles, sizes, area_vectors)
+    showing = _showing(triangle_vectors, face_of_triangle, n_face)  # found once: every tilt test leaves slivers out
     points = np.asarray(mesh.positions, dtype=np.float64)
     project = functools.partial(_project, points, corner_vert, xyz, face_start, face_of_corner, area_vectors,
-                                (triangle_vectors, face_of_triangle, triangles))
+                                (triangle_vectors, face_of_triangle, triangles, showing))
 
     def split(kept, changed):
         """Charts again from the edges ``kept`` (within the charts), each face among the ``changed`` ones
@@ -542,7 +541,7 @@ def layout(mesh: meshdata.MeshArrays, seams=None, resolution: int = 1024, paddin
         chart of its own; the charts of the others stay as they were, and as they were checked:
         ``returns (chart, internal edges)``."""
         chart = meshdata.pair_components(first[kept], second[kept], n_face)
-        return connected(chart, _detach_tilted(chart, area_vectors, triangle_vectors, face_of_triangle,
+        return connected(chart, _detach_tilted(chart, area_vectors, triangle_vectors, face_of_triangle, showing,
                                                among=changed), kept)
 
     def connected(pieces, chart, joined):
@@ -562,7 +561,8 @@ def layout(mesh: meshdata.MeshArrays, seams=None, resolution: int = 1024, paddin
         return projection, boundary, projection.side_by_side(corner_vert)
 
     _, pieces, joined = _connect(direction, first, second, crossable, area_vectors, merge=True)
-    chart, internal = connected(pieces, _detach_tilted(pieces, area_vectors, triangle_vectors, face_of_triangle),
+    chart, internal = connected(pieces, _detach_tilted(pieces, area_vectors, triangle_vectors, face_of_triangle,
+                                                       showing),
                                 joined)
     projection, boundary, apart = projected(chart, internal)
     report(0.5)
@@ -667,11 +667,10 @@ def _triangle_vectors(xyz, triangles, sizes, area_vectors):
     return vectors, face_of_triangle
 
 
-def _balanced(triangle_vectors, face_of_triangle, faces) -> np.ndarray:
-    """The sum of the unit normals of the triangles of ``faces (k,)`` (slivers left out, see
-    :func:`_showing`): ``returns (k, 3)``."""
-    chosen = np.isin(face_of_triangle, faces) & _showing(triangle_vectors, face_of_triangle,
-                                                         int(face_of_triangle.max(initial=-1)) + 1)
+def _balanced(triangle_vectors, face_of_triangle, showing, faces) -> np.ndarray:
+    """The sum of the unit normals of the triangles of ``faces (k,)`` (slivers left out: ``showing (t,)``,
+    see :func:`_showing`): ``returns (k, 3)``."""
+    chosen = np.isin(face_of_triangle, faces) & showing
     vectors = triangle_vectors[chosen]
     length = _lengths(vectors)
     unit = np.divide(vectors, length[:, None], out=np.zeros_like(vectors), where=length[:, None] > 0)
@@ -822,10 +821,11 @@ def _absorb_small(group, chart, first, second, crossable, area_vectors, length, 
     return True
 
 
-def _detach_tilted(chart, area_vectors, triangle_vectors, face_of_triangle, among=None):
+def _detach_tilted(chart, area_vectors, triangle_vectors, face_of_triangle, showing, among=None):
     """Faces with a triangle tilted more than :data:`MAX_TILT_DEGREES` from their chart's mean normal
     become charts of their own (projected, they would shrink to slivers or turn over): ``area_vectors
-    (f, 3)``, ``triangle_vectors (t, 3)`` (normals times twice the area); ``among (f,) bool``: only these
+    (f, 3)``, ``triangle_vectors (t, 3)`` (normals times twice the area), ``showing (t,)`` those that are
+    no slivers (:func:`_showing`); ``among (f,) bool``: only these
     faces may go (charts of none of them keep every face); ``returns`` the new chart of each face."""
     n_chart = int(chart.max()) + 1
     area_sum = _group_sums(chart, area_vectors, n_chart)
@@ -833,7 +833,7 @@ def _detach_tilted(chart, area_vectors, triangle_vectors, face_of_triangle, amon
     length = _lengths(triangle_vectors)
     facing = np.einsum("ij,ij->i", triangle_vectors, normal[chart[face_of_triangle]])
     tilted_triangle = (length > 0) & (facing <= length * math.cos(math.radians(MAX_TILT_DEGREES)))
-    tilted_triangle &= _showing(triangle_vectors, face_of_triangle, chart.shape[0])
+    tilted_triangle &= showing
     if among is not None:
         tilted_triangle &= among[face_of_triangle]
     if not tilted_triangle.any():
