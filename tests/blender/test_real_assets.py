@@ -349,3 +349,26 @@ def test_the_batch_maps_every_file_of_the_corpus(tmp_path):
         stem = Path(name).stem
         assert (tmp_path / stem / f"{stem}{pipeline.MESH_FORMATS.get(Path(name).suffix.lower(), '.obj')}").is_file()
     assert "Traceback" not in done.stdout + done.stderr
+
+
+def test_a_bent_ngon_unrolls_exactly_on_blenders_own_triangles(scene):
+    # A band bent round 220 degrees of a cylinder, one polygon of 30 corners: Blender triangulates it its
+    # own way, and the Fast atlas unrolls it along those triangles, every side kept in proportion.
+    angles = np.radians(np.linspace(0.0, 220.0, 15))
+    lower = [(float(np.cos(a)), float(np.sin(a)), 0.0) for a in angles]
+    upper = [(x, y, 0.4) for x, y, _ in reversed(lower)]
+    mesh = bpy.data.meshes.new("Band")
+    mesh.from_pydata(lower + upper, [], [list(range(30))])
+    obj = bpy.data.objects.new("Band", mesh)
+    bpy.context.scene.collection.objects.link(obj)
+    select_only(obj)
+    assert bpy.ops.textury.map_uv(mapping="ATLAS", unwrap_preset="FAST", uv_layer="Checked") == {"FINISHED"}
+    corners = loop_triangles(mesh)
+    arrays = slow_arrays(mesh)
+    uv = uv_of(mesh, "Checked").astype(np.float64)[corners]
+    xyz = arrays.positions[arrays.corner_vert[corners]]
+    ratio = np.stack([np.linalg.norm(uv[:, k] - uv[:, k - 1], axis=1)
+                      / np.linalg.norm(xyz[:, k] - xyz[:, k - 1], axis=1) for k in range(3)])
+    assert np.ptp(ratio) < 1e-4 * ratio.mean()  # single-precision UVs
+    found = independent_problems(mesh, "Checked")
+    assert (found["flipped"], found["collapsed"], found["overlapping"], found["inside"]) == (0, 0, 0, True)

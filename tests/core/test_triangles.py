@@ -151,9 +151,111 @@ def test_a_face_folded_over_itself_gets_a_convex_polygon_of_its_own():
     assert (corner_uv >= 0).all() and (corner_uv <= 1).all()
 
 
-def test_without_the_convex_polygon_a_bow_tie_is_refused(monkeypatch):
+def _unrolling_nothing(monkeypatch):
+    """The Fast atlas as it was before faces were unrolled: every face of its own is projected (or drawn
+    convex)."""
+    monkeypatch.setattr(charts, "_developed", lambda faces, *rest: (
+        np.zeros(faces.shape[0], dtype=bool), np.zeros(0, dtype=np.int64), np.zeros((0, 2)), np.zeros(0)))
+
+
+def test_without_unrolling_and_the_convex_polygon_a_bow_tie_is_refused(monkeypatch):
     positions = [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [2, 1, 0], [2, 0, 0]]
     mesh = meshes._mesh(positions, [[0, 1, 2, 3], [1, 4, 5, 2]], "BowTie")
+    _unrolling_nothing(monkeypatch)
     monkeypatch.setattr(charts, "_tilted_from", lambda direction, *rest: np.zeros(direction.shape[0], dtype=bool))
     with pytest.raises(MeshError, match="flipped|collapsed"):
         mapping.map_mesh(mesh, mapping.MappingOptions(mapping="ATLAS", unwrap_preset="FAST"))
+
+
+def _band(degrees, corners_per_row=15, height=0.4):
+    """One polygon: a band round the z axis through ``degrees`` of a unit circle, ``height`` tall, its
+    lower row forwards and its upper row back."""
+    angles = np.radians(np.linspace(0.0, degrees, corners_per_row))
+    lower = np.stack([np.cos(angles), np.sin(angles), np.zeros_like(angles)], axis=1)
+    upper = lower[::-1] + [0.0, 0.0, height]
+    return meshes._mesh(np.r_[lower, upper], [list(range(2 * corners_per_row))], "Band")
+
+
+def _lengths_kept(mesh, corner_uv):
+    """Every triangle's three side lengths in UV over the same on the surface: ``returns (t, 3)``."""
+    tri = mesh.triangles()
+    xyz = mesh.positions[mesh.corner_vert[tri]]
+    uv = corner_uv[tri]
+    return np.stack([np.linalg.norm(uv[:, k] - uv[:, k - 1], axis=1) / np.linalg.norm(xyz[:, k] - xyz[:, k - 1], axis=1)
+                     for k in range(3)], axis=1)
+
+
+def test_a_bent_ngon_of_its_own_unrolls_with_no_stretch_at_all(monkeypatch):
+    # A band bent round 220 degrees of a cylinder, one polygon: no plane shows it without squeezing its
+    # ends to slivers; unrolled along its triangles, every triangle keeps its sides in proportion.
+    mesh = _band(220.0)
+    corner_uv, _ = mapping.map_mesh(mesh, mapping.MappingOptions(mapping="ATLAS", unwrap_preset="FAST"))
+    ratio = _lengths_kept(mesh, corner_uv)
+    assert np.ptp(ratio) < 1e-4 * ratio.mean()  # single-precision UVs: short sides carry 1e-5
+    summary = distortion.measure(mesh.positions, mesh.corner_vert, mesh.face_start, corner_uv).summary()
+    assert summary.clean and abs(summary.l2 - 1.0) < 1e-6
+    assert (corner_uv >= 0).all() and (corner_uv <= 1).all()
+    _unrolling_nothing(monkeypatch)  # as before: projected or drawn convex, and stretched
+    before, _ = mapping.map_mesh(mesh, mapping.MappingOptions(mapping="ATLAS", unwrap_preset="FAST"))
+    assert distortion.measure(mesh.positions, mesh.corner_vert, mesh.face_start, before).summary().l2 > 1.1
+
+
+def test_faces_of_their_own_in_a_mesh_unroll_each_with_its_own_triangles():
+    # Bands bent by different amounts, side by side and apart: each its own chart, each unrolled exactly.
+    rng = np.random.default_rng(5)
+    positions, faces = [], []
+    for k, degrees in enumerate((30.0, 120.0, 200.0, 300.0)):
+        band = _band(degrees, corners_per_row=int(rng.integers(4, 20)))
+        faces.append(list(range(len(positions), len(positions) + len(band.positions))))
+        positions.extend(band.positions + [5.0 * k, 0.0, 0.0])
+    mesh = meshes._mesh(positions, faces, "Bands")
+    corner_uv, _ = mapping.map_mesh(mesh, mapping.MappingOptions(mapping="ATLAS", unwrap_preset="FAST"))
+    ratio = _lengths_kept(mesh, corner_uv)
+    assert np.ptp(ratio) < 1e-4 * ratio.mean()  # one scale for all: the atlas stretches none of them
+    assert distortion.measure(mesh.positions, mesh.corner_vert, mesh.face_start, corner_uv).summary().clean
+
+
+def _ramp(turns=1.5, steps=40, rise=0.05):
+    """One polygon: a spiral ramp between radii 1 and 2 winding ``turns`` times round the z axis,
+    rising ``rise`` per turn (so it never meets itself in space)."""
+    angles = np.linspace(0.0, 2 * np.pi * turns, steps)
+    z = rise * angles / (2 * np.pi)
+    inner = np.stack([np.cos(angles), np.sin(angles), z], axis=1)
+    outer = (np.stack([2 * np.cos(angles), 2 * np.sin(angles), z], axis=1))[::-1]
+    mesh = meshes._mesh(np.r_[inner, outer], [list(range(2 * steps))], "Ramp")
+    # Its triangles across the ramp, from the inner edge to the outer, as a modeller's would be (so all
+    # face down, the polygon's way: seen from below, it is no fold).
+    i = np.arange(steps - 1)
+    outer_at = 2 * steps - 1 - i  # the outer corner at the angle of inner corner i
+    mesh.cache_triangles(np.concatenate([np.stack([i, i + 1, outer_at], axis=1),
+                                         np.stack([i + 1, outer_at - 1, outer_at], axis=1)]))
+    return mesh
+
+
+def _most_windings(mesh, corner_uv) -> int:
+    """The most times any point of a fine grid over the square is wound round by one face's UV polygon."""
+    grid = np.stack(np.meshgrid(np.linspace(0, 1, 81), np.linspace(0, 1, 81)), axis=-1).reshape(-1, 2)
+    sizes = meshdata.face_sizes(mesh.face_start, mesh.n_corners)
+    return max(abs(_winding(corner_uv[s:s + n], point)) for s, n in zip(mesh.face_start, sizes, strict=True)
+               for point in grid)
+
+
+def test_a_face_that_unrolls_and_projects_over_itself_is_drawn_convex(monkeypatch):
+    # A spiral ramp of a turn and a half: unrolled or seen from above, it lies over itself.
+    mesh = _ramp()
+    corner_uv, _ = mapping.map_mesh(mesh, mapping.MappingOptions(mapping="ATLAS", unwrap_preset="FAST"))
+    assert _most_windings(mesh, corner_uv) == 1
+    assert distortion.measure(mesh.positions, mesh.corner_vert, mesh.face_start, corner_uv).summary().clean
+    kept = charts._developed(np.array([0]), mesh.face_start, mesh.corner_xyz(), _triangles_of(mesh))[0]
+    assert not kept.any()
+    # Unchecked, its projection winds twice round the points it lies over.
+    monkeypatch.setattr(charts, "_projected_over_itself", lambda faces, *rest: np.zeros(faces.shape[0], dtype=bool))
+    before, _ = mapping.map_mesh(mesh, mapping.MappingOptions(mapping="ATLAS", unwrap_preset="FAST"))
+    assert _most_windings(mesh, before) == 2
+
+
+def _triangles_of(mesh):
+    """The triangles as the Fast atlas hands them round: their vectors, faces, corners and which show."""
+    sizes = meshdata.face_sizes(mesh.face_start, mesh.n_corners).astype(np.int64)
+    vectors, face_of = charts._triangle_vectors(mesh.corner_xyz(), mesh.triangles(), sizes, mesh.area_vectors())
+    return vectors, face_of, mesh.triangles(), np.ones(face_of.shape[0], dtype=bool)

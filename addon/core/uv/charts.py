@@ -13,15 +13,19 @@ makes the whole atlas's L2 stretch least (:func:`_even_scale`, a closed form), t
 axes and its smallest box, and the charts are nested into the unit square by their outlines
 (:mod:`.nesting`) with a padding of whole texels.
 
-Faces with a triangle tilted more than :data:`MAX_TILT_DEGREES` from their chart's plane are drawn in
-their own plane as charts of their own, so no face turns over. A chart can still fold over itself where
-the surface winds round (a spiral ramp, an ear, a pleat in a scan). So the charts are checked, laid
-side by side on shelves, before they are packed (packing only turns and moves a chart and keeps charts
-apart, so nothing overlaps once packed that did not there): :func:`overlap.prove` clears most charts from
-their vertices and boundaries; the faces of the others are searched exactly, or, when they are much of
-the mesh, the faces the proof marks become charts of their own at once; every face that lies over
-another of its chart becomes a chart of its own, what is left of the chart falls apart into its
-connected pieces, and the charts are checked again. The square is packed once, at the end.
+Faces with a triangle tilted more than :data:`MAX_TILT_DEGREES` from their chart's plane become charts
+of their own, so no face turns over. A chart of one face of four corners or more is unrolled along its
+own triangles, each keeping its shape (a bent n-gon, a quad creased shut, a bow tie): no stretch at
+all. Only a face that unrolls over itself (a band winding past a turn) is projected like any chart, or,
+where it folds or its projection lies over itself too, drawn as a convex polygon. A chart can still fold
+over itself where the surface winds round (a spiral ramp, an ear, a pleat in a scan). So the charts are
+checked, laid side by side on shelves, before they are packed (packing only turns and moves a chart and
+keeps charts apart, so nothing overlaps once packed that did not there): :func:`overlap.prove` clears
+most charts from their vertices and boundaries; the faces of the others are searched exactly, or, when
+they are much of the mesh, the faces the proof marks become charts of their own at once; every face that
+lies over another of its chart becomes a chart of its own, what is left of the chart falls apart into
+its connected pieces, and the charts are checked again.
+The square is packed once, at the end.
 """
 
 import functools
@@ -41,11 +45,11 @@ __all__ = ["ChartLayout", "start_directions", "cluster_directions", "edge_faces"
 KMEANS_ROUNDS = 3
 _SAMPLE_FACES = 20000
 MAX_TILT_DEGREES = 75.0
-# A face of its own whose triangles (slivers aside) are not all within FOLDED_DEGREES of the one
-# direction that shows them best is folded over itself: no plane shows it without turning a triangle
-# over or squeezing it to nothing, and it is laid out as a convex polygon instead. Up to that, it is
-# projected (a triangle at 88 degrees keeps a thirtieth of its area: stretched, but far less than a big
-# curved n-gon drawn round a circle).
+# A face of its own that cannot be unrolled (it would lie over itself) and whose triangles (slivers
+# aside) are not all within FOLDED_DEGREES of the one direction that shows them best is folded over
+# itself: no plane shows it without turning a triangle over or squeezing it to nothing, and it is laid
+# out as a convex polygon instead. Up to that, it is projected (a triangle at 88 degrees keeps a
+# thirtieth of its area: stretched, but far less than a big curved n-gon drawn round a circle).
 FOLDED_DEGREES = 88.0
 # Neighbouring charts merge, in pairs, while every face of the merged chart is sure to lie within
 # MERGE_DEGREES of its mean normal (fewer, larger charts; the stretch stays below 1 / cos of it).
@@ -176,8 +180,9 @@ class _Projection:
     """Every chart projected onto its own plane, as :func:`_project` found it: the (u, v) of each vertex in
     its ``vertex_chart`` and of each ``border`` corner (a vertex on a border between charts, in its face's
     chart ``border_chart``); each chart's box ``low, size (k, 2)``, its projected ``area (k,)`` and axes;
-    ``folded (k,) bool``: the charts of one face folded over itself, laid out as a convex polygon
-    (:func:`_unfolded_corners`) rather than projected, so packed by their box."""
+    ``drawn (k,) bool``: the charts of one face laid out from their own triangles (:func:`_developed`) or,
+    where those unroll over themselves and the face folds, as a convex polygon (:func:`_convex_corners`),
+    rather than projected."""
 
     vertex_chart: np.ndarray
     border: np.ndarray
@@ -190,7 +195,7 @@ class _Projection:
     axis_u: np.ndarray
     axis_v: np.ndarray
     corner_chart: np.ndarray
-    folded: np.ndarray
+    drawn: np.ndarray
 
     def corners(self, corner_vert, cos, sin, shift_u, shift_v, scale) -> np.ndarray:
         """Each chart turned (``cos, sin (k,)``), moved by ``shift_u, shift_v (k,)`` and scaled by ``scale``:
@@ -205,6 +210,11 @@ class _Projection:
             at_border = a[border_chart] * u_border + b[border_chart] * v_border + shift[border_chart]
             corner_uv[self.border, k] = at_border / scale
         return corner_uv
+
+    def local(self, corner_vert) -> np.ndarray:
+        """Each corner's (u, v) in its chart, from the corner of the chart's box: ``returns (c, 2)``."""
+        n_chart = self.size.shape[0]
+        return self.corners(corner_vert, np.ones(n_chart), np.zeros(n_chart), -self.low[:, 0], -self.low[:, 1], 1.0)
 
     def side_by_side(self, corner_vert) -> np.ndarray:
         """The charts unturned, on shelves, apart from each other (the overlap check's layout: a face lies
@@ -238,13 +248,15 @@ def _even_scale(chart, area_vectors, normal, n_chart) -> np.ndarray:
 
 
 def _project(points, corner_vert, xyz, face_start, face_of_corner, area_vectors, triangles, chart,
-             boundary=None) -> _Projection:
-    """Project and turn the charts (see :class:`_Projection`). A chart of one face is seen along the sum of its
-    triangles' unit normals (``triangles``: their vectors, faces, corners and which are no slivers), which keeps
-    every triangle of a folded polygon facing the plane, or, folded past that (:func:`_folded`), laid out as a
-    convex polygon. Each chart is turned to its principal axes, then, given the corners on the charts' borders
-    (``boundary (k,)``, where the hull lies), to the nearest of :data:`TURN_STEPS` turns that gives it the smallest
-    box, and scaled by :func:`_even_scale`.
+             boundary=None, unrolled=None) -> _Projection:
+    """Project and turn the charts (see :class:`_Projection`). A chart of one face of four corners or more is
+    unrolled along its triangles (:func:`_developed`; ``unrolled``: the :class:`_Unrolled` faces of this
+    layout so far). One that would lie over itself unrolled is seen along the sum of its triangles' unit
+    normals (``triangles``: their vectors, faces, corners and which are no slivers), which keeps every
+    triangle of a folded polygon facing the plane, or, folded past that (:func:`_folded`) or lying over
+    itself there too, laid out as a convex polygon. Each chart is turned to its principal axes, then, given
+    the corners on the charts' borders (``boundary (k,)``, where the hull lies), to the nearest of
+    :data:`TURN_STEPS` turns that gives it the smallest box, and scaled by :func:`_even_scale`.
 
     Most vertices lie in one chart: they are projected once, as vertices (``points (n, 3) float64``),
     and only the corners of vertices on a border between charts are projected corner by corner."""
@@ -252,10 +264,29 @@ def _project(points, corner_vert, xyz, face_start, face_of_corner, area_vectors,
     area_sum = _group_sums(chart, area_vectors, n_chart)
     areas = _lengths(area_sum) / 2  # each chart's area as projected (along its mean normal)
     alone = np.flatnonzero(np.bincount(chart, minlength=n_chart)[chart] == 1)
-    folded = np.zeros(n_chart, dtype=bool)
+    drawn = np.zeros(n_chart, dtype=bool)
+    shapes = []  # (faces, their corners, the corners' (u, v), the faces' areas) of the charts drawn
     if alone.size:
         area_sum[chart[alone]] = _balanced(*triangles[:2], triangles[3], alone)
-        folded[chart[alone[_folded(area_sum[chart[alone]], alone, face_start, xyz, triangles)]]] = True
+        # Faces of four corners or more are unrolled along their triangles (a triangle's projection is
+        # already exact); what unrolls over itself is projected, or drawn convex where it folds.
+        sizes = np.diff(np.append(face_start, xyz[0].shape[0]))
+        many = alone[sizes[alone] > 3]
+        if many.size:
+            kept, *shape = (unrolled or _Unrolled(face_start.shape[0], xyz[0].shape[0])).of(many, face_start, xyz,
+                                                                                              triangles)
+            shapes.append((many[kept], *shape))
+            drawn[chart[many[kept]]] = True
+        rest = alone[~drawn[chart[alone]]]
+        folded = rest[_folded(area_sum[chart[rest]], rest, face_start, xyz, triangles)] if rest.size else rest
+        # One that unrolls over itself may also project over itself (a spiral ramp): then drawn convex.
+        winding = np.setdiff1d(rest[sizes[rest] > 4], folded)
+        if winding.size:
+            folded = np.union1d(folded, winding[_projected_over_itself(winding, area_sum[chart[winding]], xyz,
+                                                                        triangles)])
+        if folded.size:
+            shapes.append((folded, *_convex_corners(folded, face_start, xyz, triangles)))
+            drawn[chart[folded]] = True
     normal, axis_u, axis_v = _basis(area_sum)
     anchor = np.stack([component[face_start] for component in xyz], axis=1)
     axis_u, axis_v = _principal(axis_u, axis_v, normal, anchor, _lengths(area_vectors), chart,
@@ -284,9 +315,9 @@ def _project(points, corner_vert, xyz, face_start, face_of_corner, area_vectors,
         np.maximum.at(high[:, k], border_chart, at_border)
         at_vertices.append(at_vertex)
         at_borders.append(at_border)
-    if folded.any():  # laid out as convex polygons instead: each corner's (u, v) where its value is kept
-        faces = np.flatnonzero(folded[chart])
-        corners, local, surface = _unfolded_corners(faces, face_start, xyz, triangles)
+    for faces, corners, local, surface in shapes:  # drawn, not projected: each corner's (u, v) where it is kept
+        if not faces.size:
+            continue
         owner = chart[faces]
         in_border = np.full(corner_vert.shape[0], -1, dtype=np.int64)
         in_border[border] = np.arange(border.shape[0])
@@ -298,7 +329,7 @@ def _project(points, corner_vert, xyz, face_start, face_of_corner, area_vectors,
         low[owner], high[owner] = 0.0, np.maximum.reduceat(local, np.searchsorted(corners, face_start[faces]))
         areas[owner] = surface
     return _Projection(vertex_chart, border, border_chart, tuple(at_vertices), tuple(at_borders), low, high - low,
-                       areas, axis_u, axis_v, corner_chart, folded)
+                       areas, axis_u, axis_v, corner_chart, drawn)
 
 
 def _showing(vectors, face_of_triangle, n_face) -> np.ndarray:
@@ -325,7 +356,7 @@ def _tilted_from(direction, vectors, face_of_triangle, showing, faces, degrees) 
 
 def _folded(direction, faces, face_start, xyz, triangles) -> np.ndarray:
     """Which of the ``faces (k,)``, each a chart of its own seen along its ``direction (k, 3)``, are laid
-    out as convex polygons (:func:`_unfolded_corners`): those folded over themselves (a triangle tilted
+    out as convex polygons (:func:`_convex_corners`): those folded over themselves (a triangle tilted
     past :data:`FOLDED_DEGREES`), and those tilted past :data:`MAX_TILT_DEGREES` somewhere that the
     convex polygon stretches less (Sander's L2 over the face: a projection stretches a triangle tilted
     by t by 1 / cos t across the tilt) than the projection would. ``returns (k,) bool``."""
@@ -341,7 +372,7 @@ def _folded(direction, faces, face_start, xyz, triangles) -> np.ndarray:
         cos = np.einsum("ij,ij->i", vectors[rows], direction[weigh][where]) / np.maximum(
             area * _lengths(direction[weigh])[where], 1e-300)
         projected = np.bincount(where, area * (1 + 1 / np.maximum(cos, 1e-3) ** 2) / 2, chosen.shape[0])
-        corners, local, _ = _unfolded_corners(chosen, face_start, xyz, triangles)
+        corners, local, _ = _convex_corners(chosen, face_start, xyz, triangles)
         tri = corner_triangles[rows]
         points = np.stack([np.stack([c[tri[:, k]] for c in xyz], axis=1) for k in range(3)], axis=1)
         big, small, _, _ = distortion.triangle_jacobians(points, local[np.searchsorted(corners, tri)])
@@ -351,7 +382,7 @@ def _folded(direction, faces, face_start, xyz, triangles) -> np.ndarray:
     return folded
 
 
-def _unfolded_corners(faces, face_start, xyz, triangles):
+def _convex_corners(faces, face_start, xyz, triangles):
     """A convex polygon for each of ``faces (k,)`` (folded over themselves: no plane shows all their
     triangles): the corners on a circle, as far apart round it as they are along the face's border, its
     area the face's surface area (``triangles``: the triangle vectors and their faces). Every triangle
@@ -384,16 +415,185 @@ def _unfolded_corners(faces, face_start, xyz, triangles):
     return corners, local, surface
 
 
-def _pack(projection: _Projection, corner_vert, xyz, following, gap_share, boundary=None, pockets=True):
+class _Unrolled:
+    """The faces unrolled so far in a layout (:func:`_developed`): a face's unrolling depends on the face
+    alone, so each is unrolled once however often the charts are projected again."""
+
+    def __init__(self, n_face, n_corner):
+        self.known = np.zeros(n_face, dtype=bool)
+        self.kept = np.zeros(n_face, dtype=bool)
+        self.surface = np.zeros(n_face)
+        self.local = np.zeros((n_corner, 2))
+
+    def of(self, faces, face_start, xyz, triangles):
+        """:func:`_developed` of ``faces (k,)``, sorted: ``returns`` the same four arrays."""
+        new = faces[~self.known[faces]]
+        if new.size:
+            kept, corners, local, surface = _developed(new, face_start, xyz, triangles)
+            self.known[new] = True
+            self.kept[new[kept]] = True
+            self.local[corners] = local
+            self.surface[new[kept]] = surface
+        kept = self.kept[faces]
+        corners = meshdata.face_corners(face_start, meshdata.face_sizes(face_start, xyz[0].shape[0]), faces[kept])
+        return kept, corners, self.local[corners], self.surface[faces[kept]]
+
+
+def _developed(faces, face_start, xyz, triangles):
+    """Each of ``faces (k,)`` (charts of one face) unrolled flat along its own triangles (``triangles``:
+    their vectors, faces, corners and which are no slivers): the face's first triangle laid down as it is,
+    then each triangle across the edge it shares with one already down, on the far side of it, so every
+    triangle keeps its lengths, its angles and its winding, and the face shows no stretch however it
+    bends or folds. A polygon's triangles meet along its diagonals as a tree, so each corner is placed
+    once. A face that unrolls over itself (a bent strip winding round past a turn) is not kept, nor is a
+    face of no area. ``returns (kept (k,) bool, corners (m,) of the kept faces in order, their (u, v)
+    (m, 2) from the face's box's corner, turned to its smallest box, each kept face's area)``."""
+    vectors, face_of_triangle, corner_triangles, _ = triangles
+    n_corner, n_face = xyz[0].shape[0], face_start.shape[0]
+    chosen = np.zeros(n_face, dtype=bool)
+    chosen[faces] = True
+    rows = np.flatnonzero(chosen[face_of_triangle])
+    tri = corner_triangles[rows]
+    owner = np.searchsorted(faces, face_of_triangle[rows])
+    n_tri = rows.shape[0]
+    # Neighbours across the diagonals: the two triangles of a face that hold the same two corners
+    # (edge s of triangle t is entry 3 t + s, from its corner s to its next).
+    ends = np.stack([tri, np.roll(tri, -1, axis=1)], axis=2).reshape(-1, 2)
+    key = np.minimum(ends[:, 0], ends[:, 1]) * n_corner + np.maximum(ends[:, 0], ends[:, 1])
+    order = np.argsort(key, kind="stable")
+    same = np.flatnonzero(key[order][1:] == key[order][:-1])
+    neighbour = np.full(3 * n_tri, -1, dtype=np.int64)
+    neighbour[order[same]] = order[same + 1] // 3
+    neighbour[order[same + 1]] = order[same] // 3
+    neighbour = neighbour.reshape(n_tri, 3)
+    uv = np.full((n_corner, 2), np.nan)
+    placed = np.zeros(n_corner, dtype=bool)
+
+    def distance(a, b):
+        return np.sqrt(sum((c[b] - c[a]) ** 2 for c in xyz))
+
+    def put(a, b, x):
+        """Corner ``x`` of triangles ``(a, b, x)`` (in their winding, so x lies to the left of a to b),
+        from the placed ``a`` and ``b``, as far from each as on the surface."""
+        from_a, from_b = distance(a, x), distance(b, x)
+        along = uv[b] - uv[a]
+        base = np.sqrt(np.einsum("ij,ij->i", along, along))
+        unit = np.divide(along, base[:, None], out=np.tile([1.0, 0.0], (a.shape[0], 1)), where=base[:, None] > 0)
+        forward = (from_a ** 2 - from_b ** 2 + base ** 2) / (2 * np.where(base > 0, base, 1.0))
+        up = np.sqrt(np.maximum(from_a ** 2 - forward ** 2, 0.0))
+        uv[x] = uv[a] + forward[:, None] * unit + up[:, None] * np.stack([-unit[:, 1], unit[:, 0]], axis=1)
+        placed[x] = True
+
+    first = np.flatnonzero(np.r_[True, owner[1:] != owner[:-1]]) if n_tri else np.zeros(0, dtype=np.int64)
+    a, b = tri[first, 0], tri[first, 1]
+    uv[a] = 0.0
+    uv[b, 0], uv[b, 1] = distance(a, b), 0.0
+    placed[a] = placed[b] = True
+    put(a, b, tri[first, 2])
+    seen = np.zeros(n_tri, dtype=bool)
+    seen[first] = True
+    frontier = first
+    while frontier.size:  # one step further from each face's first triangle per round
+        reached = neighbour[frontier].reshape(-1)
+        reached = np.unique(reached[reached >= 0])
+        reached = reached[~seen[reached]]
+        seen[reached] = True
+        rows_new = tri[reached]
+        missing = ~placed[rows_new]
+        rows_new, missing = rows_new[missing.sum(axis=1) == 1], missing[missing.sum(axis=1) == 1]
+        slot = missing.argmax(axis=1)
+        here = np.arange(slot.shape[0])
+        x, once = np.unique(rows_new[here, slot], return_index=True)  # a tree reaches each corner once
+        put(rows_new[here, (slot + 1) % 3][once], rows_new[here, (slot + 2) % 3][once], x)
+        frontier = reached
+    sizes = meshdata.face_sizes(face_start, n_corner)
+    corners = meshdata.face_corners(face_start, sizes, faces)
+    sizes = sizes[faces].astype(np.int64)
+    start = np.cumsum(sizes) - sizes
+    surface = 0.5 * np.bincount(owner, weights=_lengths(vectors[rows]), minlength=faces.shape[0])
+    kept = np.logical_and.reduceat(placed[corners], start) & (surface > 0)
+    local = np.where(placed[corners, None], uv[corners], 0.0)
+    local = _smallest_turn(local, start, sizes)
+    # Faces of five corners or more may unroll over themselves (a quad's two triangles lie on either side
+    # of their diagonal).
+    over = kept & (sizes > 4)
+    if over.any():
+        at = np.zeros(n_corner, dtype=np.int64)
+        at[corners] = np.arange(corners.shape[0])
+        rows = np.flatnonzero(over[owner])
+        kept[over] = ~_over_itself(local[at[tri[rows]]], np.searchsorted(np.flatnonzero(over), owner[rows]),
+                                   int(np.count_nonzero(over)))
+    take = np.repeat(kept, sizes)
+    return kept, corners[take], local[take], surface[kept]
+
+
+def _smallest_turn(local, start, sizes) -> np.ndarray:
+    """Polygons ``local (m, 2)`` (polygon k the ``sizes[k]`` rows from ``start[k]``) each turned by the
+    angle in [0, 90) degrees, in :data:`TURN_STEPS` steps, that gives it the smallest box, a quarter turn
+    more where that box stands taller than wide, and moved to its box's corner: ``returns (m, 2)``. Turns,
+    never mirrors: every triangle keeps its winding."""
+    if not local.shape[0]:
+        return local
+    owner = np.repeat(np.arange(sizes.shape[0]), sizes)
+    best_area = np.full(sizes.shape[0], np.inf)
+    best_angle = np.zeros(sizes.shape[0])
+    for angle in np.arange(TURN_STEPS) * (0.5 * np.pi / TURN_STEPS):
+        cos, sin = math.cos(angle), math.sin(angle)
+        u, v = cos * local[:, 0] - sin * local[:, 1], sin * local[:, 0] + cos * local[:, 1]
+        width = np.maximum.reduceat(u, start) - np.minimum.reduceat(u, start)
+        height = np.maximum.reduceat(v, start) - np.minimum.reduceat(v, start)
+        better = width * height < best_area * (1 - 1e-9)
+        best_area[better] = (width * height)[better]
+        best_angle[better] = angle + np.where(height[better] > width[better], 0.5 * np.pi, 0.0)
+    cos, sin = np.cos(best_angle)[owner], np.sin(best_angle)[owner]
+    turned = np.stack([cos * local[:, 0] - sin * local[:, 1], sin * local[:, 0] + cos * local[:, 1]], axis=1)
+    return turned - np.minimum.reduceat(turned, start)[owner]
+
+
+def _projected_over_itself(faces, direction, xyz, triangles) -> np.ndarray:
+    """Which of ``faces (k,)``, sorted, each projected onto the plane across its ``direction (k, 3)``, has
+    two triangles (``triangles``: their vectors, faces and corners) lying over each other (see
+    :func:`_over_itself`): ``returns (k,) bool``."""
+    _, face_of_triangle, corner_triangles, _ = triangles
+    chosen = np.zeros(int(face_of_triangle.max(initial=-1)) + 1, dtype=bool)
+    chosen[faces] = True
+    rows = np.flatnonzero(chosen[face_of_triangle])
+    owner = np.searchsorted(faces, face_of_triangle[rows])
+    _, axis_u, axis_v = _basis(direction)
+    tri = corner_triangles[rows]
+    uv = np.stack([sum(c[tri] * axis[owner, k, None] for k, c in enumerate(xyz)) for axis in (axis_u, axis_v)], axis=2)
+    return _over_itself(uv, owner, faces.shape[0])
+
+
+def _over_itself(triangle_uv, owner, n_polygon) -> np.ndarray:
+    """Which of ``n_polygon`` polygons, each drawn by its triangles ``triangle_uv (t, 3, 2)`` (``owner (t,)``
+    the polygon of each), has two triangles lying over each other: the polygons set side by side on
+    shelves and their triangles searched exactly (:func:`overlap.faces`), each triangle as a face of its
+    own, so triangles that only touch along an edge or at a corner do not count. ``returns (n_polygon,)
+    bool``."""
+    corners = triangle_uv.reshape(-1, 2)
+    of = np.repeat(owner, 3)
+    low = np.full((n_polygon, 2), np.inf)
+    high = np.full((n_polygon, 2), -np.inf)
+    for k in range(2):
+        np.minimum.at(low[:, k], of, corners[:, k])
+        np.maximum.at(high[:, k], of, corners[:, k])
+    size = np.where(np.isfinite(high - low), high - low, 0.0)
+    gap = 0.01 * float(size.max(initial=0.0)) or 1.0
+    x, y = nesting.shelves(size, gap, math.sqrt(float(np.sum((size[:, 0] + gap) * (size[:, 1] + gap)))))
+    shift = np.stack([x, y], axis=1) - np.where(np.isfinite(low), low, 0.0)
+    lying_over = overlap.faces(triangle_uv + shift[owner][:, None, :], np.arange(owner.shape[0]), owner.shape[0])
+    return np.bincount(owner, lying_over, n_polygon) > 0
+
+
+def _pack(projection: _Projection, corner_vert, following, gap_share, boundary=None, pockets=True):
     """Nest the projected charts into the unit square (``boundary (b,)``: the corners on the charts'
     borders, ``following (c,)``: each corner's next in its face; ``pockets``: whether charts may go into
     each other's holes, which needs every chart's border to bound exactly its faces, so no face lying
     over another): ``returns (corner_uv (c, 2), utilization)``."""
     size, low = projection.size, projection.low
-    if boundary is not None and projection.folded.any():  # a folded face's border is not its projection
-        boundary = boundary[~projection.folded[projection.corner_chart[boundary]]]
-    place, item, box, low = _nest(size, low, projection.corner_chart, xyz, projection.axis_u, projection.axis_v,
-                                  boundary, following, gap_share, pockets)
+    place, item, box, low = _nest(size, low, projection.corner_chart, projection.local(corner_vert), boundary,
+                                  following, gap_share, pockets)
     # Each chart turned by its quarter turns and moved to its place: u' = cos u - sin v + shift, and so on
     # (a small chart packed in a bundle moves with it: its box is the bundle's, its corner offset in it).
     cos, sin, turn_u, turn_v = nesting.quarter_turn(place.turn[item], box[:, 0], box[:, 1])
@@ -403,9 +603,10 @@ def _pack(projection: _Projection, corner_vert, xyz, following, gap_share, bound
     return corner_uv, float(projection.area.sum()) / place.side ** 2
 
 
-def _nest(size, low, corner_chart, xyz, axis_u, axis_v, boundary, following, gap_share, pockets=True):
+def _nest(size, low, corner_chart, corner_local, boundary, following, gap_share, pockets=True):
     """Pack the charts by their outlines (:mod:`.nesting`): ``size (k, 2)`` and ``low (k, 2)`` each chart's
-    box in its own (u, v); ``boundary (b,)`` the corners whose side is on a chart's border (``following``:
+    box in its own (u, v), ``corner_local (c, 2)`` each corner's (u, v) from that box's corner;
+    ``boundary (b,)`` the corners whose side is on a chart's border (``following``:
     each corner's next in its face), so the border segments run from each to its next. The smallest
     charts are first packed on shelves into bundles (:func:`nesting.bundles`), which are nested as boxes;
     with ``pockets``, charts also go into the holes of others (:func:`nesting.outlines`). ``returns
@@ -417,8 +618,7 @@ def _nest(size, low, corner_chart, xyz, axis_u, axis_v, boundary, following, gap
     chart = corner_chart[boundary]
     local = []
     for corners in (boundary, following[boundary]):
-        for k, axis in enumerate((axis_u, axis_v)):
-            local.append(sum(component[corners] * axis[chart, j] for j, component in enumerate(xyz)) - low[chart, k])
+        local += [corner_local[corners, 0], corner_local[corners, 1]]
     u0, v0, u1, v1 = (np.clip(values, 0.0, size[chart, k % 2]) for k, values in enumerate(local))
     area = size[:, 0] * size[:, 1]
     # The gap follows from the square's side, known only once packed: first from the boxes alone at a
@@ -533,7 +733,8 @@ def layout(mesh: meshdata.MeshArrays, seams=None, resolution: int = 1024, paddin
     showing = _showing(triangle_vectors, face_of_triangle, n_face)  # found once: every tilt test leaves slivers out
     points = np.asarray(mesh.positions, dtype=np.float64)
     project = functools.partial(_project, points, corner_vert, xyz, face_start, face_of_corner, area_vectors,
-                                (triangle_vectors, face_of_triangle, triangles, showing))
+                                (triangle_vectors, face_of_triangle, triangles, showing),
+                                unrolled=_Unrolled(n_face, n_corner))
 
     def split(kept, changed):
         """Charts again from the edges ``kept`` (within the charts), each face among the ``changed`` ones
@@ -605,7 +806,7 @@ def layout(mesh: meshdata.MeshArrays, seams=None, resolution: int = 1024, paddin
         report(min(0.8, 0.6 + 0.05 * rounds))
         overlapping = _overlapping(apart, corner_vert, face_start, mesh_edges, chart, recheck, triangles)
     # A chart whose faces still lie over each other has no hole to tell by its border's crossings.
-    corner_uv, covered = _pack(projection, corner_vert, xyz, mesh_edges.next_corner, padding / resolution, boundary,
+    corner_uv, covered = _pack(projection, corner_vert, mesh_edges.next_corner, padding / resolution, boundary,
                                pockets=not overlapping.any())
     return ChartLayout(corner_uv, chart, int(chart.max()) + 1, covered, rounds, int(np.count_nonzero(overlapping)))
 
