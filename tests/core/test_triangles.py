@@ -259,3 +259,33 @@ def _triangles_of(mesh):
     sizes = meshdata.face_sizes(mesh.face_start, mesh.n_corners).astype(np.int64)
     vectors, face_of = charts._triangle_vectors(mesh.corner_xyz(), mesh.triangles(), sizes, mesh.area_vectors())
     return vectors, face_of, mesh.triangles(), np.ones(face_of.shape[0], dtype=bool)
+
+
+# A plate 4 by 1 with a bump on one long side near its end: its principal axes lean off its long edges,
+# and its smallest box lies along them.
+# (Its corners start at the bump, so that the long edge is not where unrolling starts.)
+_PLATE = [(3.3, 1.3), (3.0, 1.0), (0.0, 1.0), (0.0, 0.0), (4.0, 0.0), (4.0, 1.0), (3.6, 1.0)]
+
+
+@pytest.mark.parametrize("as_fan", [False, True])
+def test_a_parts_long_straight_edge_lies_along_an_axis(as_fan):
+    # One n-gon (a chart of one face, unrolled) or a fan of triangles round a point inside (a chart of
+    # many faces, projected), set in a random plane: either way its long bottom edge ends up along u or v.
+    rng = np.random.default_rng(11)
+    outline = np.array(_PLATE)
+    points = np.r_[outline, [[3.3, 0.5]]] if as_fan else outline  # the fan faces all one way
+    xyz, _ = _in_plane(points, rng)
+    positions = np.stack(xyz, axis=1)
+    n = len(outline)
+    faces = [[n, k, (k + 1) % n] for k in range(n)] if as_fan else [list(range(n))]
+    mesh = meshes._mesh(positions, faces, "Plate")
+    corner_uv, _ = mapping.map_mesh(mesh, mapping.MappingOptions(mapping="ATLAS", unwrap_preset="FAST"))
+    assert charts.layout(mesh).charts == 1
+    uv_of_vertex = np.zeros((len(positions), 2))
+    uv_of_vertex[mesh.corner_vert] = corner_uv
+    edge = uv_of_vertex[4] - uv_of_vertex[3]
+    assert np.abs(edge).min() < 1e-5 * np.abs(edge).max()
+    # ... which gives it a box no larger than the plate's own, 4 by 1.3, in the plate's units.
+    du, dv = np.ptp(uv_of_vertex[:n], axis=0)
+    scale = np.hypot(*edge) / 4.0
+    assert du * dv <= 4.0 * 1.3 * scale ** 2 * (1 + 1e-5)

@@ -70,6 +70,10 @@ SEARCHED_SHARE = 0.25
 GAP_PASSES = 12
 # Turns tried for each chart's box, evenly over a quarter turn (the principal axes are the first).
 TURN_STEPS = 18
+# ... and the turns that lay each chart's SIDE_TURNS longest border sides along an axis, of those at least
+# SIDE_SHARE of the chart's extent (a part's straight edges; a scan's short sides say nothing).
+SIDE_TURNS = 3
+SIDE_SHARE = 0.25
 
 
 @dataclass
@@ -248,7 +252,7 @@ def _even_scale(chart, area_vectors, normal, n_chart) -> np.ndarray:
 
 
 def _project(points, corner_vert, xyz, face_start, face_of_corner, area_vectors, triangles, chart,
-             boundary=None, unrolled=None) -> _Projection:
+             boundary=None, unrolled=None, following=None) -> _Projection:
     """Project and turn the charts (see :class:`_Projection`). A chart of one face of four corners or more is
     unrolled along its triangles (:func:`_developed`; ``unrolled``: the :class:`_Unrolled` faces of this
     layout so far). One that would lie over itself unrolled is seen along the sum of its triangles' unit
@@ -293,7 +297,7 @@ def _project(points, corner_vert, xyz, face_start, face_of_corner, area_vectors,
                                 n_chart)
     corner_chart = chart[face_of_corner]
     if boundary is not None and boundary.size:
-        axis_u, axis_v = _smallest_box(axis_u, axis_v, xyz, boundary, corner_chart[boundary], n_chart)
+        axis_u, axis_v = _smallest_box(axis_u, axis_v, xyz, boundary, corner_chart[boundary], n_chart, following)
     scale = _even_scale(chart, area_vectors, normal, n_chart)
     axis_u, axis_v = axis_u * scale[:, None], axis_v * scale[:, None]
     areas = areas * scale ** 2
@@ -528,23 +532,15 @@ def _developed(faces, face_start, xyz, triangles):
 
 
 def _smallest_turn(local, start, sizes) -> np.ndarray:
-    """Polygons ``local (m, 2)`` (polygon k the ``sizes[k]`` rows from ``start[k]``) each turned by the
-    angle in [0, 90) degrees, in :data:`TURN_STEPS` steps, that gives it the smallest box, a quarter turn
-    more where that box stands taller than wide, and moved to its box's corner: ``returns (m, 2)``. Turns,
+    """Polygons ``local (m, 2)`` (polygon k the ``sizes[k]`` rows from ``start[k]``) each turned to its
+    smallest box (:func:`_least_box_turn`) and moved to that box's corner: ``returns (m, 2)``. Turns,
     never mirrors: every triangle keeps its winding."""
     if not local.shape[0]:
         return local
     owner = np.repeat(np.arange(sizes.shape[0]), sizes)
-    best_area = np.full(sizes.shape[0], np.inf)
-    best_angle = np.zeros(sizes.shape[0])
-    for angle in np.arange(TURN_STEPS) * (0.5 * np.pi / TURN_STEPS):
-        cos, sin = math.cos(angle), math.sin(angle)
-        u, v = cos * local[:, 0] - sin * local[:, 1], sin * local[:, 0] + cos * local[:, 1]
-        width = np.maximum.reduceat(u, start) - np.minimum.reduceat(u, start)
-        height = np.maximum.reduceat(v, start) - np.minimum.reduceat(v, start)
-        better = width * height < best_area * (1 - 1e-9)
-        best_area[better] = (width * height)[better]
-        best_angle[better] = angle + np.where(height[better] > width[better], 0.5 * np.pi, 0.0)
+    ahead = np.arange(local.shape[0]) + 1
+    ahead[start + sizes - 1] = start
+    best_angle = _least_box_turn(local[:, 0], local[:, 1], start, tuple((local[ahead] - local).T))
     cos, sin = np.cos(best_angle)[owner], np.sin(best_angle)[owner]
     turned = np.stack([cos * local[:, 0] - sin * local[:, 1], sin * local[:, 0] + cos * local[:, 1]], axis=1)
     return turned - np.minimum.reduceat(turned, start)[owner]
@@ -669,33 +665,63 @@ def _nest(size, low, corner_chart, corner_local, boundary, following, gap_share,
     return place, item, box, moved
 
 
-def _smallest_box(axis_u, axis_v, xyz, corners, corner_chart, n_chart):
-    """Turn each chart's axes by the angle in [0, 90) degrees, in :data:`TURN_STEPS` steps, whose box
-    round the chart's ``corners (k,)`` (its border, so its hull) has the least area, and a quarter turn
-    more where that box is taller than wide: ``returns (u axis, v axis)``. Turns, never a mirror, so
-    every face keeps its orientation."""
+def _smallest_box(axis_u, axis_v, xyz, corners, corner_chart, n_chart, following=None):
+    """Turn each chart's axes to its smallest box round the chart's ``corners (k,)`` (its border, so its
+    hull; ``following (c,)``: each corner's next in its face, so the border's sides run from each corner
+    to its next), as :func:`_least_box_turn` finds it: ``returns (u axis, v axis)``. Turns, never a
+    mirror, so every face keeps its orientation."""
     order = np.argsort(corner_chart, kind="stable")
     corners, group = corners[order], corner_chart[order]
     start = np.flatnonzero(np.r_[True, group[1:] != group[:-1]])
     charts_here = group[start]
     u = sum(c[corners] * axis_u[group, k] for k, c in enumerate(xyz))
     v = sum(c[corners] * axis_v[group, k] for k, c in enumerate(xyz))
-    best_area = np.full(charts_here.shape[0], np.inf)
-    best_angle = np.zeros(charts_here.shape[0])
-    for angle in np.arange(TURN_STEPS) * (0.5 * np.pi / TURN_STEPS):
-        cos, sin = math.cos(angle), math.sin(angle)
+    sides = None
+    if following is not None:
+        ahead = following[corners]
+        sides = (sum(c[ahead] * axis_u[group, k] for k, c in enumerate(xyz)) - u,
+                 sum(c[ahead] * axis_v[group, k] for k, c in enumerate(xyz)) - v)
+    angle = np.zeros(n_chart)
+    angle[charts_here] = _least_box_turn(u, v, start, sides)
+    cos, sin = np.cos(angle)[:, None], np.sin(angle)[:, None]
+    return cos * axis_u - sin * axis_v, sin * axis_u + cos * axis_v
+
+
+def _least_box_turn(u, v, start, sides=None) -> np.ndarray:
+    """The turn in [0, 90) degrees that gives each group of points (``u, v (m,)``, group k from
+    ``start[k]``) the box of least area, of :data:`TURN_STEPS` even steps and, given ``sides`` (``du, dv
+    (m,)``, the side from each point along the group's outline), the turns that lay each group's
+    :data:`SIDE_TURNS` longest sides (of at least :data:`SIDE_SHARE` of its extent) along an axis (a box
+    of least area has a side along the hull's, so a part's long straight edges are where it usually is);
+    a quarter turn more where that box stands taller than wide (lying down stacks best). Ties keep the
+    earlier turn, the even steps first (no turn: the principal axes). ``returns (g,)`` radians."""
+    n_group = start.shape[0]
+    owner = np.repeat(np.arange(n_group), np.diff(np.r_[start, u.shape[0]]))
+    turns = [np.full(n_group, angle) for angle in np.arange(TURN_STEPS) * (0.5 * np.pi / TURN_STEPS)]
+    if sides is not None:
+        length = np.hypot(*sides)
+        extent = np.maximum(np.maximum.reduceat(u, start) - np.minimum.reduceat(u, start),
+                            np.maximum.reduceat(v, start) - np.minimum.reduceat(v, start))
+        length = np.where(length >= SIDE_SHARE * extent[owner], length, 0.0)
+        order = np.lexsort((-length, owner))
+        rank = np.arange(order.shape[0]) - start[owner[order]]
+        for k in range(SIDE_TURNS):
+            pick = order[(rank == k) & (length[order] > 0)]
+            along = np.zeros(n_group)
+            along[owner[pick]] = -np.arctan2(sides[1][pick], sides[0][pick]) % (0.5 * np.pi)
+            turns.append(along)
+    best_area = np.full(n_group, np.inf)
+    best_angle = np.zeros(n_group)
+    for angle in turns:
+        cos, sin = np.cos(angle)[owner], np.sin(angle)[owner]
         turned_u, turned_v = cos * u - sin * v, sin * u + cos * v
         width = np.maximum.reduceat(turned_u, start) - np.minimum.reduceat(turned_u, start)
         height = np.maximum.reduceat(turned_v, start) - np.minimum.reduceat(turned_v, start)
         area = width * height
-        better = area < best_area * (1 - 1e-9)  # ties keep the smaller turn (the principal axes)
-        # Lying down (wider than tall) stacks best on shelves: a quarter turn more where it stands.
+        better = area < best_area * (1 - 1e-9)
         best_area[better] = area[better]
-        best_angle[better] = angle + np.where(height[better] > width[better], 0.5 * np.pi, 0.0)
-    angle = np.zeros(n_chart)
-    angle[charts_here] = best_angle
-    cos, sin = np.cos(angle)[:, None], np.sin(angle)[:, None]
-    return cos * axis_u - sin * axis_v, sin * axis_u + cos * axis_v
+        best_angle[better] = angle[better] + np.where(height[better] > width[better], 0.5 * np.pi, 0.0)
+    return best_angle
 
 
 def layout(mesh: meshdata.MeshArrays, seams=None, resolution: int = 1024, padding: int = 2,
@@ -734,7 +760,7 @@ def layout(mesh: meshdata.MeshArrays, seams=None, resolution: int = 1024, paddin
     points = np.asarray(mesh.positions, dtype=np.float64)
     project = functools.partial(_project, points, corner_vert, xyz, face_start, face_of_corner, area_vectors,
                                 (triangle_vectors, face_of_triangle, triangles, showing),
-                                unrolled=_Unrolled(n_face, n_corner))
+                                unrolled=_Unrolled(n_face, n_corner), following=mesh_edges.next_corner)
 
     def split(kept, changed):
         """Charts again from the edges ``kept`` (within the charts), each face among the ``changed`` ones
