@@ -10,6 +10,7 @@ from addon.core.uv import mapping
 from tests.blender.helpers import (
     SAMPLES,
     load_sample,
+    loop_triangles,
     map_selected_faces,
     select_only,
     slow_arrays,
@@ -22,7 +23,11 @@ from tests.blender.helpers import (
 def test_operator_matches_core_function(scene, kind):
     obj = load_sample("can")
     assert bpy.ops.textury.map_uv(mapping=kind, uv_layer="Mapped") == {"FINISHED"}
-    expected, _ = mapping.map_mesh(slow_arrays(obj.data), mapping.MappingOptions(mapping=kind))
+    # The operator lays faces out on the triangles Blender draws them with (the can's lids are n-gons):
+    # so does the core function here, given the same.
+    arrays = slow_arrays(obj.data)
+    arrays.cache_triangles(loop_triangles(obj.data))
+    expected, _ = mapping.map_mesh(arrays, mapping.MappingOptions(mapping=kind))
     np.testing.assert_allclose(uv_of(obj.data, "Mapped"), expected, atol=1e-6)
 
 

@@ -517,7 +517,7 @@ def _developed(faces, face_start, xyz, triangles):
     surface = 0.5 * np.bincount(owner, weights=_lengths(vectors[rows]), minlength=faces.shape[0])
     kept = np.logical_and.reduceat(placed[corners], start) & (surface > 0)
     local = np.where(placed[corners, None], uv[corners], 0.0)
-    local = _smallest_turn(local, start, sizes)
+    local = _smallest_turn(_as_seen(local, corners, start, sizes, xyz, owner, vectors[rows]), start, sizes)
     # Faces of five corners or more may unroll over themselves (a quad's two triangles lie on either side
     # of their diagonal).
     over = kept & (sizes > 4)
@@ -529,6 +529,27 @@ def _developed(faces, face_start, xyz, triangles):
                                    int(np.count_nonzero(over)))
     take = np.repeat(kept, sizes)
     return kept, corners[take], local[take], surface[kept]
+
+
+def _as_seen(local, corners, start, sizes, xyz, owner, vectors) -> np.ndarray:
+    """Unrolled polygons ``local (m, 2)`` (of ``corners (m,)``; polygon k the ``sizes[k]`` rows from
+    ``start[k]``) turned about their centres to lie as near as they can to their projection along their
+    normals (the sum of their triangles' ``vectors``, ``owner (t,)`` the polygon of each), in the frame
+    :func:`_basis` gives a chart of that normal: a least-squares turn, in closed form. A flat face then lies
+    exactly as projected, whatever triangles it was unrolled along. ``returns (m, 2)``."""
+    n_polygon = sizes.shape[0]
+    _, axis_u, axis_v = _basis(_group_sums(owner, vectors, n_polygon))
+    of = np.repeat(np.arange(n_polygon), sizes)
+    seen = np.stack([sum(c[corners] * axis[of, k] for k, c in enumerate(xyz)) for axis in (axis_u, axis_v)], axis=1)
+
+    def centred(points):
+        return points - (np.add.reduceat(points, start) / sizes[:, None])[of]
+
+    d, p = centred(local), centred(seen)
+    angle = np.arctan2(np.add.reduceat(d[:, 0] * p[:, 1] - d[:, 1] * p[:, 0], start),
+                       np.add.reduceat(d[:, 0] * p[:, 0] + d[:, 1] * p[:, 1], start))
+    cos, sin = np.cos(angle)[of], np.sin(angle)[of]
+    return np.stack([cos * d[:, 0] - sin * d[:, 1], sin * d[:, 0] + cos * d[:, 1]], axis=1)
 
 
 def _smallest_turn(local, start, sizes) -> np.ndarray:
@@ -702,7 +723,9 @@ def _least_box_turn(u, v, start, sides=None) -> np.ndarray:
         length = np.hypot(*sides)
         extent = np.maximum(np.maximum.reduceat(u, start) - np.minimum.reduceat(u, start),
                             np.maximum.reduceat(v, start) - np.minimum.reduceat(v, start))
-        length = np.where(length >= SIDE_SHARE * extent[owner], length, 0.0)
+        # Sides as long as each other to a millionth of the extent rank in their order round the outline,
+        # so rounding never picks a regular polygon's turn.
+        length = np.where(length >= SIDE_SHARE * extent[owner], np.round(length / extent[owner], 6), 0.0)
         order = np.lexsort((-length, owner))
         rank = np.arange(order.shape[0]) - start[owner[order]]
         for k in range(SIDE_TURNS):
