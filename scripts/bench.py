@@ -83,8 +83,8 @@ def print_table(suite: str, rows: list[dict]) -> None:
         print(f"{entry['case']:<34} {spread_ours:>22} {spread_theirs:>22} {entry['ratio']:>11.2f}  "
               f"{entry['alternative']}")
         for key, value in entry.items():
-            if key.startswith(("memory", "l2", "usage", "clean", "ratio_auto", "psnr", "speedup", "overhead",
-                               "identical")):
+            if key.startswith(("memory", "l2", "usage", "clean", "ratio_auto", "ratio_from", "psnr", "speedup",
+                               "overhead", "identical")):
                 print(f"{'':<34} {key}: {value}")
 
 
@@ -280,6 +280,18 @@ def _in_edit_mode(obj, operator, repeat, **kwargs) -> dict:
         bpy.ops.object.mode_set(mode="OBJECT")
 
 
+def _smart_from_object_mode(obj) -> None:
+    """Smart UV Project from Object Mode, as a script runs it: into Edit Mode, every face selected, the
+    projection, back to Object Mode (which writes the UVs into the mesh)."""
+    import bpy  # noqa: PLC0415
+
+    _make_active(obj)
+    bpy.ops.object.mode_set(mode="EDIT")
+    bpy.ops.mesh.select_all(action="SELECT")
+    bpy.ops.uv.smart_project()
+    bpy.ops.object.mode_set(mode="OBJECT")
+
+
 def _make_active(obj) -> None:
     import bpy  # noqa: PLC0415
 
@@ -400,7 +412,7 @@ def suite_corpus(repeat: int, faces: int, corpus: Path | None = None) -> list[di
             layers = obj.data.uv_layers
             for name in ("Smart", "Fast", "Auto"):
                 layers.new(name=name)
-            fast, smart, automatic = [], [], []
+            fast, smart, automatic, from_object = [], [], [], []
             for _ in range(repeat):
                 _make_active(obj)
                 fast.append(measure(lambda: bpy.ops.textury.map_uv(mapping="ATLAS", unwrap_preset="FAST",
@@ -408,6 +420,7 @@ def suite_corpus(repeat: int, faces: int, corpus: Path | None = None) -> list[di
                 automatic.append(measure(lambda: bpy.ops.textury.map_uv(mapping="AUTO", uv_layer="Auto"), 1)["median"])
                 layers.active = layers["Smart"]
                 smart.append(_in_edit_mode(obj, bpy.ops.uv.smart_project, 1)["median"])
+                from_object.append(measure(lambda o=obj: _smart_from_object_mode(o), 1)["median"])
             theirs = _summary_of(smart)
             facts = {f"{key}_fast": value for key, value in _layout_facts(obj, "Fast").items()}
             facts.update({f"{key}_smart": value for key, value in _layout_facts(obj, "Smart").items()})
@@ -422,17 +435,27 @@ def suite_corpus(repeat: int, faces: int, corpus: Path | None = None) -> list[di
                         "uv.smart_project", **facts)
             entry["auto"] = _summary_of(automatic)
             entry["ratio_auto"] = entry["auto"]["median"] / theirs["median"]
+            # What a script or a pipeline pays for Smart UV Project's layout in the mesh: into Edit Mode,
+            # every face selected, the projection, and back (the UVs reach the mesh only then).
+            entry["smart_from_object_mode"] = _summary_of(from_object)
+            entry["ratio_from_object_mode"] = entry["ours"]["median"] / entry["smart_from_object_mode"]["median"]
+            entry["ratio_auto_from_object_mode"] = entry["auto"]["median"] / entry["smart_from_object_mode"]["median"]
             rows.append(entry)
     finally:
         addon.unregister()
     ratios = [r["ratio"] for r in rows]
     autos = [r["ratio_auto"] for r in rows]
+    from_object = [r["ratio_from_object_mode"] for r in rows]
+    autos_from_object = [r["ratio_auto_from_object_mode"] for r in rows]
     fuller = sum(r["usage_fast"] >= r["usage_smart"] for r in rows)
     fuller_padded = sum(r["usage_fast"] >= r["usage_smart_padded"] for r in rows)
     print(f"\ncorpus: Fast / Smart UV Project median {statistics.median(ratios):.2f}, worst {max(ratios):.2f}; "
           f"Auto / Smart UV Project median {statistics.median(autos):.2f}, worst {max(autos):.2f}; "
           f"Fast uses at least Smart UV Project's share of the square on {fuller} of {len(rows)} meshes "
           f"({fuller_padded} against Smart UV Project with the same padding)")
+    print(f"corpus, Smart UV Project from Object Mode (Edit Mode in and out counted): Fast median "
+          f"{statistics.median(from_object):.2f}, worst {max(from_object):.2f}; Auto median "
+          f"{statistics.median(autos_from_object):.2f}, worst {max(autos_from_object):.2f}")
     return rows
 
 
