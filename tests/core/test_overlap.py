@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from addon.core import meshdata
-from addon.core.uv import overlap
+from addon.core.uv import distortion, overlap
 from tests.core import meshes
 
 
@@ -89,7 +89,7 @@ def test_random_soups_agree_with_every_pair_tested_one_by_one(seed):
     side = np.ptp(layout.reshape(-1, 2), axis=0).max()
     tolerance = overlap.TEXEL_SHARE / 2048 * side
     depth = _depths(layout)
-    depth[face_of[:, None] == face_of[None, :]] = -np.inf  # a face's own triangles
+    np.fill_diagonal(depth, -np.inf)  # a triangle and itself (a face's two triangles may overlap each other)
     expected = np.zeros(count // 2, dtype=bool)
     unsure = np.zeros(count // 2, dtype=bool)
     i, j = np.nonzero(depth > tolerance * 1.01)
@@ -188,3 +188,28 @@ def test_the_quick_proof_checks_the_angles_of_fans_that_meet_at_one_point():
     over = np.array([[0, 0], [1, 0], [0, 1], [0, 0], [1, 0.5], [0.5, 1]], dtype=float)  # wedges overlap
     certified, overlapping = _certified_and_exact(over, corner_vert, face_start)
     assert overlapping and not certified
+
+
+def test_a_polygon_winding_over_itself_overlaps_and_a_concave_one_does_not():
+    # One face each: a spiral band of a turn and a half, flat in space as in UV (its triangles all keep
+    # their winding, none flipped), and a comb (concave, simple). Only the spiral covers texels twice.
+    angles = np.linspace(0.0, 3 * np.pi, 40)
+    inner, outer = np.stack([np.cos(angles), np.sin(angles)], 1), np.stack([2 * np.cos(angles), 2 * np.sin(angles)], 1)
+    spiral = np.r_[outer, inner[::-1]]
+    teeth = 6
+    comb = [(0.0, 0.0), (2.0 * teeth, 0.0)]
+    for k in reversed(range(teeth)):  # teeth a unit wide and 3 tall, gaps down to 1
+        comb += [(2.0 * k + 2.0, 3.0), (2.0 * k + 1.0, 3.0), (2.0 * k + 1.0, 1.0), (2.0 * k, 1.0)]
+    for polygon, overlapping in ((spiral, True), (np.array(comb), False)):
+        n = len(polygon)
+        mesh = meshes._mesh(np.c_[polygon, np.zeros(n)], [list(range(n))], "Polygon")
+        # The triangles across the band (a modeller's), or the comb's ears in its plane.
+        if overlapping:
+            i = np.arange(39)
+            mesh.cache_triangles(np.concatenate([np.stack([i, i + 1, 79 - i], 1),
+                                                 np.stack([i + 1, 78 - i, 79 - i], 1)]))
+        uv = polygon * 0.01 + 0.5
+        measured = distortion.measure(mesh.positions, mesh.corner_vert, mesh.face_start, uv,
+                                      triangles=mesh.triangles()).summary()
+        assert measured.flipped == 0 and measured.degenerate == 0
+        assert (measured.overlapping == 1) == overlapping, measured.describe()

@@ -248,10 +248,11 @@ def test_a_face_that_unrolls_and_projects_over_itself_is_drawn_convex(monkeypatc
     assert distortion.measure(mesh.positions, mesh.corner_vert, mesh.face_start, corner_uv).summary().clean
     kept = charts._developed(np.array([0]), mesh.face_start, mesh.corner_xyz(), _triangles_of(mesh))[0]
     assert not kept.any()
-    # Unchecked, its projection winds twice round the points it lies over.
+    # Projected anyway, it lies over itself, and the layout's exact check (a face's triangles against each
+    # other too) refuses it rather than write it.
     monkeypatch.setattr(charts, "_projected_over_itself", lambda faces, *rest: np.zeros(faces.shape[0], dtype=bool))
-    before, _ = mapping.map_mesh(mesh, mapping.MappingOptions(mapping="ATLAS", unwrap_preset="FAST"))
-    assert _most_windings(mesh, before) == 2
+    with pytest.raises(MeshError, match="overlapping"):
+        mapping.map_mesh(mesh, mapping.MappingOptions(mapping="ATLAS", unwrap_preset="FAST"))
 
 
 def _triangles_of(mesh):

@@ -1,5 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Which faces of a UV layout lie over another face: exact geometry, in time close to linear.
+"""Which faces of a UV layout lie over another face, or over themselves (a polygon whose triangles lie
+over each other where it winds round): exact geometry, in time close to linear.
 
 Two triangles overlap when their interiors share a region that cannot be pulled apart by less than a
 tolerance: by the separating axis theorem, their projections onto each of the six edge normals overlap
@@ -45,7 +46,9 @@ ANGLE_SLACK = 1e-4
 
 def faces(triangle_uvs, face_of, n_faces: int, resolution: float = DEFAULT_RESOLUTION, cancel=None, stats=None,
           any_only: bool = False, shared=None) -> np.ndarray:
-    """The faces whose UV triangles overlap a triangle of another face: ``returns (f,) bool``.
+    """The faces whose UV triangles overlap another triangle, of another face or of their own (triangles
+    of a face that only touch along a side or at a corner, as a face's own do, never count): ``returns
+    (f,) bool``.
 
     ``triangle_uvs : (t, 3, 2)``, ``face_of : (t,) int`` the face of each triangle. Depths are measured
     in the layout's bounding square; an overlap counts when it is deeper than :data:`TEXEL_SHARE` of a
@@ -165,7 +168,7 @@ class _PairTest:
         """Test the pairs ``a, b`` (triangle indices) met in ``cell``; mark the faces that overlap."""
         face_of = self.face_of
         self.pairs += a.shape[0]
-        keep = face_of[a] != face_of[b]
+        keep = a != b  # two triangles of one face may lie over each other too (a polygon winding round)
         corner = np.maximum(self.low[a], self.low[b])
         depth = np.minimum(self.high[a], self.high[b]) - corner
         keep &= (depth[:, 0] > self.tolerance) & (depth[:, 1] > self.tolerance)
