@@ -717,33 +717,54 @@ def _least_box_turn(u, v, start, sides=None) -> np.ndarray:
     a quarter turn more where that box stands taller than wide (lying down stacks best). Ties keep the
     earlier turn, the even steps first (no turn: the principal axes). ``returns (g,)`` radians."""
     n_group = start.shape[0]
-    owner = np.repeat(np.arange(n_group), np.diff(np.r_[start, u.shape[0]]))
-    turns = [np.full(n_group, angle) for angle in np.arange(TURN_STEPS) * (0.5 * np.pi / TURN_STEPS)]
-    if sides is not None:
-        length = np.hypot(*sides)
-        extent = np.maximum(np.maximum.reduceat(u, start) - np.minimum.reduceat(u, start),
-                            np.maximum.reduceat(v, start) - np.minimum.reduceat(v, start))
-        # Sides as long as each other to a millionth of the extent rank in their order round the outline,
-        # so rounding never picks a regular polygon's turn.
-        length = np.where(length >= SIDE_SHARE * extent[owner], np.round(length / extent[owner], 6), 0.0)
-        order = np.lexsort((-length, owner))
-        rank = np.arange(order.shape[0]) - start[owner[order]]
-        for k in range(SIDE_TURNS):
-            pick = order[(rank == k) & (length[order] > 0)]
-            along = np.zeros(n_group)
-            along[owner[pick]] = -np.arctan2(sides[1][pick], sides[0][pick]) % (0.5 * np.pi)
-            turns.append(along)
+    sizes = np.diff(np.r_[start, u.shape[0]])
+    owner = np.repeat(np.arange(n_group), sizes)
     best_area = np.full(n_group, np.inf)
     best_angle = np.zeros(n_group)
-    for angle in turns:
-        cos, sin = np.cos(angle)[owner], np.sin(angle)[owner]
+
+    def weigh(angle, cos, sin, u, v, start, groups):
+        """Keep the turn ``angle`` (with ``cos``, ``sin`` per point, or one for all) of the ``groups`` whose
+        points ``u, v`` (from ``start``) it boxes in less area than any turn before."""
         turned_u, turned_v = cos * u - sin * v, sin * u + cos * v
         width = np.maximum.reduceat(turned_u, start) - np.minimum.reduceat(turned_u, start)
         height = np.maximum.reduceat(turned_v, start) - np.minimum.reduceat(turned_v, start)
         area = width * height
-        better = area < best_area * (1 - 1e-9)
-        best_area[better] = area[better]
-        best_angle[better] = angle[better] + np.where(height[better] > width[better], 0.5 * np.pi, 0.0)
+        better = area < best_area[groups] * (1 - 1e-9)
+        best_area[groups[better]] = area[better]
+        best_angle[groups[better]] = (angle[better] if np.ndim(angle) else angle) + np.where(
+            height[better] > width[better], 0.5 * np.pi, 0.0)
+
+    every = np.arange(n_group)
+    for angle in np.arange(TURN_STEPS) * (0.5 * np.pi / TURN_STEPS):
+        weigh(angle, math.cos(angle), math.sin(angle), u, v, start, every)
+    if sides is None:
+        return best_angle
+    length = np.hypot(*sides)
+    extent = np.maximum(np.maximum.reduceat(u, start) - np.minimum.reduceat(u, start),
+                        np.maximum.reduceat(v, start) - np.minimum.reduceat(v, start))
+    long_side = np.flatnonzero((length >= SIDE_SHARE * extent[owner]) & (length > 0))
+    if not long_side.size:
+        return best_angle
+    # Only the groups with a long side are turned again, each by its longest sides in turn. Sides as long
+    # as each other to a millionth of the extent rank in their order round the outline, so rounding never
+    # picks a regular polygon's turn.
+    groups = np.unique(owner[long_side])
+    in_groups = np.zeros(n_group, dtype=bool)
+    in_groups[groups] = True
+    points = in_groups[owner]
+    group_sizes = sizes[groups]
+    group_start = np.cumsum(group_sizes) - group_sizes
+    point_group = np.repeat(np.arange(groups.shape[0]), group_sizes)
+    side_group = np.searchsorted(groups, owner[long_side])
+    ranked = np.lexsort((-np.round(length[long_side] / extent[owner[long_side]], 6), side_group))
+    first = np.searchsorted(side_group[ranked], np.arange(groups.shape[0]))
+    rank = np.arange(ranked.shape[0]) - first[side_group[ranked]]
+    for k in range(SIDE_TURNS):
+        pick = long_side[ranked[rank == k]]
+        along = np.zeros(groups.shape[0])
+        along[np.searchsorted(groups, owner[pick])] = -np.arctan2(sides[1][pick], sides[0][pick]) % (0.5 * np.pi)
+        weigh(along, np.cos(along)[point_group], np.sin(along)[point_group], u[points], v[points], group_start,
+              groups)
     return best_angle
 
 
