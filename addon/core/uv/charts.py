@@ -259,8 +259,9 @@ def _project(points, corner_vert, xyz, face_start, face_of_corner, area_vectors,
     normals (``triangles``: their vectors, faces, corners and which are no slivers), which keeps every
     triangle of a folded polygon facing the plane, or, folded past that (:func:`_folded`) or lying over
     itself there too, laid out as a convex polygon. Each chart is turned to its principal axes, then, given
-    the corners on the charts' borders (``boundary (k,)``, where the hull lies), to the nearest of
-    :data:`TURN_STEPS` turns that gives it the smallest box, and scaled by :func:`_even_scale`.
+    the corners on the charts' borders (``boundary (k,)``, where the hull lies; ``following (c,)``: each
+    corner's next in its face, so its border's long straight sides are tried too), to its smallest box
+    (:func:`_smallest_box`), and scaled by :func:`_even_scale`.
 
     Most vertices lie in one chart: they are projected once, as vertices (``points (n, 3) float64``),
     and only the corners of vertices on a border between charts are projected corner by corner."""
