@@ -225,11 +225,16 @@ class _Projection:
         over another of its chart here exactly when it does once packed, which only turns and moves each
         chart by quarter turns and keeps charts apart): ``returns corner_uv (c, 2)`` in the charts' units."""
         n_chart = self.size.shape[0]
-        gap = 0.01 * float(self.size.max(initial=0.0)) or 1.0
-        across = math.sqrt(float(np.sum((self.size[:, 0] + gap) * (self.size[:, 1] + gap))))
-        x, y = nesting.shelves(self.size, gap, across)
+        x, y = _apart(self.size)
         one, zero = np.ones(n_chart), np.zeros(n_chart)
         return self.corners(corner_vert, one, zero, x - self.low[:, 0], y - self.low[:, 1], 1.0)
+
+
+def _apart(size) -> tuple[np.ndarray, np.ndarray]:
+    """Boxes ``size (k, 2)`` on shelves about as wide as tall, a hundredth of the largest side apart (so
+    nothing in one box can touch another's): ``returns (x (k,), y (k,))``, each box's lower left corner."""
+    gap = 0.01 * float(size.max(initial=0.0)) or 1.0
+    return nesting.shelves(size, gap, math.sqrt(float(np.sum((size[:, 0] + gap) * (size[:, 1] + gap)))))
 
 
 def _even_scale(chart, area_vectors, normal, n_chart) -> np.ndarray:
@@ -275,7 +280,7 @@ def _project(points, corner_vert, xyz, face_start, face_of_corner, area_vectors,
         area_sum[chart[alone]] = _balanced(*triangles[:2], triangles[3], alone)
         # Faces of four corners or more are unrolled along their triangles (a triangle's projection is
         # already exact); what unrolls over itself is projected, or drawn convex where it folds.
-        sizes = np.diff(np.append(face_start, xyz[0].shape[0]))
+        sizes = meshdata.face_sizes(face_start, xyz[0].shape[0])
         many = alone[sizes[alone] > 3]
         if many.size:
             kept, *shape = (unrolled or _Unrolled(face_start.shape[0], xyz[0].shape[0])).of(many, face_start, xyz,
@@ -320,12 +325,12 @@ def _project(points, corner_vert, xyz, face_start, face_of_corner, area_vectors,
         np.maximum.at(high[:, k], border_chart, at_border)
         at_vertices.append(at_vertex)
         at_borders.append(at_border)
+    in_border = np.full(corner_vert.shape[0], -1, dtype=np.int64)
+    in_border[border] = np.arange(border.shape[0])
     for faces, corners, local, surface in shapes:  # drawn, not projected: each corner's (u, v) where it is kept
         if not faces.size:
             continue
         owner = chart[faces]
-        in_border = np.full(corner_vert.shape[0], -1, dtype=np.int64)
-        in_border[border] = np.arange(border.shape[0])
         at_corner = in_border[corners]
         own = at_corner < 0  # the corner's vertex has this chart as its own
         for k in range(2):
@@ -394,9 +399,9 @@ def _convex_corners(faces, face_start, xyz, triangles):
     of a face lists its corners in the face's order, so each keeps its winding on a convex polygon.
     ``returns (corners (m,) of the faces in order, their (u, v) (m, 2) from the polygon's box's corner,
     each face's area (k,))``."""
-    n_corner = xyz[0].shape[0]
-    sizes = np.diff(np.append(face_start, n_corner))[faces]
-    corners = meshdata.face_corners(face_start, np.diff(np.append(face_start, n_corner)), faces)
+    all_sizes = meshdata.face_sizes(face_start, xyz[0].shape[0])
+    sizes = all_sizes[faces].astype(np.int64)
+    corners = meshdata.face_corners(face_start, all_sizes, faces)
     first = np.cumsum(sizes) - sizes
     face_of = np.repeat(np.arange(faces.shape[0]), sizes)
     following = corners + 1
@@ -499,8 +504,8 @@ def _developed(faces, face_start, xyz, triangles):
     seen[first] = True
     frontier = first
     while frontier.size:  # one step further from each face's first triangle per round
-        reached = neighbour[frontier].reshape(-1)
-        reached = np.unique(reached[reached >= 0])
+        reached = np.sort(neighbour[frontier].reshape(-1))  # a sort, not np.unique (which hashes, slower here)
+        reached = reached[(reached >= 0) & np.r_[True, reached[1:] != reached[:-1]]]
         reached = reached[~seen[reached]]
         seen[reached] = True
         rows_new = tri[reached]
@@ -596,9 +601,7 @@ def _over_itself(triangle_uv, owner, n_polygon) -> np.ndarray:
     for k in range(2):
         np.minimum.at(low[:, k], of, corners[:, k])
         np.maximum.at(high[:, k], of, corners[:, k])
-    size = np.where(np.isfinite(high - low), high - low, 0.0)
-    gap = 0.01 * float(size.max(initial=0.0)) or 1.0
-    x, y = nesting.shelves(size, gap, math.sqrt(float(np.sum((size[:, 0] + gap) * (size[:, 1] + gap)))))
+    x, y = _apart(np.where(np.isfinite(high - low), high - low, 0.0))
     shift = np.stack([x, y], axis=1) - np.where(np.isfinite(low), low, 0.0)
     lying_over = overlap.faces(triangle_uv + shift[owner][:, None, :], np.arange(owner.shape[0]), owner.shape[0])
     return np.bincount(owner, lying_over, n_polygon) > 0

@@ -254,7 +254,8 @@ class _Grid:
 
 def layout_faces(corner_uv, corner_vert, face_start, mesh_edges=None, resolution: float = DEFAULT_RESOLUTION,
                  one_way=False, any_only=False, cancel=None, within=None, proof=None, triangles=None) -> np.ndarray:
-    """The faces of a polygon layout that lie over another face: ``returns (f,) bool``.
+    """The faces of a polygon layout that lie over another face or over themselves (see :func:`faces`):
+    ``returns (f,) bool``.
 
     ``one_way``: the caller knows that every triangle keeps its winding (none flipped or collapsed); then
     the proof of :func:`suspects` is tried first, and when it clears the layout nothing more is done. The
